@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package lfd needs to build, test and benchmark.
+# Idempotent and non-interactive: safe to run again; does nothing when all is present.
+set -euo pipefail
+
+packages=(
+  build-essential cmake ninja-build pkg-config git
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libeigen3-dev
+  libopencv-dev libopencv-contrib-dev
+  libembree-dev libtbb-dev
+  libtinygltf-dev libstb-dev nlohmann-json3-dev
+  libcli11-dev libspdlog-dev libfmt-dev
+  libavcodec-dev libavformat-dev libavutil-dev libswscale-dev libx264-dev
+  libzmq3-dev cppzmq-dev
+  libcpp-httplib-dev
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  exit 0
+fi
+
+echo "install-deps: installing ${missing[*]}" >&2
+sudo_cmd=()
+if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi
+export DEBIAN_FRONTEND=noninteractive
+"${sudo_cmd[@]}" apt-get update -q
+"${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
