@@ -46,7 +46,7 @@ set(LFD_SHARED_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "shared 
 add_subdirectory(src/lfd/util)
 add_subdirectory(src/lfd/geometry)
 add_subdirectory(src/lfd/display)
-#TMP add_subdirectory(src/lfd/capture)
+add_subdirectory(src/lfd/capture)
 #TMP add_subdirectory(src/lfd/cli)
 if(LFD_BUILD_TESTS)
 #TMP  add_subdirectory(tests)

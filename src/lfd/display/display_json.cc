@@ -6,6 +6,7 @@
 #include "lfd/display/presets_data.h"
 #include "lfd/geometry/rigid3.h"
 #include "lfd/util/error.h"
+#include "lfd/util/file_io.h"
 
 namespace lfd {
 namespace {
@@ -172,11 +173,7 @@ Display LoadDisplayPreset(const std::string& name) {
 }
 
 Display LoadDisplay(const std::string& name_or_file) {
-  std::error_code ec;
-  const bool looks_like_file = name_or_file.find('/') != std::string::npos ||
-                               name_or_file.ends_with(".json") ||
-                               std::filesystem::exists(name_or_file, ec);
-  return looks_like_file ? LoadDisplayFile(name_or_file) : LoadDisplayPreset(name_or_file);
+  return LooksLikeFilePath(name_or_file) ? LoadDisplayFile(name_or_file) : LoadDisplayPreset(name_or_file);
 }
 
 }  // namespace lfd

@@ -29,6 +29,12 @@ std::string ReadTextFile(const std::filesystem::path& path) {
   return buffer.str();
 }
 
+bool LooksLikeFilePath(const std::string& argument) {
+  std::error_code ec;
+  return argument.find('/') != std::string::npos || argument.ends_with(".json") ||
+         std::filesystem::exists(argument, ec);
+}
+
 void WriteFileAtomic(const std::filesystem::path& path, std::string_view contents) {
   std::error_code ec;
   const std::filesystem::path parent = path.has_parent_path() ? path.parent_path() : ".";

@@ -18,4 +18,8 @@ std::string ReadTextFile(const std::filesystem::path& path);
 // folders. Throws InputError naming the file when it cannot be written.
 void WriteFileAtomic(const std::filesystem::path& path, std::string_view contents);
 
+// True when `argument` should be read as a file path rather than a preset name: it contains
+// a '/', ends in ".json", or names an existing file.
+bool LooksLikeFilePath(const std::string& argument);
+
 }  // namespace lfd

@@ -1,0 +1,154 @@
+#include "lfd/capture/rig_json.h"
+
+#include <algorithm>
+
+#include "lfd/capture/presets_data.h"
+#include "lfd/util/error.h"
+#include "lfd/util/file_io.h"
+
+namespace lfd {
+namespace {
+
+std::pair<int, int> ResolutionFromJson(const JsonValue& j) {
+  if (!j.IsArray() || j.Size() != 2) j.Fail("[width, height] in pixels");
+  return {j.At(0).AsPositiveInt(), j.At(1).AsPositiveInt()};
+}
+
+Eigen::Matrix3d Matrix3FromJson(const JsonValue& j) {
+  if (!j.IsArray() || j.Size() != 3) j.Fail("a 3×3 matrix (3 rows of 3 numbers)");
+  Eigen::Matrix3d m;
+  for (int r = 0; r < 3; ++r) {
+    const auto row = j.At(static_cast<size_t>(r)).AsDoubleArray<3>();
+    for (int c = 0; c < 3; ++c) m(r, c) = row[static_cast<size_t>(c)];
+  }
+  return m;
+}
+
+nlohmann::json Matrix3ToJson(const Eigen::Matrix3d& m) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (int r = 0; r < 3; ++r) rows.push_back({m(r, 0), m(r, 1), m(r, 2)});
+  return rows;
+}
+
+Camera CameraFromJson(const JsonValue& j, size_t index) {
+  j.ExpectOnlyKeys({"name", "resolution", "K", "distortion", "R", "t"});
+  Camera cam;
+  cam.name = j.Has("name") ? j.Get("name").AsString() : fmt::format("cam{:03d}", index);
+  std::tie(cam.width, cam.height) = ResolutionFromJson(j.Get("resolution"));
+  cam.K = Matrix3FromJson(j.Get("K"));
+  if (j.Has("distortion")) {
+    const JsonValue d = j.Get("distortion");
+    const size_t n = d.Size();
+    if (n != 4 && n != 5 && n != 8) d.Fail("4, 5 or 8 OpenCV coefficients (k1 k2 p1 p2 [k3 [k4 k5 k6]])");
+    for (size_t i = 0; i < n; ++i) cam.distortion[i] = d.At(i).AsDouble();
+  }
+  const Eigen::Matrix3d r = Matrix3FromJson(j.Get("R"));
+  if ((r * r.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-6 || r.determinant() < 0.0) {
+    j.Get("R").Fail("a rotation matrix (orthonormal, determinant +1)");
+  }
+  const auto t = j.Get("t").AsDoubleArray<3>();
+  cam.camera_from_world = Rigid3d(Eigen::Quaterniond(r), Eigen::Vector3d(t[0], t[1], t[2]));
+  cam.Check(j.source() + ": " + j.path());
+  return cam;
+}
+
+Rig GeneratedRigFromJson(const std::string& name, const JsonValue& g) {
+  const std::string layout = g.Get("layout").AsString();
+  if (layout == "linear") {
+    g.ExpectOnlyKeys({"layout", "count", "baseline", "distance", "resolution", "fov_deg", "converge"});
+    LinearRigOptions o;
+    o.count = g.Get("count").AsPositiveInt();
+    o.baseline = g.Get("baseline").AsPositive();
+    o.distance = g.Get("distance").AsPositive();
+    std::tie(o.width, o.height) = ResolutionFromJson(g.Get("resolution"));
+    o.fov_deg = g.Get("fov_deg").AsPositive();
+    if (g.Has("converge")) o.converge = g.Get("converge").AsBool();
+    if (o.count < 2) g.Get("count").Fail("at least 2 cameras");
+    if (o.fov_deg >= 180.0) g.Get("fov_deg").Fail("an angle in (0, 180)");
+    return MakeLinearRig(name, o);
+  }
+  if (layout == "arc") {
+    g.ExpectOnlyKeys({"layout", "count", "spacing_deg", "radius", "resolution", "fov_deg"});
+    ArcRigOptions o;
+    o.count = g.Get("count").AsPositiveInt();
+    o.spacing_deg = g.Get("spacing_deg").AsPositive();
+    o.radius = g.Get("radius").AsPositive();
+    std::tie(o.width, o.height) = ResolutionFromJson(g.Get("resolution"));
+    o.fov_deg = g.Get("fov_deg").AsPositive();
+    if (o.count < 2) g.Get("count").Fail("at least 2 cameras");
+    if (o.fov_deg >= 180.0) g.Get("fov_deg").Fail("an angle in (0, 180)");
+    if (o.spacing_deg * (o.count - 1) > 360.0) g.Get("spacing_deg").Fail("an arc of at most 360°");
+    return MakeArcRig(name, o);
+  }
+  g.Get("layout").Fail("\"linear\" or \"arc\"");
+}
+
+}  // namespace
+
+Rig RigFromJson(const JsonValue& json) {
+  json.ExpectOnlyKeys({"name", "unit", "generate", "cameras"});
+  const std::string name = json.Has("name") ? json.Get("name").AsString() : "rig";
+  if (json.Has("generate") == json.Has("cameras")) {
+    json.FailMessage("expected exactly one of \"generate\" or \"cameras\"");
+  }
+  Rig rig;
+  if (json.Has("generate")) {
+    rig = GeneratedRigFromJson(name, json.Get("generate"));
+  } else {
+    rig.name = name;
+    const JsonValue cams = json.Get("cameras");
+    if (cams.Size() == 0) cams.Fail("a list of at least one camera");
+    for (size_t i = 0; i < cams.Size(); ++i) rig.cameras.push_back(CameraFromJson(cams.At(i), i));
+  }
+  if (json.Has("unit")) {
+    const JsonValue unit = json.Get("unit");
+    rig.unit = unit.AsString();
+    if (rig.unit != "m" && rig.unit != "cm" && rig.unit != "mm") unit.Fail("\"m\", \"cm\" or \"mm\"");
+  }
+  rig.Check(json.source());
+  return rig;
+}
+
+nlohmann::json RigToJson(const Rig& rig) {
+  nlohmann::json cams = nlohmann::json::array();
+  for (const Camera& c : rig.cameras) {
+    nlohmann::json j;
+    j["name"] = c.name;
+    j["resolution"] = {c.width, c.height};
+    j["K"] = Matrix3ToJson(c.K);
+    if (c.HasDistortion()) j["distortion"] = c.distortion;
+    j["R"] = Matrix3ToJson(c.camera_from_world.rotation.toRotationMatrix());
+    const Eigen::Vector3d& t = c.camera_from_world.translation;
+    j["t"] = {t.x(), t.y(), t.z()};
+    cams.push_back(j);
+  }
+  return {{"name", rig.name}, {"unit", rig.unit}, {"cameras", cams}};
+}
+
+Rig LoadRigFile(const std::filesystem::path& file) { return RigFromJson(JsonValue::Load(file)); }
+
+void WriteRigFile(const Rig& rig, const std::filesystem::path& file) {
+  WriteJsonFile(file, RigToJson(rig));
+}
+
+std::vector<std::string> RigPresetNames() {
+  std::vector<std::string> names;
+  for (const auto& p : kRigPresets) names.emplace_back(p.name);
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+Rig LoadRigPreset(const std::string& name) {
+  for (const auto& p : kRigPresets) {
+    if (p.name == name) return RigFromJson(JsonValue::Parse(p.json, "preset " + name));
+  }
+  std::string known;
+  for (const auto& n : RigPresetNames()) known += (known.empty() ? "" : ", ") + n;
+  ThrowInputError("unknown rig preset \"{}\" (expected a rig JSON file or one of: {})", name, known);
+}
+
+Rig LoadRig(const std::string& name_or_file) {
+  return LooksLikeFilePath(name_or_file) ? LoadRigFile(name_or_file) : LoadRigPreset(name_or_file);
+}
+
+}  // namespace lfd
