@@ -160,14 +160,16 @@ cv::Mat RenderDisplayPlot(const Display& display, const DisplayPlotOptions& opti
     cv::line(image, at + cv::Point(0, -5), at + cv::Point(30, -5), legend[i].second, 2, cv::LINE_AA);
     Text(image, legend[i].first, at + cv::Point(38, 0), 0.5);
   }
-  const double bar_mm = std::pow(10.0, std::floor(std::log10((x_hi - x_lo) / 4.0)));
+  // Scale bar: the 1-2-5 step nearest a fifth of the picture width.
+  const double target = (x_hi - x_lo) / 5.0;
+  const double decade = std::pow(10.0, std::floor(std::log10(target)));
+  const double bar_mm = decade * (target / decade >= 5 ? 5 : target / decade >= 2 ? 2 : 1);
   const cv::Point bar_start(options.width_px - 40 - static_cast<int>(bar_mm * canvas.scale),
                             height_px - 25);
   cv::line(image, bar_start, bar_start + cv::Point(static_cast<int>(bar_mm * canvas.scale), 0),
            kText, 3);
   Text(image, fmt::format("{:.0f} mm", bar_mm), bar_start + cv::Point(0, -10), 0.5);
-  Text(image, "x ->", cv::Point(options.width_px - 80, 28), 0.6);
-  Text(image, "z (towards viewers) v", cv::Point(options.width_px - 260, 52), 0.5);
+  Text(image, "top view: x to the right, z (towards the viewers) downwards", cv::Point(15, 50), 0.5);
   return image;
 }
 

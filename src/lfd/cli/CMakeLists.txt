@@ -1,0 +1,7 @@
+lfd_add_library(cli
+  SOURCES run.cc display_command.cc rig_command.cc demo_command.cc
+  DEPS lfd_display lfd_capture lfd_util CLI11::CLI11)
+
+add_executable(lfd main.cc)
+target_link_libraries(lfd PRIVATE lfd_cli)
+set_target_properties(lfd PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

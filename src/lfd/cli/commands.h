@@ -1,0 +1,29 @@
+#pragma once
+// The `lfd` command: one file per subcommand group, each adding its subcommands to the app.
+// A subcommand's callback does the work; errors leave it as exceptions that main() turns into
+// exit codes (see main.cc).
+
+#include <stdexcept>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+namespace lfd::cli {
+
+// Bad usage that CLI11 cannot see (e.g. an --out path with the wrong extension): exit code 2.
+class UsageError : public std::runtime_error {
+ public:
+  explicit UsageError(const std::string& message) : std::runtime_error(message) {}
+};
+
+void AddDisplayCommands(CLI::App& app);
+void AddRigCommands(CLI::App& app);
+void AddDemoCommand(CLI::App& app);
+
+// Runs the whole command line; returns the process exit code (0 ok, 1 failure, 2 bad usage).
+int Run(int argc, char** argv);
+
+// Throws UsageError unless `path` ends with `extension` (e.g. ".png").
+void RequireExtension(const std::string& option, const std::string& path, const std::string& extension);
+
+}  // namespace lfd::cli
