@@ -1,0 +1,8 @@
+# Google Benchmark targets; run with `make bench` (figures in docs/performance.md).
+function(lfd_add_benchmark name)
+  add_executable(${name} ${name}.cc)
+  target_link_libraries(${name} PRIVATE ${ARGN} benchmark::benchmark)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+endfunction()
+
+lfd_add_benchmark(display_geometry_bench lfd_display lfd_capture)

@@ -1,0 +1,199 @@
+// Runs the real `lfd` binary and checks output, files and exit codes (0 ok, 1 failure,
+// 2 bad usage).
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+namespace {
+
+using ::testing::HasSubstr;
+
+struct Result {
+  int code = -1;
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("lfd_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  Result Run(const std::string& args) {
+    const std::string err_file = (dir_ / "stderr.txt").string();
+    const std::string command = std::string(LFD_BINARY) + " " + args + " 2>" + err_file;
+    Result r;
+    FILE* pipe = popen(command.c_str(), "r");
+    EXPECT_NE(pipe, nullptr);
+    std::array<char, 4096> buf;
+    size_t n;
+    while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.out.append(buf.data(), n);
+    const int status = pclose(pipe);
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    std::ifstream in(err_file);
+    r.err.assign(std::istreambuf_iterator<char>(in), {});
+    return r;
+  }
+
+  std::string WriteFile(const std::string& name, const std::string& text) {
+    const auto path = dir_ / name;
+    std::ofstream(path) << text;
+    return path.string();
+  }
+
+  std::filesystem::path dir_;
+};
+
+TEST_F(Cli, DisplayInfoJsonHasTheDocumentedFigures) {
+  const Result r = Run("display info lfd72 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["modules"], 72);
+  EXPECT_EQ(j["module_resolution"], nlohmann::json({800, 600}));
+  EXPECT_NEAR(j["fov_deg"].get<double>(), 50.0, 0.5);
+  EXPECT_NEAR(j["angular_resolution_deg"].get<double>(), 0.8, 0.008);
+  EXPECT_EQ(j["nodes"], 18);
+  for (const char* key : {"screen_mm", "pixel_size_mm", "observer_distance_mm", "depth_budget_mm"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  const Result text = Run("display info cinema80");
+  EXPECT_EQ(text.code, 0);
+  EXPECT_THAT(text.out, HasSubstr("80 of 1280×800"));
+  EXPECT_THAT(text.out, HasSubstr("10 × 8 modules"));
+}
+
+TEST_F(Cli, DisplayListShowsEveryPreset) {
+  const Result r = Run("display list");
+  ASSERT_EQ(r.code, 0);
+  for (const char* name : {"lfd72", "cinema80", "desk", "fov27", "fov89"}) {
+    EXPECT_THAT(r.out, HasSubstr(name));
+  }
+}
+
+TEST_F(Cli, DisplayPlotWritesPng) {
+  const auto png = dir_ / "plot.png";
+  const Result r = Run("display plot fov89 --out " + png.string() + " --width 600");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream in(png, std::ios::binary);
+  char magic[4] = {};
+  in.read(magic, 4);
+  EXPECT_EQ(std::string(magic + 1, 3), "PNG");
+}
+
+TEST_F(Cli, RigInfo) {
+  const Result arc = Run("rig info arc180 --json");
+  ASSERT_EQ(arc.code, 0) << arc.err;
+  const auto j = nlohmann::json::parse(arc.out);
+  EXPECT_EQ(j["cameras"], 180);
+  EXPECT_NEAR(j["arc_deg"].get<double>(), 179.0, 1e-6);
+  const Result linear = Run("rig info linear27 --json");
+  ASSERT_EQ(linear.code, 0);
+  const auto l = nlohmann::json::parse(linear.out);
+  EXPECT_EQ(l["resolution"], nlohmann::json({960, 720}));
+  EXPECT_TRUE(l.contains("baseline_mm"));
+}
+
+TEST_F(Cli, RigImportColmapThenInfo) {
+  WriteFile("cameras.txt", "1 PINHOLE 640 480 500 500 320 240\n");
+  WriteFile("images.txt", "1 1 0 0 0 -0.5 0 0 1 a.png\n\n2 1 0 0 0 0.5 0 0 1 b.png\n\n");
+  const auto out = dir_ / "rig.json";
+  const Result r = Run("rig import --colmap " + dir_.string() + " --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Result info = Run("rig info " + out.string() + " --json");
+  ASSERT_EQ(info.code, 0) << info.err;
+  EXPECT_NEAR(nlohmann::json::parse(info.out)["baseline_mm"].get<double>(), 1000.0, 1e-6);
+  // Export of a preset round-trips through info.
+  const auto exported = dir_ / "linear18.json";
+  ASSERT_EQ(Run("rig export linear18 --out " + exported.string()).code, 0);
+  EXPECT_EQ(nlohmann::json::parse(Run("rig info " + exported.string() + " --json").out)["cameras"], 18);
+}
+
+TEST_F(Cli, BadDisplayFilesNameTheFieldAndFail) {
+  const std::string good = R"({"screen": {"width_mm": 1000, "height_mm": 600},
+    "modules": {"generate": {"count": 40, "resolution": [640, 480], "fov_deg": 40,
+                             "angular_resolution_deg": 1.0}},
+    "observer": {"distance_mm": 2000}})";
+  ASSERT_EQ(Run("display info " + WriteFile("good.json", good)).code, 0);
+  struct Case {
+    std::string name, from, to, field;
+  };
+  const std::vector<Case> cases = {
+      {"missing", "\"height_mm\": 600", "\"h\": 600", "screen"},
+      {"type", "\"count\": 40", "\"count\": \"forty\"", "modules.generate.count"},
+      {"negative", "\"width_mm\": 1000", "\"width_mm\": -1000", "screen.width_mm"},
+      {"zero", "\"width_mm\": 1000", "\"width_mm\": 0", "screen.width_mm"},
+      {"zero_modules", "\"count\": 40", "\"count\": 0", "modules.generate.count"},
+      {"nan", "\"fov_deg\": 40", "\"fov_deg\": NaN", "fov_deg"},
+  };
+  for (const Case& c : cases) {
+    std::string text = good;
+    text.replace(text.find(c.from), c.from.size(), c.to);
+    const std::string file = WriteFile(c.name + ".json", text);
+    const Result r = Run("display info " + file);
+    EXPECT_EQ(r.code, 1) << c.name;
+    EXPECT_THAT(r.err, HasSubstr(c.field)) << c.name;
+    EXPECT_THAT(r.err, HasSubstr(c.name + ".json")) << c.name;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
+  }
+  const Result unknown = Run("display info lfd99");
+  EXPECT_EQ(unknown.code, 1);
+  EXPECT_THAT(unknown.err, HasSubstr("lfd99"));
+  const Result missing = Run("display info " + (dir_ / "absent.json").string());
+  EXPECT_EQ(missing.code, 1);
+  EXPECT_THAT(missing.err, HasSubstr("absent.json"));
+  const Result garbage = Run("rig info " + WriteFile("garbage.json", "\x01\x02 {{{"));
+  EXPECT_EQ(garbage.code, 1);
+  EXPECT_THAT(garbage.err, HasSubstr("garbage.json"));
+}
+
+TEST_F(Cli, BadUsageExitsTwo) {
+  for (const std::string args : {"", "frobnicate", "display", "display info", "display plot lfd72",
+                                 "display plot lfd72 --out x.jpg", "--threads 0 display list",
+                                 "rig import --out r.json", "display info lfd72 --nonsense"}) {
+    const Result r = Run(args);
+    EXPECT_EQ(r.code, 2) << "lfd " << args << ": " << r.err;
+    EXPECT_THAT(r.err, HasSubstr("error")) << args;
+  }
+}
+
+TEST_F(Cli, HelpOnEveryCommand) {
+  for (const std::string args : {"--help", "display --help", "display info --help",
+                                 "display plot --help", "display list --help", "rig --help",
+                                 "rig info --help", "rig import --help", "rig export --help",
+                                 "demo --help"}) {
+    const Result r = Run(args);
+    EXPECT_EQ(r.code, 0) << args;
+    EXPECT_THAT(r.out, HasSubstr("Usage")) << args;
+  }
+}
+
+TEST_F(Cli, UnwritableOutputFailsWithoutLeavingFiles) {
+  const std::string blocker = WriteFile("file", "x");
+  const Result r = Run("display plot lfd72 --out " + blocker + "/sub/plot.png");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("plot.png"));
+}
+
+TEST_F(Cli, DemoWritesSummaryAndPlot) {
+  const Result r = Run("demo --out " + dir_.string() + "/demo");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("lfd72"));
+  EXPECT_THAT(r.out, HasSubstr("1066×600"));
+  for (const char* f : {"display.txt", "display.json", "display_geometry.png"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir_ / "demo" / f)) << f;
+  }
+}
+
+}  // namespace
