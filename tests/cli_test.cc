@@ -11,6 +11,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "lfd/util/testing.h"
+
 namespace {
 
 using ::testing::HasSubstr;
@@ -21,16 +23,8 @@ struct Result {
   std::string err;  // stderr
 };
 
-class Cli : public ::testing::Test {
+class Cli : public lfd::testing::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("lfd_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-
   Result Run(const std::string& args) {
     const std::string err_file = (dir_ / "stderr.txt").string();
     const std::string command = std::string(LFD_BINARY) + " " + args + " 2>" + err_file;
@@ -53,7 +47,6 @@ class Cli : public ::testing::Test {
     return path.string();
   }
 
-  std::filesystem::path dir_;
 };
 
 TEST_F(Cli, DisplayInfoJsonHasTheDocumentedFigures) {

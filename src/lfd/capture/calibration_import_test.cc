@@ -11,19 +11,17 @@
 #include <opencv2/core/eigen.hpp>
 
 #include "lfd/util/error.h"
+#include "lfd/util/testing.h"
 
 namespace lfd {
 namespace {
 
 using ::testing::HasSubstr;
 
-class CalibrationImport : public ::testing::Test {
+class CalibrationImport : public testing::TempDirTest {
  protected:
   void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("lfd_calib_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
+    TempDirTest::SetUp();
     // A converging rig with distortion: the source of truth the fixtures are written from.
     LinearRigOptions o;
     o.count = 4;
@@ -34,8 +32,6 @@ class CalibrationImport : public ::testing::Test {
       source_.cameras[i].K(0, 0) += 3.0 * i;
     }
   }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-
   void Write(const std::string& name, const std::string& text) {
     std::ofstream(dir_ / name) << text;
   }
@@ -75,17 +71,6 @@ class CalibrationImport : public ::testing::Test {
     }
   }
 
-  std::string ErrorOf(const std::function<void()>& f) {
-    try {
-      f();
-    } catch (const InputError& e) {
-      return e.what();
-    }
-    ADD_FAILURE() << "expected an InputError";
-    return "";
-  }
-
-  std::filesystem::path dir_;
   Rig source_;
 };
 
@@ -177,11 +162,11 @@ TEST_F(CalibrationImport, ColmapGarbageNamesFileLineAndField) {
   for (const Case& c : cases) {
     Write("cameras.txt", c.cameras);
     Write("images.txt", c.images);
-    EXPECT_THAT(ErrorOf([&] { ImportColmap(dir_, "bad"); }), HasSubstr(c.expected)) << c.cameras << c.images;
+    EXPECT_THAT(testing::InputErrorMessage([&] { ImportColmap(dir_, "bad"); }), HasSubstr(c.expected)) << c.cameras << c.images;
   }
   Write("cameras.txt", "1 PINHOLE 100 80 90 90 50 40\n");
   std::filesystem::remove(dir_ / "images.txt");
-  EXPECT_THAT(ErrorOf([&] { ImportColmap(dir_, "bad"); }), HasSubstr("images.txt"));
+  EXPECT_THAT(testing::InputErrorMessage([&] { ImportColmap(dir_, "bad"); }), HasSubstr("images.txt"));
 }
 
 TEST_F(CalibrationImport, OpenCvGarbageNamesFileAndField) {
@@ -208,11 +193,11 @@ TEST_F(CalibrationImport, OpenCvGarbageNamesFileAndField) {
   };
   for (const Case& c : cases) {
     Write("bad.yml", c.text);
-    const std::string error = ErrorOf([&] { ImportOpenCvCalibration({dir_ / "bad.yml"}, "bad"); });
+    const std::string error = testing::InputErrorMessage([&] { ImportOpenCvCalibration({dir_ / "bad.yml"}, "bad"); });
     EXPECT_THAT(error, HasSubstr(c.expected)) << c.text;
     EXPECT_THAT(error, HasSubstr("bad.yml")) << c.text;
   }
-  EXPECT_THAT(ErrorOf([&] { ImportOpenCvCalibration({dir_ / "missing.yml"}, "bad"); }),
+  EXPECT_THAT(testing::InputErrorMessage([&] { ImportOpenCvCalibration({dir_ / "missing.yml"}, "bad"); }),
               HasSubstr("missing.yml"));
 }
 

@@ -131,20 +131,10 @@ void WriteRigFile(const Rig& rig, const std::filesystem::path& file) {
   WriteJsonFile(file, RigToJson(rig));
 }
 
-std::vector<std::string> RigPresetNames() {
-  std::vector<std::string> names;
-  for (const auto& p : kRigPresets) names.emplace_back(p.name);
-  std::sort(names.begin(), names.end());
-  return names;
-}
+std::vector<std::string> RigPresetNames() { return PresetNames(kRigPresets); }
 
 Rig LoadRigPreset(const std::string& name) {
-  for (const auto& p : kRigPresets) {
-    if (p.name == name) return RigFromJson(JsonValue::Parse(p.json, "preset " + name));
-  }
-  std::string known;
-  for (const auto& n : RigPresetNames()) known += (known.empty() ? "" : ", ") + n;
-  ThrowInputError("unknown rig preset \"{}\" (expected a rig JSON file or one of: {})", name, known);
+  return RigFromJson(ParsePreset(kRigPresets, name, "rig"));
 }
 
 Rig LoadRig(const std::string& name_or_file) {

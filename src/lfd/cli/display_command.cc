@@ -7,6 +7,7 @@
 #include "lfd/display/display_plot.h"
 #include "lfd/display/display_summary.h"
 #include "lfd/util/log.h"
+#include "lfd/util/timer.h"
 
 namespace lfd::cli {
 
@@ -56,6 +57,7 @@ void AddDisplayCommands(CLI::App& app) {
   plot->callback([plot_args] {
     RequireExtension("--out", plot_args->out, ".png");
     plot_args->options.Check();
+    ScopedTimer timer("display plot");
     const Display d = LoadDisplay(plot_args->display);
     WriteDisplayPlot(d, plot_args->out, plot_args->options);
     spdlog::info("wrote {}", plot_args->out);

@@ -155,21 +155,10 @@ Display LoadDisplayFile(const std::filesystem::path& file) {
   return DisplayFromJson(JsonValue::Load(file));
 }
 
-std::vector<std::string> DisplayPresetNames() {
-  std::vector<std::string> names;
-  for (const auto& p : kDisplayPresets) names.emplace_back(p.name);
-  std::sort(names.begin(), names.end());
-  return names;
-}
+std::vector<std::string> DisplayPresetNames() { return PresetNames(kDisplayPresets); }
 
 Display LoadDisplayPreset(const std::string& name) {
-  for (const auto& p : kDisplayPresets) {
-    if (p.name == name) return DisplayFromJson(JsonValue::Parse(p.json, "preset " + name));
-  }
-  std::string known;
-  for (const auto& n : DisplayPresetNames()) known += (known.empty() ? "" : ", ") + n;
-  ThrowInputError("unknown display preset \"{}\" (expected a display JSON file or one of: {})",
-                  name, known);
+  return DisplayFromJson(ParsePreset(kDisplayPresets, name, "display"));
 }
 
 Display LoadDisplay(const std::string& name_or_file) {

@@ -1,5 +1,5 @@
 lfd_add_library(util
-  SOURCES check.cc file_io.cc json.cc log.cc parallel.cc progress.cc timer.cc
+  SOURCES check.cc embedded_preset.cc file_io.cc json.cc log.cc parallel.cc progress.cc timer.cc
   DEPS fmt::fmt spdlog::spdlog nlohmann_json::nlohmann_json TBB::tbb)
 
 lfd_add_test(util util_test

@@ -7,24 +7,14 @@
 
 #include "lfd/util/error.h"
 #include "lfd/util/file_io.h"
+#include "lfd/util/testing.h"
 
 namespace lfd {
 namespace {
 
 using ::testing::AllOf;
 using ::testing::HasSubstr;
-
-// Runs `f` and returns the InputError message it throws (fails the test if none).
-template <typename F>
-std::string ErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected an InputError";
-  return "";
-}
+using testing::InputErrorMessage;
 
 TEST(JsonValue, ReadsNestedFieldsWithComments) {
   const JsonValue root = JsonValue::Parse(R"({
@@ -44,27 +34,27 @@ TEST(JsonValue, ReadsNestedFieldsWithComments) {
 TEST(JsonValue, ErrorsNameFileFieldAndExpectation) {
   const JsonValue root = JsonValue::Parse(
       R"({"count": -3, "size": "big", "list": [1, 2], "frac": 1.5, "s": 3})", "cfg.json");
-  EXPECT_THAT(ErrorOf([&] { root.Get("count").AsPositiveInt(); }),
+  EXPECT_THAT(InputErrorMessage([&] { root.Get("count").AsPositiveInt(); }),
               AllOf(HasSubstr("cfg.json"), HasSubstr("count"), HasSubstr("positive integer"),
                     HasSubstr("-3")));
-  EXPECT_THAT(ErrorOf([&] { root.Get("size").AsDouble(); }),
+  EXPECT_THAT(InputErrorMessage([&] { root.Get("size").AsDouble(); }),
               AllOf(HasSubstr("size"), HasSubstr("expected a number"), HasSubstr("\"big\"")));
-  EXPECT_THAT(ErrorOf([&] { root.Get("nothing"); }),
+  EXPECT_THAT(InputErrorMessage([&] { root.Get("nothing"); }),
               AllOf(HasSubstr("cfg.json"), HasSubstr("nothing"), HasSubstr("missing field")));
-  EXPECT_THAT(ErrorOf([&] { root.Get("list").AsDoubleArray<3>(); }),
+  EXPECT_THAT(InputErrorMessage([&] { root.Get("list").AsDoubleArray<3>(); }),
               AllOf(HasSubstr("list"), HasSubstr("array of 3")));
-  EXPECT_THAT(ErrorOf([&] { root.Get("frac").AsInt(); }), HasSubstr("integer"));
-  EXPECT_THAT(ErrorOf([&] { root.Get("s").AsString(); }), HasSubstr("a string"));
-  EXPECT_THAT(ErrorOf([&] { root.Get("list").At(5); }), HasSubstr("list"));
-  EXPECT_THAT(ErrorOf([&] { root.ExpectOnlyKeys({"count", "size"}); }),
+  EXPECT_THAT(InputErrorMessage([&] { root.Get("frac").AsInt(); }), HasSubstr("integer"));
+  EXPECT_THAT(InputErrorMessage([&] { root.Get("s").AsString(); }), HasSubstr("a string"));
+  EXPECT_THAT(InputErrorMessage([&] { root.Get("list").At(5); }), HasSubstr("list"));
+  EXPECT_THAT(InputErrorMessage([&] { root.ExpectOnlyKeys({"count", "size"}); }),
               AllOf(HasSubstr("unknown field"), HasSubstr("frac")));
 }
 
 TEST(JsonValue, ParseErrorsGiveLineColumnAndField) {
   const std::string text = "{\n  \"a\": 1,\n  \"fov_deg\": NaN\n}";
-  EXPECT_THAT(ErrorOf([&] { JsonValue::Parse(text, "d.json"); }),
+  EXPECT_THAT(InputErrorMessage([&] { JsonValue::Parse(text, "d.json"); }),
               AllOf(HasSubstr("d.json:3:"), HasSubstr("fov_deg"), HasSubstr("NaN")));
-  EXPECT_THAT(ErrorOf([&] { JsonValue::Parse("{\"a\": [1, 2", "e.json"); }),
+  EXPECT_THAT(InputErrorMessage([&] { JsonValue::Parse("{\"a\": [1, 2", "e.json"); }),
               HasSubstr("e.json:1:"));
 }
 
@@ -85,7 +75,7 @@ TEST(JsonValue, RejectsGarbage) {
 }
 
 TEST(JsonValue, LoadNamesMissingFile) {
-  EXPECT_THAT(ErrorOf([] { JsonValue::Load("/nonexistent/dir/x.json"); }),
+  EXPECT_THAT(InputErrorMessage([] { JsonValue::Load("/nonexistent/dir/x.json"); }),
               AllOf(HasSubstr("/nonexistent/dir/x.json"), HasSubstr("no such file")));
 }
 
