@@ -9,7 +9,7 @@ packages=(
   libeigen3-dev
   libopencv-dev libopencv-contrib-dev
   libembree-dev libtbb-dev
-  libtinygltf-dev libstb-dev nlohmann-json3-dev
+  libtinygltf-dev libtinyobjloader-dev nlohmann-json3-dev
   libcli11-dev libspdlog-dev libfmt-dev
   libavcodec-dev libavformat-dev libavutil-dev libswscale-dev libx264-dev
   libzmq3-dev cppzmq-dev

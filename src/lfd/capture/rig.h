@@ -4,12 +4,14 @@
 // rig: the scene centre at the origin, y up, cameras on the +z side looking towards −z (as the
 // display frame: viewers at +z).
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "lfd/capture/camera.h"
+#include "lfd/geometry/region_of_interest.h"
 
 namespace lfd {
 
@@ -21,6 +23,8 @@ struct Rig {
   // Length unit of the world coordinates ("m", "cm" or "mm").
   std::string unit = "m";
   std::vector<Camera> cameras;
+  // The region of interest of the captured scene, in the rig's world frame (captures write it).
+  std::optional<RegionOfInterest> roi;
 
   double MillimetresPerUnit() const;
   void Check(const std::string& source) const;

@@ -86,7 +86,7 @@ Rig GeneratedRigFromJson(const std::string& name, const JsonValue& g) {
 }  // namespace
 
 Rig RigFromJson(const JsonValue& json) {
-  json.ExpectOnlyKeys({"name", "unit", "generate", "cameras"});
+  json.ExpectOnlyKeys({"name", "unit", "generate", "cameras", "roi"});
   const std::string name = json.Has("name") ? json.Get("name").AsString() : "rig";
   if (json.Has("generate") == json.Has("cameras")) {
     json.FailMessage("expected exactly one of \"generate\" or \"cameras\"");
@@ -105,6 +105,16 @@ Rig RigFromJson(const JsonValue& json) {
     rig.unit = unit.AsString();
     if (rig.unit != "m" && rig.unit != "cm" && rig.unit != "mm") unit.Fail("\"m\", \"cm\" or \"mm\"");
   }
+  if (json.Has("roi")) {
+    const JsonValue roi = json.Get("roi");
+    roi.ExpectOnlyKeys({"centre", "extents"});
+    const auto c = roi.Get("centre").AsDoubleArray<3>();
+    const auto e = roi.Get("extents").AsDoubleArray<3>();
+    for (size_t k = 0; k < 3; ++k) {
+      if (!(e[k] > 0.0)) roi.Get("extents").At(k).Fail("a positive size");
+    }
+    rig.roi = RegionOfInterest{Eigen::Vector3d(c[0], c[1], c[2]), Eigen::Vector3d(e[0], e[1], e[2])};
+  }
   rig.Check(json.source());
   return rig;
 }
@@ -122,7 +132,13 @@ nlohmann::json RigToJson(const Rig& rig) {
     j["t"] = {t.x(), t.y(), t.z()};
     cams.push_back(j);
   }
-  return {{"name", rig.name}, {"unit", rig.unit}, {"cameras", cams}};
+  nlohmann::json j = {{"name", rig.name}, {"unit", rig.unit}, {"cameras", cams}};
+  if (rig.roi) {
+    const auto& c = rig.roi->centre;
+    const auto& e = rig.roi->extents;
+    j["roi"] = {{"centre", {c.x(), c.y(), c.z()}}, {"extents", {e.x(), e.y(), e.z()}}};
+  }
+  return j;
 }
 
 Rig LoadRigFile(const std::filesystem::path& file) { return RigFromJson(JsonValue::Load(file)); }

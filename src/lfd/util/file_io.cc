@@ -29,6 +29,46 @@ std::string ReadTextFile(const std::filesystem::path& path) {
   return buffer.str();
 }
 
+StagingFolder::StagingFolder(std::filesystem::path target) : target_(std::move(target)) {
+  if (target_.filename().empty()) target_ = target_.parent_path();  // "out/" → "out"
+  std::error_code ec;
+  const std::filesystem::path parent = target_.has_parent_path() ? target_.parent_path() : ".";
+  std::filesystem::create_directories(parent, ec);
+  if (ec) ThrowInputError("{}: cannot create folder {}: {}", target_.string(), parent.string(), ec.message());
+  std::random_device rd;
+  staging_ = parent / fmt::format(".{}.tmp-{}-{:x}", target_.filename().string(), getpid(), rd());
+  std::filesystem::create_directory(staging_, ec);
+  if (ec) ThrowInputError("{}: cannot write there: {}", target_.string(), ec.message());
+}
+
+StagingFolder::~StagingFolder() {
+  if (!committed_) {
+    std::error_code ec;
+    std::filesystem::remove_all(staging_, ec);
+  }
+}
+
+void StagingFolder::Commit() {
+  std::error_code ec;
+  std::filesystem::path old;
+  if (std::filesystem::exists(target_, ec)) {
+    if (!std::filesystem::is_directory(target_, ec)) {
+      ThrowInputError("{}: exists and is not a folder", target_.string());
+    }
+    old = staging_.string() + ".old";
+    std::filesystem::rename(target_, old, ec);
+    if (ec) ThrowInputError("{}: cannot replace the folder: {}", target_.string(), ec.message());
+  }
+  std::filesystem::rename(staging_, target_, ec);
+  if (ec) {
+    const std::string reason = ec.message();
+    if (!old.empty()) std::filesystem::rename(old, target_, ec);
+    ThrowInputError("{}: cannot move the finished output into place: {}", target_.string(), reason);
+  }
+  committed_ = true;
+  if (!old.empty()) std::filesystem::remove_all(old, ec);
+}
+
 bool LooksLikeFilePath(const std::string& argument) {
   std::error_code ec;
   return argument.find('/') != std::string::npos || argument.ends_with(".json") ||

@@ -18,6 +18,25 @@ std::string ReadTextFile(const std::filesystem::path& path);
 // folders. Throws InputError naming the file when it cannot be written.
 void WriteFileAtomic(const std::filesystem::path& path, std::string_view contents);
 
+// A folder written in full or not at all: files go into a hidden staging folder beside
+// `target`, and Commit() renames it to `target` (replacing an older one). If Commit() is
+// never reached (an error), the staging folder is removed and `target` is untouched.
+class StagingFolder {
+ public:
+  explicit StagingFolder(std::filesystem::path target);
+  ~StagingFolder();
+  StagingFolder(const StagingFolder&) = delete;
+  StagingFolder& operator=(const StagingFolder&) = delete;
+
+  const std::filesystem::path& path() const { return staging_; }  // write here
+  const std::filesystem::path& target() const { return target_; }
+  void Commit();
+
+ private:
+  std::filesystem::path target_, staging_;
+  bool committed_ = false;
+};
+
 // True when `argument` should be read as a file path rather than a preset name: it contains
 // a '/', ends in ".json", or names an existing file.
 bool LooksLikeFilePath(const std::string& argument);

@@ -1,0 +1,186 @@
+#include "lfd/scene/builtin_scenes.h"
+
+#include <cmath>
+
+#include "lfd/scene/mesh_builders.h"
+#include "lfd/scene/procedural_textures.h"
+#include "lfd/util/error.h"
+
+namespace lfd {
+namespace {
+
+using V3 = Eigen::Vector3d;
+using C3 = Eigen::Vector3f;
+
+int AddTexture(Scene& s, Texture t) {
+  s.textures.push_back(std::move(t));
+  return static_cast<int>(s.textures.size()) - 1;
+}
+
+void Add(Scene& s, Mesh m, int texture, int object_id, const Motion& motion = {},
+         const C3& colour = C3::Ones()) {
+  m.texture = texture;
+  m.object_id = object_id;
+  m.motion = motion;
+  m.colour = colour;
+  s.meshes.push_back(std::move(m));
+}
+
+Motion Sway(double ax, double ay, double period, double phase) {
+  Motion m;
+  m.amplitude = V3(ax, ay, 0);
+  m.period_frames = period;
+  m.phase = phase;
+  return m;
+}
+
+Scene DefaultScene() {
+  Scene s;
+  s.name = "default";
+  s.viewpoint = V3(0, 1.2, 0);
+  s.roi.centre = V3(0, 1.6, -6.75);
+  s.roi.extents = V3(9.0, 4.5, 10.5);
+  s.behind_screen_fraction = 0.1;
+  const int ground = AddTexture(s, MakeNoiseTexture("ground", 512, C3(0.25f, 0.35f, 0.15f),
+                                                    C3(0.75f, 0.7f, 0.45f), 11, 16, 5));
+  const int marble = AddTexture(s, MakeNoiseTexture("marble", 256, C3(0.2f, 0.2f, 0.5f),
+                                                    C3(0.95f, 0.9f, 0.8f), 12, 6, 5));
+  const int checker = AddTexture(s, MakeCheckerTexture("checker", 256, 8, C3(0.9f, 0.85f, 0.2f),
+                                                       C3(0.6f, 0.1f, 0.1f), 13));
+  const int bark = AddTexture(s, MakeNoiseTexture("bark", 256, C3(0.3f, 0.15f, 0.05f),
+                                                  C3(0.8f, 0.6f, 0.3f), 14, 12, 4));
+  Add(s, MakeQuad("ground", V3(0, 0, -7.0), V3(9, 0, 0), V3(0, 0, -7.5), 18, 15), ground, 0);
+  // Objects from 1.5 m to 12 m in front of the viewpoint, spread left and right.
+  struct Placed {
+    double x, z, size;
+    int kind;  // 0 sphere, 1 box, 2 cylinder, 3 glider (flat box)
+  };
+  const Placed placed[] = {{-0.5, -1.5, 0.35, 0}, {0.7, -2.3, 0.45, 1}, {-1.4, -3.2, 0.5, 2},
+                           {1.6, -4.0, 0.6, 0},  {-0.2, -5.0, 0.7, 3}, {-2.6, -6.0, 0.8, 1},
+                           {2.6, -6.8, 0.7, 2},  {0.5, -7.8, 0.9, 0},  {-1.8, -9.0, 1.0, 3},
+                           {2.0, -10.0, 1.1, 1}, {-0.6, -11.0, 1.0, 2}, {1.0, -12.0, 1.2, 0}};
+  int id = 1;
+  for (const Placed& p : placed) {
+    const Motion motion = Sway(0.08 * p.size, 0.05 * p.size, 40 + 7 * id, 0.7 * id);
+    const std::string name = "object" + std::to_string(id);
+    switch (p.kind) {
+      case 0:
+        Add(s, MakeSphere(name, V3(p.x, 0.3 + p.size, p.z), p.size, 96, 48, 2), marble, id, motion);
+        break;
+      case 1:
+        Add(s, MakeBox(name, V3(p.x, 0.5 * p.size + 0.05, p.z), V3(p.size, p.size, p.size), 1), checker, id, motion);
+        break;
+      case 2:
+        Add(s, MakeCylinder(name, V3(p.x, 0, p.z), 0.35 * p.size, 2.2 * p.size, 96, 2), bark, id, motion);
+        break;
+      default:  // a "sunglider": a wide thin wing hovering above the ground
+        Add(s, MakeBox(name, V3(p.x, 1.4 + p.size, p.z), V3(2.4 * p.size, 0.12 * p.size, 0.9 * p.size), 2),
+            checker, id, motion, C3(0.9f, 1.0f, 1.0f));
+        break;
+    }
+    ++id;
+  }
+  return s;
+}
+
+Scene TowersScene() {
+  Scene s;
+  s.name = "towers";
+  s.viewpoint = V3(0, 1.4, 0);
+  s.roi.centre = V3(0, 2.0, -5.85);
+  s.roi.extents = V3(7.0, 4.5, 7.7);
+  s.behind_screen_fraction = 0.1;
+  const int ground = AddTexture(s, MakeCheckerTexture("tiles", 512, 16, C3(0.75f, 0.75f, 0.7f),
+                                                      C3(0.3f, 0.3f, 0.35f), 21));
+  const int stone = AddTexture(s, MakeNoiseTexture("stone", 256, C3(0.35f, 0.3f, 0.3f),
+                                                   C3(0.9f, 0.8f, 0.65f), 22, 10, 5));
+  const int glass = AddTexture(s, MakeCheckerTexture("windows", 256, 12, C3(0.2f, 0.4f, 0.7f),
+                                                     C3(0.85f, 0.9f, 0.95f), 23, 0.3f));
+  Add(s, MakeQuad("ground", V3(0, 0, -6.0), V3(7, 0, 0), V3(0, 0, -5.0), 14, 10), ground, 0);
+  int id = 1;
+  for (int row = 0; row < 4; ++row) {
+    for (int col = 0; col < 4; ++col) {
+      const double z = -2.0 - row * 2.5;
+      const double x = -2.7 + col * 1.8 + (row % 2) * 0.6;
+      const double h = 0.8 + 0.45 * ((row * 7 + col * 3) % 5);
+      const Motion motion = Sway(0.0, 0.06 * h, 30 + 5 * id, 0.9 * id);
+      const std::string name = "tower" + std::to_string(id);
+      if ((row + col) % 2 == 0) {
+        Add(s, MakeBox(name, V3(x, 0.5 * h, z), V3(0.6, h, 0.6), 2), glass, id, motion);
+      } else {
+        Add(s, MakeCylinder(name, V3(x, 0, z), 0.32, h, 48, 2), stone, id, motion);
+      }
+      ++id;
+    }
+  }
+  return s;
+}
+
+// World z of the `layers` planes, front to back.
+const double kLayerDepths[] = {0.25, 0.0, -0.2, -0.4};
+
+Scene LayersScene() {
+  Scene s;
+  s.name = "layers";
+  s.viewpoint = V3(0, 0, 2.0);
+  s.roi.centre = V3(0, 0, 0);
+  s.roi.extents = V3(1.6, 0.9, 0.8);
+  s.behind_screen_fraction = 0.0;  // the z = 0 plane lies exactly on the screen
+  s.lighting.direction_to_light = V3(0, 0, 1);  // planes face the light: uniform shading
+  const int tex[4] = {
+      AddTexture(s, MakeCheckerTexture("front", 256, 8, C3(0.95f, 0.5f, 0.2f), C3(0.2f, 0.1f, 0.05f), 31)),
+      AddTexture(s, MakeCheckerTexture("screen", 256, 8, C3(0.9f, 0.9f, 0.9f), C3(0.1f, 0.1f, 0.1f), 32)),
+      AddTexture(s, MakeCheckerTexture("middle", 256, 8, C3(0.3f, 0.8f, 0.3f), C3(0.05f, 0.2f, 0.05f), 33)),
+      AddTexture(s, MakeCheckerTexture("back", 256, 8, C3(0.3f, 0.5f, 0.95f), C3(0.05f, 0.1f, 0.3f), 34))};
+  // Each plane shows part of itself: the back wall fills the view, the others are strips.
+  const V3 centre[4] = {V3(-0.5, 0.1, kLayerDepths[0]), V3(0.0, -0.05, kLayerDepths[1]),
+                        V3(0.45, 0.05, kLayerDepths[2]), V3(0, 0, kLayerDepths[3])};
+  const V3 half_u[4] = {V3(0.18, 0, 0), V3(0.2, 0, 0), V3(0.25, 0, 0), V3(1.3, 0, 0)};
+  const V3 half_v[4] = {V3(0, 0.25, 0), V3(0, 0.3, 0), V3(0, 0.35, 0), V3(0, 0.75, 0)};
+  const char* names[4] = {"front", "screen", "middle", "back"};
+  for (int i = 0; i < 4; ++i) {
+    const double scale = half_u[i].x() * 10;  // checker squares of 0.05 m … 0.13 m
+    Add(s, MakeQuad(names[i], centre[i], half_u[i], half_v[i], scale / 2, scale * half_v[i].y() / half_u[i].x() / 2),
+        tex[i], i + 1);
+  }
+  return s;
+}
+
+Scene ScreenScene() {
+  Scene s;
+  s.name = "screen";
+  s.viewpoint = V3(0, 0, 2.0);
+  s.roi.centre = V3(0, 0, 0);
+  s.roi.extents = V3(1.6, 0.9, 0.2);
+  s.behind_screen_fraction = 0.0;
+  s.lighting.direction_to_light = V3(0, 0, 1);
+  // 64×36 texels over the plane: on lfd72 a texel is ~25 mm, many module pixels wide.
+  const int t = AddTexture(s, MakeCoarseTexture("coarse", 64, 36, 41));
+  Add(s, MakeQuad("plane", V3(0, 0, 0), V3(0.8, 0, 0), V3(0, 0.45, 0)), t, 1);
+  return s;
+}
+
+}  // namespace
+
+std::vector<std::string> BuiltinSceneNames() { return {"default", "layers", "screen", "towers"}; }
+
+bool IsBuiltinScene(const std::string& name) {
+  for (const auto& n : BuiltinSceneNames()) {
+    if (n == name) return true;
+  }
+  return false;
+}
+
+Scene MakeBuiltinScene(const std::string& name) {
+  if (name == "default") return DefaultScene();
+  if (name == "towers") return TowersScene();
+  if (name == "layers") return LayersScene();
+  if (name == "screen") return ScreenScene();
+  ThrowInputError("unknown scene \"{}\" (expected a scene JSON file, a .gltf/.glb/.obj model, or "
+                  "one of: default, layers, screen, towers)",
+                  name);
+}
+
+std::vector<double> LayersPlaneDepths() { return {std::begin(kLayerDepths), std::end(kLayerDepths)}; }
+
+}  // namespace lfd

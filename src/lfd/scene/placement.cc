@@ -1,0 +1,15 @@
+#include "lfd/scene/placement.h"
+
+#include <algorithm>
+
+namespace lfd {
+
+Sim3d DisplayFromWorld(const Scene& scene, const Display& display) {
+  const Eigen::Vector3d& e = scene.roi.extents;
+  const double scale = std::min({display.screen_width_mm() / e.x(), display.screen_height_mm() / e.y(),
+                                 display.depth_budget_mm() / e.z()});
+  const Eigen::Vector3d target(0.0, 0.0, -scene.behind_screen_fraction * display.comfortable_back_mm());
+  return Sim3d(scale, Eigen::Quaterniond::Identity(), target - scale * scene.roi.centre);
+}
+
+}  // namespace lfd

@@ -1,0 +1,54 @@
+#pragma once
+// The Embree ray tracer: exact, deterministic ground truth for cameras, display modules and
+// eyes. The scene is baked into one frame (the world for camera captures, the display for
+// module and eye renders) at one animation frame, so rays need no transform and the depth of
+// a hit is read directly in that frame.
+//
+// Determinism: Embree builds the BVH with one thread (a fixed structure whatever --threads
+// says), every ray is traced and shaded on its own, and hit distances are refined in double
+// precision against the hit triangle's plane, so renders are bit-identical across runs and
+// thread counts.
+
+#include <cstdint>
+#include <limits>
+#include <memory>
+
+#include <Eigen/Core>
+
+#include "lfd/geometry/ray.h"
+#include "lfd/geometry/rigid3.h"
+#include "lfd/scene/scene.h"
+
+namespace lfd {
+
+struct Hit {
+  Eigen::Vector3f colour = Eigen::Vector3f::Zero();  // shaded, in [0, 1]; background on a miss
+  double distance = std::numeric_limits<double>::infinity();  // along the unit ray direction
+  Eigen::Vector3d point = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  int object_id = -1;  // −1 on a miss
+  bool hit() const { return object_id >= 0; }
+};
+
+class RayTracer {
+ public:
+  // Bakes `scene` at animation `frame` into the frame given by frame_from_world (e.g. the
+  // display: DisplayFromWorld). Throws InputError on an invalid scene.
+  RayTracer(const Scene& scene, const Sim3d& frame_from_world, int frame = 0);
+  ~RayTracer();
+  RayTracer(const RayTracer&) = delete;
+  RayTracer& operator=(const RayTracer&) = delete;
+
+  // Traces n rays (unit directions, in the tracer's frame) in packets of 8. Thread-safe.
+  void Trace(const Ray* rays, int n, Hit* hits) const;
+  Hit Trace(const Ray& ray) const;
+
+  const Sim3d& frame_from_world() const { return frame_from_world_; }
+  size_t triangle_count() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  Sim3d frame_from_world_;
+};
+
+}  // namespace lfd

@@ -1,0 +1,175 @@
+#include "lfd/scene/ray_tracer.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "lfd/capture/rig.h"
+#include "lfd/display/display_geometry.h"
+#include "lfd/display/display_json.h"
+#include "lfd/scene/builtin_scenes.h"
+#include "lfd/scene/placement.h"
+#include "lfd/scene/renderers.h"
+#include "lfd/util/error.h"
+#include "lfd/util/parallel.h"
+
+namespace lfd {
+namespace {
+
+TEST(RayTracer, LayersDepthEqualsAnalyticPlaneDepth) {
+  const Display display = LoadDisplayPreset("lfd72");
+  const Scene scene = MakeBuiltinScene("layers");
+  const Sim3d display_from_world = DisplayFromWorld(scene, display);
+  const RayTracer tracer(scene, display_from_world);
+  const std::vector<double> planes = LayersPlaneDepths();
+  int hits_per_plane[4] = {0, 0, 0, 0};
+  for (int module : {0, 23, 36, 71}) {
+    const ModuleProjection& m = display.module(module);
+    for (int v = 0; v < m.height(); v += 3) {
+      for (int u = 0; u < m.width(); u += 3) {
+        const auto ray = RenderingRayOfPixel(display, module, Eigen::Vector2d(u + 0.5, v + 0.5));
+        if (!ray) continue;
+        const Hit hit = tracer.Trace(*ray);
+        ASSERT_TRUE(hit.hit()) << "module " << module << " pixel " << u << "," << v;
+        const int plane = hit.object_id - 1;
+        ASSERT_GE(plane, 0);
+        ASSERT_LT(plane, 4);
+        const double expected = (display_from_world * Eigen::Vector3d(0, 0, planes[plane])).z();
+        ASSERT_NEAR(hit.point.z(), expected, 1e-4) << "module " << module << " pixel " << u << "," << v;
+        ++hits_per_plane[plane];
+      }
+    }
+  }
+  for (int p = 0; p < 4; ++p) EXPECT_GT(hits_per_plane[p], 100) << "plane " << p << " must be seen";
+  // The plane at world z = 0 is exactly on the screen.
+  EXPECT_NEAR((display_from_world * Eigen::Vector3d(0, 0, 0)).z(), 0.0, 1e-12);
+}
+
+TEST(RayTracer, ScreenPlanePointLooksTheSameFromEveryModule) {
+  const Display display = LoadDisplayPreset("lfd72");
+  const Scene scene = MakeBuiltinScene("layers");
+  const RayTracer tracer(scene, DisplayFromWorld(scene, display));
+  const double w = display.screen_width_mm();
+  for (const Eigen::Vector3d& s : {Eigen::Vector3d(10.0, 20.0, 0.0), Eigen::Vector3d(-150.0, -200.0, 0.0),
+                                  Eigen::Vector3d(170.0, 180.0, 0.0)}) {
+    int modules_seen = 0;
+    Eigen::Vector3f colour = Eigen::Vector3f::Zero();
+    for (int module = 0; module < display.num_modules(); ++module) {
+      for (int fold = -1; fold <= 1; ++fold) {
+        const auto pixel = display.module(module).Project(Eigen::Vector3d(UnfoldX(s.x(), fold, w), s.y(), 0));
+        if (!pixel || !display.module(module).InViewport(*pixel)) continue;
+        const auto ray = RenderingRayOfPixel(display, module, *pixel);
+        ASSERT_TRUE(ray.has_value());
+        const Hit hit = tracer.Trace(*ray);
+        ASSERT_EQ(hit.object_id, 2) << "the screen-plane layer";
+        EXPECT_LT((hit.point - s).norm(), 1e-3) << "module " << module;
+        if (modules_seen++ == 0) colour = hit.colour;
+        EXPECT_LT((hit.colour - colour).norm(), 1e-3) << "module " << module;  // < ¼ of an 8-bit level
+      }
+    }
+    EXPECT_GT(modules_seen, 40);
+  }
+}
+
+TEST(RayTracer, CameraViewOfQuadMatchesAnalyticProjection) {
+  const Scene scene = MakeBuiltinScene("screen");
+  const RayTracer tracer(scene, Sim3d());
+  Camera cam;
+  cam.width = 320;
+  cam.height = 200;
+  cam.K = IntrinsicsFromFov(cam.width, cam.height, 60.0);
+  cam.K(0, 2) += 3.3;  // an off-centre principal point
+  cam.camera_from_world = LookAt(Eigen::Vector3d(0.6, 0.25, 1.5), Eigen::Vector3d(0.1, 0, 0));
+  const RenderedImage image = RenderCamera(tracer, cam);
+  // The quad's corners (world), projected.
+  const Eigen::Vector3d corners[4] = {{-0.8, 0.45, 0}, {0.8, 0.45, 0}, {0.8, -0.45, 0}, {-0.8, -0.45, 0}};
+  Eigen::Vector2d p[4];
+  for (int i = 0; i < 4; ++i) p[i] = *cam.Project(corners[i]);
+  auto edge_distance = [&](const Eigen::Vector2d& q) {
+    double best = 1e9;
+    for (int i = 0; i < 4; ++i) {
+      const Eigen::Vector2d a = p[i], b = p[(i + 1) % 4];
+      const double t = std::clamp((q - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+      best = std::min(best, (a + t * (b - a) - q).norm());
+    }
+    return best;
+  };
+  auto inside = [&](const Eigen::Vector2d& q) {
+    int sign = 0;
+    for (int i = 0; i < 4; ++i) {
+      const Eigen::Vector2d a = p[i], b = p[(i + 1) % 4];
+      const double cross = (b - a).x() * (q - a).y() - (b - a).y() * (q - a).x();
+      const int s = cross > 0 ? 1 : -1;
+      if (sign != 0 && s != sign) return false;
+      sign = s;
+    }
+    return true;
+  };
+  int covered = 0, mismatches_far_from_edges = 0;
+  for (int v = 0; v < cam.height; ++v) {
+    for (int u = 0; u < cam.width; ++u) {
+      const Eigen::Vector2d centre(u + 0.5, v + 0.5);
+      const bool rendered = std::isfinite(image.depth.at<float>(v, u));
+      covered += rendered;
+      if (rendered != inside(centre) && edge_distance(centre) > 0.5) ++mismatches_far_from_edges;
+    }
+  }
+  EXPECT_GT(covered, 5000);
+  EXPECT_EQ(mismatches_far_from_edges, 0);
+}
+
+TEST(RayTracer, RenderIsBitIdenticalAcrossRunsAndThreadCounts) {
+  const Display display = LoadDisplayPreset("lfd72");
+  const Scene scene = MakeBuiltinScene("default");
+  auto render = [&](int threads) {
+    SetNumThreads(threads);
+    const RayTracer tracer(scene, DisplayFromWorld(scene, display));
+    return RenderModule(tracer, display, 40);
+  };
+  const RenderedImage a = render(1), b = render(2), c = render(2);
+  SetNumThreads(0);
+  for (const RenderedImage* other : {&b, &c}) {
+    ASSERT_EQ(std::memcmp(a.colour.data, other->colour.data, a.colour.total() * a.colour.elemSize()), 0);
+    ASSERT_EQ(std::memcmp(a.depth.data, other->depth.data, a.depth.total() * a.depth.elemSize()), 0);
+  }
+  // The image is not trivial: it shows several colours and depths.
+  double lo, hi;
+  cv::minMaxLoc(a.depth, &lo, &hi, nullptr, nullptr, cv::Mat(a.depth == a.depth));
+  EXPECT_LT(lo, hi);
+}
+
+TEST(RayTracer, MissesReturnBackgroundAndInfiniteDepth) {
+  const Scene scene = MakeBuiltinScene("screen");
+  const RayTracer tracer(scene, Sim3d());
+  const Hit miss = tracer.Trace(Ray{Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(0, 0, 1)});
+  EXPECT_FALSE(miss.hit());
+  EXPECT_TRUE(std::isinf(miss.distance));
+  EXPECT_EQ(miss.colour, scene.background);
+  const Hit hit = tracer.Trace(Ray{Eigen::Vector3d(0.1, 0.1, 1), Eigen::Vector3d(0, 0, -1)});
+  EXPECT_TRUE(hit.hit());
+  EXPECT_NEAR(hit.distance, 1.0, 1e-9);
+}
+
+TEST(BuiltinScenes, DefaultAndTowersHaveTheirDepths) {
+  const Scene d = MakeBuiltinScene("default");
+  EXPECT_NEAR(d.roi.extents.z(), 10.5, 1.0);  // "about 10 m deep" (Sungliders: 10.2 m)
+  const Scene t = MakeBuiltinScene("towers");
+  EXPECT_NEAR(t.roi.extents.z(), 7.7, 1e-9);  // Zenith: 7.7 m
+  // Objects from about 1.5 m to 12 m in front of the default viewpoint.
+  double nearest = 1e9, farthest = 0;
+  for (const Mesh& m : d.meshes) {
+    if (m.object_id == 0) continue;  // the ground
+    for (const auto& p : m.positions) {
+      const double dz = d.viewpoint.z() - p.z();
+      nearest = std::min(nearest, dz);
+      farthest = std::max(farthest, dz);
+    }
+  }
+  EXPECT_NEAR(nearest, 1.5, 0.5);
+  EXPECT_NEAR(farthest, 12.0, 1.5);
+  EXPECT_GT(d.TriangleCount(), 30000u);  // the benchmark scene: about 40k triangles
+  EXPECT_THROW(MakeBuiltinScene("nope"), InputError);
+}
+
+}  // namespace
+}  // namespace lfd

@@ -1,0 +1,112 @@
+#include "lfd/scene/render_outputs.h"
+
+#include <fmt/format.h>
+
+#include "lfd/capture/rig_json.h"
+#include "lfd/scene/placement.h"
+#include "lfd/scene/ray_tracer.h"
+#include "lfd/scene/renderers.h"
+#include "lfd/util/error.h"
+#include "lfd/util/file_io.h"
+#include "lfd/util/image_io.h"
+#include "lfd/util/json.h"
+#include "lfd/util/log.h"
+#include "lfd/util/progress.h"
+
+namespace lfd {
+namespace {
+
+nlohmann::json Sim3ToJson(const Sim3d& s) {
+  const auto& q = s.rotation;
+  const auto& t = s.translation;
+  return {{"scale", s.scale}, {"rotation_wxyz", {q.w(), q.x(), q.y(), q.z()}}, {"translation", {t.x(), t.y(), t.z()}}};
+}
+
+}  // namespace
+
+Rig PlaceRigInScene(const Rig& rig, const Scene& scene) {
+  LFD_REQUIRE(rig.unit == "m", "rig {}: captures of scenes need a rig in metres, got unit \"{}\"", rig.name,
+              rig.unit);
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const Camera& c : rig.cameras) centroid += c.Centre();
+  centroid /= static_cast<double>(rig.cameras.size());
+  const Eigen::Vector3d shift = scene.viewpoint - centroid;
+  Rig placed = rig;
+  for (Camera& c : placed.cameras) {
+    // x_cam = R·(x_world − shift) + t
+    c.camera_from_world.translation -= c.camera_from_world.rotation * shift;
+  }
+  placed.roi = scene.roi;
+  return placed;
+}
+
+void WriteRigCapture(const Scene& scene, const Rig& placed_rig, int frames, const std::filesystem::path& out) {
+  LFD_REQUIRE(frames >= 1 && frames <= 100000, "--frames: expected 1…100000, got {}", frames);
+  StagingFolder staging(out);
+  ProgressReporter progress("render-rig", static_cast<int64_t>(frames) * placed_rig.cameras.size());
+  nlohmann::json names = nlohmann::json::array();
+  for (const Camera& c : placed_rig.cameras) names.push_back(c.name);
+  for (int f = 0; f < frames; ++f) {
+    const RayTracer tracer(scene, Sim3d(), f);
+    const std::filesystem::path folder = staging.path() / "frames" / fmt::format("{:06d}", f);
+    for (const Camera& camera : placed_rig.cameras) {
+      const RenderedImage image = RenderCamera(tracer, camera);
+      WritePng(folder / (camera.name + ".png"), image.colour);
+      WritePfm(folder / (camera.name + ".depth.pfm"), image.depth);
+      progress.Advance();
+    }
+  }
+  WriteRigFile(placed_rig, staging.path() / "rig.json");
+  WriteJsonFile(staging.path() / "capture.json",
+                {{"format", "lfd-capture"},
+                 {"version", 1},
+                 {"scene", scene.name},
+                 {"frames", frames},
+                 {"cameras", names},
+                 {"rig", "rig.json"},
+                 {"colour", "frames/{frame:06d}/{camera}.png"},
+                 {"depth", "frames/{frame:06d}/{camera}.depth.pfm"},
+                 {"depth_unit", "camera-frame z in the rig's world unit (m); +inf where nothing was hit"}});
+  progress.Done();
+  staging.Commit();
+}
+
+void WriteDisplayRender(const Scene& scene, const Display& display, int first, int last,
+                        const std::filesystem::path& out) {
+  LFD_REQUIRE(first >= 0 && last <= display.num_modules() && first < last,
+              "--modules {}:{}: expected a range within 0:{} (display {} has {} modules)", first, last,
+              display.num_modules(), display.name(), display.num_modules());
+  const Sim3d display_from_world = DisplayFromWorld(scene, display);
+  const RayTracer tracer(scene, display_from_world, 0);
+  StagingFolder staging(out);
+  ProgressReporter progress("render-display", last - first);
+  for (int m = first; m < last; ++m) {
+    const RenderedImage image = RenderModule(tracer, display, m);
+    WritePng(staging.path() / fmt::format("module_{:03d}.png", m), image.colour);
+    WritePfm(staging.path() / fmt::format("module_{:03d}.depth.pfm", m), image.depth);
+    progress.Advance();
+  }
+  WriteJsonFile(staging.path() / "render.json",
+                {{"format", "lfd-display-render"},
+                 {"version", 1},
+                 {"scene", scene.name},
+                 {"display", display.name()},
+                 {"modules", {first, last}},
+                 {"display_from_world", Sim3ToJson(display_from_world)},
+                 {"colour", "module_{module:03d}.png"},
+                 {"depth", "module_{module:03d}.depth.pfm"},
+                 {"depth_unit", "display-space z in mm; +inf where nothing was hit; NaN where the "
+                                "module pixel's light misses the screen"}});
+  progress.Done();
+  staging.Commit();
+}
+
+void WriteEyeView(const Scene& scene, const Display& display, const Eigen::Vector3d& eye, int width,
+                  int height, const std::filesystem::path& png, const std::filesystem::path& depth_out) {
+  const RayTracer tracer(scene, DisplayFromWorld(scene, display), 0);
+  const RenderedImage image = RenderView(tracer, display, eye, width, height);
+  WritePng(png, image.colour);
+  if (!depth_out.empty()) WritePfm(depth_out, image.depth);
+}
+
+}  // namespace lfd

@@ -1,0 +1,35 @@
+#pragma once
+// The renders `lfd scene` writes (formats in docs/formats.md): rig captures (a capture
+// folder later issues read, as they will read captures from real cameras), display module
+// images, and eye views. Folders are written to a staging folder and renamed when complete.
+
+#include <filesystem>
+
+#include <Eigen/Core>
+
+#include "lfd/capture/rig.h"
+#include "lfd/display/display.h"
+#include "lfd/scene/scene.h"
+
+namespace lfd {
+
+// The rig moved into the scene: the centroid of its camera centres goes to the scene's
+// viewpoint; the scene's region of interest is attached.
+Rig PlaceRigInScene(const Rig& rig, const Scene& scene);
+
+// Renders every camera of `placed_rig` over `frames` frames (the scene's objects move along
+// their motion paths) into `out`: capture.json, rig.json, frames/NNNNNN/<camera>.png and
+// <camera>.depth.pfm.
+void WriteRigCapture(const Scene& scene, const Rig& placed_rig, int frames, const std::filesystem::path& out);
+
+// Renders modules [first, last) of `display` along their rendering rays into `out`:
+// render.json, module_NNN.png and module_NNN.depth.pfm. One module is held in memory at a time.
+void WriteDisplayRender(const Scene& scene, const Display& display, int first, int last,
+                        const std::filesystem::path& out);
+
+// A pinhole view from `eye` (display mm) through the screen, written as PNG (and the depth
+// as PFM when depth_out is not empty).
+void WriteEyeView(const Scene& scene, const Display& display, const Eigen::Vector3d& eye, int width,
+                  int height, const std::filesystem::path& png, const std::filesystem::path& depth_out);
+
+}  // namespace lfd

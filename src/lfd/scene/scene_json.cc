@@ -1,0 +1,141 @@
+#include "lfd/scene/scene_json.h"
+
+#include "lfd/geometry/rigid3.h"
+#include "lfd/scene/builtin_scenes.h"
+#include "lfd/scene/model_loading.h"
+#include "lfd/util/error.h"
+
+namespace lfd {
+namespace {
+
+Eigen::Vector3d Vec3(const JsonValue& j) {
+  const auto a = j.AsDoubleArray<3>();
+  return {a[0], a[1], a[2]};
+}
+
+}  // namespace
+
+void FitRegionOfInterest(Scene& scene) {
+  const Eigen::AlignedBox3d box = scene.Bounds();
+  scene.roi.centre = box.center();
+  scene.roi.extents = box.sizes().cwiseMax(1e-3 * box.sizes().maxCoeff());
+  scene.viewpoint = scene.roi.centre + Eigen::Vector3d(0, 0, 1.5 * scene.roi.extents.maxCoeff());
+}
+
+Scene SceneFromJson(const JsonValue& json, const std::filesystem::path& base_folder) {
+  json.ExpectOnlyKeys({"name", "models", "roi", "lighting", "background", "viewpoint",
+                       "behind_screen_fraction"});
+  Scene scene;
+  scene.name = json.Has("name") ? json.Get("name").AsString() : "scene";
+  const JsonValue models = json.Get("models");
+  if (models.Size() == 0) models.Fail("a list of at least one model");
+  for (size_t i = 0; i < models.Size(); ++i) {
+    const JsonValue m = models.At(i);
+    m.ExpectOnlyKeys({"file", "translation", "rotation_deg", "scale", "motion"});
+    const std::filesystem::path file = base_folder / m.Get("file").AsString();
+    Eigen::Affine3d world_from_model = Eigen::Affine3d::Identity();
+    if (m.Has("translation")) world_from_model.translate(Vec3(m.Get("translation")));
+    if (m.Has("rotation_deg")) {
+      const Eigen::Vector3d r = Vec3(m.Get("rotation_deg"));
+      world_from_model.rotate(RotationFromYawPitchRollDeg(r.x(), r.y(), r.z()));
+    }
+    if (m.Has("scale")) world_from_model.scale(m.Get("scale").AsPositive());
+    const size_t first = scene.meshes.size();
+    try {
+      LoadModel(file, world_from_model, static_cast<int>(i), scene);
+    } catch (const InputError& e) {
+      ThrowInputError("{}: {}.file: {}", json.source(), m.path(), e.what());
+    }
+    if (m.Has("motion")) {
+      const JsonValue motion = m.Get("motion");
+      motion.ExpectOnlyKeys({"amplitude", "period_frames", "phase"});
+      Motion mo;
+      mo.amplitude = Vec3(motion.Get("amplitude"));
+      if (motion.Has("period_frames")) mo.period_frames = motion.Get("period_frames").AsPositive();
+      if (motion.Has("phase")) mo.phase = motion.Get("phase").AsDouble();
+      for (size_t k = first; k < scene.meshes.size(); ++k) scene.meshes[k].motion = mo;
+    }
+  }
+  FitRegionOfInterest(scene);
+  if (json.Has("roi")) {
+    const JsonValue roi = json.Get("roi");
+    roi.ExpectOnlyKeys({"centre", "extents"});
+    scene.roi.centre = Vec3(roi.Get("centre"));
+    scene.roi.extents = Vec3(roi.Get("extents"));
+    for (size_t k = 0; k < 3; ++k) {
+      if (!(scene.roi.extents[static_cast<Eigen::Index>(k)] > 0)) roi.Get("extents").At(k).Fail("a positive size");
+    }
+    scene.viewpoint = scene.roi.centre + Eigen::Vector3d(0, 0, 1.5 * scene.roi.extents.maxCoeff());
+  }
+  if (json.Has("viewpoint")) scene.viewpoint = Vec3(json.Get("viewpoint"));
+  if (json.Has("lighting")) {
+    const JsonValue l = json.Get("lighting");
+    l.ExpectOnlyKeys({"direction", "ambient", "diffuse"});
+    if (l.Has("direction")) {
+      const Eigen::Vector3d d = Vec3(l.Get("direction"));
+      if (d.norm() == 0.0) l.Get("direction").Fail("a non-zero direction");
+      scene.lighting.direction_to_light = d.normalized();
+    }
+    if (l.Has("ambient")) scene.lighting.ambient = l.Get("ambient").AsNonNegative();
+    if (l.Has("diffuse")) scene.lighting.diffuse = l.Get("diffuse").AsNonNegative();
+  }
+  if (json.Has("background")) {
+    const Eigen::Vector3d b = Vec3(json.Get("background"));
+    if (b.minCoeff() < 0 || b.maxCoeff() > 1) json.Get("background").Fail("an RGB colour in [0, 1]");
+    scene.background = b.cast<float>();
+  }
+  if (json.Has("behind_screen_fraction")) {
+    const JsonValue f = json.Get("behind_screen_fraction");
+    scene.behind_screen_fraction = f.AsDouble();
+    if (scene.behind_screen_fraction < 0 || scene.behind_screen_fraction > 1) f.Fail("a number in [0, 1]");
+  }
+  scene.Check(json.source());
+  return scene;
+}
+
+Scene LoadSceneFile(const std::filesystem::path& file) {
+  return SceneFromJson(JsonValue::Load(file), file.parent_path());
+}
+
+Scene LoadScene(const std::string& name_or_file) {
+  if (IsBuiltinScene(name_or_file)) return MakeBuiltinScene(name_or_file);
+  const std::filesystem::path path(name_or_file);
+  if (IsModelFile(path)) {
+    Scene scene;
+    scene.name = path.stem().string();
+    LoadModel(path, Eigen::Affine3d::Identity(), 0, scene);
+    FitRegionOfInterest(scene);
+    scene.Check(name_or_file);
+    return scene;
+  }
+  if (path.extension() == ".json" || name_or_file.find('/') != std::string::npos) return LoadSceneFile(path);
+  return MakeBuiltinScene(name_or_file);  // throws, listing the built-in names
+}
+
+nlohmann::json SceneSummaryJson(const Scene& scene) {
+  const Eigen::AlignedBox3d b = scene.Bounds();
+  auto v = [](const Eigen::Vector3d& p) { return nlohmann::json{p.x(), p.y(), p.z()}; };
+  return {{"name", scene.name},
+          {"meshes", scene.meshes.size()},
+          {"triangles", scene.TriangleCount()},
+          {"textures", scene.textures.size()},
+          {"bounds", {{"min", v(b.min())}, {"max", v(b.max())}}},
+          {"roi", {{"centre", v(scene.roi.centre)}, {"extents", v(scene.roi.extents)}}},
+          {"viewpoint", v(scene.viewpoint)},
+          {"unit", "m"}};
+}
+
+std::string SceneSummaryText(const Scene& scene) {
+  const Eigen::AlignedBox3d b = scene.Bounds();
+  return fmt::format(
+      "scene {}\n  meshes                 {}\n  triangles              {}\n  textures               {}\n"
+      "  bounds (m)             ({:.3f}, {:.3f}, {:.3f}) … ({:.3f}, {:.3f}, {:.3f})\n"
+      "  region of interest (m) centre ({:.3f}, {:.3f}, {:.3f}), extents {:.3f} × {:.3f} × {:.3f}\n"
+      "  viewpoint (m)          ({:.3f}, {:.3f}, {:.3f})\n",
+      scene.name, scene.meshes.size(), scene.TriangleCount(), scene.textures.size(), b.min().x(),
+      b.min().y(), b.min().z(), b.max().x(), b.max().y(), b.max().z(), scene.roi.centre.x(),
+      scene.roi.centre.y(), scene.roi.centre.z(), scene.roi.extents.x(), scene.roi.extents.y(),
+      scene.roi.extents.z(), scene.viewpoint.x(), scene.viewpoint.y(), scene.viewpoint.z());
+}
+
+}  // namespace lfd

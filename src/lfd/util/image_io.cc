@@ -1,0 +1,48 @@
+#include "lfd/util/image_io.h"
+
+#include <vector>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "lfd/util/error.h"
+#include "lfd/util/file_io.h"
+
+namespace lfd {
+namespace {
+
+void Encode(const std::filesystem::path& file, const char* ext, const cv::Mat& image) {
+  std::vector<uchar> bytes;
+  bool ok = false;
+  try {
+    ok = cv::imencode(ext, image, bytes);
+  } catch (const cv::Exception& e) {
+    ThrowInputError("{}: cannot encode image: {}", file.string(), e.err);
+  }
+  if (!ok) ThrowInputError("{}: cannot encode image as {}", file.string(), ext);
+  WriteFileAtomic(file, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+}
+
+}  // namespace
+
+void WritePng(const std::filesystem::path& file, const cv::Mat& image) { Encode(file, ".png", image); }
+
+void WritePfm(const std::filesystem::path& file, const cv::Mat& depth) {
+  LFD_REQUIRE(depth.type() == CV_32FC1, "{}: depth must be one float channel", file.string());
+  Encode(file, ".pfm", depth);
+}
+
+cv::Mat ReadImage(const std::filesystem::path& file, int flags) {
+  const std::string bytes = ReadTextFile(file);
+  cv::Mat image;
+  try {
+    image = cv::imdecode(cv::Mat(1, static_cast<int>(bytes.size()), CV_8UC1,
+                                 const_cast<char*>(bytes.data())),
+                         flags);
+  } catch (const cv::Exception& e) {
+    ThrowInputError("{}: not a readable image: {}", file.string(), e.err);
+  }
+  if (image.empty()) ThrowInputError("{}: not a readable image", file.string());
+  return image;
+}
+
+}  // namespace lfd

@@ -1,0 +1,16 @@
+#pragma once
+// Image files: PNG for 8-bit colour, PFM for float depth (standard PFM, rows stored bottom
+// to top, as OpenCV reads and writes it). Writes are atomic (file_io.h).
+
+#include <filesystem>
+
+#include <opencv2/core.hpp>
+
+namespace lfd {
+
+void WritePng(const std::filesystem::path& file, const cv::Mat& image);
+void WritePfm(const std::filesystem::path& file, const cv::Mat& depth);  // CV_32F, 1 channel
+// Throws InputError naming the file when it is missing or not a readable image.
+cv::Mat ReadImage(const std::filesystem::path& file, int flags);
+
+}  // namespace lfd
