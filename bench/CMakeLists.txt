@@ -6,3 +6,4 @@ function(lfd_add_benchmark name)
 endfunction()
 
 lfd_add_benchmark(display_geometry_bench lfd_display lfd_capture)
+lfd_add_benchmark(scene_render_bench lfd_scene)

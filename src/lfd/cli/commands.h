@@ -7,6 +7,7 @@
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <Eigen/Core>
 
 namespace lfd::cli {
 
@@ -18,6 +19,7 @@ class UsageError : public std::runtime_error {
 
 void AddDisplayCommands(CLI::App& app);
 void AddRigCommands(CLI::App& app);
+void AddSceneCommands(CLI::App& app);
 void AddDemoCommand(CLI::App& app);
 
 // Runs the whole command line; returns the process exit code (0 ok, 1 failure, 2 bad usage).
@@ -25,5 +27,8 @@ int Run(int argc, char** argv);
 
 // Throws UsageError unless `path` ends with `extension` (e.g. ".png").
 void RequireExtension(const std::string& option, const std::string& path, const std::string& extension);
+
+// "x,y,z" → a vector; UsageError naming `option` otherwise.
+Eigen::Vector3d ParseVector3(const std::string& option, const std::string& text);
 
 }  // namespace lfd::cli

@@ -31,6 +31,7 @@ int Run(int argc, char** argv) {
 
   AddDisplayCommands(app);
   AddRigCommands(app);
+  AddSceneCommands(app);
   AddDemoCommand(app);
 
   try {

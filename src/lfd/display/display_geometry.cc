@@ -27,23 +27,32 @@ double UnfoldX(double x, int fold, double w) {
   return (fold % 2 == 0) ? x + fold * w : fold * w - x;
 }
 
-std::optional<ScreenHit> TraceModulePixel(const Display& display, int module,
-                                          const Eigen::Vector2d& pixel) {
-  const ModuleProjection& m = display.module(module);
-  const Eigen::Vector3d d = m.DirectionOfPixel(pixel);
-  const Eigen::Vector3d& e = m.centre();
-  if (!(d.z() > 0.0)) return std::nullopt;  // light that never reaches the screen plane
+namespace {
+
+// Where light leaving module centre e along d (any length) lands on the screen.
+inline bool LandOnScreen(const Display& display, const Eigen::Vector3d& e, const Eigen::Vector3d& d,
+                         ScreenHit& hit) {
+  if (!(d.z() > 0.0)) return false;  // light that never reaches the screen plane
   const double t = -e.z() / d.z();
   const double x_unfolded = e.x() + t * d.x();
   const double y = e.y() + t * d.y();
   const double w = display.screen_width_mm();
   const int fold = FoldOf(x_unfolded, w);
-  if (fold != 0 && (!display.mirrors() || std::abs(fold) > kMaxMirrorFolds)) return std::nullopt;
-  ScreenHit hit;
+  if (fold != 0 && (!display.mirrors() || std::abs(fold) > kMaxMirrorFolds)) return false;
   hit.fold = fold;
   hit.point = Eigen::Vector3d(FoldX(x_unfolded, fold, w), y, 0.0);
-  if (!OnScreen(display, hit.point.x(), y)) return std::nullopt;
+  if (!OnScreen(display, hit.point.x(), y)) return false;
   hit.emitter = Eigen::Vector3d(FoldX(e.x(), fold, w), e.y(), e.z());
+  return true;
+}
+
+}  // namespace
+
+std::optional<ScreenHit> TraceModulePixel(const Display& display, int module,
+                                          const Eigen::Vector2d& pixel) {
+  const ModuleProjection& m = display.module(module);
+  ScreenHit hit;
+  if (!LandOnScreen(display, m.centre(), m.DirectionOfPixel(pixel), hit)) return std::nullopt;
   return hit;
 }
 
@@ -65,6 +74,22 @@ std::optional<Ray> RenderingRayOfPixel(const Display& display, int module,
   const auto hit = TraceModulePixel(display, module, pixel);
   if (!hit) return std::nullopt;
   return RenderingRay(display, *hit);
+}
+
+int RenderingRaysOfRow(const Display& display, int module, int v, int u_begin, int u_end, Ray* rays,
+                       int* columns) {
+  const ModuleProjection& m = display.module(module);
+  int n = 0;
+  ScreenHit hit;
+  for (int u = u_begin; u < u_end; ++u) {
+    Eigen::Vector2d pixel(u + 0.5, v + 0.5);
+    if (m.has_warp()) pixel = m.warp().Invert(pixel, m.width(), m.height());
+    if (!LandOnScreen(display, m.centre(), m.DirectionOfIdealPixel(pixel.x(), pixel.y()), hit)) continue;
+    rays[n] = RenderingRay(display, hit);
+    columns[n] = u;
+    ++n;
+  }
+  return n;
 }
 
 std::vector<Eigen::Vector3d> LightPath(const Display& display, int module,

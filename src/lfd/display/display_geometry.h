@@ -49,6 +49,12 @@ Ray RenderingRay(const Display& display, const ScreenHit& hit);
 std::optional<Ray> RenderingRayOfPixel(const Display& display, int module,
                                        const Eigen::Vector2d& pixel);
 
+// The rendering rays of pixels (u + ½, v + ½), u in [u_begin, u_end), of one module row: the
+// hot-loop form of RenderingRayOfPixel (same results). Writes the rays of the pixels whose
+// light reaches the screen to `rays` and their u to `columns`; returns how many.
+int RenderingRaysOfRow(const Display& display, int module, int v, int u_begin, int u_end, Ray* rays,
+                       int* columns);
+
 // The polyline the light of a module pixel follows from the module to the screen, with one
 // point per mirror reflection (for plots and tests).
 std::vector<Eigen::Vector3d> LightPath(const Display& display, int module,

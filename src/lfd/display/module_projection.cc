@@ -22,6 +22,7 @@ ModuleProjection ModuleProjection::FromMatrix(const Eigen::Matrix<double, 3, 4>&
   m.width_ = width;
   m.height_ = height;
   m.warp_ = warp;
+  m.has_warp_ = !warp.IsIdentity();
   m.pixel_from_display_ = pixel_from_display;
   m.centre_ = -left.inverse() * pixel_from_display.col(3);
   // Make the homogeneous w positive for points in front of the module (towards the screen,
@@ -64,12 +65,12 @@ std::optional<Eigen::Vector2d> ModuleProjection::Project(const Eigen::Vector3d& 
   const Eigen::Vector3d h = pixel_from_display_ * p_in_display.homogeneous();
   if (!(h.z() > 0.0)) return std::nullopt;
   const Eigen::Vector2d ideal = h.head<2>() / h.z();
-  return warp_.IsIdentity() ? ideal : warp_.Apply(ideal, width_, height_);
+  return has_warp_ ? warp_.Apply(ideal, width_, height_) : ideal;
 }
 
 Eigen::Vector3d ModuleProjection::DirectionOfPixel(const Eigen::Vector2d& pixel) const {
-  const Eigen::Vector2d ideal = warp_.Invert(pixel, width_, height_);
-  return (direction_from_pixel_ * ideal.homogeneous()).normalized();
+  const Eigen::Vector2d ideal = has_warp_ ? warp_.Invert(pixel, width_, height_) : pixel;
+  return DirectionOfIdealPixel(ideal.x(), ideal.y()).normalized();
 }
 
 }  // namespace lfd

@@ -43,6 +43,12 @@ class ModuleProjection {
   // Unit direction (display frame) of the light leaving the module at framebuffer position
   // `pixel`.
   Eigen::Vector3d DirectionOfPixel(const Eigen::Vector2d& pixel) const;
+  // Direction (not normalised) through an ideal (unwarped) pixel position: the hot-loop form
+  // of DirectionOfPixel.
+  Eigen::Vector3d DirectionOfIdealPixel(double x, double y) const {
+    return direction_from_pixel_.col(0) * x + direction_from_pixel_.col(1) * y + direction_from_pixel_.col(2);
+  }
+  bool has_warp() const { return has_warp_; }
   bool InViewport(const Eigen::Vector2d& pixel) const {
     return pixel.x() >= 0.0 && pixel.y() >= 0.0 && pixel.x() <= width_ && pixel.y() <= height_;
   }
@@ -51,6 +57,7 @@ class ModuleProjection {
   int width_ = 0, height_ = 0;
   Eigen::Matrix<double, 3, 4> pixel_from_display_;
   CubicWarp warp_;
+  bool has_warp_ = false;
   Eigen::Vector3d centre_;
   Eigen::Matrix3d direction_from_pixel_;  // inverse of the left 3×3 block
 };

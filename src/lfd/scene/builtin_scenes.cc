@@ -41,6 +41,7 @@ Scene DefaultScene() {
   s.roi.centre = V3(0, 1.6, -6.75);
   s.roi.extents = V3(9.0, 4.5, 10.5);
   s.behind_screen_fraction = 0.1;
+  s.placement_pitch_deg = 12.0;
   const int ground = AddTexture(s, MakeNoiseTexture("ground", 512, C3(0.25f, 0.35f, 0.15f),
                                                     C3(0.75f, 0.7f, 0.45f), 11, 16, 5));
   const int marble = AddTexture(s, MakeNoiseTexture("marble", 256, C3(0.2f, 0.2f, 0.5f),
@@ -90,13 +91,14 @@ Scene TowersScene() {
   s.roi.centre = V3(0, 2.0, -5.85);
   s.roi.extents = V3(7.0, 4.5, 7.7);
   s.behind_screen_fraction = 0.1;
+  s.placement_pitch_deg = 12.0;
   const int ground = AddTexture(s, MakeCheckerTexture("tiles", 512, 16, C3(0.75f, 0.75f, 0.7f),
                                                       C3(0.3f, 0.3f, 0.35f), 21));
   const int stone = AddTexture(s, MakeNoiseTexture("stone", 256, C3(0.35f, 0.3f, 0.3f),
                                                    C3(0.9f, 0.8f, 0.65f), 22, 10, 5));
   const int glass = AddTexture(s, MakeCheckerTexture("windows", 256, 12, C3(0.2f, 0.4f, 0.7f),
                                                      C3(0.85f, 0.9f, 0.95f), 23, 0.3f));
-  Add(s, MakeQuad("ground", V3(0, 0, -6.0), V3(7, 0, 0), V3(0, 0, -5.0), 14, 10), ground, 0);
+  Add(s, MakeQuad("ground", V3(0, 0, -6.0), V3(7, 0, 0), V3(0, 0, -5.0), 5, 4), ground, 0);
   int id = 1;
   for (int row = 0; row < 4; ++row) {
     for (int col = 0; col < 4; ++col) {

@@ -1,6 +1,7 @@
 #include "lfd/scene/placement.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace lfd {
 
@@ -9,7 +10,8 @@ Sim3d DisplayFromWorld(const Scene& scene, const Display& display) {
   const double scale = std::min({display.screen_width_mm() / e.x(), display.screen_height_mm() / e.y(),
                                  display.depth_budget_mm() / e.z()});
   const Eigen::Vector3d target(0.0, 0.0, -scene.behind_screen_fraction * display.comfortable_back_mm());
-  return Sim3d(scale, Eigen::Quaterniond::Identity(), target - scale * scene.roi.centre);
+  const Eigen::Quaterniond pitch(Eigen::AngleAxisd(scene.placement_pitch_deg * M_PI / 180.0, Eigen::Vector3d::UnitX()));
+  return Sim3d(scale, pitch, target - scale * (pitch * scene.roi.centre));
 }
 
 }  // namespace lfd

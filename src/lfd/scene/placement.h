@@ -12,8 +12,9 @@
 
 namespace lfd {
 
-// scale = min(W / roi_x, H / roi_y, depth_budget / roi_z); no rotation (world and display
-// share axes); the ROI centre goes to (0, 0, −behind_screen_fraction · back comfortable depth).
+// scale = min(W / roi_x, H / roi_y, depth_budget / roi_z); rotation: the scene's pitch about
+// x (none by default: world and display share axes); the ROI centre goes to
+// (0, 0, −behind_screen_fraction · back comfortable depth).
 Sim3d DisplayFromWorld(const Scene& scene, const Display& display);
 
 }  // namespace lfd

@@ -1,6 +1,7 @@
 #include "lfd/scene/ray_tracer.h"
 
 #include <embree3/rtcore.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <cmath>
@@ -30,10 +31,11 @@ void OnEmbreeError(void*, RTCError code, const char* message) {
   spdlog::error("Embree: {} ({})", message ? message : "", EmbreeErrorName(code));
 }
 
-// One Embree device for the process, building with one thread (see the header).
+// One Embree device for the process. (Not "threads=1": with TBB that caps every TBB
+// parallel loop in the process at one thread; builds are serialised in an arena instead.)
 RTCDevice Device() {
   static RTCDevice device = [] {
-    RTCDevice d = rtcNewDevice("threads=1,set_affinity=0");
+    RTCDevice d = rtcNewDevice(nullptr);
     if (!d) {
       ThrowInputError("Embree: cannot create a device ({})", EmbreeErrorName(rtcGetDeviceError(nullptr)));
     }
@@ -99,7 +101,8 @@ RayTracer::RayTracer(const Scene& scene, const Sim3d& frame_from_world, int fram
     impl_->triangles += m.triangles.size();
     impl_->meshes.push_back(std::move(baked));
   }
-  rtcCommitScene(impl_->scene);
+  // A one-thread arena: the BVH's structure, and so every hit, cannot depend on scheduling.
+  tbb::task_arena(1).execute([&] { rtcCommitScene(impl_->scene); });
   const RTCError error = rtcGetDeviceError(device);
   if (error != RTC_ERROR_NONE) {
     ThrowInputError("Embree: building scene \"{}\" failed ({})", scene.name, EmbreeErrorName(error));

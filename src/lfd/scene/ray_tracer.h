@@ -4,8 +4,8 @@
 // module and eye renders) at one animation frame, so rays need no transform and the depth of
 // a hit is read directly in that frame.
 //
-// Determinism: Embree builds the BVH with one thread (a fixed structure whatever --threads
-// says), every ray is traced and shaded on its own, and hit distances are refined in double
+// Determinism: Embree builds the BVH in a one-thread arena (a fixed structure whatever
+// --threads says), every ray is traced and shaded on its own, and hit distances are refined in double
 // precision against the hit triangle's plane, so renders are bit-identical across runs and
 // thread counts.
 

@@ -36,10 +36,13 @@ RenderedImage RenderCamera(const RayTracer& tracer, const Camera& camera);
 RenderedImage RenderView(const RayTracer& tracer, const Display& display, const Eigen::Vector3d& eye,
                          int width, int height);
 
-// The shared loop: traces ray_of_pixel(u + ½, v + ½) for every pixel (tiles over all cores,
-// packets of 8 along rows) and stores depth_of(hit, ray).
-RenderedImage RenderPixels(const RayTracer& tracer, int width, int height,
-                           const std::function<std::optional<Ray>(const Eigen::Vector2d&)>& ray_of_pixel,
-                           const std::function<float(const Hit&, const Ray&)>& depth_of);
+// Writes the rays of pixels u in [u_begin, u_end) of row v to rays[], their u to columns[],
+// and returns how many (pixels without a ray are left out).
+using RowRays = std::function<int(int v, int u_begin, int u_end, Ray* rays, int* columns)>;
+
+// The shared loop: traces every row's rays (tiles over all cores, packets of 8 along rows)
+// and stores depth_of(hit).
+RenderedImage RenderPixels(const RayTracer& tracer, int width, int height, const RowRays& row_rays,
+                           const std::function<float(const Hit&)>& depth_of);
 
 }  // namespace lfd

@@ -65,6 +65,10 @@ struct Scene {
   // Display placement: the ROI centre goes this fraction of the back comfortable depth
   // behind the screen (thesis 2.6: "slightly behind the screen").
   double behind_screen_fraction = 0.0;
+  // Display placement: the scene is tilted about the display x axis by this angle (positive:
+  // the far side rises, as when looking down onto the scene), so a deep scene on a ground
+  // shows its ground rather than a thin band at eye level.
+  double placement_pitch_deg = 0.0;
 
   size_t TriangleCount() const;
   // World-space bounds of all meshes at a frame.

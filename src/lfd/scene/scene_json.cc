@@ -1,5 +1,7 @@
 #include "lfd/scene/scene_json.h"
 
+#include <cmath>
+
 #include "lfd/geometry/rigid3.h"
 #include "lfd/scene/builtin_scenes.h"
 #include "lfd/scene/model_loading.h"
@@ -24,7 +26,7 @@ void FitRegionOfInterest(Scene& scene) {
 
 Scene SceneFromJson(const JsonValue& json, const std::filesystem::path& base_folder) {
   json.ExpectOnlyKeys({"name", "models", "roi", "lighting", "background", "viewpoint",
-                       "behind_screen_fraction"});
+                       "behind_screen_fraction", "placement_pitch_deg"});
   Scene scene;
   scene.name = json.Has("name") ? json.Get("name").AsString() : "scene";
   const JsonValue models = json.Get("models");
@@ -88,6 +90,11 @@ Scene SceneFromJson(const JsonValue& json, const std::filesystem::path& base_fol
     const JsonValue f = json.Get("behind_screen_fraction");
     scene.behind_screen_fraction = f.AsDouble();
     if (scene.behind_screen_fraction < 0 || scene.behind_screen_fraction > 1) f.Fail("a number in [0, 1]");
+  }
+  if (json.Has("placement_pitch_deg")) {
+    const JsonValue p = json.Get("placement_pitch_deg");
+    scene.placement_pitch_deg = p.AsDouble();
+    if (std::abs(scene.placement_pitch_deg) > 60) p.Fail("an angle within ±60°");
   }
   scene.Check(json.source());
   return scene;
