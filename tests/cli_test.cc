@@ -165,7 +165,8 @@ TEST_F(Cli, HelpOnEveryCommand) {
   for (const std::string args : {"--help", "display --help", "display info --help",
                                  "display plot --help", "display list --help", "rig --help",
                                  "rig info --help", "rig import --help", "rig export --help",
-                                 "demo --help"}) {
+                                 "scene --help", "scene info --help", "scene render-rig --help",
+                                 "scene render-display --help", "scene render-view --help", "demo --help"}) {
     const Result r = Run(args);
     EXPECT_EQ(r.code, 0) << args;
     EXPECT_THAT(r.out, HasSubstr("Usage")) << args;
@@ -184,9 +185,75 @@ TEST_F(Cli, DemoWritesSummaryAndPlot) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("lfd72"));
   EXPECT_THAT(r.out, HasSubstr("1066×600"));
-  for (const char* f : {"display.txt", "display.json", "display_geometry.png"}) {
+  for (const char* f : {"display.txt", "display.json", "display_geometry.png", "view_centre.png",
+                        "summary.json", "capture/capture.json", "capture/rig.json",
+                        "capture/frames/000000/cam017.png", "modules/render.json", "modules/module_071.png",
+                        "modules/module_071.depth.pfm"}) {
     EXPECT_TRUE(std::filesystem::exists(dir_ / "demo" / f)) << f;
   }
+}
+
+const char* kTinyDisplay = R"({"name": "tiny", "screen": {"width_mm": 160, "height_mm": 90},
+  "modules": {"generate": {"count": 8, "resolution": [64, 36], "fov_deg": 40, "angular_resolution_deg": 2}},
+  "observer": {"distance_mm": 400}, "nodes": {"modules_per_node": 2}})";
+const char* kTinyRig = R"({"name": "tiny", "generate": {"layout": "linear", "count": 3, "baseline": 0.3,
+  "distance": 1.0, "resolution": [64, 48], "fov_deg": 50}})";
+
+TEST_F(Cli, SceneInfo) {
+  const Result r = Run("scene info towers --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_GT(j["triangles"].get<int>(), 1000);
+  EXPECT_NEAR(j["roi"]["extents"][2].get<double>(), 7.7, 1e-9);
+  EXPECT_TRUE(j.contains("bounds"));
+  EXPECT_THAT(Run("scene list").out, HasSubstr("layers"));
+}
+
+TEST_F(Cli, SceneRendersWriteTheirOutputs) {
+  const std::string display = WriteFile("tiny.json", kTinyDisplay);
+  const std::string rig = WriteFile("rig.json", kTinyRig);
+  const Result view = Run("scene render-view --scene layers --display " + display +
+                          " --eye 20,0,400 --width 96 --height 54 --out " + (dir_ / "v.png").string() +
+                          " --depth-out " + (dir_ / "v.pfm").string());
+  ASSERT_EQ(view.code, 0) << view.err;
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "v.pfm"));
+  const Result modules = Run("scene render-display --scene layers --display " + display + " --node 1 --out " +
+                             (dir_ / "node1").string());
+  ASSERT_EQ(modules.code, 0) << modules.err;
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "node1" / "module_002.png"));
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "node1" / "module_004.png"));
+  const Result capture = Run("scene render-rig --scene default --rig " + rig + " --frames 2 --out " +
+                             (dir_ / "cap").string());
+  ASSERT_EQ(capture.code, 0) << capture.err;
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "cap" / "frames" / "000001" / "cam002.depth.pfm"));
+  EXPECT_THAT(capture.err, HasSubstr("render-rig: 100%"));  // progress lines when not a terminal
+}
+
+TEST_F(Cli, SceneBadInput) {
+  const std::string display = WriteFile("tiny.json", kTinyDisplay);
+  struct Case {
+    std::string args;
+    int code;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {"scene render-view --scene layers --display " + display + " --eye 0,0 --out v.png", 2, "--eye"},
+      {"scene render-view --scene layers --display " + display + " --eye 0,0,-10 --out " + (dir_ / "v.png").string(), 1,
+       "in front of the screen"},
+      {"scene render-display --scene layers --display " + display + " --modules 3 --out x", 2, "--modules"},
+      {"scene render-display --scene layers --display " + display + " --modules 5:99 --out " + (dir_ / "x").string(), 1,
+       "5:99"},
+      {"scene info " + (dir_ / "missing.obj").string(), 1, "missing.obj"},
+      {"scene info nosuchscene", 1, "unknown scene"},
+      {"scene render-display --scene layers --display " + display + " --out " + WriteFile("f", "x") + "/out", 1,
+       "f/out"},
+  };
+  for (const Case& c : cases) {
+    const Result r = Run(c.args);
+    EXPECT_EQ(r.code, c.code) << c.args << ": " << r.err;
+    EXPECT_THAT(r.err, HasSubstr(c.message)) << c.args;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "x"));
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 namespace lfd {
 
 Sim3d DisplayFromWorld(const Scene& scene, const Display& display) {
+  if (scene.display_from_world) return *scene.display_from_world;
   const Eigen::Vector3d& e = scene.roi.extents;
   const double scale = std::min({display.screen_width_mm() / e.x(), display.screen_height_mm() / e.y(),
                                  display.depth_budget_mm() / e.z()});

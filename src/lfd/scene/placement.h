@@ -14,7 +14,8 @@ namespace lfd {
 
 // scale = min(W / roi_x, H / roi_y, depth_budget / roi_z); rotation: the scene's pitch about
 // x (none by default: world and display share axes); the ROI centre goes to
-// (0, 0, −behind_screen_fraction · back comfortable depth).
+// (0, 0, −behind_screen_fraction · back comfortable depth). A scene's explicit
+// display_from_world, when set, is returned instead.
 Sim3d DisplayFromWorld(const Scene& scene, const Display& display);
 
 }  // namespace lfd

@@ -11,6 +11,7 @@
 #include "lfd/util/image_io.h"
 #include "lfd/util/json.h"
 #include "lfd/util/log.h"
+#include "lfd/util/parallel.h"
 #include "lfd/util/progress.h"
 
 namespace lfd {
@@ -49,12 +50,17 @@ void WriteRigCapture(const Scene& scene, const Rig& placed_rig, int frames, cons
   for (int f = 0; f < frames; ++f) {
     const RayTracer tracer(scene, Sim3d(), f);
     const std::filesystem::path folder = staging.path() / "frames" / fmt::format("{:06d}", f);
-    for (const Camera& camera : placed_rig.cameras) {
-      const RenderedImage image = RenderCamera(tracer, camera);
-      WritePng(folder / (camera.name + ".png"), image.colour);
-      WritePfm(folder / (camera.name + ".depth.pfm"), image.depth);
-      progress.Advance();
-    }
+    // Cameras in parallel as well as pixels, so PNG encoding overlaps tracing; at most one
+    // image per worker is held.
+    ParallelFor(static_cast<int64_t>(placed_rig.cameras.size()), 1, [&](int64_t begin, int64_t end, int) {
+      for (int64_t c = begin; c < end; ++c) {
+        const Camera& camera = placed_rig.cameras[static_cast<size_t>(c)];
+        const RenderedImage image = RenderCamera(tracer, camera);
+        WritePng(folder / (camera.name + ".png"), image.colour);
+        WritePfm(folder / (camera.name + ".depth.pfm"), image.depth);
+        progress.Advance();
+      }
+    });
   }
   WriteRigFile(placed_rig, staging.path() / "rig.json");
   WriteJsonFile(staging.path() / "capture.json",
@@ -80,12 +86,17 @@ void WriteDisplayRender(const Scene& scene, const Display& display, int first, i
   const RayTracer tracer(scene, display_from_world, 0);
   StagingFolder staging(out);
   ProgressReporter progress("render-display", last - first);
-  for (int m = first; m < last; ++m) {
-    const RenderedImage image = RenderModule(tracer, display, m);
-    WritePng(staging.path() / fmt::format("module_{:03d}.png", m), image.colour);
-    WritePfm(staging.path() / fmt::format("module_{:03d}.depth.pfm", m), image.depth);
-    progress.Advance();
-  }
+  // Modules in parallel as well as pixels (encoding overlaps tracing); at most one module
+  // image per worker is held, never the whole range.
+  ParallelFor(last - first, 1, [&](int64_t begin, int64_t end, int) {
+    for (int64_t i = begin; i < end; ++i) {
+      const int m = first + static_cast<int>(i);
+      const RenderedImage image = RenderModule(tracer, display, m);
+      WritePng(staging.path() / fmt::format("module_{:03d}.png", m), image.colour);
+      WritePfm(staging.path() / fmt::format("module_{:03d}.depth.pfm", m), image.depth);
+      progress.Advance();
+    }
+  });
   WriteJsonFile(staging.path() / "render.json",
                 {{"format", "lfd-display-render"},
                  {"version", 1},

@@ -5,6 +5,7 @@
 // look from +z towards −z (as the display frame).
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,7 @@
 #include <Eigen/Geometry>
 
 #include "lfd/geometry/region_of_interest.h"
+#include "lfd/geometry/rigid3.h"
 
 namespace lfd {
 
@@ -69,6 +71,9 @@ struct Scene {
   // the far side rises, as when looking down onto the scene), so a deep scene on a ground
   // shows its ground rather than a thin band at eye level.
   double placement_pitch_deg = 0.0;
+  // An explicit display_from_world (world m → display mm) that replaces the automatic
+  // placement when set (scene JSON "display_from_world").
+  std::optional<Sim3d> display_from_world;
 
   size_t TriangleCount() const;
   // World-space bounds of all meshes at a frame.

@@ -26,7 +26,7 @@ void FitRegionOfInterest(Scene& scene) {
 
 Scene SceneFromJson(const JsonValue& json, const std::filesystem::path& base_folder) {
   json.ExpectOnlyKeys({"name", "models", "roi", "lighting", "background", "viewpoint",
-                       "behind_screen_fraction", "placement_pitch_deg"});
+                       "behind_screen_fraction", "placement_pitch_deg", "display_from_world"});
   Scene scene;
   scene.name = json.Has("name") ? json.Get("name").AsString() : "scene";
   const JsonValue models = json.Get("models");
@@ -95,6 +95,17 @@ Scene SceneFromJson(const JsonValue& json, const std::filesystem::path& base_fol
     const JsonValue p = json.Get("placement_pitch_deg");
     scene.placement_pitch_deg = p.AsDouble();
     if (std::abs(scene.placement_pitch_deg) > 60) p.Fail("an angle within ±60°");
+  }
+  if (json.Has("display_from_world")) {
+    const JsonValue t = json.Get("display_from_world");
+    t.ExpectOnlyKeys({"scale", "rotation_deg", "translation_mm"});
+    Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();
+    if (t.Has("rotation_deg")) {
+      const Eigen::Vector3d r = Vec3(t.Get("rotation_deg"));
+      rotation = Eigen::Quaterniond(RotationFromYawPitchRollDeg(r.x(), r.y(), r.z()));
+    }
+    const Eigen::Vector3d translation = t.Has("translation_mm") ? Vec3(t.Get("translation_mm")) : Eigen::Vector3d::Zero();
+    scene.display_from_world = Sim3d(t.Get("scale").AsPositive(), rotation, translation);
   }
   scene.Check(json.source());
   return scene;

@@ -92,7 +92,8 @@ TEST_F(SharedModels, SceneJsonPlacesModels) {
     "roi": {"centre": [0.5, 0, -1.5], "extents": [3, 2, 2]},
     "lighting": {"direction": [0, 1, 1], "ambient": 0.3},
     "background": [0, 0, 0],
-    "behind_screen_fraction": 0.2
+    "behind_screen_fraction": 0.2,
+    "display_from_world": {"scale": 250, "translation_mm": [0, 0, -100]}
   })";
   // Model paths that are absolute stay absolute (base_folder / absolute = absolute).
   const Scene scene = LoadScene((dir_ / "scene.json").string());
@@ -103,6 +104,8 @@ TEST_F(SharedModels, SceneJsonPlacesModels) {
   // The box moves over frames; the bunny does not.
   EXPECT_NE(scene.meshes.back().motion.OffsetAt(5).x(), 0.0);
   EXPECT_EQ(scene.meshes.front().motion.OffsetAt(5), Eigen::Vector3d::Zero());
+  ASSERT_TRUE(scene.display_from_world.has_value());
+  EXPECT_LT(((*scene.display_from_world) * Eigen::Vector3d(0, 0, 1) - Eigen::Vector3d(0, 0, 150)).norm(), 1e-9);
   const auto info = SceneSummaryJson(scene);
   EXPECT_EQ(info["triangles"], scene.TriangleCount());
 }
