@@ -173,3 +173,33 @@ TEST(BuiltinScenes, DefaultAndTowersHaveTheirDepths) {
 
 }  // namespace
 }  // namespace lfd
+
+namespace lfd {
+namespace {
+
+TEST(Placement, RegionOfInterestFitsTheDisplayVolume) {
+  const Display display = LoadDisplayPreset("lfd72");
+  for (const std::string name : {"default", "towers", "layers", "screen"}) {
+    Scene scene = MakeBuiltinScene(name);
+    scene.placement_pitch_deg = 0.0;
+    const Sim3d t = DisplayFromWorld(scene, display);
+    const Eigen::Vector3d size = t.scale * scene.roi.extents;
+    EXPECT_LE(size.x(), display.screen_width_mm() + 1e-9) << name;
+    EXPECT_LE(size.y(), display.screen_height_mm() + 1e-9) << name;
+    EXPECT_LE(size.z(), display.depth_budget_mm() + 1e-9) << name;
+    // The binding axis fills the display exactly.
+    const double fill = std::max({size.x() / display.screen_width_mm(), size.y() / display.screen_height_mm(),
+                                  size.z() / display.depth_budget_mm()});
+    EXPECT_NEAR(fill, 1.0, 1e-12) << name;
+    const Eigen::Vector3d centre = t * scene.roi.centre;
+    EXPECT_NEAR(centre.z(), -scene.behind_screen_fraction * display.comfortable_back_mm(), 1e-9) << name;
+    EXPECT_NEAR(centre.x(), 0.0, 1e-9) << name;
+  }
+  // An explicit transform overrides the placement.
+  Scene scene = MakeBuiltinScene("screen");
+  scene.display_from_world = Sim3d(123.0, Eigen::Quaterniond::Identity(), Eigen::Vector3d(1, 2, 3));
+  EXPECT_EQ(DisplayFromWorld(scene, display).scale, 123.0);
+}
+
+}  // namespace
+}  // namespace lfd
