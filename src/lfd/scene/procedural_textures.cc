@@ -79,9 +79,13 @@ Texture MakeCheckerTexture(const std::string& name, int size, int cells, const E
   Texture t = Blank(name, size, size);
   for (int y = 0; y < size; ++y) {
     for (int x = 0; x < size; ++x) {
-      const bool odd = ((x * cells / size) + (y * cells / size)) % 2 == 1;
+      const int cx = x * cells / size, cy = y * cells / size;
+      const bool odd = (cx + cy) % 2 == 1;
       const float n = Fractal((x + 0.5f) / size, (y + 0.5f) / size, 4 * cells, 3, seed);
-      const Eigen::Vector3f base = odd ? b : a;
+      // Each cell's brightness varies, so the pattern does not repeat within the texture (a
+      // periodic checker would make shifts between views ambiguous).
+      const float cell = static_cast<float>(Hash(static_cast<uint32_t>(cx), static_cast<uint32_t>(cy), seed + 5) & 0xff) / 255.0f;
+      const Eigen::Vector3f base = (odd ? b : a) * (0.6f + 0.4f * cell);
       Put(t, x, y, base * (1.0f - noise + 2.0f * noise * n));
     }
   }

@@ -14,7 +14,8 @@ namespace lfd {
 // Fractal value noise blending colour a → b, `octaves` octaves from `cells` cells across.
 Texture MakeNoiseTexture(const std::string& name, int size, const Eigen::Vector3f& a,
                          const Eigen::Vector3f& b, uint32_t seed, int cells = 8, int octaves = 5);
-// A checkerboard of cells × cells squares (colours a and b) overlaid with fine noise.
+// A checkerboard of cells × cells squares (colours a and b, each square a little brighter or
+// darker than the next) overlaid with fine noise.
 Texture MakeCheckerTexture(const std::string& name, int size, int cells, const Eigen::Vector3f& a,
                            const Eigen::Vector3f& b, uint32_t seed, float noise = 0.25f);
 // A smooth, low-frequency pattern (coarse checker, rings) at a low resolution, so that its

@@ -1,0 +1,164 @@
+#include "lfd/emulate/emulator.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+
+#include "lfd/display/display_geometry.h"
+#include "lfd/util/error.h"
+#include "lfd/util/log.h"
+#include "lfd/util/parallel.h"
+
+namespace lfd {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+constexpr double kFwhmToSigma = 1.0 / 2.354820045;
+
+// One module's contribution to one output column: its weight and the projective line along
+// which the column's screen points land in its framebuffer, pixel(y) = (h0 + y·h1).xy / (h0 + y·h1).z.
+struct Contribution {
+  const ModuleProjection* module;
+  const cv::Mat* image;
+  double weight;
+  Eigen::Vector3d h0, h1;
+};
+
+// Bilinear sample at framebuffer position (x, y) (pixel centres at +0.5), edges clamped.
+inline void SampleBilinear(const cv::Mat& image, double x, double y, double weight, double* acc) {
+  const double fx = x - 0.5, fy = y - 0.5;
+  const int x0 = static_cast<int>(std::floor(fx)), y0 = static_cast<int>(std::floor(fy));
+  const double ax = fx - x0, ay = fy - y0;
+  const int xa = std::clamp(x0, 0, image.cols - 1), xb = std::clamp(x0 + 1, 0, image.cols - 1);
+  const int ya = std::clamp(y0, 0, image.rows - 1), yb = std::clamp(y0 + 1, 0, image.rows - 1);
+  const uint8_t* r0 = image.ptr<uint8_t>(ya);
+  const uint8_t* r1 = image.ptr<uint8_t>(yb);
+  const double w00 = (1 - ax) * (1 - ay) * weight, w01 = ax * (1 - ay) * weight;
+  const double w10 = (1 - ax) * ay * weight, w11 = ax * ay * weight;
+  for (int c = 0; c < 3; ++c) {
+    acc[c] += w00 * r0[3 * xa + c] + w01 * r0[3 * xb + c] + w10 * r1[3 * xa + c] + w11 * r1[3 * xb + c];
+  }
+}
+
+}  // namespace
+
+void EmulatorOptions::Check() const {
+  LFD_REQUIRE((width == 0) == (height == 0), "emulator: give both width and height, or neither");
+  LFD_REQUIRE(width >= 0 && height >= 0 && width <= 16384 && height <= 16384,
+              "emulator: size must be within 1…16384, got {}×{}", width, height);
+  LFD_REQUIRE(kernel_width >= 0.0 && kernel_width <= 20.0 && std::isfinite(kernel_width),
+              "emulator: kernel width must be in (0, 20] angular resolutions, got {}", kernel_width);
+}
+
+Emulator::Emulator(const Display& display, const EmulatorOptions& options) : display_(display) {
+  options.Check();
+  width_ = options.width > 0 ? options.width : display.equivalent_width();
+  height_ = options.height > 0 ? options.height : display.equivalent_height();
+  kernel_ = options.kernel;
+  const double phi = display.angular_resolution_deg() * kDeg;
+  width_rad_ = options.kernel_width > 0 ? options.kernel_width * phi : display.horizontal_diffusion_deg() * kDeg;
+  support_rad_ = kernel_ == DiffusionKernel::kGaussian ? 1.5 * width_rad_ : width_rad_;
+  const int max_fold = display.mirrors() ? kMaxMirrorFolds : 0;
+  double z_sum = 0;
+  for (int m = 0; m < display.num_modules(); ++m) {
+    const Eigen::Vector3d& c = display.module(m).centre();
+    z_sum += c.z();
+    for (int fold = -max_fold; fold <= max_fold; ++fold) {
+      virtual_modules_.push_back({FoldX(c.x(), fold, display.screen_width_mm()), c.z(), m, fold});
+    }
+  }
+  mean_z_ = z_sum / display.num_modules();
+  std::sort(virtual_modules_.begin(), virtual_modules_.end(),
+            [](const VirtualModule& a, const VirtualModule& b) { return a.x < b.x; });
+}
+
+Eigen::Vector2d Emulator::ScreenPoint(double i, double j) const {
+  const double w = display_.screen_width_mm(), h = display_.screen_height_mm();
+  return {-0.5 * w + i * w / width_, 0.5 * h - j * h / height_};
+}
+
+double Emulator::Weight(double angle) const {
+  const double a = std::abs(angle);
+  if (a > support_rad_) return 0.0;
+  if (kernel_ == DiffusionKernel::kTriangle) return 1.0 - a / width_rad_;
+  const double s = a / (width_rad_ * kFwhmToSigma);
+  return std::exp(-0.5 * s * s);
+}
+
+EmulatedView Emulator::Render(const ModuleImages& images, const Eigen::Vector3d& eye) const {
+  LFD_REQUIRE(eye.allFinite() && eye.z() > 0.0,
+              "eye ({}, {}, {}): expected a point in front of the screen (z > 0, display mm)", eye.x(), eye.y(),
+              eye.z());
+  CheckModuleImages(images, display_, "module images");
+  const double w = display_.screen_width_mm();
+
+  // Per column: which modules light it towards the eye, and how much. The screen is diffuse
+  // vertically, so this depends on the column alone (HPO).
+  std::vector<std::vector<Contribution>> columns(static_cast<size_t>(width_));
+  for (int i = 0; i < width_; ++i) {
+    const double sx = ScreenPoint(i + 0.5, 0).x();
+    const double eye_angle = std::atan2(eye.x() - sx, eye.z());
+    const double ideal_x = sx + std::tan(eye_angle) * mean_z_;
+    auto it = std::lower_bound(virtual_modules_.begin(), virtual_modules_.end(), ideal_x,
+                               [](const VirtualModule& v, double x) { return v.x < x; });
+    const long centre = std::distance(virtual_modules_.begin(), it);
+    auto consider = [&](long k) {
+      const VirtualModule& v = virtual_modules_[static_cast<size_t>(k)];
+      const double emitted = std::atan2(sx - v.x, -v.z);
+      const double weight = Weight(eye_angle - emitted);
+      if (weight <= 0.0) return false;
+      const ModuleProjection& m = display_.module(v.module);
+      const Eigen::Matrix<double, 3, 4>& p = m.pixel_from_display();
+      const double x_unfolded = UnfoldX(sx, v.fold, w);
+      columns[static_cast<size_t>(i)].push_back(
+          {&m, &images.images[static_cast<size_t>(v.module)], weight, p.col(0) * x_unfolded + p.col(3), p.col(1)});
+      return true;
+    };
+    // Walk outwards from the ideal position until the kernel's support is left on both sides
+    // (two extra steps allow for modules at slightly different depths).
+    for (int side : {-1, 1}) {
+      int misses = 0;
+      for (long k = side < 0 ? centre - 1 : centre; k >= 0 && k < static_cast<long>(virtual_modules_.size()); k += side) {
+        misses = consider(k) ? 0 : misses + 1;
+        if (misses > 2) break;
+      }
+    }
+  }
+
+  EmulatedView view;
+  view.image = cv::Mat(height_, width_, CV_8UC3, cv::Scalar(0, 0, 0));
+  std::atomic<int64_t> lit{0};
+  ParallelFor(height_, 8, [&](int64_t begin, int64_t end, int) {
+    int64_t lit_here = 0;
+    for (int64_t j = begin; j < end; ++j) {
+      const double sy = ScreenPoint(0, j + 0.5).y();
+      auto* out = view.image.ptr<cv::Vec3b>(static_cast<int>(j));
+      for (int i = 0; i < width_; ++i) {
+        double acc[3] = {0, 0, 0};
+        double total = 0.0;
+        for (const Contribution& c : columns[static_cast<size_t>(i)]) {
+          const Eigen::Vector3d h = c.h0 + sy * c.h1;
+          if (!(h.z() > 0.0)) continue;
+          Eigen::Vector2d pixel(h.x() / h.z(), h.y() / h.z());
+          if (c.module->has_warp()) pixel = c.module->warp().Apply(pixel, c.module->width(), c.module->height());
+          if (!c.module->InViewport(pixel)) continue;
+          SampleBilinear(*c.image, pixel.x(), pixel.y(), c.weight, acc);
+          total += c.weight;
+        }
+        if (total <= 0.0) continue;
+        ++lit_here;
+        for (int k = 0; k < 3; ++k) out[i][k] = static_cast<uint8_t>(std::min(255.0, acc[k] / total + 0.5));
+      }
+    }
+    lit += lit_here;
+  });
+  view.lit_fraction = static_cast<double>(lit.load()) / (static_cast<double>(width_) * height_);
+  if (view.lit_fraction < 0.5) {
+    spdlog::warn("eye ({:.0f}, {:.0f}, {:.0f}) mm is outside the display's field of view ({:.1f}°): only {:.0f}% of "
+                 "the screen is lit towards it",
+                 eye.x(), eye.y(), eye.z(), display_.fov_deg(), 100.0 * view.lit_fraction);
+  }
+  return view;
+}
+
+}  // namespace lfd
