@@ -7,3 +7,4 @@ endfunction()
 
 lfd_add_benchmark(display_geometry_bench lfd_display lfd_capture)
 lfd_add_benchmark(scene_render_bench lfd_scene)
+lfd_add_benchmark(emulator_bench lfd_emulate lfd_scene)

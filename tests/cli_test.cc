@@ -166,7 +166,8 @@ TEST_F(Cli, HelpOnEveryCommand) {
                                  "display plot --help", "display list --help", "rig --help",
                                  "rig info --help", "rig import --help", "rig export --help",
                                  "scene --help", "scene info --help", "scene render-rig --help",
-                                 "scene render-display --help", "scene render-view --help", "demo --help"}) {
+                                 "scene render-display --help", "scene render-view --help", "emulate --help",
+                                 "compare --help", "demo --help"}) {
     const Result r = Run(args);
     EXPECT_EQ(r.code, 0) << args;
     EXPECT_THAT(r.out, HasSubstr("Usage")) << args;
@@ -185,10 +186,15 @@ TEST_F(Cli, DemoWritesSummaryAndPlot) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("lfd72"));
   EXPECT_THAT(r.out, HasSubstr("1066×600"));
+  EXPECT_THAT(r.out, HasSubstr("PSNR (dB)"));
+  const auto summary = nlohmann::json::parse(std::ifstream(dir_ / "demo" / "summary.json"));
+  ASSERT_EQ(summary["emulated_vs_pinhole"].size(), 5u);
+  for (const auto& eye : summary["emulated_vs_pinhole"]) EXPECT_GT(eye["psnr"].get<double>(), 25.0);
   for (const char* f : {"display.txt", "display.json", "display_geometry.png", "view_centre.png",
                         "summary.json", "capture/capture.json", "capture/rig.json",
                         "capture/frames/000000/cam017.png", "modules/render.json", "modules/module_071.png",
-                        "modules/module_071.depth.pfm"}) {
+                        "modules/module_071.depth.pfm", "parallax.mp4",
+                        "eyes/eye_4_pinhole_vs_emulated.png"}) {
     EXPECT_TRUE(std::filesystem::exists(dir_ / "demo" / f)) << f;
   }
 }
@@ -254,6 +260,65 @@ TEST_F(Cli, SceneBadInput) {
     EXPECT_THAT(r.err, HasSubstr(c.message)) << c.args;
   }
   EXPECT_FALSE(std::filesystem::exists(dir_ / "x"));
+}
+
+}  // namespace
+
+namespace {
+
+TEST_F(Cli, EmulateAndCompare) {
+  const std::string display = WriteFile("tiny.json", kTinyDisplay);
+  ASSERT_EQ(Run("scene render-display --scene screen --display " + display + " --out " + (dir_ / "m").string()).code, 0);
+  const std::string emulated = (dir_ / "e.png").string(), pinhole = (dir_ / "p.png").string();
+  const Result e = Run("emulate --display " + display + " --modules " + (dir_ / "m").string() + " --eye 0,0,400 --out " + emulated);
+  ASSERT_EQ(e.code, 0) << e.err;
+  ASSERT_EQ(Run("scene render-view --scene screen --display " + display + " --eye 0,0,400 --out " + pinhole).code, 0);
+  const Result c = Run("compare " + pinhole + " " + emulated + " --json");
+  ASSERT_EQ(c.code, 0) << c.err;
+  const auto j = nlohmann::json::parse(c.out);
+  for (const char* key : {"psnr", "ssim", "rmse"}) EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_GT(j["psnr"].get<double>(), 20.0);  // a 64×36-pixel toy display: plumbing, not quality
+  const Result blur = Run("emulate --display " + display + " --model blur --scene layers --out " + (dir_ / "b.png").string());
+  EXPECT_EQ(blur.code, 0) << blur.err;
+  const Result sweep = Run("emulate --display " + display + " --modules " + (dir_ / "m").string() + " --sweep 4 --out " +
+                           (dir_ / "sweep").string());
+  ASSERT_EQ(sweep.code, 0) << sweep.err;
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "sweep" / "eye_003.png"));
+  const Result mp4 = Run("emulate --display " + display + " --modules " + (dir_ / "m").string() + " --sweep 6 --out " +
+                         (dir_ / "sweep.mp4").string());
+  ASSERT_EQ(mp4.code, 0) << mp4.err;
+  EXPECT_GT(std::filesystem::file_size(dir_ / "sweep.mp4"), 100u);
+}
+
+TEST_F(Cli, EmulateBadInput) {
+  const std::string display = WriteFile("tiny.json", kTinyDisplay);
+  ASSERT_EQ(Run("scene render-display --scene screen --display " + display + " --out " + (dir_ / "m").string()).code, 0);
+  const std::string m = (dir_ / "m").string();
+  const std::string other = WriteFile("other.json", std::string(kTinyDisplay).replace(10, 4, "wide"));
+  struct Case {
+    std::string args;
+    int code;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {"emulate --display " + display + " --modules " + m + " --eye 0,0,-5 --out " + (dir_ / "x.png").string(), 1,
+       "in front of the screen"},
+      {"emulate --display " + other + " --modules " + m + " --out " + (dir_ / "x.png").string(), 1, "made for display"},
+      {"emulate --display " + display + " --out " + (dir_ / "x.png").string(), 2, "--modules"},
+      {"emulate --display " + display + " --model blur --out " + (dir_ / "x.png").string(), 2, "--scene"},
+      {"emulate --display lfd72 --modules " + m + " --out " + (dir_ / "x.png").string(), 1, "made for display \"tiny\""},
+      {"compare " + WriteFile("a.png", "garbage") + " " + WriteFile("b.png", "garbage"), 1, "a.png"},
+  };
+  for (const Case& c : cases) {
+    const Result r = Run(c.args);
+    EXPECT_EQ(r.code, c.code) << c.args << ": " << r.err;
+    EXPECT_THAT(r.err, HasSubstr(c.message)) << c.args;
+  }
+  std::filesystem::remove(dir_ / "m" / "module_005.png");
+  const Result missing = Run("emulate --display " + display + " --modules " + m + " --out " + (dir_ / "x.png").string());
+  EXPECT_EQ(missing.code, 1);
+  EXPECT_THAT(missing.err, HasSubstr("module_005.png"));
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "x.png"));
 }
 
 }  // namespace

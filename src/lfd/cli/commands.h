@@ -5,9 +5,12 @@
 
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <Eigen/Core>
+
+#include "lfd/display/display.h"
 
 namespace lfd::cli {
 
@@ -20,6 +23,7 @@ class UsageError : public std::runtime_error {
 void AddDisplayCommands(CLI::App& app);
 void AddRigCommands(CLI::App& app);
 void AddSceneCommands(CLI::App& app);
+void AddEmulateCommands(CLI::App& app);
 void AddDemoCommand(CLI::App& app);
 
 // Runs the whole command line; returns the process exit code (0 ok, 1 failure, 2 bad usage).
@@ -27,6 +31,9 @@ int Run(int argc, char** argv);
 
 // Throws UsageError unless `path` ends with `extension` (e.g. ".png").
 void RequireExtension(const std::string& option, const std::string& path, const std::string& extension);
+
+// `count` eye positions along the observer line, over the zone that sees the whole screen.
+std::vector<Eigen::Vector3d> SweepEyes(const Display& display, int count);
 
 // "x,y,z" → a vector; UsageError naming `option` otherwise.
 Eigen::Vector3d ParseVector3(const std::string& option, const std::string& text);

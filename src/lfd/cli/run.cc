@@ -32,6 +32,7 @@ int Run(int argc, char** argv) {
   AddDisplayCommands(app);
   AddRigCommands(app);
   AddSceneCommands(app);
+  AddEmulateCommands(app);
   AddDemoCommand(app);
 
   try {

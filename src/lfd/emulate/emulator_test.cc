@@ -278,6 +278,7 @@ TEST(BlurModel, DeeperMeansBlurrier) {
     cv::Mat mask = (cv::abs(pinhole.depth - z) < 0.5);
     cv::erode(mask, mask, cv::Mat(), cv::Point(-1, -1), 2);
     by_depth.push_back({std::abs(z), MedianEdgeWidth(blurred, pinhole.colour, mask)});
+    std::printf("blur model, plane z = %+7.1f mm: edge width %.2f px\n", z, by_depth.back().second);
   }
   std::sort(by_depth.begin(), by_depth.end());
   for (const auto& [z, width] : by_depth) {
