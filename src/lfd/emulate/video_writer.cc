@@ -1,13 +1,10 @@
 #include "lfd/emulate/video_writer.h"
 
-#include <unistd.h>
-
-#include <random>
-
 #include <fmt/format.h>
 #include <opencv2/videoio.hpp>
 
 #include "lfd/util/error.h"
+#include "lfd/util/file_io.h"
 
 namespace lfd {
 
@@ -19,10 +16,7 @@ void WriteMp4(const std::filesystem::path& file, const std::vector<cv::Mat>& fra
                 file.string(), size.width, size.height);
   }
   std::error_code ec;
-  const auto parent = file.has_parent_path() ? file.parent_path() : std::filesystem::path(".");
-  std::filesystem::create_directories(parent, ec);
-  std::random_device rd;
-  const auto temp = parent / fmt::format(".{}.tmp-{}-{:x}.mp4", file.stem().string(), getpid(), rd());
+  const auto temp = TemporaryPathBeside(file, ".mp4");
   cv::VideoWriter writer;
   // H.264 needs even sizes.
   const cv::Size even(size.width & ~1, size.height & ~1);
@@ -43,12 +37,7 @@ void WriteMp4(const std::filesystem::path& file, const std::vector<cv::Mat>& fra
     std::filesystem::remove(temp, ec);
     ThrowInputError("{}: the encoder wrote nothing", file.string());
   }
-  std::filesystem::rename(temp, file, ec);
-  if (ec) {
-    const std::string reason = ec.message();
-    std::filesystem::remove(temp, ec);
-    ThrowInputError("{}: cannot move the video into place: {}", file.string(), reason);
-  }
+  MoveIntoPlace(temp, file);
 }
 
 }  // namespace lfd

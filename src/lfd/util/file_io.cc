@@ -75,15 +75,27 @@ bool LooksLikeFilePath(const std::string& argument) {
          std::filesystem::exists(argument, ec);
 }
 
-void WriteFileAtomic(const std::filesystem::path& path, std::string_view contents) {
+std::filesystem::path TemporaryPathBeside(const std::filesystem::path& target, std::string_view suffix) {
   std::error_code ec;
-  const std::filesystem::path parent = path.has_parent_path() ? path.parent_path() : ".";
+  const std::filesystem::path parent = target.has_parent_path() ? target.parent_path() : ".";
   std::filesystem::create_directories(parent, ec);
-  if (ec) ThrowInputError("{}: cannot create folder {}: {}", path.string(), parent.string(), ec.message());
-
+  if (ec) ThrowInputError("{}: cannot create folder {}: {}", target.string(), parent.string(), ec.message());
   std::random_device rd;
-  const std::filesystem::path temp =
-      parent / fmt::format(".{}.tmp-{}-{:x}", path.filename().string(), getpid(), rd());
+  return parent / fmt::format(".{}.tmp-{}-{:x}{}", target.filename().string(), getpid(), rd(), suffix);
+}
+
+void MoveIntoPlace(const std::filesystem::path& temporary, const std::filesystem::path& target) {
+  std::error_code ec;
+  std::filesystem::rename(temporary, target, ec);
+  if (ec) {
+    const std::string reason = ec.message();
+    std::filesystem::remove(temporary, ec);
+    ThrowInputError("{}: cannot replace the file: {}", target.string(), reason);
+  }
+}
+
+void WriteFileAtomic(const std::filesystem::path& path, std::string_view contents) {
+  const std::filesystem::path temp = TemporaryPathBeside(path);
   std::FILE* f = std::fopen(temp.c_str(), "wb");
   if (!f) ThrowInputError("{}: cannot write: {}", path.string(), std::strerror(errno));
   const size_t written = std::fwrite(contents.data(), 1, contents.size(), f);
@@ -91,15 +103,11 @@ void WriteFileAtomic(const std::filesystem::path& path, std::string_view content
   const bool closed = std::fclose(f) == 0;
   if (written != contents.size() || !flushed || !closed) {
     const std::string reason = std::strerror(errno);
+    std::error_code ec;
     std::filesystem::remove(temp, ec);
     ThrowInputError("{}: write failed: {}", path.string(), reason);
   }
-  std::filesystem::rename(temp, path, ec);
-  if (ec) {
-    const std::string reason = ec.message();
-    std::filesystem::remove(temp, ec);
-    ThrowInputError("{}: cannot replace the file: {}", path.string(), reason);
-  }
+  MoveIntoPlace(temp, path);
 }
 
 }  // namespace lfd

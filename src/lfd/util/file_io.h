@@ -18,6 +18,13 @@ std::string ReadTextFile(const std::filesystem::path& path);
 // folders. Throws InputError naming the file when it cannot be written.
 void WriteFileAtomic(const std::filesystem::path& path, std::string_view contents);
 
+// A hidden temporary path beside `target` (same folder, so a rename is atomic), ending in
+// `suffix` (e.g. ".mp4" for writers that pick the format by extension). Creates the folder.
+std::filesystem::path TemporaryPathBeside(const std::filesystem::path& target, std::string_view suffix = "");
+// Renames a finished temporary file over `target`; on failure removes it and throws
+// InputError naming `target`.
+void MoveIntoPlace(const std::filesystem::path& temporary, const std::filesystem::path& target);
+
 // A folder written in full or not at all: files go into a hidden staging folder beside
 // `target`, and Commit() renames it to `target` (replacing an older one). If Commit() is
 // never reached (an error), the staging folder is removed and `target` is untouched.
