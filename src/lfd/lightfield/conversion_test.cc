@@ -1,0 +1,140 @@
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <fstream>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "lfd/capture/rig_json.h"
+#include "lfd/display/display_json.h"
+#include "lfd/emulate/metrics.h"
+#include "lfd/lightfield/capture_frames.h"
+#include "lfd/lightfield/conversion_table.h"
+#include "lfd/lightfield/plain_converter.h"
+#include "lfd/scene/builtin_scenes.h"
+#include "lfd/scene/placement.h"
+#include "lfd/scene/render_outputs.h"
+#include "lfd/scene/renderers.h"
+#include "lfd/util/testing.h"
+
+namespace lfd {
+namespace {
+
+using ::testing::HasSubstr;
+
+struct CaptureSetup {
+  Display display = LoadDisplayPreset("lfd72");
+  Scene scene;
+  Rig rig;
+  Sim3d display_from_world;
+  std::vector<cv::Mat> cameras;
+  RayTracer* world_tracer = nullptr;
+
+  CaptureSetup(const std::string& scene_name, Rig r) : scene(MakeBuiltinScene(scene_name)) {
+    rig = PlaceRigInScene(r, scene);
+    display_from_world = DisplayFromWorld(scene, display);
+    const RayTracer tracer(scene, Sim3d());
+    for (const Camera& c : rig.cameras) cameras.push_back(RenderCamera(tracer, c).colour);
+  }
+  ConversionGeometry Geometry() const { return {&display, &rig, display_from_world}; }
+  cv::Mat GroundTruthModule(int m) const {
+    const RayTracer tracer(scene, display_from_world);
+    return RenderModule(tracer, display, m).colour;
+  }
+};
+
+TEST(PlainConversion, TableAndOnTheFlyGiveIdenticalImages) {
+  const CaptureSetup s("default", LoadRigPreset("linear18"));
+  const ConversionTable table = ConversionTable::Build(s.Geometry(), 34, 38);
+  EXPECT_EQ(table.bytes(), 4u * 800 * 600 * 12);
+  const EntryComputer computer(s.Geometry());
+  for (int m = 34; m < 38; ++m) {
+    const cv::Mat a = ConvertModule(table, m, s.cameras);
+    const cv::Mat b = ConvertModuleOnTheFly(computer, s.display, m, s.cameras);
+    EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0.0) << "module " << m;
+  }
+}
+
+TEST(PlainConversion, ScreenPlaneIsReproducedExactlyUpToResampling) {
+  // On the screen plane, the screen point is the scene point: plain conversion is exact but
+  // for resampling, whatever the camera spacing.
+  for (bool distorted : {false, true}) {
+    Rig rig = LoadRigPreset("linear18");
+    if (distorted) {
+      for (Camera& c : rig.cameras) c.distortion = {-0.12, 0.03, 0.0005, -0.0004, 0, 0, 0, 0};
+    }
+    const CaptureSetup s("screen", rig);
+    const ConversionTable table = ConversionTable::Build(s.Geometry(), 20, 22);
+    for (int m = 20; m < 22; ++m) {
+      const cv::Mat converted = ConvertModule(table, m, s.cameras);
+      const ImageMetrics q = CompareImages(s.GroundTruthModule(m), converted);
+      std::printf("screen, %s cameras, module %d: PSNR %.2f dB\n", distorted ? "distorted" : "pinhole", m, q.psnr_db);
+      EXPECT_GT(q.psnr_db, 35.0) << "module " << m << (distorted ? " (distorted cameras)" : "");
+    }
+  }
+}
+
+TEST(PlainConversion, EntriesPickCamerasOnEitherSideOfTheRay) {
+  const CaptureSetup s("default", LoadRigPreset("linear18"));
+  const EntryComputer computer(s.Geometry());
+  const ConversionEntry e = computer.Compute(36, Eigen::Vector2d(400.5, 300.5));
+  ASSERT_FALSE(e.empty());
+  // Adjacent cameras of a linear rig, weights summing to one.
+  EXPECT_EQ(std::abs(static_cast<int>(e.camera[0]) - static_cast<int>(e.camera[1])), 1);
+  EXPECT_GT(e.weight0, 0);
+}
+
+class TableFiles : public testing::TempDirTest {};
+
+TEST_F(TableFiles, SaveLoadAndRefuseMismatchOrCorruption) {
+  const CaptureSetup s("default", LoadRigPreset("linear18"));
+  const ConversionTable table = ConversionTable::Build(s.Geometry(), 0, 2);
+  const auto file = dir_ / "t.lfdct";
+  table.Save(file);
+  const ConversionTable back = ConversionTable::Load(file, s.Geometry());
+  ASSERT_EQ(back.entries(1).size(), table.entries(1).size());
+  EXPECT_EQ(std::memcmp(back.entries(1).data(), table.entries(1).data(), table.entries(1).size() * 12), 0);
+
+  const Display desk = LoadDisplayPreset("desk");
+  EXPECT_THAT(testing::InputErrorMessage([&] { ConversionTable::Load(file, ConversionGeometry{&desk, &s.rig, s.display_from_world}); }),
+              HasSubstr("another display"));
+  Rig other = s.rig;
+  other.cameras[3].K(0, 0) += 1.0;
+  EXPECT_THAT(testing::InputErrorMessage([&] { ConversionTable::Load(file, ConversionGeometry{&s.display, &other, s.display_from_world}); }),
+              HasSubstr("another rig"));
+  // Flip one byte in the entries.
+  {
+    std::fstream f(file, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(5000);
+    f.put('\x5a');
+  }
+  EXPECT_THAT(testing::InputErrorMessage([&] { ConversionTable::Load(file, s.Geometry()); }), HasSubstr("corrupt"));
+  std::filesystem::resize_file(file, 1000);
+  EXPECT_THAT(testing::InputErrorMessage([&] { ConversionTable::Load(file, s.Geometry()); }), HasSubstr("truncated"));
+  std::ofstream(dir_ / "junk.lfdct") << "hello";
+  EXPECT_THAT(testing::InputErrorMessage([&] { ConversionTable::Load(dir_ / "junk.lfdct", s.Geometry()); }),
+              HasSubstr("junk.lfdct"));
+}
+
+TEST_F(TableFiles, CaptureFolderErrorsNameTheFile) {
+  LinearRigOptions o;
+  o.count = 3;
+  o.width = 64;
+  o.height = 48;
+  const Scene scene = MakeBuiltinScene("default");
+  WriteRigCapture(scene, PlaceRigInScene(MakeLinearRig("small", o), scene), 1, dir_ / "cap");
+  const CaptureFolder capture = OpenCapture(dir_ / "cap");
+  EXPECT_EQ(ReadCaptureFrame(capture, 0).size(), 3u);
+  EXPECT_THAT(testing::InputErrorMessage([&] { ReadCaptureFrame(capture, 1); }), HasSubstr("out of range"));
+  std::filesystem::remove(dir_ / "cap" / "frames" / "000000" / "cam002.png");
+  EXPECT_THAT(testing::InputErrorMessage([&] { ReadCaptureFrame(capture, 0); }), HasSubstr("cam002.png"));
+  cv::Mat small(10, 10, CV_8UC3);
+  cv::imwrite((dir_ / "cap" / "frames" / "000000" / "cam001.png").string(), small);
+  EXPECT_THAT(testing::InputErrorMessage([&] { ReadCaptureFrame(capture, 0); }), HasSubstr("cam001.png"));
+  std::ofstream(dir_ / "cap" / "capture.json") << "{\"format\": \"something\"}";
+  EXPECT_THAT(testing::InputErrorMessage([&] { OpenCapture(dir_ / "cap"); }), HasSubstr("not an lfd capture"));
+}
+
+}  // namespace
+}  // namespace lfd
