@@ -167,7 +167,8 @@ TEST_F(Cli, HelpOnEveryCommand) {
                                  "rig info --help", "rig import --help", "rig export --help",
                                  "scene --help", "scene info --help", "scene render-rig --help",
                                  "scene render-display --help", "scene render-view --help", "emulate --help",
-                                 "compare --help", "demo --help"}) {
+                                 "compare --help", "convert --help", "reduce --help", "reduce analyze --help",
+                                 "reduce fov-study --help", "demo --help"}) {
     const Result r = Run(args);
     EXPECT_EQ(r.code, 0) << args;
     EXPECT_THAT(r.out, HasSubstr("Usage")) << args;
@@ -319,6 +320,57 @@ TEST_F(Cli, EmulateBadInput) {
   EXPECT_EQ(missing.code, 1);
   EXPECT_THAT(missing.err, HasSubstr("module_005.png"));
   EXPECT_FALSE(std::filesystem::exists(dir_ / "x.png"));
+}
+
+}  // namespace
+
+namespace {
+
+TEST_F(Cli, ConvertWithAndWithoutTableAndReduceAnalyze) {
+  const std::string display = WriteFile("tiny.json", kTinyDisplay);
+  const std::string rig = WriteFile("rig.json", kTinyRig);
+  ASSERT_EQ(Run("scene render-rig --scene screen --rig " + rig + " --frames 2 --out " + (dir_ / "cap").string()).code, 0);
+  const std::string table = (dir_ / "t.lfdct").string();
+  const Result a = Run("convert --method plain --display " + display + " --capture " + (dir_ / "cap").string() +
+                       " --table " + table + " --out " + (dir_ / "a").string());
+  ASSERT_EQ(a.code, 0) << a.err;
+  ASSERT_TRUE(std::filesystem::exists(table));
+  // Second run reads the table; on-the-fly gives the same images; a frame range makes folders.
+  ASSERT_EQ(Run("convert --display " + display + " --capture " + (dir_ / "cap").string() + " --table " + table +
+                " --out " + (dir_ / "b").string()).code, 0);
+  ASSERT_EQ(Run("convert --display " + display + " --capture " + (dir_ / "cap").string() + " --on-the-fly --out " +
+                (dir_ / "c").string()).code, 0);
+  for (const char* other : {"b", "c"}) {
+    const Result cmp = Run("compare " + (dir_ / "a" / "module_003.png").string() + " " +
+                           (dir_ / other / "module_003.png").string() + " --json");
+    EXPECT_EQ(nlohmann::json::parse(cmp.out)["rmse"].get<double>(), 0.0) << other;
+  }
+  ASSERT_EQ(Run("convert --display " + display + " --capture " + (dir_ / "cap").string() + " --frames 0:2 --modules 1:3 --out " +
+                (dir_ / "r").string()).code, 0);
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "r" / "frames" / "000001" / "module_002.png"));
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "r" / "frames" / "000001" / "module_003.png"));
+  // A table made for another display is refused.
+  const std::string other = WriteFile("other.json", std::string(kTinyDisplay).replace(std::string(kTinyDisplay).find("\"count\": 8"), 10, "\"count\": 6"));
+  const Result refused = Run("convert --display " + other + " --capture " + (dir_ / "cap").string() + " --table " + table +
+                             " --out " + (dir_ / "d").string());
+  EXPECT_EQ(refused.code, 1);
+  EXPECT_THAT(refused.err, HasSubstr("another display"));
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "d"));
+  // A missing camera image names the file and leaves no output.
+  std::filesystem::remove(dir_ / "cap" / "frames" / "000000" / "cam001.png");
+  const Result missing = Run("convert --display " + display + " --capture " + (dir_ / "cap").string() + " --out " +
+                             (dir_ / "e").string());
+  EXPECT_EQ(missing.code, 1);
+  EXPECT_THAT(missing.err, HasSubstr("cam001.png"));
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "e"));
+
+  const Result analyze = Run("reduce analyze --display " + display + " --rig " + rig + " --per-node --json --masks-out " +
+                             (dir_ / "masks").string());
+  ASSERT_EQ(analyze.code, 0) << analyze.err;
+  const auto j = nlohmann::json::parse(analyze.out);
+  for (const char* key : {"views_used", "used_fraction", "per_node"}) EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "masks" / "cam001.png"));
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "masks" / "node_00" / "cam001.png"));
 }
 
 }  // namespace

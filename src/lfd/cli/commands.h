@@ -24,6 +24,8 @@ void AddDisplayCommands(CLI::App& app);
 void AddRigCommands(CLI::App& app);
 void AddSceneCommands(CLI::App& app);
 void AddEmulateCommands(CLI::App& app);
+void AddConvertCommand(CLI::App& app);
+void AddReduceCommands(CLI::App& app);
 void AddDemoCommand(CLI::App& app);
 
 // Runs the whole command line; returns the process exit code (0 ok, 1 failure, 2 bad usage).
@@ -34,6 +36,9 @@ void RequireExtension(const std::string& option, const std::string& path, const 
 
 // `count` eye positions along the observer line, over the zone that sees the whole screen.
 std::vector<Eigen::Vector3d> SweepEyes(const Display& display, int count);
+
+// "a:b" → [a, b); UsageError naming `option` otherwise.
+std::pair<int, int> ParseRange(const std::string& option, const std::string& text);
 
 // "x,y,z" → a vector; UsageError naming `option` otherwise.
 Eigen::Vector3d ParseVector3(const std::string& option, const std::string& text);

@@ -32,6 +32,8 @@ int Run(int argc, char** argv) {
   AddDisplayCommands(app);
   AddRigCommands(app);
   AddSceneCommands(app);
+  AddConvertCommand(app);
+  AddReduceCommands(app);
   AddEmulateCommands(app);
   AddDemoCommand(app);
 

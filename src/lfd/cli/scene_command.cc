@@ -13,8 +13,6 @@
 #include "lfd/util/timer.h"
 
 namespace lfd::cli {
-namespace {
-
 // "a:b" → [a, b).
 std::pair<int, int> ParseRange(const std::string& option, const std::string& text) {
   const size_t colon = text.find(':');
@@ -29,8 +27,6 @@ std::pair<int, int> ParseRange(const std::string& option, const std::string& tex
     throw UsageError(option + ": expected FIRST:LAST (e.g. 0:4), got \"" + text + "\"");
   }
 }
-
-}  // namespace
 
 Eigen::Vector3d ParseVector3(const std::string& option, const std::string& text) {
   std::istringstream in(text);

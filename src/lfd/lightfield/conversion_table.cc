@@ -171,6 +171,7 @@ ConversionTable ConversionTable::Build(const ConversionGeometry& geometry, int f
   ConversionTable t;
   t.first_ = first;
   t.last_ = last;
+  t.camera_count_ = static_cast<int>(geometry.rig->cameras.size());
   t.display_fingerprint_ = geometry.DisplayFingerprint();
   t.rig_fingerprint_ = geometry.RigFingerprint();
   for (int m = first; m < last; ++m) {
@@ -254,6 +255,7 @@ ConversionTable ConversionTable::Load(const std::filesystem::path& file, const C
   ConversionTable t;
   t.first_ = static_cast<int>(header[2]);
   t.last_ = static_cast<int>(header[3]);
+  t.camera_count_ = static_cast<int>(geometry.rig->cameras.size());
   get(&t.display_fingerprint_, 8, "the display fingerprint");
   get(&t.rig_fingerprint_, 8, "the rig fingerprint");
   if (t.display_fingerprint_ != geometry.DisplayFingerprint()) {

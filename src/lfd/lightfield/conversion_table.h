@@ -72,9 +72,10 @@ class ConversionTable {
   int width(int module) const { return sizes_.at(static_cast<size_t>(module - first_)).first; }
   int height(int module) const { return sizes_.at(static_cast<size_t>(module - first_)).second; }
   size_t bytes() const;
+  int camera_count() const { return camera_count_; }
 
  private:
-  int first_ = 0, last_ = 0;
+  int first_ = 0, last_ = 0, camera_count_ = 0;
   uint64_t display_fingerprint_ = 0, rig_fingerprint_ = 0;
   std::vector<std::pair<int, int>> sizes_;
   std::vector<std::vector<ConversionEntry>> entries_;

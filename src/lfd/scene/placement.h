@@ -17,5 +17,9 @@ namespace lfd {
 // (0, 0, −behind_screen_fraction · back comfortable depth). A scene's explicit
 // display_from_world, when set, is returned instead.
 Sim3d DisplayFromWorld(const Scene& scene, const Display& display);
+// The same from a region of interest and the placement parameters alone (what a capture
+// folder records, so conversions of the capture use the scene's placement).
+Sim3d DisplayFromWorld(const RegionOfInterest& roi, const Display& display, double behind_screen_fraction,
+                       double pitch_deg);
 
 }  // namespace lfd

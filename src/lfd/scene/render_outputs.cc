@@ -23,6 +23,13 @@ nlohmann::json Sim3ToJson(const Sim3d& s) {
   return {{"scale", s.scale}, {"rotation_wxyz", {q.w(), q.x(), q.y(), q.z()}}, {"translation", {t.x(), t.y(), t.z()}}};
 }
 
+nlohmann::json PlacementJson(const Scene& scene) {
+  nlohmann::json j = {{"behind_screen_fraction", scene.behind_screen_fraction},
+                      {"pitch_deg", scene.placement_pitch_deg}};
+  if (scene.display_from_world) j["display_from_world"] = Sim3ToJson(*scene.display_from_world);
+  return j;
+}
+
 }  // namespace
 
 Rig PlaceRigInScene(const Rig& rig, const Scene& scene) {
@@ -72,7 +79,8 @@ void WriteRigCapture(const Scene& scene, const Rig& placed_rig, int frames, cons
                  {"rig", "rig.json"},
                  {"colour", "frames/{frame:06d}/{camera}.png"},
                  {"depth", "frames/{frame:06d}/{camera}.depth.pfm"},
-                 {"depth_unit", "camera-frame z in the rig's world unit (m); +inf where nothing was hit"}});
+                 {"depth_unit", "camera-frame z in the rig's world unit (m); +inf where nothing was hit"},
+                 {"placement", PlacementJson(scene)}});
   progress.Done();
   staging.Commit();
 }

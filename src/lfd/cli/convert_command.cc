@@ -1,0 +1,94 @@
+// lfd convert --method plain: capture frames → module images (thesis 2.7.3).
+#include <cstdio>
+#include <memory>
+
+#include "lfd/cli/commands.h"
+#include "lfd/display/display_json.h"
+#include "lfd/lightfield/capture_frames.h"
+#include "lfd/lightfield/conversion_table.h"
+#include "lfd/lightfield/plain_converter.h"
+#include "lfd/util/error.h"
+#include "lfd/util/file_io.h"
+#include "lfd/util/image_io.h"
+#include "lfd/util/json.h"
+#include "lfd/util/log.h"
+#include "lfd/util/progress.h"
+#include "lfd/util/timer.h"
+
+namespace lfd::cli {
+
+void AddConvertCommand(CLI::App& app) {
+  struct Args {
+    std::string method = "plain", display, capture, frames, modules, table, out;
+    int frame = -1;
+    bool on_the_fly = false;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* convert = app.add_subcommand("convert", "Convert captured multiview frames into module images");
+  convert->add_option("--method", a->method, "Conversion method")->check(CLI::IsMember({"plain"}))->capture_default_str();
+  convert->add_option("--display", a->display, "Display preset or JSON file")->required();
+  convert->add_option("--capture", a->capture, "Capture folder")->required();
+  auto* frame = convert->add_option("--frame", a->frame, "Frame index (default 0)")->check(CLI::NonNegativeNumber);
+  convert->add_option("--frames", a->frames, "Frame range FIRST:LAST")->excludes(frame);
+  convert->add_option("--modules", a->modules, "Module range FIRST:LAST (default all)");
+  convert->add_option("--table", a->table,
+                      "Conversion table file: read when it exists (refused if it does not match), written otherwise");
+  convert->add_flag("--on-the-fly", a->on_the_fly, "Compute the geometry per pixel instead of using a table");
+  convert->add_option("--out", a->out, "Output folder (module_NNN.png; frames/NNNNNN/ for a range)")->required();
+  convert->callback([a] {
+    ScopedTimer timer("convert");
+    const Display d = LoadDisplay(a->display);
+    const CaptureFolder capture = OpenCapture(a->capture);
+    auto [first, last] = std::pair<int, int>(0, d.num_modules());
+    if (!a->modules.empty()) std::tie(first, last) = ParseRange("--modules", a->modules);
+    LFD_REQUIRE(first >= 0 && last <= d.num_modules() && first < last, "--modules {}:{}: expected a range within 0:{}",
+                first, last, d.num_modules());
+    auto [f0, f1] = std::pair<int, int>(a->frame < 0 ? 0 : a->frame, (a->frame < 0 ? 0 : a->frame) + 1);
+    const bool range = !a->frames.empty();
+    if (range) std::tie(f0, f1) = ParseRange("--frames", a->frames);
+    LFD_REQUIRE(f0 >= 0 && f1 <= capture.frames && f0 < f1, "frames {}:{}: the capture has {} frames", f0, f1,
+                capture.frames);
+    const ConversionGeometry geometry{&d, &capture.rig, CaptureDisplayFromWorld(capture, d)};
+    std::optional<ConversionTable> table;
+    std::optional<EntryComputer> computer;
+    if (a->on_the_fly) {
+      computer.emplace(geometry);
+    } else if (!a->table.empty() && std::filesystem::exists(a->table)) {
+      table = ConversionTable::Load(a->table, geometry);
+      LFD_REQUIRE(table->first_module() <= first && table->last_module() >= last,
+                  "{}: the table holds modules {}:{}, not {}:{}", a->table, table->first_module(), table->last_module(),
+                  first, last);
+    } else {
+      Timer build;
+      table = ConversionTable::Build(geometry, first, last);
+      spdlog::info("built the conversion table for modules {}:{} in {:.2f} s ({:.1f} MB)", first, last,
+                   build.ElapsedSeconds(), table->bytes() / 1e6);
+      if (!a->table.empty()) table->Save(a->table);
+    }
+    StagingFolder staging(a->out);
+    ProgressReporter progress("convert", static_cast<int64_t>(f1 - f0) * (last - first));
+    for (int f = f0; f < f1; ++f) {
+      const std::vector<cv::Mat> cameras = ReadCaptureFrame(capture, f);
+      CheckCameraImages(capture.rig, cameras);
+      const std::filesystem::path folder = range ? staging.path() / "frames" / fmt::format("{:06d}", f) : staging.path();
+      for (int m = first; m < last; ++m) {
+        const cv::Mat image = table ? ConvertModule(*table, m, cameras) : ConvertModuleOnTheFly(*computer, d, m, cameras);
+        WritePng(folder / fmt::format("module_{:03d}.png", m), image);
+        progress.Advance();
+      }
+      WriteJsonFile(folder / "render.json", {{"format", "lfd-display-render"},
+                                             {"version", 1},
+                                             {"method", a->method},
+                                             {"capture", a->capture},
+                                             {"frame", f},
+                                             {"display", d.name()},
+                                             {"modules", {first, last}},
+                                             {"colour", "module_{module:03d}.png"}});
+    }
+    progress.Done();
+    staging.Commit();
+    spdlog::info("wrote {} (frames {}:{}, modules {}:{})", a->out, f0, f1, first, last);
+  });
+}
+
+}  // namespace lfd::cli
