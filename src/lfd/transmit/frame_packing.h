@@ -1,0 +1,40 @@
+#pragma once
+// Raw 3D frames (thesis 3.6): only the camera pixels the display reads are sent. Each used
+// camera is cropped to its used region — its bounding box, or the box with unread pixels
+// zeroed (mask mode) — transposed (HPO regions are tall strips; transposed they are wide
+// bands) and stacked into one image, with a layout descriptor to unpack it on the receiving
+// side.
+
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+
+#include "lfd/transmit/usage_masks.h"
+
+namespace lfd {
+
+enum class PackMode { kBoundingBox, kMask };
+
+struct PackLayout {
+  struct Region {
+    int camera = 0;
+    cv::Rect box;    // in the camera image
+    int packed_y = 0;  // first row of the transposed box in the packed image
+  };
+  PackMode mode = PackMode::kMask;
+  int width = 0, height = 0;      // packed image size
+  std::vector<cv::Size> cameras;  // every camera's size, for unpacking
+  std::vector<Region> regions;    // used cameras only
+
+  nlohmann::json ToJson() const;
+  static PackLayout FromJson(const nlohmann::json& j, const std::string& source);  // InputError on bad fields
+};
+
+PackLayout MakePackLayout(const UsageMasks& masks, PackMode mode);
+// cameras: one CV_8UC3 image per camera. Throws InputError when they do not match the layout.
+cv::Mat PackFrame(const PackLayout& layout, const UsageMasks& masks, const std::vector<cv::Mat>& cameras);
+// Full-size camera images, zero outside the sent regions.
+std::vector<cv::Mat> UnpackFrame(const PackLayout& layout, const cv::Mat& packed);
+
+}  // namespace lfd
