@@ -168,7 +168,7 @@ TEST_F(Cli, HelpOnEveryCommand) {
                                  "scene --help", "scene info --help", "scene render-rig --help",
                                  "scene render-display --help", "scene render-view --help", "emulate --help",
                                  "compare --help", "convert --help", "reduce --help", "reduce analyze --help",
-                                 "reduce fov-study --help", "demo --help"}) {
+                                 "reduce fov-study --help", "reduce encode --help", "demo --help"}) {
     const Result r = Run(args);
     EXPECT_EQ(r.code, 0) << args;
     EXPECT_THAT(r.out, HasSubstr("Usage")) << args;
@@ -371,6 +371,31 @@ TEST_F(Cli, ConvertWithAndWithoutTableAndReduceAnalyze) {
   for (const char* key : {"views_used", "used_fraction", "per_node"}) EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_TRUE(std::filesystem::exists(dir_ / "masks" / "cam001.png"));
   EXPECT_TRUE(std::filesystem::exists(dir_ / "masks" / "node_00" / "cam001.png"));
+}
+
+}  // namespace
+
+namespace {
+
+TEST_F(Cli, ReduceEncodeReportsTheFigures) {
+  const std::string display = WriteFile("tiny.json", kTinyDisplay);
+  const std::string rig = WriteFile("rig.json", kTinyRig);
+  ASSERT_EQ(Run("scene render-rig --scene default --rig " + rig + " --frames 3 --out " + (dir_ / "cap").string()).code, 0);
+  const Result r = Run("reduce encode --display " + display + " --capture " + (dir_ / "cap").string() +
+                       " --rig-matched --crf 20 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"coded_bytes_per_frame", "bitrate_mbps_25fps", "psnr_db", "jpeg_bytes_per_frame", "used_fraction"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_EQ(j["frames"], 3);
+  // A toy 64×48-camera rig: thin masked strips suffer from 4:2:0 chroma; quality is tested in
+  // transmit/VideoCoding and measured on the telepresence setup (docs/data-reduction.md).
+  EXPECT_GT(j["psnr_db"].get<double>(), 15.0);
+  EXPECT_LT(j["coded_bytes_per_frame"].get<double>(), j["raw_bytes_per_frame_full"].get<double>());
+  const Result bad = Run("reduce encode --display " + display + " --capture " + (dir_ / "cap").string() + " --frames 2:9");
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_THAT(bad.err, HasSubstr("2:9"));
 }
 
 }  // namespace

@@ -7,7 +7,13 @@
 #include "lfd/capture/rig_json.h"
 #include "lfd/cli/commands.h"
 #include "lfd/display/display_json.h"
+#include "lfd/lightfield/capture_frames.h"
+#include "lfd/transmit/frame_packing.h"
 #include "lfd/transmit/usage_masks.h"
+#include "lfd/transmit/video_coding.h"
+#include "lfd/util/json.h"
+#include "lfd/util/progress.h"
+#include "lfd/util/error.h"
 #include "lfd/util/file_io.h"
 #include "lfd/util/image_io.h"
 #include "lfd/util/log.h"
@@ -72,6 +78,83 @@ void AddReduceCommands(CLI::App& app) {
                     n["modules"][1].get<int>(), n["views_used"].get<int>(), 100 * n["used_fraction"].get<double>());
       }
     }
+  });
+
+  struct EncodeArgs {
+    std::string display, capture, pack = "mask", frames;
+    int crf = 23, bitrate_kbps = 0;
+    bool json = false, rig_matched = false;
+  };
+  auto e = std::make_shared<EncodeArgs>();
+  CLI::App* encode = reduce->add_subcommand(
+      "encode", "Pack the used camera pixels of a capture into raw 3D frames, H.264-code them and report");
+  encode->add_option("--display", e->display, "Display preset or JSON file")->required();
+  encode->add_option("--capture", e->capture, "Capture folder")->required();
+  encode->add_option("--pack", e->pack, "mask: unused pixels zeroed; bbox: whole bounding boxes")
+      ->check(CLI::IsMember({"mask", "bbox"}))
+      ->capture_default_str();
+  encode->add_option("--frames", e->frames, "Frame range FIRST:LAST (default all)");
+  encode->add_option("--crf", e->crf, "x264 constant rate factor")->check(CLI::Range(0, 51))->capture_default_str();
+  encode->add_option("--bitrate", e->bitrate_kbps, "Average bitrate in kbit/s instead of CRF")->check(CLI::NonNegativeNumber);
+  encode->add_flag("--rig-matched", e->rig_matched, "Place the rig on the observer line instead of the capture's placement");
+  encode->add_flag("--json", e->json, "Print one JSON object");
+  encode->callback([e] {
+    ScopedTimer timer("reduce encode");
+    const Display d = LoadDisplay(e->display);
+    const CaptureFolder capture = OpenCapture(e->capture);
+    const Sim3d placement = e->rig_matched ? RigMatchedDisplayFromWorld(capture.rig, d) : CaptureDisplayFromWorld(capture, d);
+    auto [f0, f1] = std::pair<int, int>(0, capture.frames);
+    if (!e->frames.empty()) std::tie(f0, f1) = ParseRange("--frames", e->frames);
+    LFD_REQUIRE(f0 >= 0 && f1 <= capture.frames && f0 < f1, "frames {}:{}: the capture has {} frames", f0, f1, capture.frames);
+    const UsageAnalysis usage = AnalyzeUsage({&d, &capture.rig, placement});
+    LFD_REQUIRE(usage.display.ViewsUsed() > 0,
+                "{}: display {} reads no pixel of these cameras with this placement (try --rig-matched)", e->capture,
+                d.name());
+    const PackLayout layout = MakePackLayout(usage.display, e->pack == "mask" ? PackMode::kMask : PackMode::kBoundingBox);
+    std::vector<cv::Mat> packed;
+    double jpeg = 0;
+    ProgressReporter progress("pack", f1 - f0);
+    for (int f = f0; f < f1; ++f) {
+      const std::vector<cv::Mat> cameras = ReadCaptureFrame(capture, f);
+      jpeg += static_cast<double>(JpegBytes(cameras));
+      packed.push_back(PackFrame(layout, usage.display, cameras));
+      progress.Advance();
+    }
+    progress.Done();
+    H264Options options;
+    options.crf = e->crf;
+    options.bitrate_kbps = e->bitrate_kbps;
+    const CodingReport r = EncodeDecodeH264(packed, options);
+    const int frames = f1 - f0;
+    double raw_full = 0;
+    for (const Camera& c : capture.rig.cameras) raw_full += 3.0 * c.width * c.height;
+    const nlohmann::json j = {{"display", d.name()},
+                              {"rig", capture.rig.name},
+                              {"frames", frames},
+                              {"pack", e->pack},
+                              {"packed_size", {layout.width, layout.height}},
+                              {"views_used", usage.display.ViewsUsed()},
+                              {"used_fraction", usage.display.UsedFraction()},
+                              {"raw_bytes_per_frame_full", raw_full},
+                              {"raw_bytes_per_frame_packed", 3.0 * layout.width * layout.height},
+                              {"jpeg_bytes_per_frame", jpeg / frames},
+                              {"coded_bytes_per_frame", r.coded_bytes_per_frame},
+                              {"bitrate_mbps_25fps", r.bitrate_mbps},
+                              {"psnr_db", r.psnr_db},
+                              {"encode_fps", r.encode_fps},
+                              {"crf", e->bitrate_kbps > 0 ? nlohmann::json() : nlohmann::json(e->crf)},
+                              {"layout", layout.ToJson()}};
+    if (e->json) {
+      std::printf("%s\n", j.dump(2).c_str());
+      return;
+    }
+    std::printf("%s → %s, %d frames, %s packing\n", capture.rig.name.c_str(), d.name().c_str(), frames, e->pack.c_str());
+    std::printf("  camera pixels used        %.1f%% (%d views)\n", 100 * usage.display.UsedFraction(), usage.display.ViewsUsed());
+    std::printf("  raw multiview frame       %.2f MB (packed: %.2f MB, %d×%d)\n", raw_full / 1e6,
+                3.0 * layout.width * layout.height / 1e6, layout.width, layout.height);
+    std::printf("  JPEG multiview frame      %.3f MB (all cameras, quality 90)\n", jpeg / frames / 1e6);
+    std::printf("  H.264 coded frame         %.1f KB, %.2f Mbit/s at 25 fps, PSNR %.2f dB, %.0f frames/s encoded\n",
+                r.coded_bytes_per_frame / 1e3, r.bitrate_mbps, r.psnr_db, r.encode_fps);
   });
 
   struct StudyArgs {

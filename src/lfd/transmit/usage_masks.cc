@@ -130,11 +130,17 @@ nlohmann::json UsageJson(const UsageAnalysis& a, const Display& display, const R
 }
 
 Sim3d RigMatchedDisplayFromWorld(const Rig& rig, const Display& display) {
+  // The scene centre: the rig's region of interest when it has one (captures), else its origin.
+  const Eigen::Vector3d centre = rig.roi ? rig.roi->centre : Eigen::Vector3d::Zero();
   double sum = 0;
-  for (const Camera& c : rig.cameras) sum += std::hypot(c.Centre().x(), c.Centre().z());
+  for (const Camera& c : rig.cameras) {
+    const Eigen::Vector3d d = c.Centre() - centre;
+    sum += std::hypot(d.x(), d.z());
+  }
   const double mean = sum / static_cast<double>(rig.cameras.size());
-  LFD_REQUIRE(mean > 0, "rig {}: cameras sit at the origin; cannot place it", rig.name);
-  return Sim3d(display.observer().z() / mean, Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero());
+  LFD_REQUIRE(mean > 0, "rig {}: the cameras sit at the scene centre; cannot place it", rig.name);
+  const double scale = display.observer().z() / mean;
+  return Sim3d(scale, Eigen::Quaterniond::Identity(), -scale * centre);
 }
 
 }  // namespace lfd

@@ -36,8 +36,8 @@ UsageAnalysis AnalyzeUsage(const ConversionGeometry& geometry);
 // mean_views_per_node, mean_used_fraction_per_node.
 nlohmann::json UsageJson(const UsageAnalysis& analysis, const Display& display, const Rig& rig);
 
-// Placement of a rig's world for analysis when no scene fixes it: the rig's origin (its scene
-// centre) on the screen centre, scaled so the cameras' mean horizontal distance from it equals
+// Placement of a rig's world for analysis when no scene fixes it: the scene centre (the rig's
+// region of interest, or its origin) on the screen centre, scaled so the cameras' mean horizontal distance from it equals
 // the observer distance — the cameras stand where the viewers do (thesis Figure 2.9).
 Sim3d RigMatchedDisplayFromWorld(const Rig& rig, const Display& display);
 

@@ -1,0 +1,163 @@
+#include "lfd/transmit/video_coding.h"
+
+extern "C" {
+#include <libavcodec/avcodec.h>
+#include <libavutil/imgutils.h>
+#include <libavutil/log.h>
+#include <libavutil/opt.h>
+#include <libswscale/swscale.h>
+}
+
+#include <cmath>
+#include <memory>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "lfd/emulate/metrics.h"
+#include "lfd/util/check.h"
+#include "lfd/util/error.h"
+#include "lfd/util/timer.h"
+
+namespace lfd {
+namespace {
+
+struct CodecDeleter {
+  void operator()(AVCodecContext* c) const { avcodec_free_context(&c); }
+};
+struct FrameDeleter {
+  void operator()(AVFrame* f) const { av_frame_free(&f); }
+};
+struct PacketDeleter {
+  void operator()(AVPacket* p) const { av_packet_free(&p); }
+};
+struct SwsDeleter {
+  void operator()(SwsContext* s) const { sws_freeContext(s); }
+};
+
+std::string AvError(int code) {
+  char buf[AV_ERROR_MAX_STRING_SIZE] = {};
+  av_strerror(code, buf, sizeof buf);
+  return buf;
+}
+
+}  // namespace
+
+void H264Options::Check() const {
+  LFD_REQUIRE(crf >= 0 && crf <= 51, "h264: crf must be 0…51, got {}", crf);
+  LFD_REQUIRE(bitrate_kbps >= 0, "h264: bitrate must be ≥ 0, got {}", bitrate_kbps);
+  LFD_REQUIRE(gop >= 1, "h264: gop must be ≥ 1, got {}", gop);
+  LFD_REQUIRE(fps > 0, "h264: fps must be positive, got {}", fps);
+}
+
+CodingReport EncodeDecodeH264(const std::vector<cv::Mat>& frames, const H264Options& o) {
+  o.Check();
+  LFD_REQUIRE(!frames.empty(), "h264: no frames");
+  const int w = frames[0].cols, h = frames[0].rows;
+  LFD_REQUIRE(w % 2 == 0 && h % 2 == 0 && w > 0, "h264: frame size must be even, got {}×{}", w, h);
+  for (const cv::Mat& f : frames) {
+    LFD_REQUIRE(f.type() == CV_8UC3 && f.cols == w && f.rows == h, "h264: every frame must be {}×{} colour", w, h);
+  }
+  av_log_set_level(AV_LOG_ERROR);  // x264's statistics would flood stderr
+  const AVCodec* encoder = avcodec_find_encoder_by_name("libx264");
+  LFD_REQUIRE(encoder != nullptr, "h264: FFmpeg has no libx264 encoder");
+  std::unique_ptr<AVCodecContext, CodecDeleter> enc(avcodec_alloc_context3(encoder));
+  enc->width = w;
+  enc->height = h;
+  enc->pix_fmt = AV_PIX_FMT_YUV420P;
+  enc->time_base = AVRational{1, static_cast<int>(std::lround(o.fps))};
+  enc->framerate = AVRational{static_cast<int>(std::lround(o.fps)), 1};
+  enc->gop_size = o.gop;
+  enc->max_b_frames = 0;
+  av_opt_set(enc->priv_data, "preset", o.preset.c_str(), 0);
+  av_opt_set(enc->priv_data, "tune", "zerolatency", 0);
+  if (o.bitrate_kbps > 0) {
+    enc->bit_rate = static_cast<int64_t>(o.bitrate_kbps) * 1000;
+  } else {
+    av_opt_set(enc->priv_data, "crf", std::to_string(o.crf).c_str(), 0);
+  }
+  int err = avcodec_open2(enc.get(), encoder, nullptr);
+  LFD_REQUIRE(err >= 0, "h264: cannot open the encoder: {}", AvError(err));
+
+  const AVCodec* decoder = avcodec_find_decoder(AV_CODEC_ID_H264);
+  LFD_REQUIRE(decoder != nullptr, "h264: FFmpeg has no H.264 decoder");
+  std::unique_ptr<AVCodecContext, CodecDeleter> dec(avcodec_alloc_context3(decoder));
+  err = avcodec_open2(dec.get(), decoder, nullptr);
+  LFD_REQUIRE(err >= 0, "h264: cannot open the decoder: {}", AvError(err));
+
+  std::unique_ptr<SwsContext, SwsDeleter> to_yuv(sws_getContext(w, h, AV_PIX_FMT_BGR24, w, h, AV_PIX_FMT_YUV420P,
+                                                                SWS_BICUBIC, nullptr, nullptr, nullptr));
+  std::unique_ptr<SwsContext, SwsDeleter> to_bgr(sws_getContext(w, h, AV_PIX_FMT_YUV420P, w, h, AV_PIX_FMT_BGR24,
+                                                                SWS_BICUBIC, nullptr, nullptr, nullptr));
+  std::unique_ptr<AVFrame, FrameDeleter> yuv(av_frame_alloc()), decoded(av_frame_alloc());
+  yuv->format = AV_PIX_FMT_YUV420P;
+  yuv->width = w;
+  yuv->height = h;
+  LFD_REQUIRE(av_frame_get_buffer(yuv.get(), 0) >= 0, "h264: out of memory");
+  std::unique_ptr<AVPacket, PacketDeleter> packet(av_packet_alloc());
+
+  CodingReport report;
+  double psnr_sum = 0;
+  int decoded_count = 0;
+  double encode_seconds = 0;
+  auto drain_decoder = [&] {
+    while (avcodec_receive_frame(dec.get(), decoded.get()) == 0) {
+      cv::Mat bgr(h, w, CV_8UC3);
+      uint8_t* dst[1] = {bgr.data};
+      const int dst_stride[1] = {static_cast<int>(bgr.step[0])};
+      sws_scale(to_bgr.get(), decoded->data, decoded->linesize, 0, h, dst, dst_stride);
+      LFD_CHECK_LT(decoded_count, static_cast<int>(frames.size()));
+      psnr_sum += CompareImages(frames[static_cast<size_t>(decoded_count)], bgr).psnr_db;
+      ++decoded_count;
+    }
+  };
+  auto drain_encoder = [&] {
+    while (true) {
+      Timer t;
+      const int r = avcodec_receive_packet(enc.get(), packet.get());
+      encode_seconds += t.ElapsedSeconds();
+      if (r != 0) break;
+      report.frame_bytes.push_back(packet->size);
+      LFD_REQUIRE(avcodec_send_packet(dec.get(), packet.get()) >= 0, "h264: the decoder refused a packet");
+      av_packet_unref(packet.get());
+      drain_decoder();
+    }
+  };
+  for (size_t i = 0; i < frames.size(); ++i) {
+    Timer t;
+    LFD_REQUIRE(av_frame_make_writable(yuv.get()) >= 0, "h264: frame buffer");
+    const uint8_t* src[1] = {frames[i].data};
+    const int src_stride[1] = {static_cast<int>(frames[i].step[0])};
+    sws_scale(to_yuv.get(), src, src_stride, 0, h, yuv->data, yuv->linesize);
+    yuv->pts = static_cast<int64_t>(i);
+    err = avcodec_send_frame(enc.get(), yuv.get());
+    encode_seconds += t.ElapsedSeconds();
+    LFD_REQUIRE(err >= 0, "h264: encoding frame {} failed: {}", i, AvError(err));
+    drain_encoder();
+  }
+  avcodec_send_frame(enc.get(), nullptr);
+  drain_encoder();
+  avcodec_send_packet(dec.get(), nullptr);
+  drain_decoder();
+
+  report.frames = static_cast<int>(frames.size());
+  double total = 0;
+  for (int b : report.frame_bytes) total += b;
+  report.coded_bytes_per_frame = total / report.frames;
+  report.bitrate_mbps = report.coded_bytes_per_frame * 8.0 * o.fps / 1e6;
+  report.psnr_db = decoded_count > 0 ? psnr_sum / decoded_count : 0.0;
+  report.encode_fps = encode_seconds > 0 ? report.frames / encode_seconds : 0.0;
+  LFD_REQUIRE(decoded_count == report.frames, "h264: decoded {} of {} frames", decoded_count, report.frames);
+  return report;
+}
+
+size_t JpegBytes(const std::vector<cv::Mat>& images, int quality) {
+  size_t total = 0;
+  std::vector<uchar> bytes;
+  for (const cv::Mat& m : images) {
+    cv::imencode(".jpg", m, bytes, {cv::IMWRITE_JPEG_QUALITY, quality});
+    total += bytes.size();
+  }
+  return total;
+}
+
+}  // namespace lfd

@@ -1,0 +1,38 @@
+#pragma once
+// H.264 coding of raw 3D frames (thesis 3.6, 3.7) through FFmpeg's libraries with libx264:
+// zero-latency tuning, a fixed GOP, rate control by CRF or bitrate; decoded again to measure
+// what the receiving nodes get.
+
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace lfd {
+
+struct H264Options {
+  int crf = 23;            // constant rate factor (0–51), used when bitrate_kbps is 0
+  int bitrate_kbps = 0;    // > 0: average-bitrate control instead of CRF
+  int gop = 25;            // an I frame every `gop` frames
+  std::string preset = "veryfast";
+  double fps = 25.0;
+  void Check() const;
+};
+
+struct CodingReport {
+  int frames = 0;
+  double coded_bytes_per_frame = 0;
+  double bitrate_mbps = 0;   // at options.fps
+  double psnr_db = 0;        // decoded against uncompressed, mean over frames (Y'CbCr→BGR)
+  double encode_fps = 0;     // frames encoded per second on this machine
+  std::vector<int> frame_bytes;
+};
+
+// frames: CV_8UC3, all the same even size. Throws InputError when the encoder or decoder
+// cannot be opened or a frame does not fit.
+CodingReport EncodeDecodeH264(const std::vector<cv::Mat>& frames, const H264Options& options);
+
+// The "before" figure: bytes of every image as JPEG (quality 90), summed.
+size_t JpegBytes(const std::vector<cv::Mat>& images, int quality = 90);
+
+}  // namespace lfd
