@@ -2,8 +2,9 @@
 // Raw 3D frames (thesis 3.6): only the camera pixels the display reads are sent. Each used
 // camera is cropped to its used region — its bounding box, or the box with unread pixels
 // zeroed (mask mode) — transposed (HPO regions are tall strips; transposed they are wide
-// bands) and stacked into one image, with a layout descriptor to unpack it on the receiving
-// side.
+// bands) and stacked into one image — in side-by-side columns of at most kMaxPackedHeight
+// rows, as video coders limit frame sizes — with a layout descriptor to unpack it on the
+// receiving side.
 
 #include <vector>
 
@@ -16,11 +17,13 @@ namespace lfd {
 
 enum class PackMode { kBoundingBox, kMask };
 
+constexpr int kMaxPackedHeight = 4096;
+
 struct PackLayout {
   struct Region {
     int camera = 0;
     cv::Rect box;    // in the camera image
-    int packed_y = 0;  // first row of the transposed box in the packed image
+    int packed_x = 0, packed_y = 0;  // top-left of the transposed box in the packed image
   };
   PackMode mode = PackMode::kMask;
   int width = 0, height = 0;      // packed image size

@@ -13,7 +13,6 @@ extern "C" {
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "lfd/emulate/metrics.h"
 #include "lfd/util/check.h"
 #include "lfd/util/error.h"
 #include "lfd/util/timer.h"
@@ -106,7 +105,10 @@ CodingReport EncodeDecodeH264(const std::vector<cv::Mat>& frames, const H264Opti
       const int dst_stride[1] = {static_cast<int>(bgr.step[0])};
       sws_scale(to_bgr.get(), decoded->data, decoded->linesize, 0, h, dst, dst_stride);
       LFD_CHECK_LT(decoded_count, static_cast<int>(frames.size()));
-      psnr_sum += CompareImages(frames[static_cast<size_t>(decoded_count)], bgr).psnr_db;
+      // PSNR over all channels (SSIM would cost seconds per large packed frame).
+      const double mse = cv::norm(frames[static_cast<size_t>(decoded_count)], bgr, cv::NORM_L2SQR) /
+                         static_cast<double>(bgr.total() * 3);
+      psnr_sum += mse > 0 ? std::min(999.0, 10.0 * std::log10(255.0 * 255.0 / mse)) : 999.0;
       ++decoded_count;
     }
   };
