@@ -168,7 +168,8 @@ TEST_F(Cli, HelpOnEveryCommand) {
                                  "scene --help", "scene info --help", "scene render-rig --help",
                                  "scene render-display --help", "scene render-view --help", "emulate --help",
                                  "compare --help", "convert --help", "reduce --help", "reduce analyze --help",
-                                 "reduce fov-study --help", "reduce encode --help", "demo --help"}) {
+                                 "reduce fov-study --help", "reduce encode --help", "reduce pack --help", "reduce unpack --help",
+                                 "demo --help"}) {
     const Result r = Run(args);
     EXPECT_EQ(r.code, 0) << args;
     EXPECT_THAT(r.out, HasSubstr("Usage")) << args;
@@ -396,6 +397,33 @@ TEST_F(Cli, ReduceEncodeReportsTheFigures) {
   const Result bad = Run("reduce encode --display " + display + " --capture " + (dir_ / "cap").string() + " --frames 2:9");
   EXPECT_EQ(bad.code, 1);
   EXPECT_THAT(bad.err, HasSubstr("2:9"));
+}
+
+}  // namespace
+
+namespace {
+
+TEST_F(Cli, ReducePackUnpackKeepsEveryUsedPixel) {
+  const std::string display = WriteFile("tiny.json", kTinyDisplay);
+  const std::string rig = WriteFile("rig.json", kTinyRig);
+  const std::string cap = (dir_ / "cap").string();
+  ASSERT_EQ(Run("scene render-rig --scene default --rig " + rig + " --out " + cap).code, 0);
+  const Result pack = Run("reduce pack --display " + display + " --capture " + cap + " --rig-matched --out " + (dir_ / "p").string());
+  ASSERT_EQ(pack.code, 0) << pack.err;
+  const Result unpack = Run("reduce unpack " + (dir_ / "p").string() + " --out " + (dir_ / "u").string());
+  ASSERT_EQ(unpack.code, 0) << unpack.err;
+  ASSERT_EQ(Run("reduce analyze --display " + display + " --rig " + cap + "/rig.json --masks-out " + (dir_ / "m").string()).code, 0);
+  for (const char* cam : {"cam000", "cam001", "cam002"}) {
+    const Result c = Run("compare " + cap + "/frames/000000/" + cam + ".png " + (dir_ / "u").string() + "/" + cam +
+                         ".png --mask " + (dir_ / "m").string() + "/" + cam + ".png --json");
+    ASSERT_EQ(c.code, 0) << c.err;
+    EXPECT_EQ(nlohmann::json::parse(c.out)["rmse"].get<double>(), 0.0) << cam;
+  }
+  std::ofstream(dir_ / "p" / "layout.json") << "{\"format\": \"lfd-packed-frame\", \"version\": 1}";
+  const Result broken = Run("reduce unpack " + (dir_ / "p").string() + " --out " + (dir_ / "v").string());
+  EXPECT_EQ(broken.code, 1);
+  EXPECT_THAT(broken.err, HasSubstr("layout.json"));
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "v"));
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <memory>
 
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "lfd/capture/rig_json.h"
@@ -155,6 +156,65 @@ void AddReduceCommands(CLI::App& app) {
     std::printf("  JPEG multiview frame      %.3f MB (all cameras, quality 90)\n", jpeg / frames / 1e6);
     std::printf("  H.264 coded frame         %.1f KB, %.2f Mbit/s at 25 fps, PSNR %.2f dB, %.0f frames/s encoded\n",
                 r.coded_bytes_per_frame / 1e3, r.bitrate_mbps, r.psnr_db, r.encode_fps);
+  });
+
+  struct PackArgs {
+    std::string display, capture, out, pack = "mask";
+    int frame = 0;
+    bool rig_matched = false;
+  };
+  auto pk = std::make_shared<PackArgs>();
+  CLI::App* pack = reduce->add_subcommand("pack", "Pack one capture frame's used pixels into a raw 3D frame");
+  pack->add_option("--display", pk->display, "Display preset or JSON file")->required();
+  pack->add_option("--capture", pk->capture, "Capture folder")->required();
+  pack->add_option("--frame", pk->frame, "Frame index")->check(CLI::NonNegativeNumber)->capture_default_str();
+  pack->add_option("--pack", pk->pack, "mask or bbox")->check(CLI::IsMember({"mask", "bbox"}))->capture_default_str();
+  pack->add_flag("--rig-matched", pk->rig_matched, "Place the rig on the observer line");
+  pack->add_option("--out", pk->out, "Output folder: packed.png and layout.json")->required();
+  pack->callback([pk] {
+    const Display d = LoadDisplay(pk->display);
+    const CaptureFolder capture = OpenCapture(pk->capture);
+    const Sim3d placement = pk->rig_matched ? RigMatchedDisplayFromWorld(capture.rig, d) : CaptureDisplayFromWorld(capture, d);
+    const UsageAnalysis usage = AnalyzeUsage({&d, &capture.rig, placement});
+    LFD_REQUIRE(usage.display.ViewsUsed() > 0, "{}: display {} reads no pixel of these cameras with this placement",
+                pk->capture, d.name());
+    const PackLayout layout = MakePackLayout(usage.display, pk->pack == "mask" ? PackMode::kMask : PackMode::kBoundingBox);
+    const cv::Mat packed = PackFrame(layout, usage.display, ReadCaptureFrame(capture, pk->frame));
+    StagingFolder staging(pk->out);
+    WritePng(staging.path() / "packed.png", packed);
+    nlohmann::json j = layout.ToJson();
+    j["camera_names"] = nlohmann::json::array();
+    for (const Camera& c : capture.rig.cameras) j["camera_names"].push_back(c.name);
+    WriteJsonFile(staging.path() / "layout.json", j);
+    staging.Commit();
+    spdlog::info("wrote {} ({}×{} packed frame, {:.1f}% of the camera pixels)", pk->out, layout.width, layout.height,
+                 100.0 * layout.width * layout.height / [&] {
+                   double t = 0;
+                   for (const Camera& c : capture.rig.cameras) t += 1.0 * c.width * c.height;
+                   return t;
+                 }());
+  });
+
+  struct UnpackArgs {
+    std::string in, out;
+  };
+  auto up = std::make_shared<UnpackArgs>();
+  CLI::App* unpack = reduce->add_subcommand("unpack", "Unpack a raw 3D frame into full-size camera images");
+  unpack->add_option("packed", up->in, "Folder written by reduce pack (packed.png, layout.json)")->required();
+  unpack->add_option("--out", up->out, "Output folder: one PNG per camera")->required();
+  unpack->callback([up] {
+    const std::filesystem::path folder(up->in);
+    const JsonValue json = JsonValue::Load(folder / "layout.json");
+    const PackLayout layout = PackLayout::FromJson(json.raw(), (folder / "layout.json").string());
+    const std::vector<cv::Mat> cameras = UnpackFrame(layout, ReadImage(folder / "packed.png", cv::IMREAD_COLOR));
+    StagingFolder staging(up->out);
+    for (size_t i = 0; i < cameras.size(); ++i) {
+      const auto& names = json.raw().contains("camera_names") ? json.raw()["camera_names"] : nlohmann::json::array();
+      const std::string name = i < names.size() && names[i].is_string() ? names[i].get<std::string>() : fmt::format("cam{:03d}", i);
+      WritePng(staging.path() / (name + ".png"), cameras[i]);
+    }
+    staging.Commit();
+    spdlog::info("wrote {} ({} cameras)", up->out, cameras.size());
   });
 
   struct StudyArgs {
