@@ -38,6 +38,23 @@ void WriteMasks(const UsageAnalysis& a, const Rig& rig, const std::filesystem::p
   staging.Commit();
 }
 
+// What a capture's frames are packed with: the usage masks for the display and the layout.
+struct Packing {
+  UsageAnalysis usage;
+  PackLayout layout;
+};
+
+Packing PlanPacking(const Display& d, const CaptureFolder& capture, bool rig_matched, const std::string& mode) {
+  const Sim3d placement = rig_matched ? RigMatchedDisplayFromWorld(capture.rig, d) : CaptureDisplayFromWorld(capture, d);
+  Packing p;
+  p.usage = AnalyzeUsage({&d, &capture.rig, placement});
+  LFD_REQUIRE(p.usage.display.ViewsUsed() > 0,
+              "{}: display {} reads no pixel of these cameras with this placement (try --rig-matched)",
+              capture.folder.string(), d.name());
+  p.layout = MakePackLayout(p.usage.display, mode == "mask" ? PackMode::kMask : PackMode::kBoundingBox);
+  return p;
+}
+
 }  // namespace
 
 void AddReduceCommands(CLI::App& app) {
@@ -103,15 +120,12 @@ void AddReduceCommands(CLI::App& app) {
     ScopedTimer timer("reduce encode");
     const Display d = LoadDisplay(e->display);
     const CaptureFolder capture = OpenCapture(e->capture);
-    const Sim3d placement = e->rig_matched ? RigMatchedDisplayFromWorld(capture.rig, d) : CaptureDisplayFromWorld(capture, d);
     auto [f0, f1] = std::pair<int, int>(0, capture.frames);
     if (!e->frames.empty()) std::tie(f0, f1) = ParseRange("--frames", e->frames);
     LFD_REQUIRE(f0 >= 0 && f1 <= capture.frames && f0 < f1, "frames {}:{}: the capture has {} frames", f0, f1, capture.frames);
-    const UsageAnalysis usage = AnalyzeUsage({&d, &capture.rig, placement});
-    LFD_REQUIRE(usage.display.ViewsUsed() > 0,
-                "{}: display {} reads no pixel of these cameras with this placement (try --rig-matched)", e->capture,
-                d.name());
-    const PackLayout layout = MakePackLayout(usage.display, e->pack == "mask" ? PackMode::kMask : PackMode::kBoundingBox);
+    const Packing plan = PlanPacking(d, capture, e->rig_matched, e->pack);
+    const UsageAnalysis& usage = plan.usage;
+    const PackLayout& layout = plan.layout;
     std::vector<cv::Mat> packed;
     double jpeg = 0;
     ProgressReporter progress("pack", f1 - f0);
@@ -174,12 +188,9 @@ void AddReduceCommands(CLI::App& app) {
   pack->callback([pk] {
     const Display d = LoadDisplay(pk->display);
     const CaptureFolder capture = OpenCapture(pk->capture);
-    const Sim3d placement = pk->rig_matched ? RigMatchedDisplayFromWorld(capture.rig, d) : CaptureDisplayFromWorld(capture, d);
-    const UsageAnalysis usage = AnalyzeUsage({&d, &capture.rig, placement});
-    LFD_REQUIRE(usage.display.ViewsUsed() > 0, "{}: display {} reads no pixel of these cameras with this placement",
-                pk->capture, d.name());
-    const PackLayout layout = MakePackLayout(usage.display, pk->pack == "mask" ? PackMode::kMask : PackMode::kBoundingBox);
-    const cv::Mat packed = PackFrame(layout, usage.display, ReadCaptureFrame(capture, pk->frame));
+    const Packing plan = PlanPacking(d, capture, pk->rig_matched, pk->pack);
+    const PackLayout& layout = plan.layout;
+    const cv::Mat packed = PackFrame(layout, plan.usage.display, ReadCaptureFrame(capture, pk->frame));
     StagingFolder staging(pk->out);
     WritePng(staging.path() / "packed.png", packed);
     nlohmann::json j = layout.ToJson();
