@@ -52,17 +52,29 @@ std::optional<Eigen::Vector2d> Camera::Project(const Eigen::Vector3d& p_in_world
   return Eigen::Vector2d(K(0, 0) * d.x() + K(0, 1) * d.y() + K(0, 2), K(1, 1) * d.y() + K(1, 2));
 }
 
+namespace {
+
+// The undistorted normalised coordinates (x/z, y/z) of a pixel position.
+Eigen::Vector2d NormalisedOfPixel(const Camera& c, const Eigen::Vector2d& pixel) {
+  const double y = (pixel.y() - c.K(1, 2)) / c.K(1, 1);
+  const double x = (pixel.x() - c.K(0, 2) - c.K(0, 1) * y) / c.K(0, 0);
+  return c.Undistort(Eigen::Vector2d(x, y));
+}
+
+}  // namespace
+
 Eigen::Vector3d Camera::Unproject(const Eigen::Vector2d& pixel, double depth) const {
-  const double y = (pixel.y() - K(1, 2)) / K(1, 1);
-  const double x = (pixel.x() - K(0, 2) - K(0, 1) * y) / K(0, 0);
-  const Eigen::Vector2d n = Undistort(Eigen::Vector2d(x, y));
+  const Eigen::Vector2d n = NormalisedOfPixel(*this, pixel);
   return camera_from_world.Inverse() * Eigen::Vector3d(n.x() * depth, n.y() * depth, depth);
 }
 
 Ray Camera::RayOfPixel(const Eigen::Vector2d& pixel) const {
+  // One pose inversion per ray (this runs for every pixel of a camera render).
+  const Rigid3d world_from_camera = camera_from_world.Inverse();
+  const Eigen::Vector2d n = NormalisedOfPixel(*this, pixel);
   Ray ray;
-  ray.origin = Centre();
-  ray.direction = (Unproject(pixel, 1.0) - ray.origin).normalized();
+  ray.origin = world_from_camera.translation;
+  ray.direction = (world_from_camera.rotation * Eigen::Vector3d(n.x(), n.y(), 1.0)).normalized();
   return ray;
 }
 

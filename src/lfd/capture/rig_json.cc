@@ -9,11 +9,6 @@
 namespace lfd {
 namespace {
 
-std::pair<int, int> ResolutionFromJson(const JsonValue& j) {
-  if (!j.IsArray() || j.Size() != 2) j.Fail("[width, height] in pixels");
-  return {j.At(0).AsPositiveInt(), j.At(1).AsPositiveInt()};
-}
-
 Eigen::Matrix3d Matrix3FromJson(const JsonValue& j) {
   if (!j.IsArray() || j.Size() != 3) j.Fail("a 3×3 matrix (3 rows of 3 numbers)");
   Eigen::Matrix3d m;
@@ -34,7 +29,7 @@ Camera CameraFromJson(const JsonValue& j, size_t index) {
   j.ExpectOnlyKeys({"name", "resolution", "K", "distortion", "R", "t"});
   Camera cam;
   cam.name = j.Has("name") ? j.Get("name").AsString() : fmt::format("cam{:03d}", index);
-  std::tie(cam.width, cam.height) = ResolutionFromJson(j.Get("resolution"));
+  std::tie(cam.width, cam.height) = j.Get("resolution").AsResolution();
   cam.K = Matrix3FromJson(j.Get("K"));
   if (j.Has("distortion")) {
     const JsonValue d = j.Get("distortion");
@@ -52,31 +47,47 @@ Camera CameraFromJson(const JsonValue& j, size_t index) {
   return cam;
 }
 
+// The fields every generated layout has: camera count, resolution, horizontal FOV.
+struct CommonRigFields {
+  int count, width, height;
+  double fov_deg;
+};
+
+CommonRigFields CommonFieldsFromJson(const JsonValue& g) {
+  CommonRigFields c;
+  c.count = g.Get("count").AsPositiveInt();
+  if (c.count < 2) g.Get("count").Fail("at least 2 cameras");
+  std::tie(c.width, c.height) = g.Get("resolution").AsResolution();
+  c.fov_deg = g.Get("fov_deg").AsPositive();
+  if (c.fov_deg >= 180.0) g.Get("fov_deg").Fail("an angle in (0, 180)");
+  return c;
+}
+
 Rig GeneratedRigFromJson(const std::string& name, const JsonValue& g) {
   const std::string layout = g.Get("layout").AsString();
   if (layout == "linear") {
     g.ExpectOnlyKeys({"layout", "count", "baseline", "distance", "resolution", "fov_deg", "converge"});
+    const CommonRigFields c = CommonFieldsFromJson(g);
     LinearRigOptions o;
-    o.count = g.Get("count").AsPositiveInt();
+    o.count = c.count;
+    o.width = c.width;
+    o.height = c.height;
+    o.fov_deg = c.fov_deg;
     o.baseline = g.Get("baseline").AsPositive();
     o.distance = g.Get("distance").AsPositive();
-    std::tie(o.width, o.height) = ResolutionFromJson(g.Get("resolution"));
-    o.fov_deg = g.Get("fov_deg").AsPositive();
     if (g.Has("converge")) o.converge = g.Get("converge").AsBool();
-    if (o.count < 2) g.Get("count").Fail("at least 2 cameras");
-    if (o.fov_deg >= 180.0) g.Get("fov_deg").Fail("an angle in (0, 180)");
     return MakeLinearRig(name, o);
   }
   if (layout == "arc") {
     g.ExpectOnlyKeys({"layout", "count", "spacing_deg", "radius", "resolution", "fov_deg"});
+    const CommonRigFields c = CommonFieldsFromJson(g);
     ArcRigOptions o;
-    o.count = g.Get("count").AsPositiveInt();
+    o.count = c.count;
+    o.width = c.width;
+    o.height = c.height;
+    o.fov_deg = c.fov_deg;
     o.spacing_deg = g.Get("spacing_deg").AsPositive();
     o.radius = g.Get("radius").AsPositive();
-    std::tie(o.width, o.height) = ResolutionFromJson(g.Get("resolution"));
-    o.fov_deg = g.Get("fov_deg").AsPositive();
-    if (o.count < 2) g.Get("count").Fail("at least 2 cameras");
-    if (o.fov_deg >= 180.0) g.Get("fov_deg").Fail("an angle in (0, 180)");
     if (o.spacing_deg * (o.count - 1) > 360.0) g.Get("spacing_deg").Fail("an arc of at most 360°");
     return MakeArcRig(name, o);
   }

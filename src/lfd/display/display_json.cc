@@ -11,11 +11,6 @@
 namespace lfd {
 namespace {
 
-std::pair<int, int> ResolutionFromJson(const JsonValue& j) {
-  if (!j.IsArray() || j.Size() != 2) j.Fail("[width, height] in pixels");
-  return {j.At(0).AsPositiveInt(), j.At(1).AsPositiveInt()};
-}
-
 CubicWarp WarpFromJson(const JsonValue& j) {
   j.ExpectOnlyKeys({"u", "v"});
   CubicWarp w;
@@ -29,7 +24,7 @@ CubicWarp WarpFromJson(const JsonValue& j) {
 ModuleProjection ListedModuleFromJson(const JsonValue& j) {
   j.ExpectOnlyKeys({"centre_mm", "resolution", "projection", "fov_deg", "rotation_deg",
                     "principal_point_px", "warp"});
-  const auto [width, height] = ResolutionFromJson(j.Get("resolution"));
+  const auto [width, height] = j.Get("resolution").AsResolution();
   const CubicWarp warp = j.Has("warp") ? WarpFromJson(j.Get("warp")) : CubicWarp{};
   const std::string what = j.source() + ": " + j.path();
   if (j.Has("projection")) {
@@ -81,7 +76,7 @@ GeneratedModules GeneratedFromJson(const JsonValue& j, double screen_width_mm) {
   GeneratedModules g;
   g.count = j.Get("count").AsPositiveInt();
   if (g.count < 2) j.Get("count").Fail("at least 2 modules");
-  std::tie(g.width, g.height) = ResolutionFromJson(j.Get("resolution"));
+  std::tie(g.width, g.height) = j.Get("resolution").AsResolution();
   g.fov_deg = j.Get("fov_deg").AsPositive();
   if (g.fov_deg >= 180.0) j.Get("fov_deg").Fail("an angle in (0, 180)");
   g.angular_resolution_deg = j.Get("angular_resolution_deg").AsPositive();

@@ -129,6 +129,7 @@ ConversionEntry EntryComputer::Compute(int module, const Eigen::Vector2d& pixel)
   }
   int best[2] = {-1, -1};
   double best_angle[2] = {1e9, 1e9};
+  uint16_t best_u[2] = {0, 0}, best_v[2] = {0, 0};
   for (int side = 0; side < 2; ++side) {
     int extra = -1;
     for (long k = side == 0 ? static_cast<long>(lo) - 1 : static_cast<long>(lo);
@@ -136,8 +137,7 @@ ConversionEntry EntryComputer::Compute(int module, const Eigen::Vector2d& pixel)
       if (extra >= 0) ++extra;
       const double a = angle_of(static_cast<size_t>(k));
       if ((a < 0) != (side == 0) || std::abs(a) >= best_angle[side]) continue;
-      uint16_t u, v;
-      if (!Sample(by_angle_[static_cast<size_t>(k)].index, s_world, &u, &v)) continue;
+      if (!Sample(by_angle_[static_cast<size_t>(k)].index, s_world, &best_u[side], &best_v[side])) continue;
       best[side] = by_angle_[static_cast<size_t>(k)].index;
       best_angle[side] = std::abs(a);
       if (extra < 0) extra = 0;
@@ -146,7 +146,8 @@ ConversionEntry EntryComputer::Compute(int module, const Eigen::Vector2d& pixel)
   int n = 0;
   for (int side = 0; side < 2; ++side) {
     if (best[side] < 0) continue;
-    Sample(best[side], s_world, &e.u[n], &e.v[n]);
+    e.u[n] = best_u[side];
+    e.v[n] = best_v[side];
     e.camera[n] = static_cast<uint8_t>(best[side]);
     ++n;
   }

@@ -174,6 +174,11 @@ int JsonValue::AsPositiveInt() const {
   return v;
 }
 
+std::pair<int, int> JsonValue::AsResolution() const {
+  if (!IsArray() || Size() != 2) Fail("[width, height] in pixels");
+  return {At(0).AsPositiveInt(), At(1).AsPositiveInt()};
+}
+
 bool JsonValue::AsBool() const {
   if (!value_->is_boolean()) Fail("true or false");
   return value_->get<bool>();

@@ -11,6 +11,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -49,6 +50,8 @@ class JsonValue {
   double AsNonNegative() const;  // ≥ 0
   int AsInt() const;             // an integer value that fits in int
   int AsPositiveInt() const;     // ≥ 1
+  // [width, height] in pixels, both positive integers.
+  std::pair<int, int> AsResolution() const;
   bool AsBool() const;
   std::string AsString() const;
   // A fixed-length array of finite numbers.
