@@ -208,4 +208,21 @@ std::string RigSummaryText(const Rig& rig) {
   return s;
 }
 
+double RigDistance(const Rig& rig, const Eigen::Vector3d& centre) {
+  LFD_REQUIRE(!rig.cameras.empty(), "rig {}: no cameras", rig.name);
+  const auto flat = [](const Eigen::Vector3d& p) { return Eigen::Vector2d(p.x(), p.z()); };
+  const Eigen::Vector2d o = flat(centre);
+  if (rig.cameras.size() >= 2 && MeasureRigGeometry(rig).layout == RigLayout::kLinear) {
+    const Eigen::Vector2d a = flat(rig.cameras.front().Centre()), b = flat(rig.cameras.back().Centre());
+    if ((b - a).norm() > 0) {
+      const Eigen::Vector2d axis = (b - a).normalized();
+      const Eigen::Vector2d d = o - a;
+      return std::abs(d.x() * axis.y() - d.y() * axis.x());
+    }
+  }
+  double sum = 0;
+  for (const Camera& c : rig.cameras) sum += (flat(c.Centre()) - o).norm();
+  return sum / static_cast<double>(rig.cameras.size());
+}
+
 }  // namespace lfd

@@ -71,6 +71,12 @@ struct RigGeometry {
 };
 RigGeometry MeasureRigGeometry(const Rig& rig);
 
+// How far the rig stands from `centre` (rig units), seen from above (x–z): for a linear rig
+// the distance from `centre` to the line through its cameras, otherwise the mean distance of
+// the camera centres. Scaling a rig by observer distance / this puts a linear rig's cameras
+// on the observer line (thesis 2.7.2, Figure 2.9).
+double RigDistance(const Rig& rig, const Eigen::Vector3d& centre);
+
 // What `lfd rig info --json` prints; keys listed in docs/cli.md.
 nlohmann::json RigSummaryJson(const Rig& rig);
 std::string RigSummaryText(const Rig& rig);

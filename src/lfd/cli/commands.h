@@ -34,9 +34,6 @@ int Run(int argc, char** argv);
 // Throws UsageError unless `path` ends with `extension` (e.g. ".png").
 void RequireExtension(const std::string& option, const std::string& path, const std::string& extension);
 
-// `count` eye positions along the observer line, over the zone that sees the whole screen.
-std::vector<Eigen::Vector3d> SweepEyes(const Display& display, int count);
-
 // "a:b" → [a, b); UsageError naming `option` otherwise.
 std::pair<int, int> ParseRange(const std::string& option, const std::string& text);
 

@@ -17,6 +17,7 @@
 #include "lfd/emulate/emulator.h"
 #include "lfd/emulate/metrics.h"
 #include "lfd/emulate/module_images.h"
+#include "lfd/emulate/observer_eyes.h"
 #include "lfd/emulate/video_writer.h"
 #include "lfd/scene/placement.h"
 #include "lfd/scene/renderers.h"
@@ -78,7 +79,7 @@ void AddDemoCommand(CLI::App& app) {
     nlohmann::json eyes = nlohmann::json::array();
     std::printf("\n%-24s %10s %8s\n", "eye (mm)", "PSNR (dB)", "SSIM");
     int k = 0;
-    for (const Eigen::Vector3d& eye : SweepEyes(d, 5)) {
+    for (const Eigen::Vector3d& eye : ObserverLineEyes(d, 5)) {
       const cv::Mat emulated = emulator.Render(images, eye).image;
       const cv::Mat pinhole = RenderView(tracer, d, eye, emulator.width(), emulator.height()).colour;
       const ImageMetrics m = CompareImages(pinhole, emulated);
@@ -91,7 +92,7 @@ void AddDemoCommand(CLI::App& app) {
     }
     summary["emulated_vs_pinhole"] = eyes;
     std::vector<cv::Mat> frames;
-    for (const Eigen::Vector3d& eye : SweepEyes(d, 50)) frames.push_back(emulator.Render(images, eye).image);
+    for (const Eigen::Vector3d& eye : ObserverLineEyes(d, 50)) frames.push_back(emulator.Render(images, eye).image);
     WriteMp4(dir / "parallax.mp4", frames, 25.0);
     WriteJsonFile(dir / "summary.json", summary);
     std::printf("\ncapture: %zu cameras of %s in %.2f s -> %s/capture\n", rig.cameras.size(), rig.name.c_str(),

@@ -10,6 +10,7 @@
 #include "lfd/emulate/blur_model.h"
 #include "lfd/emulate/emulator.h"
 #include "lfd/emulate/metrics.h"
+#include "lfd/emulate/observer_eyes.h"
 #include "lfd/emulate/video_writer.h"
 #include "lfd/scene/placement.h"
 #include "lfd/scene/renderers.h"
@@ -22,20 +23,6 @@
 #include "lfd/util/timer.h"
 
 namespace lfd::cli {
-
-std::vector<Eigen::Vector3d> SweepEyes(const Display& d, int count) {
-  // Along the observer line over the zone that sees the whole screen (or, for displays
-  // too narrow for one, half the field of view).
-  const double tan_half = std::tan(0.5 * d.fov_deg() * M_PI / 180.0);
-  double half = d.observer().z() * tan_half - 0.5 * d.screen_width_mm();
-  if (half <= 0) half = 0.5 * d.observer().z() * tan_half;
-  std::vector<Eigen::Vector3d> eyes;
-  for (int i = 0; i < count; ++i) {
-    const double t = count == 1 ? 0.5 : static_cast<double>(i) / (count - 1);
-    eyes.emplace_back(d.observer().x() - half + 2 * half * t, d.observer().y(), d.observer().z());
-  }
-  return eyes;
-}
 
 void AddEmulateCommands(CLI::App& app) {
   struct Args {
@@ -82,7 +69,7 @@ void AddEmulateCommands(CLI::App& app) {
     options.kernel_width = a->kernel_width;
     const Emulator emulator(d, options);
     const std::vector<Eigen::Vector3d> eyes =
-        a->sweep > 0 ? SweepEyes(d, a->sweep)
+        a->sweep > 0 ? ObserverLineEyes(d, a->sweep)
                      : std::vector<Eigen::Vector3d>{a->eye.empty() ? d.observer() : ParseVector3("--eye", a->eye)};
     ModuleImages images;
     if (optical) images = LoadModuleImages(a->modules, d);

@@ -63,7 +63,7 @@ void AddSceneCommands(CLI::App& app) {
   });
 
   struct RigArgs {
-    std::string scene, rig, out;
+    std::string scene, rig, out, observer_line;
     int frames = 1;
   };
   auto rig_args = std::make_shared<RigArgs>();
@@ -74,10 +74,16 @@ void AddSceneCommands(CLI::App& app) {
   rig->add_option("--frames", rig_args->frames, "Frames (objects move along their paths)")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
+  rig->add_option("--on-observer-line", rig_args->observer_line,
+                  "Display (preset or JSON): stand the cameras on its observer line, the scene placed in it as "
+                  "for its module images (default: the camera centroid at the scene's viewpoint)");
   rig->callback([rig_args] {
     ScopedTimer timer("scene render-rig");
     const Scene s = LoadScene(rig_args->scene);
-    const Rig placed = PlaceRigInScene(LoadRig(rig_args->rig), s);
+    const Rig loaded = LoadRig(rig_args->rig);
+    const Rig placed = rig_args->observer_line.empty()
+                           ? PlaceRigInScene(loaded, s)
+                           : PlaceRigOnObserverLine(loaded, s, LoadDisplay(rig_args->observer_line));
     WriteRigCapture(s, placed, rig_args->frames, rig_args->out);
     spdlog::info("wrote {} ({} cameras × {} frames)", rig_args->out, placed.cameras.size(), rig_args->frames);
   });

@@ -19,7 +19,9 @@ double MaskedMean(const cv::Mat& map, const cv::Mat& mask) {
 
 }  // namespace
 
-ImageMetrics CompareImages(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask) {
+double PsnrFromMse(double mse) { return mse > 0 ? std::min(999.0, 10.0 * std::log10(255.0 * 255.0 / mse)) : 999.0; }
+
+ImageMetrics CompareImages(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask, bool ssim) {
   LFD_REQUIRE(!a.empty() && !b.empty(), "compare: an image is empty");
   LFD_REQUIRE(a.size() == b.size() && a.type() == b.type(),
               "compare: images differ in size or type ({}×{}×{} vs {}×{}×{}); expected the same", a.cols, a.rows,
@@ -37,14 +39,17 @@ ImageMetrics CompareImages(const cv::Mat& a, const cv::Mat& b, const cv::Mat& ma
     m = m != 0;
     LFD_REQUIRE(cv::countNonZero(m) > 0, "compare: the mask selects no pixel");
   }
-  cv::Mat mse_map, ssim_map;
+  cv::Mat mse_map;
   cv::quality::QualityMSE::compute(a, b, mse_map);
-  cv::quality::QualitySSIM::compute(a, b, ssim_map);
   ImageMetrics r;
   const double mse = MaskedMean(mse_map, m);
   r.rmse = std::sqrt(mse);
-  r.psnr_db = mse > 0 ? std::min(999.0, 10.0 * std::log10(255.0 * 255.0 / mse)) : 999.0;
-  r.ssim = MaskedMean(ssim_map, m);
+  r.psnr_db = PsnrFromMse(mse);
+  if (ssim) {
+    cv::Mat ssim_map;
+    cv::quality::QualitySSIM::compute(a, b, ssim_map);
+    r.ssim = MaskedMean(ssim_map, m);
+  }
   return r;
 }
 

@@ -13,7 +13,11 @@ struct ImageMetrics {
 };
 
 // a, b: same size and type (CV_8UC1 or CV_8UC3). mask: empty, or CV_8UC1 of the same size
-// (non-zero = evaluated). Throws InputError on mismatched sizes or an empty mask.
-ImageMetrics CompareImages(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask = cv::Mat());
+// (non-zero = evaluated). Throws InputError on mismatched sizes or an empty mask. ssim = false
+// skips SSIM (left 0), the slow part (about 0.5 s per 1066×600 pair on two cores).
+ImageMetrics CompareImages(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask = cv::Mat(), bool ssim = true);
+
+// PSNR of 8-bit images from their mean squared error, capped at 999 dB.
+double PsnrFromMse(double mse);
 
 }  // namespace lfd

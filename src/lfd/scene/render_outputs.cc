@@ -48,6 +48,26 @@ Rig PlaceRigInScene(const Rig& rig, const Scene& scene) {
   return placed;
 }
 
+Rig PlaceRigOnObserverLine(const Rig& rig, const Scene& scene, const Display& display) {
+  LFD_REQUIRE(rig.unit == "m", "rig {}: captures of scenes need a rig in metres, got unit \"{}\"", rig.name,
+              rig.unit);
+  const double distance = RigDistance(rig, Eigen::Vector3d::Zero());
+  LFD_REQUIRE(distance > 0, "rig {}: the cameras stand at the rig's origin; cannot place them on an observer line",
+              rig.name);
+  const Sim3d display_from_rig(display.observer().z() / distance, Eigen::Quaterniond::Identity(),
+                               Eigen::Vector3d::Zero());
+  const Sim3d world_from_rig = DisplayFromWorld(scene, display).Inverse() * display_from_rig;
+  const Eigen::Quaterniond rig_from_world_rotation = world_from_rig.rotation.inverse();
+  Rig placed = rig;
+  for (Camera& c : placed.cameras) {
+    const Eigen::Vector3d centre = world_from_rig * c.Centre();
+    c.camera_from_world.rotation = (c.camera_from_world.rotation * rig_from_world_rotation).normalized();
+    c.camera_from_world.translation = -(c.camera_from_world.rotation * centre);
+  }
+  placed.roi = scene.roi;
+  return placed;
+}
+
 void WriteRigCapture(const Scene& scene, const Rig& placed_rig, int frames, const std::filesystem::path& out) {
   LFD_REQUIRE(frames >= 1 && frames <= 100000, "--frames: expected 1…100000, got {}", frames);
   StagingFolder staging(out);

@@ -17,6 +17,14 @@ namespace lfd {
 // viewpoint; the scene's region of interest is attached.
 Rig PlaceRigInScene(const Rig& rig, const Scene& scene);
 
+// The rig moved so that, once the scene is placed in `display` (DisplayFromWorld), its cameras
+// stand on the display's observer line, as the conversion assumes (thesis 2.7.2, Figure 2.9):
+// the rig's own origin (its scene centre) goes to the screen centre and the rig is scaled by
+// observer distance / RigDistance, so a rig that spans the display's field of view from its
+// scene centre covers the viewing zone. Orientations follow the rig; the images of a scaled
+// pinhole rig are those of the original. The scene's region of interest is attached.
+Rig PlaceRigOnObserverLine(const Rig& rig, const Scene& scene, const Display& display);
+
 // Renders every camera of `placed_rig` over `frames` frames (the scene's objects move along
 // their motion paths) into `out`: capture.json, rig.json, frames/NNNNNN/<camera>.png and
 // <camera>.depth.pfm.

@@ -10,6 +10,7 @@
 #include "lfd/capture/rig_json.h"
 #include "lfd/display/display_json.h"
 #include "lfd/scene/builtin_scenes.h"
+#include "lfd/scene/placement.h"
 #include "lfd/util/image_io.h"
 #include "lfd/util/json.h"
 #include "lfd/util/testing.h"
@@ -67,6 +68,27 @@ TEST_F(RenderOutputs, RigCaptureFolderHasEveryFrameCameraAndTheRoi) {
   int entries = 0;
   for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir_)) ++entries;
   EXPECT_EQ(entries, 1);
+}
+
+TEST_F(RenderOutputs, RigOnTheObserverLineStandsWhereTheViewersDo) {
+  const Scene scene = MakeBuiltinScene("default");  // placed with a 12° tilt
+  const Display display = SmallDisplay();
+  const Rig rig = SmallRig();
+  const Rig placed = PlaceRigOnObserverLine(rig, scene, display);
+  const Sim3d display_from_world = DisplayFromWorld(scene, display);
+  const double scale = display.observer().z() / rig.cameras[0].Centre().z();
+  for (size_t i = 0; i < rig.cameras.size(); ++i) {
+    const Eigen::Vector3d in_display = display_from_world * placed.cameras[i].Centre();
+    EXPECT_NEAR(in_display.z(), display.observer().z(), 1e-6);
+    EXPECT_NEAR(in_display.y(), 0.0, 1e-6);
+    EXPECT_NEAR(in_display.x(), scale * rig.cameras[i].Centre().x(), 1e-6);
+    // A display point is seen where the unplaced camera sees its rig-frame counterpart.
+    const Eigen::Vector3d p_display(120.0, -30.0, -50.0);
+    const Eigen::Vector2d seen = placed.cameras[i].Project(display_from_world.Inverse() * p_display).value();
+    const Eigen::Vector2d expected = rig.cameras[i].Project(p_display / scale).value();
+    EXPECT_LT((seen - expected).norm(), 1e-6) << rig.cameras[i].name;
+  }
+  ASSERT_TRUE(placed.roi.has_value());
 }
 
 TEST_F(RenderOutputs, DisplayRenderWritesTheModuleRangeOnly) {

@@ -132,14 +132,9 @@ nlohmann::json UsageJson(const UsageAnalysis& a, const Display& display, const R
 Sim3d RigMatchedDisplayFromWorld(const Rig& rig, const Display& display) {
   // The scene centre: the rig's region of interest when it has one (captures), else its origin.
   const Eigen::Vector3d centre = rig.roi ? rig.roi->centre : Eigen::Vector3d::Zero();
-  double sum = 0;
-  for (const Camera& c : rig.cameras) {
-    const Eigen::Vector3d d = c.Centre() - centre;
-    sum += std::hypot(d.x(), d.z());
-  }
-  const double mean = sum / static_cast<double>(rig.cameras.size());
-  LFD_REQUIRE(mean > 0, "rig {}: the cameras sit at the scene centre; cannot place it", rig.name);
-  const double scale = display.observer().z() / mean;
+  const double distance = RigDistance(rig, centre);
+  LFD_REQUIRE(distance > 0, "rig {}: the cameras sit at the scene centre; cannot place it", rig.name);
+  const double scale = display.observer().z() / distance;
   return Sim3d(scale, Eigen::Quaterniond::Identity(), -scale * centre);
 }
 

@@ -37,8 +37,9 @@ UsageAnalysis AnalyzeUsage(const ConversionGeometry& geometry);
 nlohmann::json UsageJson(const UsageAnalysis& analysis, const Display& display, const Rig& rig);
 
 // Placement of a rig's world for analysis when no scene fixes it: the scene centre (the rig's
-// region of interest, or its origin) on the screen centre, scaled so the cameras' mean horizontal distance from it equals
-// the observer distance — the cameras stand where the viewers do (thesis Figure 2.9).
+// region of interest, or its origin) on the screen centre, scaled so the rig's distance from it
+// (RigDistance) equals the observer distance — the cameras stand where the viewers do (thesis
+// Figure 2.9).
 Sim3d RigMatchedDisplayFromWorld(const Rig& rig, const Display& display);
 
 }  // namespace lfd

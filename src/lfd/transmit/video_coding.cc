@@ -13,6 +13,7 @@ extern "C" {
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "lfd/emulate/metrics.h"
 #include "lfd/util/check.h"
 #include "lfd/util/error.h"
 #include "lfd/util/timer.h"
@@ -108,7 +109,7 @@ CodingReport EncodeDecodeH264(const std::vector<cv::Mat>& frames, const H264Opti
       // PSNR over all channels (SSIM would cost seconds per large packed frame).
       const double mse = cv::norm(frames[static_cast<size_t>(decoded_count)], bgr, cv::NORM_L2SQR) /
                          static_cast<double>(bgr.total() * 3);
-      psnr_sum += mse > 0 ? std::min(999.0, 10.0 * std::log10(255.0 * 255.0 / mse)) : 999.0;
+      psnr_sum += PsnrFromMse(mse);
       ++decoded_count;
     }
   };

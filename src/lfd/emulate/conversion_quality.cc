@@ -1,0 +1,115 @@
+#include "lfd/emulate/conversion_quality.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "lfd/emulate/emulator.h"
+#include "lfd/emulate/module_images.h"
+#include "lfd/emulate/observer_eyes.h"
+#include "lfd/lightfield/conversion_table.h"
+#include "lfd/lightfield/plain_converter.h"
+#include "lfd/scene/placement.h"
+#include "lfd/scene/ray_tracer.h"
+#include "lfd/scene/render_outputs.h"
+#include "lfd/scene/renderers.h"
+#include "lfd/util/error.h"
+#include "lfd/util/timer.h"
+
+namespace lfd {
+namespace {
+
+double RadToDeg(double r) { return r * 180.0 / M_PI; }
+
+ImageMetrics Mean(const std::vector<ImageMetrics>& all) {
+  ImageMetrics mean;
+  for (const ImageMetrics& m : all) {
+    mean.psnr_db += m.psnr_db / static_cast<double>(all.size());
+    mean.ssim += m.ssim / static_cast<double>(all.size());
+    mean.rmse += m.rmse / static_cast<double>(all.size());
+  }
+  return mean;
+}
+
+// Camera directions seen from the screen centre, in the display's horizontal plane (radians,
+// 0 = straight ahead, sorted).
+std::vector<double> CameraAngles(const Rig& placed, const Sim3d& display_from_world) {
+  std::vector<double> angles;
+  for (const Camera& c : placed.cameras) {
+    const Eigen::Vector3d p = display_from_world * c.Centre();
+    angles.push_back(std::atan2(p.x(), p.z()));
+  }
+  std::sort(angles.begin(), angles.end());
+  return angles;
+}
+
+}  // namespace
+
+void ConversionQualityOptions::Check() const {
+  LFD_REQUIRE(eyes >= 1 && eyes <= 1000, "eyes: expected 1…1000, got {}", eyes);
+}
+
+double CamerasNeeded(const Display& display) { return display.fov_deg() / display.angular_resolution_deg(); }
+
+QualityReference MakeQualityReference(const Scene& scene, const Display& display,
+                                      const ConversionQualityOptions& options) {
+  options.Check();
+  const RayTracer tracer(scene, DisplayFromWorld(scene, display));
+  ModuleImages truth;
+  for (int m = 0; m < display.num_modules(); ++m) truth.images.push_back(RenderModule(tracer, display, m).colour);
+  const Emulator emulator(display);
+  QualityReference r;
+  r.eyes = ObserverLineEyes(display, options.eyes);
+  for (const Eigen::Vector3d& eye : r.eyes) {
+    r.emulated_truth.push_back(emulator.Render(truth, eye).image);
+    r.pinhole.push_back(RenderView(tracer, display, eye, emulator.width(), emulator.height()).colour);
+  }
+  return r;
+}
+
+RigQuality MeasurePlainConversion(const Scene& scene, const Display& display, const Rig& rig,
+                                  const QualityReference& reference, const ConversionQualityOptions& options) {
+  options.Check();
+  LFD_REQUIRE(rig.cameras.size() >= 2, "rig {}: plain conversion needs at least two cameras, got {}", rig.name,
+              rig.cameras.size());
+  const Rig placed = PlaceRigOnObserverLine(rig, scene, display);
+  const Sim3d display_from_world = DisplayFromWorld(scene, display);
+  RigQuality q;
+  q.rig = rig.name;
+  q.cameras = static_cast<int>(rig.cameras.size());
+  const std::vector<double> angles = CameraAngles(placed, display_from_world);
+  const double span = angles.back() - angles.front();
+  q.spacing_deg = RadToDeg(span / (angles.size() - 1));
+  q.spacing_in_phi = q.spacing_deg / display.angular_resolution_deg();
+  q.fov_coverage = RadToDeg(span) / display.fov_deg();
+
+  Timer timer;
+  const RayTracer world_tracer(scene, Sim3d(), 0);
+  std::vector<cv::Mat> frame;
+  for (const Camera& c : placed.cameras) frame.push_back(RenderCamera(world_tracer, c).colour);
+  q.capture_s = timer.ElapsedSeconds();
+
+  timer.Restart();
+  const EntryComputer computer({&display, &placed, display_from_world});
+  ModuleImages converted;
+  for (int m = 0; m < display.num_modules(); ++m) {
+    converted.images.push_back(ConvertModuleOnTheFly(computer, display, m, frame));
+  }
+  q.convert_s = timer.ElapsedSeconds();
+
+  const Emulator emulator(display);
+  std::vector<ImageMetrics> vs_truth, vs_pinhole;
+  for (size_t i = 0; i < reference.eyes.size(); ++i) {
+    cv::Mat view = emulator.Render(converted, reference.eyes[i]).image;
+    EyeQuality e{reference.eyes[i], CompareImages(reference.emulated_truth[i], view, cv::Mat(), options.ssim),
+                 CompareImages(reference.pinhole[i], view, cv::Mat(), options.ssim)};
+    vs_truth.push_back(e.vs_truth);
+    vs_pinhole.push_back(e.vs_pinhole);
+    q.eyes.push_back(e);
+    q.views.push_back(std::move(view));
+  }
+  q.mean_vs_truth = Mean(vs_truth);
+  q.mean_vs_pinhole = Mean(vs_pinhole);
+  return q;
+}
+
+}  // namespace lfd
