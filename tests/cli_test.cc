@@ -192,7 +192,22 @@ TEST_F(Cli, DemoWritesSummaryAndPlot) {
   const auto summary = nlohmann::json::parse(std::ifstream(dir_ / "demo" / "summary.json"));
   ASSERT_EQ(summary["emulated_vs_pinhole"].size(), 5u);
   for (const auto& eye : summary["emulated_vs_pinhole"]) EXPECT_GT(eye["psnr"].get<double>(), 25.0);
+  // Plain conversion of the linear18 capture on the observer line (thesis 2.7.3): 18 cameras
+  // are well under N_cc = 62.5, so it is far from exact, but far from noise too.
+  const auto& plain = summary["plain_conversion"];
+  ASSERT_EQ(plain["eyes"].size(), 5u);
+  EXPECT_GT(plain["mean_vs_truth"]["psnr"].get<double>(), 22.0);
+  EXPECT_LT(plain["mean_vs_truth"]["psnr"].get<double>(), 40.0);
+  const auto& reduction = summary["data_reduction"];
+  EXPECT_EQ(reduction["frames"].get<int>(), 25);
+  EXPECT_GT(reduction["used_fraction"].get<double>(), 0.1);
+  EXPECT_LT(reduction["used_fraction"].get<double>(), 0.6);
+  EXPECT_GT(reduction["coded_bytes_per_frame"].get<double>(), 1000.0);
+  EXPECT_LT(reduction["coded_bytes_per_frame"].get<double>(), reduction["jpeg_bytes_per_frame"].get<double>());
+  EXPECT_GT(reduction["psnr_db"].get<double>(), 30.0);
   for (const char* f : {"display.txt", "display.json", "display_geometry.png", "view_centre.png",
+                        "converted/module_071.png", "eyes/eye_2_truth_vs_plain.png", "reduction/masks.png",
+                        "capture/frames/000024/cam000.png",
                         "summary.json", "capture/capture.json", "capture/rig.json",
                         "capture/frames/000000/cam017.png", "modules/render.json", "modules/module_071.png",
                         "modules/module_071.depth.pfm", "parallax.mp4",

@@ -54,6 +54,7 @@ TEST(Rig, PresetsMatchTheThesis) {
   const Expected expected[] = {{"linear18", 18, 640, 480, "linear", 1500, 0},
                                {"linear27", 27, 960, 720, "linear", 2000, 0},
                                {"linear91", 91, 960, 540, "linear", 4500, 0},
+                               {"linear180", 180, 640, 480, "linear", 1500, 0},
                                {"arc180", 180, 640, 480, "arc", 0, 179}};
   EXPECT_EQ(RigPresetNames().size(), std::size(expected));
   for (const auto& e : expected) {

@@ -1,35 +1,49 @@
 // lfd demo: the main job on the built-in default. Today: the 72-inch display's summary and
-// geometry plot, the ray-traced linear18 capture of the default scene, the display's module
-// images, a pinhole view from the central observer, five emulated eyes beside their pinhole
-// views with PSNR/SSIM, and the parallax animation; later issues grow it into the whole
-// pipeline (conversion, emulation, retargeting, transmission).
+// geometry plot, a ray-traced linear18 capture of the default scene with the cameras on the
+// observer line, the display's ray-traced module images, a pinhole view from the central
+// observer, five emulated eyes beside their pinhole views, the parallax animation, plain
+// conversion of the capture scored against the ray-traced truth, and the data-reduction
+// figures (usage masks, used fraction, H.264 coded size); later issues add all-in-focus
+// conversion, retargeting and the cluster.
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "lfd/capture/rig_json.h"
 #include "lfd/cli/commands.h"
 #include "lfd/display/display_json.h"
 #include "lfd/display/display_plot.h"
 #include "lfd/display/display_summary.h"
+#include "lfd/emulate/conversion_quality.h"
 #include "lfd/emulate/emulator.h"
 #include "lfd/emulate/metrics.h"
 #include "lfd/emulate/module_images.h"
 #include "lfd/emulate/observer_eyes.h"
 #include "lfd/emulate/video_writer.h"
+#include "lfd/lightfield/capture_frames.h"
+#include "lfd/lightfield/conversion_table.h"
+#include "lfd/lightfield/plain_converter.h"
 #include "lfd/scene/placement.h"
 #include "lfd/scene/renderers.h"
 #include "lfd/util/image_io.h"
 #include "lfd/scene/render_outputs.h"
 #include "lfd/scene/scene_json.h"
+#include "lfd/transmit/capture_coding.h"
 #include "lfd/util/file_io.h"
+#include "lfd/util/image_grid.h"
 #include "lfd/util/json.h"
 #include "lfd/util/log.h"
 #include "lfd/util/timer.h"
 
 namespace lfd::cli {
+namespace {
+
+std::string EyeLabel(const Eigen::Vector3d& eye) { return fmt::format("({:.0f}, {:.0f}, {:.0f})", eye.x(), eye.y(), eye.z()); }
+
+}  // namespace
 
 void AddDemoCommand(CLI::App& app) {
   struct Args {
@@ -53,12 +67,14 @@ void AddDemoCommand(CLI::App& app) {
     std::printf("\n%s", SceneSummaryText(scene).c_str());
     nlohmann::json summary = {{"display", DisplaySummaryJson(d)}, {"scene", SceneSummaryJson(scene)}};
 
+    // One GOP of frames, so the coded size per frame is an I frame and its P frames.
+    constexpr int kFrames = 25;
     Timer timer;
-    const Rig rig = PlaceRigInScene(LoadRig(args->rig), scene);
-    WriteRigCapture(scene, rig, 1, dir / "capture");
+    const Rig rig = PlaceRigOnObserverLine(LoadRig(args->rig), scene, d);
+    WriteRigCapture(scene, rig, kFrames, dir / "capture");
     const double capture_s = timer.ElapsedSeconds();
-    summary["capture"] = {{"rig", rig.name}, {"cameras", rig.cameras.size()}, {"frames", 1},
-                          {"folder", "capture"}, {"seconds", capture_s}};
+    summary["capture"] = {{"rig", rig.name}, {"cameras", rig.cameras.size()}, {"frames", kFrames},
+                          {"placement", "cameras on the observer line"}, {"folder", "capture"}, {"seconds", capture_s}};
 
     timer.Restart();
     WriteDisplayRender(scene, d, 0, d.num_modules(), dir / "modules");
@@ -74,23 +90,84 @@ void AddDemoCommand(CLI::App& app) {
     // What five eyes along the observer line see on the display (emulated from the module
     // images just written), beside the ray-traced pinhole views from the same eyes.
     const ModuleImages images = LoadModuleImages(dir / "modules", d);
-    const Emulator emulator(d);
-    const RayTracer tracer(scene, DisplayFromWorld(scene, d));
+    const QualityReference reference = MakeQualityReference(scene, d, ConversionQualityOptions(), &images);
+    const ViewScores truth_scores = ScoreModuleImages(d, images, reference, ConversionQualityOptions());
     nlohmann::json eyes = nlohmann::json::array();
-    std::printf("\n%-24s %10s %8s\n", "eye (mm)", "PSNR (dB)", "SSIM");
-    int k = 0;
-    for (const Eigen::Vector3d& eye : ObserverLineEyes(d, 5)) {
-      const cv::Mat emulated = emulator.Render(images, eye).image;
-      const cv::Mat pinhole = RenderView(tracer, d, eye, emulator.width(), emulator.height()).colour;
-      const ImageMetrics m = CompareImages(pinhole, emulated);
-      cv::Mat both;
-      cv::hconcat(pinhole, emulated, both);
-      WritePng(dir / "eyes" / fmt::format("eye_{}_pinhole_vs_emulated.png", k++), both);
+    std::printf("\nemulated ray-traced module images against pinhole views\n%-24s %10s %8s\n", "eye (mm)", "PSNR (dB)",
+                "SSIM");
+    for (size_t k = 0; k < reference.eyes.size(); ++k) {
+      const Eigen::Vector3d& eye = reference.eyes[k];
+      const ImageMetrics& m = truth_scores.eyes[k].vs_pinhole;
+      WritePng(dir / "eyes" / fmt::format("eye_{}_pinhole_vs_emulated.png", k),
+               ImageGrid({reference.pinhole[k], reference.emulated_truth[k]}, 2, 0));
       eyes.push_back({{"eye_mm", {eye.x(), eye.y(), eye.z()}}, {"psnr", m.psnr_db}, {"ssim", m.ssim}, {"rmse", m.rmse}});
-      std::printf("%-24s %10.2f %8.4f\n", fmt::format("({:.0f}, {:.0f}, {:.0f})", eye.x(), eye.y(), eye.z()).c_str(),
-                  m.psnr_db, m.ssim);
+      std::printf("%-24s %10.2f %8.4f\n", EyeLabel(eye).c_str(), m.psnr_db, m.ssim);
     }
     summary["emulated_vs_pinhole"] = eyes;
+
+    // Plain conversion of the capture's first frame (thesis 2.7.3), seen by the same eyes.
+    const CaptureFolder capture = OpenCapture(dir / "capture");
+    const Sim3d display_from_world = CaptureDisplayFromWorld(capture, d);
+    timer.Restart();
+    const ConversionTable table = ConversionTable::Build({&d, &capture.rig, display_from_world}, 0, d.num_modules());
+    const double table_s = timer.ElapsedSeconds();
+    const std::vector<cv::Mat> frame0 = ReadCaptureFrame(capture, 0);
+    timer.Restart();
+    ModuleImages converted;
+    for (int m = 0; m < d.num_modules(); ++m) converted.images.push_back(ConvertModule(table, m, frame0));
+    const double convert_s = timer.ElapsedSeconds();
+    {
+      StagingFolder staging(dir / "converted");
+      for (int m = 0; m < d.num_modules(); ++m) {
+        WritePng(staging.path() / fmt::format("module_{:03d}.png", m), converted.images[static_cast<size_t>(m)]);
+      }
+      staging.Commit();
+    }
+    const ViewScores plain = ScoreModuleImages(d, converted, reference, ConversionQualityOptions());
+    nlohmann::json plain_eyes = nlohmann::json::array();
+    std::printf("\nplain conversion of the %s capture (%zu cameras), emulated\n%-24s %12s %8s %14s %8s\n",
+                rig.name.c_str(), rig.cameras.size(), "eye (mm)", "vs truth dB", "SSIM", "vs pinhole dB", "SSIM");
+    for (size_t k = 0; k < reference.eyes.size(); ++k) {
+      const EyeQuality& e = plain.eyes[k];
+      WritePng(dir / "eyes" / fmt::format("eye_{}_truth_vs_plain.png", k),
+               ImageGrid({reference.emulated_truth[k], plain.views[k]}, 2, 0));
+      plain_eyes.push_back({{"eye_mm", {e.eye.x(), e.eye.y(), e.eye.z()}},
+                            {"vs_truth", {{"psnr", e.vs_truth.psnr_db}, {"ssim", e.vs_truth.ssim}}},
+                            {"vs_pinhole", {{"psnr", e.vs_pinhole.psnr_db}, {"ssim", e.vs_pinhole.ssim}}}});
+      std::printf("%-24s %12.2f %8.4f %14.2f %8.4f\n", EyeLabel(e.eye).c_str(), e.vs_truth.psnr_db, e.vs_truth.ssim,
+                  e.vs_pinhole.psnr_db, e.vs_pinhole.ssim);
+    }
+    summary["plain_conversion"] = {{"table_build_s", table_s},
+                                   {"table_mb", table.bytes() / 1e6},
+                                   {"convert_s", convert_s},
+                                   {"folder", "converted"},
+                                   {"cameras_needed", CamerasNeeded(d)},
+                                   {"mean_vs_truth", {{"psnr", plain.mean_vs_truth.psnr_db}, {"ssim", plain.mean_vs_truth.ssim}}},
+                                   {"mean_vs_pinhole", {{"psnr", plain.mean_vs_pinhole.psnr_db}, {"ssim", plain.mean_vs_pinhole.ssim}}},
+                                   {"eyes", plain_eyes}};
+
+    // What of the capture has to travel (thesis 3.6): usage masks, the packed raw 3D frames,
+    // H.264 coded.
+    const CaptureCodingReport coding =
+        EncodeCapture(d, capture, display_from_world, PackMode::kMask, 0, kFrames, H264Options());
+    std::vector<cv::Mat> masks;
+    for (const cv::Mat& m : coding.usage.display.masks) {
+      cv::Mat half;
+      cv::resize(m, half, cv::Size(), 0.5, 0.5, cv::INTER_AREA);
+      masks.push_back(half);
+    }
+    WritePng(dir / "reduction" / "masks.png", ImageGrid(masks, 6));
+    summary["data_reduction"] = CaptureCodingJson(coding, d, capture.rig);
+    summary["data_reduction"]["masks_picture"] = "reduction/masks.png";
+    std::printf("\ndata reduction for %s → %s over %d frames\n", rig.name.c_str(), d.name().c_str(), kFrames);
+    std::printf("  camera pixels used     %.1f%% (%d of %zu views)\n", 100 * coding.usage.display.UsedFraction(),
+                coding.usage.display.ViewsUsed(), rig.cameras.size());
+    std::printf("  raw multiview frame    %.2f MB, packed %.2f MB, JPEG %.3f MB\n", coding.raw_bytes_per_frame_full / 1e6,
+                coding.raw_bytes_per_frame_packed / 1e6, coding.jpeg_bytes_per_frame / 1e6);
+    std::printf("  H.264 coded frame      %.1f KB (%.2f Mbit/s at 25 fps), PSNR %.2f dB\n",
+                coding.coding.coded_bytes_per_frame / 1e3, coding.coding.bitrate_mbps, coding.coding.psnr_db);
+
+    const Emulator emulator(d);
     std::vector<cv::Mat> frames;
     for (const Eigen::Vector3d& eye : ObserverLineEyes(d, 50)) frames.push_back(emulator.Render(images, eye).image);
     WriteMp4(dir / "parallax.mp4", frames, 25.0);
@@ -99,8 +176,10 @@ void AddDemoCommand(CLI::App& app) {
                 capture_s, dir.c_str());
     std::printf("module images: %d modules (%.1f M rays) in %.2f s with file writes -> %s/modules\n",
                 d.num_modules(), rays / 1e6, modules_s, dir.c_str());
-    std::printf("wrote %s: display.txt, display.json, display_geometry.png, view_centre.png, eyes/ (pinhole | "
-                "emulated), parallax.mp4, summary.json\n",
+    std::printf("plain conversion: table for %d modules in %.2f s (%.0f MB), one frame converted in %.3f s\n",
+                d.num_modules(), table_s, table.bytes() / 1e6, convert_s);
+    std::printf("wrote %s: display.txt, display.json, display_geometry.png, view_centre.png, converted/, eyes/ "
+                "(pinhole | emulated, truth | plain), reduction/masks.png, parallax.mp4, summary.json\n",
                 dir.c_str());
   });
 }

@@ -9,6 +9,7 @@
 #include "lfd/cli/commands.h"
 #include "lfd/display/display_json.h"
 #include "lfd/lightfield/capture_frames.h"
+#include "lfd/transmit/capture_coding.h"
 #include "lfd/transmit/frame_packing.h"
 #include "lfd/transmit/usage_masks.h"
 #include "lfd/transmit/video_coding.h"
@@ -16,6 +17,7 @@
 #include "lfd/util/progress.h"
 #include "lfd/util/error.h"
 #include "lfd/util/file_io.h"
+#include "lfd/util/image_grid.h"
 #include "lfd/util/image_io.h"
 #include "lfd/util/log.h"
 #include "lfd/util/timer.h"
@@ -38,22 +40,11 @@ void WriteMasks(const UsageAnalysis& a, const Rig& rig, const std::filesystem::p
   staging.Commit();
 }
 
-// What a capture's frames are packed with: the usage masks for the display and the layout.
-struct Packing {
-  UsageAnalysis usage;
-  PackLayout layout;
-};
-
-Packing PlanPacking(const Display& d, const CaptureFolder& capture, bool rig_matched, const std::string& mode) {
-  const Sim3d placement = rig_matched ? RigMatchedDisplayFromWorld(capture.rig, d) : CaptureDisplayFromWorld(capture, d);
-  Packing p;
-  p.usage = AnalyzeUsage({&d, &capture.rig, placement});
-  LFD_REQUIRE(p.usage.display.ViewsUsed() > 0,
-              "{}: display {} reads no pixel of these cameras with this placement (try --rig-matched)",
-              capture.folder.string(), d.name());
-  p.layout = MakePackLayout(p.usage.display, mode == "mask" ? PackMode::kMask : PackMode::kBoundingBox);
-  return p;
+Sim3d Placement(const Display& d, const CaptureFolder& capture, bool rig_matched) {
+  return rig_matched ? RigMatchedDisplayFromWorld(capture.rig, d) : CaptureDisplayFromWorld(capture, d);
 }
+
+PackMode ParsePackMode(const std::string& mode) { return mode == "mask" ? PackMode::kMask : PackMode::kBoundingBox; }
 
 }  // namespace
 
@@ -99,7 +90,7 @@ void AddReduceCommands(CLI::App& app) {
   });
 
   struct EncodeArgs {
-    std::string display, capture, pack = "mask", frames;
+    std::string display, capture, pack = "mask", frames, preset = "veryfast";
     int crf = 23, bitrate_kbps = 0;
     bool json = false, rig_matched = false;
   };
@@ -114,6 +105,9 @@ void AddReduceCommands(CLI::App& app) {
   encode->add_option("--frames", e->frames, "Frame range FIRST:LAST (default all)");
   encode->add_option("--crf", e->crf, "x264 constant rate factor")->check(CLI::Range(0, 51))->capture_default_str();
   encode->add_option("--bitrate", e->bitrate_kbps, "Average bitrate in kbit/s instead of CRF")->check(CLI::NonNegativeNumber);
+  encode->add_option("--preset", e->preset, "x264 speed preset (ultrafast … veryslow)")
+      ->check(CLI::IsMember({"ultrafast", "superfast", "veryfast", "faster", "fast", "medium", "slow", "slower", "veryslow"}))
+      ->capture_default_str();
   encode->add_flag("--rig-matched", e->rig_matched, "Place the rig on the observer line instead of the capture's placement");
   encode->add_flag("--json", e->json, "Print one JSON object");
   encode->callback([e] {
@@ -122,52 +116,29 @@ void AddReduceCommands(CLI::App& app) {
     const CaptureFolder capture = OpenCapture(e->capture);
     auto [f0, f1] = std::pair<int, int>(0, capture.frames);
     if (!e->frames.empty()) std::tie(f0, f1) = ParseRange("--frames", e->frames);
-    LFD_REQUIRE(f0 >= 0 && f1 <= capture.frames && f0 < f1, "frames {}:{}: the capture has {} frames", f0, f1, capture.frames);
-    const Packing plan = PlanPacking(d, capture, e->rig_matched, e->pack);
-    const UsageAnalysis& usage = plan.usage;
-    const PackLayout& layout = plan.layout;
-    std::vector<cv::Mat> packed;
-    double jpeg = 0;
-    ProgressReporter progress("pack", f1 - f0);
-    for (int f = f0; f < f1; ++f) {
-      const std::vector<cv::Mat> cameras = ReadCaptureFrame(capture, f);
-      jpeg += static_cast<double>(JpegBytes(cameras));
-      packed.push_back(PackFrame(layout, usage.display, cameras));
-      progress.Advance();
-    }
-    progress.Done();
     H264Options options;
     options.crf = e->crf;
     options.bitrate_kbps = e->bitrate_kbps;
-    const CodingReport r = EncodeDecodeH264(packed, options);
-    const int frames = f1 - f0;
-    double raw_full = 0;
-    for (const Camera& c : capture.rig.cameras) raw_full += 3.0 * c.width * c.height;
-    const nlohmann::json j = {{"display", d.name()},
-                              {"rig", capture.rig.name},
-                              {"frames", frames},
-                              {"pack", e->pack},
-                              {"packed_size", {layout.width, layout.height}},
-                              {"views_used", usage.display.ViewsUsed()},
-                              {"used_fraction", usage.display.UsedFraction()},
-                              {"raw_bytes_per_frame_full", raw_full},
-                              {"raw_bytes_per_frame_packed", 3.0 * layout.width * layout.height},
-                              {"jpeg_bytes_per_frame", jpeg / frames},
-                              {"coded_bytes_per_frame", r.coded_bytes_per_frame},
-                              {"bitrate_mbps_25fps", r.bitrate_mbps},
-                              {"psnr_db", r.psnr_db},
-                              {"encode_fps", r.encode_fps},
-                              {"crf", e->bitrate_kbps > 0 ? nlohmann::json() : nlohmann::json(e->crf)},
-                              {"layout", layout.ToJson()}};
+    options.preset = e->preset;
+    const CaptureCodingReport report =
+        EncodeCapture(d, capture, Placement(d, capture, e->rig_matched), ParsePackMode(e->pack), f0, f1, options);
+    const CodingReport& r = report.coding;
+    const PackLayout& layout = report.layout;
+    nlohmann::json j = CaptureCodingJson(report, d, capture.rig);
+    j["crf"] = e->bitrate_kbps > 0 ? nlohmann::json() : nlohmann::json(e->crf);
+    j["preset"] = e->preset;
+    j["layout"] = layout.ToJson();
     if (e->json) {
       std::printf("%s\n", j.dump(2).c_str());
       return;
     }
-    std::printf("%s → %s, %d frames, %s packing\n", capture.rig.name.c_str(), d.name().c_str(), frames, e->pack.c_str());
-    std::printf("  camera pixels used        %.1f%% (%d views)\n", 100 * usage.display.UsedFraction(), usage.display.ViewsUsed());
-    std::printf("  raw multiview frame       %.2f MB (packed: %.2f MB, %d×%d)\n", raw_full / 1e6,
-                3.0 * layout.width * layout.height / 1e6, layout.width, layout.height);
-    std::printf("  JPEG multiview frame      %.3f MB (all cameras, quality 90)\n", jpeg / frames / 1e6);
+    std::printf("%s → %s, %d frames, %s packing\n", capture.rig.name.c_str(), d.name().c_str(), report.frames,
+                e->pack.c_str());
+    std::printf("  camera pixels used        %.1f%% (%d views)\n", 100 * report.usage.display.UsedFraction(),
+                report.usage.display.ViewsUsed());
+    std::printf("  raw multiview frame       %.2f MB (packed: %.2f MB, %d×%d)\n", report.raw_bytes_per_frame_full / 1e6,
+                report.raw_bytes_per_frame_packed / 1e6, layout.width, layout.height);
+    std::printf("  JPEG multiview frame      %.3f MB (all cameras, quality 90)\n", report.jpeg_bytes_per_frame / 1e6);
     std::printf("  H.264 coded frame         %.1f KB, %.2f Mbit/s at 25 fps, PSNR %.2f dB, %.0f frames/s encoded\n",
                 r.coded_bytes_per_frame / 1e3, r.bitrate_mbps, r.psnr_db, r.encode_fps);
   });
@@ -188,7 +159,8 @@ void AddReduceCommands(CLI::App& app) {
   pack->callback([pk] {
     const Display d = LoadDisplay(pk->display);
     const CaptureFolder capture = OpenCapture(pk->capture);
-    const Packing plan = PlanPacking(d, capture, pk->rig_matched, pk->pack);
+    CaptureCodingReport plan;
+    PlanCapturePacking(d, capture, Placement(d, capture, pk->rig_matched), ParsePackMode(pk->pack), &plan);
     const PackLayout& layout = plan.layout;
     const cv::Mat packed = PackFrame(layout, plan.usage.display, ReadCaptureFrame(capture, pk->frame));
     StagingFolder staging(pk->out);
@@ -270,19 +242,9 @@ void AddReduceCommands(CLI::App& app) {
       }
     }
     if (!s->picture.empty()) {
-      auto row = [](const std::vector<cv::Mat>& masks) {
-        std::vector<cv::Mat> framed;
-        for (const cv::Mat& m : masks) {
-          cv::Mat f;
-          cv::copyMakeBorder(m, f, 4, 4, 4, 4, cv::BORDER_CONSTANT, cv::Scalar(128));
-          framed.push_back(f);
-        }
-        cv::Mat r;
-        cv::hconcat(framed, r);
-        return r;
-      };
-      cv::Mat picture;
-      cv::vconcat(row(central), row(side), picture);
+      std::vector<cv::Mat> masks = central;
+      masks.insert(masks.end(), side.begin(), side.end());
+      const cv::Mat picture = ImageGrid(masks, static_cast<int>(central.size()));
       WritePng(s->picture, picture);
     }
     if (s->json) std::printf("%s\n", nlohmann::json({{"rig", rig.name}, {"rows", rows}}).dump(2).c_str());

@@ -34,6 +34,7 @@ int Run(int argc, char** argv) {
   AddSceneCommands(app);
   AddConvertCommand(app);
   AddReduceCommands(app);
+  AddQualityCommand(app);
   AddEmulateCommands(app);
   AddDemoCommand(app);
 

@@ -51,19 +51,41 @@ void ConversionQualityOptions::Check() const {
 double CamerasNeeded(const Display& display) { return display.fov_deg() / display.angular_resolution_deg(); }
 
 QualityReference MakeQualityReference(const Scene& scene, const Display& display,
-                                      const ConversionQualityOptions& options) {
+                                      const ConversionQualityOptions& options, const ModuleImages* truth) {
   options.Check();
   const RayTracer tracer(scene, DisplayFromWorld(scene, display));
-  ModuleImages truth;
-  for (int m = 0; m < display.num_modules(); ++m) truth.images.push_back(RenderModule(tracer, display, m).colour);
+  ModuleImages traced;
+  if (truth == nullptr) {
+    for (int m = 0; m < display.num_modules(); ++m) traced.images.push_back(RenderModule(tracer, display, m).colour);
+    truth = &traced;
+  }
   const Emulator emulator(display);
   QualityReference r;
   r.eyes = ObserverLineEyes(display, options.eyes);
   for (const Eigen::Vector3d& eye : r.eyes) {
-    r.emulated_truth.push_back(emulator.Render(truth, eye).image);
+    r.emulated_truth.push_back(emulator.Render(*truth, eye).image);
     r.pinhole.push_back(RenderView(tracer, display, eye, emulator.width(), emulator.height()).colour);
   }
   return r;
+}
+
+ViewScores ScoreModuleImages(const Display& display, const ModuleImages& images, const QualityReference& reference,
+                             const ConversionQualityOptions& options) {
+  const Emulator emulator(display);
+  ViewScores s;
+  std::vector<ImageMetrics> vs_truth, vs_pinhole;
+  for (size_t i = 0; i < reference.eyes.size(); ++i) {
+    cv::Mat view = emulator.Render(images, reference.eyes[i]).image;
+    EyeQuality e{reference.eyes[i], CompareImages(reference.emulated_truth[i], view, cv::Mat(), options.ssim),
+                 CompareImages(reference.pinhole[i], view, cv::Mat(), options.ssim)};
+    vs_truth.push_back(e.vs_truth);
+    vs_pinhole.push_back(e.vs_pinhole);
+    s.eyes.push_back(e);
+    s.views.push_back(std::move(view));
+  }
+  s.mean_vs_truth = Mean(vs_truth);
+  s.mean_vs_pinhole = Mean(vs_pinhole);
+  return s;
 }
 
 RigQuality MeasurePlainConversion(const Scene& scene, const Display& display, const Rig& rig,
@@ -96,19 +118,7 @@ RigQuality MeasurePlainConversion(const Scene& scene, const Display& display, co
   }
   q.convert_s = timer.ElapsedSeconds();
 
-  const Emulator emulator(display);
-  std::vector<ImageMetrics> vs_truth, vs_pinhole;
-  for (size_t i = 0; i < reference.eyes.size(); ++i) {
-    cv::Mat view = emulator.Render(converted, reference.eyes[i]).image;
-    EyeQuality e{reference.eyes[i], CompareImages(reference.emulated_truth[i], view, cv::Mat(), options.ssim),
-                 CompareImages(reference.pinhole[i], view, cv::Mat(), options.ssim)};
-    vs_truth.push_back(e.vs_truth);
-    vs_pinhole.push_back(e.vs_pinhole);
-    q.eyes.push_back(e);
-    q.views.push_back(std::move(view));
-  }
-  q.mean_vs_truth = Mean(vs_truth);
-  q.mean_vs_pinhole = Mean(vs_pinhole);
+  q.scores = ScoreModuleImages(display, converted, reference, options);
   return q;
 }
 

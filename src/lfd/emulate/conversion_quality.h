@@ -17,6 +17,7 @@
 #include "lfd/capture/rig.h"
 #include "lfd/display/display.h"
 #include "lfd/emulate/metrics.h"
+#include "lfd/emulate/module_images.h"
 #include "lfd/scene/scene.h"
 
 namespace lfd {
@@ -35,14 +36,24 @@ struct QualityReference {
   std::vector<cv::Mat> emulated_truth;  // the emulator over the ray-traced module images
   std::vector<cv::Mat> pinhole;         // ray-traced pinhole views through the screen
 };
+// `truth`: the ray-traced module images when already at hand (else they are traced here).
 QualityReference MakeQualityReference(const Scene& scene, const Display& display,
-                                      const ConversionQualityOptions& options);
+                                      const ConversionQualityOptions& options, const ModuleImages* truth = nullptr);
 
 struct EyeQuality {
   Eigen::Vector3d eye;
   ImageMetrics vs_truth;    // against the emulated ray-traced module images
   ImageMetrics vs_pinhole;  // against the pinhole view
 };
+
+// Module images from some converter, seen by the reference's eyes and scored.
+struct ViewScores {
+  std::vector<EyeQuality> eyes;
+  ImageMetrics mean_vs_truth, mean_vs_pinhole;  // PSNR averaged in dB
+  std::vector<cv::Mat> views;                   // the emulated views
+};
+ViewScores ScoreModuleImages(const Display& display, const ModuleImages& images, const QualityReference& reference,
+                             const ConversionQualityOptions& options);
 
 struct RigQuality {
   std::string rig;
@@ -52,9 +63,7 @@ struct RigQuality {
   double spacing_deg = 0.0, spacing_in_phi = 0.0;
   // Share of the display's field of view (seen from the screen centre) the cameras span.
   double fov_coverage = 0.0;
-  std::vector<EyeQuality> eyes;
-  ImageMetrics mean_vs_truth, mean_vs_pinhole;  // PSNR averaged in dB
-  std::vector<cv::Mat> views;                   // the emulated views of the converted images
+  ViewScores scores;  // of the converted module images
   double capture_s = 0.0, convert_s = 0.0;
 };
 

@@ -44,9 +44,9 @@ TEST(ConversionQuality, ScreenPlaneContentIsExactWithFewCameras) {
   const Scene scene = MakeBuiltinScene("screen");
   const QualityReference reference = MakeQualityReference(scene, SmallDisplay(), ThreeEyes());
   const RigQuality q = MeasurePlainConversion(scene, SmallDisplay(), SpanningRig(4), reference, ThreeEyes());
-  ASSERT_EQ(q.eyes.size(), 3u);
-  EXPECT_GT(q.mean_vs_truth.psnr_db, 30.0);
-  EXPECT_GT(q.mean_vs_truth.ssim, 0.9);
+  ASSERT_EQ(q.scores.eyes.size(), 3u);
+  EXPECT_GT(q.scores.mean_vs_truth.psnr_db, 30.0);
+  EXPECT_GT(q.scores.mean_vs_truth.ssim, 0.9);
 }
 
 TEST(ConversionQuality, DeepContentNeedsDenseCameras) {
@@ -57,12 +57,12 @@ TEST(ConversionQuality, DeepContentNeedsDenseCameras) {
   EXPECT_NEAR(sparse.spacing_deg, 40.0 / 3, 0.5);
   EXPECT_NEAR(sparse.spacing_in_phi, 40.0 / 3 / 2.5, 0.2);
   EXPECT_NEAR(dense.fov_coverage, 1.0, 0.03);
-  EXPECT_GT(dense.mean_vs_truth.psnr_db, sparse.mean_vs_truth.psnr_db + 3.0)
-      << "sparse " << sparse.mean_vs_truth.psnr_db << " dB, dense " << dense.mean_vs_truth.psnr_db << " dB";
-  EXPECT_GT(dense.mean_vs_truth.ssim, sparse.mean_vs_truth.ssim);
+  EXPECT_GT(dense.scores.mean_vs_truth.psnr_db, sparse.scores.mean_vs_truth.psnr_db + 3.0)
+      << "sparse " << sparse.scores.mean_vs_truth.psnr_db << " dB, dense " << dense.scores.mean_vs_truth.psnr_db << " dB";
+  EXPECT_GT(dense.scores.mean_vs_truth.ssim, sparse.scores.mean_vs_truth.ssim);
   // The pinhole view also holds the display's own depth blur, so it is further from any
   // conversion than the emulated truth is.
-  EXPECT_LT(dense.mean_vs_pinhole.psnr_db, dense.mean_vs_truth.psnr_db);
+  EXPECT_LT(dense.scores.mean_vs_pinhole.psnr_db, dense.scores.mean_vs_truth.psnr_db);
   EXPECT_DOUBLE_EQ(CamerasNeeded(SmallDisplay()), 16.0);
 }
 
