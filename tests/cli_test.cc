@@ -342,6 +342,36 @@ TEST_F(Cli, EmulateBadInput) {
 
 namespace {
 
+TEST_F(Cli, QualityScoresPlainConversionPerRig) {
+  const std::string display = WriteFile("tiny.json", kTinyDisplay);
+  const std::string rig = WriteFile("rig.json", kTinyRig);
+  const std::string picture = (dir_ / "q.png").string();
+  const Result r = Run("quality --display " + display + " --scene screen --rig " + rig +
+                       " --counts 6 --camera-resolution 128x96 --eyes 3 --json --picture " + picture + " --out " +
+                       (dir_ / "q").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_DOUBLE_EQ(j["cameras_needed"].get<double>(), 20.0);  // 40° / 2°
+  ASSERT_EQ(j["scenes"].size(), 1u);
+  const auto& rigs = j["scenes"][0]["rigs"];
+  ASSERT_EQ(rigs.size(), 2u);
+  EXPECT_EQ(rigs[1]["rig"], "span6");
+  EXPECT_EQ(rigs[1]["cameras"].get<int>(), 6);
+  EXPECT_NEAR(rigs[1]["fov_coverage"].get<double>(), 1.0, 0.03);
+  // The screen scene lies on the screen plane, where plain conversion is exact.
+  EXPECT_GT(rigs[1]["vs_truth"]["psnr_db"].get<double>(), 30.0);
+  EXPECT_EQ(rigs[1]["eyes"].size(), 3u);
+  for (const char* f : {"quality.json", "screen/truth_eye1.png", "screen/pinhole_eye2.png", "screen/span6_eye0.png"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir_ / "q" / f)) << f;
+  }
+  EXPECT_TRUE(std::filesystem::exists(picture));
+  const Result bad = Run("quality --display " + display + " --scene screen --counts 4 --camera-resolution 12x");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_THAT(bad.err, HasSubstr("--camera-resolution"));
+  const Result one = Run("quality --display " + display + " --scene screen --rig " + rig + " --counts 1");
+  EXPECT_EQ(one.code, 2);
+}
+
 TEST_F(Cli, ConvertWithAndWithoutTableAndReduceAnalyze) {
   const std::string display = WriteFile("tiny.json", kTinyDisplay);
   const std::string rig = WriteFile("rig.json", kTinyRig);

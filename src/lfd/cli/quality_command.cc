@@ -13,6 +13,7 @@
 #include "lfd/scene/scene_json.h"
 #include "lfd/util/error.h"
 #include "lfd/util/file_io.h"
+#include "lfd/util/image_grid.h"
 #include "lfd/util/image_io.h"
 #include "lfd/util/json.h"
 #include "lfd/util/progress.h"
@@ -55,13 +56,17 @@ nlohmann::json RigQualityJson(const RigQuality& q) {
           {"eyes", eyes}};
 }
 
-// The fewest cameras whose mean PSNR against the truth is within 1 dB of the best rig's.
-int KneeCameras(const std::vector<RigQuality>& rigs) {
+// The fewest cameras whose mean PSNR (against the truth, or the pinhole view) is within 1 dB
+// of the best rig's.
+int KneeCameras(const std::vector<RigQuality>& rigs, bool vs_pinhole) {
+  auto psnr = [&](const RigQuality& q) {
+    return vs_pinhole ? q.scores.mean_vs_pinhole.psnr_db : q.scores.mean_vs_truth.psnr_db;
+  };
   double best = -1;
-  for (const RigQuality& q : rigs) best = std::max(best, q.scores.mean_vs_truth.psnr_db);
+  for (const RigQuality& q : rigs) best = std::max(best, psnr(q));
   int knee = 0;
   for (const RigQuality& q : rigs) {
-    if (q.scores.mean_vs_truth.psnr_db >= best - 1.0 && (knee == 0 || q.cameras < knee)) knee = q.cameras;
+    if (psnr(q) >= best - 1.0 && (knee == 0 || q.cameras < knee)) knee = q.cameras;
   }
   return knee;
 }
@@ -70,7 +75,7 @@ int KneeCameras(const std::vector<RigQuality>& rigs) {
 
 void AddQualityCommand(CLI::App& app) {
   struct Args {
-    std::string display = "lfd72", out, camera_resolution = "640x480";
+    std::string display = "lfd72", out, camera_resolution = "640x480", picture;
     std::vector<std::string> scenes = {"default", "layers"};
     std::vector<std::string> rigs = {"linear18", "linear27", "linear91", "linear180"};
     std::vector<int> counts;
@@ -96,7 +101,11 @@ void AddQualityCommand(CLI::App& app) {
   q->add_flag("--json", a->json, "Print one JSON object");
   q->add_option("--out", a->out,
                 "Folder for quality.json and every eye's views (truth, pinhole, each rig's conversion)");
+  q->add_option("--picture", a->picture,
+                "Write the central eye's view (the middle of the screen) of the truth and of every rig, a row per "
+                "scene, as one PNG or JPEG (.png, .jpg)");
   q->callback([a] {
+    if (!a->picture.empty() && !a->picture.ends_with(".jpg")) RequireExtension("--picture", a->picture, ".png");
     ScopedTimer timer("quality");
     const Display d = LoadDisplay(a->display);
     int cam_w = 0, cam_h = 0;
@@ -120,13 +129,20 @@ void AddQualityCommand(CLI::App& app) {
     ProgressReporter progress("quality", static_cast<int64_t>(a->scenes.size() * (rigs.size() + 1)));
     nlohmann::json scenes = nlohmann::json::array();
     std::string text;
+    std::vector<cv::Mat> picture;
     for (const std::string& scene_name : a->scenes) {
       const Scene scene = LoadScene(scene_name);
       const QualityReference reference = MakeQualityReference(scene, d, options);
       progress.Advance();
       std::vector<RigQuality> results;
+      const size_t centre = reference.eyes.size() / 2;
+      // The middle half of the screen, where the eyes' views differ most from one another.
+      const cv::Mat& first = reference.emulated_truth[centre];
+      const cv::Rect middle(first.cols / 4, first.rows / 4, first.cols / 2, first.rows / 2);
+      picture.push_back(first(middle).clone());
       for (const Rig& rig : rigs) {
         RigQuality r = MeasurePlainConversion(scene, d, rig, reference, options);
+        picture.push_back(r.scores.views[centre](middle).clone());
         if (staging) {
           const std::filesystem::path folder = staging->path() / scene.name;
           for (size_t e = 0; e < r.scores.views.size(); ++e) WritePng(folder / fmt::format("{}_eye{}.png", r.rig, e), r.scores.views[e]);
@@ -152,10 +168,15 @@ void AddQualityCommand(CLI::App& app) {
                             r.cameras, r.spacing_deg, r.spacing_in_phi, r.scores.mean_vs_truth.psnr_db,
                             r.scores.mean_vs_truth.ssim, r.scores.mean_vs_pinhole.psnr_db, r.scores.mean_vs_pinhole.ssim, r.convert_s);
       }
-      const int knee = KneeCameras(results);
-      text += fmt::format("knee: {} cameras reach within 1 dB of the best rig (N_cc = FOV/Φ = {:.1f})\n", knee,
-                          CamerasNeeded(d));
-      scenes.push_back({{"scene", scene.name}, {"knee_cameras", knee}, {"rigs", rows}});
+      const int knee_truth = KneeCameras(results, false), knee_pinhole = KneeCameras(results, true);
+      text += fmt::format(
+          "knee (fewest cameras within 1 dB of the best rig): {} against the truth, {} against the pinhole view "
+          "(N_cc = FOV/Φ = {:.1f})\n",
+          knee_truth, knee_pinhole, CamerasNeeded(d));
+      scenes.push_back({{"scene", scene.name},
+                        {"knee_cameras_vs_truth", knee_truth},
+                        {"knee_cameras_vs_pinhole", knee_pinhole},
+                        {"rigs", rows}});
     }
     progress.Done();
     const nlohmann::json result = {{"display", d.name()},
@@ -164,6 +185,7 @@ void AddQualityCommand(CLI::App& app) {
                                    {"cameras_needed", CamerasNeeded(d)},
                                    {"eyes", a->eyes},
                                    {"scenes", scenes}};
+    if (!a->picture.empty()) WritePicture(a->picture, ImageGrid(picture, static_cast<int>(rigs.size()) + 1));
     if (staging) {
       WriteJsonFile(staging->path() / "quality.json", result);
       staging->Commit();

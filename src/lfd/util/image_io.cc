@@ -10,11 +10,12 @@
 namespace lfd {
 namespace {
 
-void Encode(const std::filesystem::path& file, const char* ext, const cv::Mat& image) {
+void Encode(const std::filesystem::path& file, const char* ext, const cv::Mat& image,
+            const std::vector<int>& params = {}) {
   std::vector<uchar> bytes;
   bool ok = false;
   try {
-    ok = cv::imencode(ext, image, bytes);
+    ok = cv::imencode(ext, image, bytes, params);
   } catch (const cv::Exception& e) {
     ThrowInputError("{}: cannot encode image: {}", file.string(), e.err);
   }
@@ -25,6 +26,17 @@ void Encode(const std::filesystem::path& file, const char* ext, const cv::Mat& i
 }  // namespace
 
 void WritePng(const std::filesystem::path& file, const cv::Mat& image) { Encode(file, ".png", image); }
+
+void WriteJpeg(const std::filesystem::path& file, const cv::Mat& image, int quality) {
+  Encode(file, ".jpg", image, {cv::IMWRITE_JPEG_QUALITY, quality});
+}
+
+void WritePicture(const std::filesystem::path& file, const cv::Mat& image) {
+  const std::string ext = file.extension().string();
+  if (ext == ".jpg" || ext == ".jpeg") return WriteJpeg(file, image);
+  LFD_REQUIRE(ext == ".png", "{}: expected a .png, .jpg or .jpeg file name", file.string());
+  WritePng(file, image);
+}
 
 void WritePfm(const std::filesystem::path& file, const cv::Mat& depth) {
   LFD_REQUIRE(depth.type() == CV_32FC1, "{}: depth must be one float channel", file.string());

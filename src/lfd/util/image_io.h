@@ -1,5 +1,5 @@
 #pragma once
-// Image files: PNG for 8-bit colour, PFM for float depth (standard PFM, rows stored bottom
+// Image files: PNG for 8-bit colour (JPEG for pictures in docs), PFM for float depth (standard PFM, rows stored bottom
 // to top, as OpenCV reads and writes it). Writes are atomic (file_io.h).
 
 #include <filesystem>
@@ -9,6 +9,9 @@
 namespace lfd {
 
 void WritePng(const std::filesystem::path& file, const cv::Mat& image);
+void WriteJpeg(const std::filesystem::path& file, const cv::Mat& image, int quality = 90);
+// PNG or JPEG by the file's extension (.png, .jpg, .jpeg); InputError for any other.
+void WritePicture(const std::filesystem::path& file, const cv::Mat& image);
 void WritePfm(const std::filesystem::path& file, const cv::Mat& depth);  // CV_32F, 1 channel
 // Throws InputError naming the file when it is missing or not a readable image.
 cv::Mat ReadImage(const std::filesystem::path& file, int flags);
