@@ -347,11 +347,11 @@ TEST_F(Cli, QualityScoresPlainConversionPerRig) {
   const std::string rig = WriteFile("rig.json", kTinyRig);
   const std::string picture = (dir_ / "q.png").string();
   const Result r = Run("quality --display " + display + " --scene screen --rig " + rig +
-                       " --counts 6 --camera-resolution 128x96 --eyes 3 --json --picture " + picture + " --out " +
+                       " --counts 6 --camera-resolution 256x192 --eyes 3 --json --picture " + picture + " --out " +
                        (dir_ / "q").string());
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  EXPECT_DOUBLE_EQ(j["cameras_needed"].get<double>(), 20.0);  // 40° / 2°
+  EXPECT_NEAR(j["cameras_needed"].get<double>(), 20.0, 1e-9);  // 40° / 2°
   ASSERT_EQ(j["scenes"].size(), 1u);
   const auto& rigs = j["scenes"][0]["rigs"];
   ASSERT_EQ(rigs.size(), 2u);

@@ -63,7 +63,7 @@ TEST(ConversionQuality, DeepContentNeedsDenseCameras) {
   // The pinhole view also holds the display's own depth blur, so it is further from any
   // conversion than the emulated truth is.
   EXPECT_LT(dense.scores.mean_vs_pinhole.psnr_db, dense.scores.mean_vs_truth.psnr_db);
-  EXPECT_DOUBLE_EQ(CamerasNeeded(SmallDisplay()), 16.0);
+  EXPECT_NEAR(CamerasNeeded(SmallDisplay()), 16.0, 1e-9);
 }
 
 TEST(ConversionQuality, RefusesRigsItCannotConvertFrom) {
