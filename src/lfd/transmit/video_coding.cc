@@ -8,6 +8,7 @@ extern "C" {
 #include <libswscale/swscale.h>
 }
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -16,6 +17,7 @@ extern "C" {
 #include "lfd/emulate/metrics.h"
 #include "lfd/util/check.h"
 #include "lfd/util/error.h"
+#include "lfd/util/parallel.h"
 #include "lfd/util/timer.h"
 
 namespace lfd {
@@ -40,6 +42,41 @@ std::string AvError(int code) {
   return buf;
 }
 
+// BGR → YUV 4:2:0 with swscale, in horizontal bands converted in parallel (one context per
+// band): swscale is single-threaded, and on 2436×3612 packed frames it took about a third of
+// the encoder's time. Bands are whole chroma rows; chroma filtering stops at band edges,
+// which changes a few values by a level at most.
+class BandedBgrToYuv {
+ public:
+  BandedBgrToYuv(int w, int h) : w_(w), h_(h) {
+    const int bands = std::max(1, std::min(NumThreads() * 2, h / 64));
+    band_h_ = ((h + bands - 1) / bands + 1) & ~1;
+    for (int y = 0; y < h; y += band_h_) {
+      const int bh = std::min(band_h_, h - y);
+      contexts_.emplace_back(sws_getContext(w, bh, AV_PIX_FMT_BGR24, w, bh, AV_PIX_FMT_YUV420P, SWS_BICUBIC,
+                                            nullptr, nullptr, nullptr));
+      LFD_REQUIRE(contexts_.back() != nullptr, "h264: cannot set up the colour conversion");
+    }
+  }
+  void Convert(const cv::Mat& bgr, AVFrame* yuv) const {
+    ParallelFor(static_cast<int64_t>(contexts_.size()), 1, [&](int64_t begin, int64_t end, int) {
+      for (int64_t b = begin; b < end; ++b) {
+        const int y = static_cast<int>(b) * band_h_, bh = std::min(band_h_, h_ - y);
+        const uint8_t* src[1] = {bgr.ptr<uint8_t>(y)};
+        const int src_stride[1] = {static_cast<int>(bgr.step[0])};
+        uint8_t* dst[3] = {yuv->data[0] + static_cast<ptrdiff_t>(y) * yuv->linesize[0],
+                           yuv->data[1] + static_cast<ptrdiff_t>(y / 2) * yuv->linesize[1],
+                           yuv->data[2] + static_cast<ptrdiff_t>(y / 2) * yuv->linesize[2]};
+        sws_scale(contexts_[static_cast<size_t>(b)].get(), src, src_stride, 0, bh, dst, yuv->linesize);
+      }
+    });
+  }
+
+ private:
+  int w_, h_, band_h_ = 0;
+  std::vector<std::unique_ptr<SwsContext, SwsDeleter>> contexts_;
+};
+
 }  // namespace
 
 void H264Options::Check() const {
@@ -47,6 +84,11 @@ void H264Options::Check() const {
   LFD_REQUIRE(bitrate_kbps >= 0, "h264: bitrate must be ≥ 0, got {}", bitrate_kbps);
   LFD_REQUIRE(gop >= 1, "h264: gop must be ≥ 1, got {}", gop);
   LFD_REQUIRE(fps > 0, "h264: fps must be positive, got {}", fps);
+  static const char* const kPresets[] = {"ultrafast", "superfast", "veryfast", "faster", "fast",
+                                         "medium",    "slow",      "slower",   "veryslow"};
+  LFD_REQUIRE(std::find(std::begin(kPresets), std::end(kPresets), preset) != std::end(kPresets),
+              "h264: preset must be one of ultrafast, superfast, veryfast, faster, fast, medium, slow, slower, "
+              "veryslow; got \"{}\"", preset);
 }
 
 CodingReport EncodeDecodeH264(const std::vector<cv::Mat>& frames, const H264Options& o) {
@@ -84,8 +126,7 @@ CodingReport EncodeDecodeH264(const std::vector<cv::Mat>& frames, const H264Opti
   err = avcodec_open2(dec.get(), decoder, nullptr);
   LFD_REQUIRE(err >= 0, "h264: cannot open the decoder: {}", AvError(err));
 
-  std::unique_ptr<SwsContext, SwsDeleter> to_yuv(sws_getContext(w, h, AV_PIX_FMT_BGR24, w, h, AV_PIX_FMT_YUV420P,
-                                                                SWS_BICUBIC, nullptr, nullptr, nullptr));
+  const BandedBgrToYuv to_yuv(w, h);
   std::unique_ptr<SwsContext, SwsDeleter> to_bgr(sws_getContext(w, h, AV_PIX_FMT_YUV420P, w, h, AV_PIX_FMT_BGR24,
                                                                 SWS_BICUBIC, nullptr, nullptr, nullptr));
   std::unique_ptr<AVFrame, FrameDeleter> yuv(av_frame_alloc()), decoded(av_frame_alloc());
@@ -128,9 +169,7 @@ CodingReport EncodeDecodeH264(const std::vector<cv::Mat>& frames, const H264Opti
   for (size_t i = 0; i < frames.size(); ++i) {
     Timer t;
     LFD_REQUIRE(av_frame_make_writable(yuv.get()) >= 0, "h264: frame buffer");
-    const uint8_t* src[1] = {frames[i].data};
-    const int src_stride[1] = {static_cast<int>(frames[i].step[0])};
-    sws_scale(to_yuv.get(), src, src_stride, 0, h, yuv->data, yuv->linesize);
+    to_yuv.Convert(frames[i], yuv.get());
     yuv->pts = static_cast<int64_t>(i);
     err = avcodec_send_frame(enc.get(), yuv.get());
     encode_seconds += t.ElapsedSeconds();

@@ -14,7 +14,7 @@ struct H264Options {
   int crf = 23;            // constant rate factor (0–51), used when bitrate_kbps is 0
   int bitrate_kbps = 0;    // > 0: average-bitrate control instead of CRF
   int gop = 25;            // an I frame every `gop` frames
-  std::string preset = "veryfast";
+  std::string preset = "veryfast";  // x264 speed preset, ultrafast … veryslow
   double fps = 25.0;
   void Check() const;
 };

@@ -50,6 +50,19 @@ TEST(VideoCoding, BadInput) {
   H264Options o;
   o.crf = 99;
   EXPECT_THROW(o.Check(), InputError);
+  H264Options typo;
+  typo.preset = "ultrafst";
+  EXPECT_THROW(typo.Check(), InputError);
+}
+
+TEST(VideoCoding, FasterPresetsSpendMoreBitsForTheSameQualityTarget) {
+  const std::vector<cv::Mat> frames = MovingPattern(10);
+  H264Options fast, slow;
+  fast.preset = "ultrafast";
+  slow.preset = "medium";
+  const CodingReport a = EncodeDecodeH264(frames, fast), b = EncodeDecodeH264(frames, slow);
+  EXPECT_GT(a.coded_bytes_per_frame, b.coded_bytes_per_frame);
+  EXPECT_GT(a.psnr_db, 30.0);
 }
 
 }  // namespace
