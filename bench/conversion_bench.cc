@@ -25,7 +25,7 @@ constexpr int kFirst = 34, kLast = 38;  // node 8 of lfd72
 struct Fixture {
   Display display = LoadDisplayPreset("lfd72");
   Scene scene = MakeBuiltinScene("default");
-  Rig rig = PlaceRigInScene(LoadRigPreset("linear18"), scene);
+  Rig rig = PlaceRigOnObserverLine(LoadRigPreset("linear18"), scene, display);  // where plain conversion wants it
   ConversionGeometry geometry{&display, &rig, DisplayFromWorld(scene, display)};
   std::vector<cv::Mat> cameras;
   ConversionTable table = ConversionTable::Build(geometry, kFirst, kLast);
@@ -72,6 +72,18 @@ Fixture& Get() {
 
 void BM_NodeConversionTable(benchmark::State& state) {
   Fixture& f = Get();
+  // A node keeps its four module images from frame to frame.
+  std::vector<cv::Mat> out(kLast - kFirst);
+  for (auto _ : state) {
+    for (int m = kFirst; m < kLast; ++m) {
+      ConvertModule(f.table, m, f.cameras, &out[static_cast<size_t>(m - kFirst)]);
+      benchmark::DoNotOptimize(out[static_cast<size_t>(m - kFirst)].data);
+    }
+  }
+}
+
+void BM_NodeConversionTableFreshImages(benchmark::State& state) {
+  Fixture& f = Get();
   for (auto _ : state) {
     for (int m = kFirst; m < kLast; ++m) benchmark::DoNotOptimize(ConvertModule(f.table, m, f.cameras).data);
   }
@@ -112,6 +124,7 @@ void BM_BuildTableWholeDisplay(benchmark::State& state) {
 }
 
 BENCHMARK(BM_NodeConversionTable)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_NodeConversionTableFreshImages)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_NodeConversionOnTheFly)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_NodeConversionOpenCvRemap)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_BuildTableWholeDisplay)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);

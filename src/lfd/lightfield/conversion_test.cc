@@ -32,7 +32,7 @@ struct CaptureSetup {
   RayTracer* world_tracer = nullptr;
 
   CaptureSetup(const std::string& scene_name, Rig r) : scene(MakeBuiltinScene(scene_name)) {
-    rig = PlaceRigInScene(r, scene);
+    rig = PlaceRigOnObserverLine(r, scene, display);  // every module pixel finds its cameras
     display_from_world = DisplayFromWorld(scene, display);
     const RayTracer tracer(scene, Sim3d());
     for (const Camera& c : rig.cameras) cameras.push_back(RenderCamera(tracer, c).colour);
@@ -49,10 +49,17 @@ TEST(PlainConversion, TableAndOnTheFlyGiveIdenticalImages) {
   const ConversionTable table = ConversionTable::Build(s.Geometry(), 34, 38);
   EXPECT_EQ(table.bytes(), 4u * 800 * 600 * 12);
   const EntryComputer computer(s.Geometry());
+  cv::Mat reused;
   for (int m = 34; m < 38; ++m) {
+    // The table path gathers with SIMD where the CPU has it, on the fly is scalar: the same.
     const cv::Mat a = ConvertModule(table, m, s.cameras);
     const cv::Mat b = ConvertModuleOnTheFly(computer, s.display, m, s.cameras);
     EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0.0) << "module " << m;
+    EXPECT_GT(cv::countNonZero(a.reshape(1)), static_cast<int>(a.total())) << "the module is lit";
+    const uint8_t* buffer = reused.data;
+    ConvertModule(table, m, s.cameras, &reused);
+    EXPECT_EQ(cv::norm(a, reused, cv::NORM_INF), 0.0);
+    if (m > 34) EXPECT_EQ(reused.data, buffer) << "a node's image buffer is reused";
   }
 }
 

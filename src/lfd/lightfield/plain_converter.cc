@@ -1,6 +1,11 @@
 #include "lfd/lightfield/plain_converter.h"
 
 #include <algorithm>
+#include <cstring>
+
+#if defined(__x86_64__) || defined(__i386__)
+#include <tmmintrin.h>
+#endif
 
 #include "lfd/util/error.h"
 #include "lfd/util/parallel.h"
@@ -54,6 +59,111 @@ inline void Gather(const ConversionEntry& e, const ImageView* cameras, uint8_t* 
   for (int k = 0; k < 3; ++k) bgr[k] = static_cast<uint8_t>((a[k] * w0 + b[k] * w1 + (1u << 19)) >> 20);
 }
 
+#if defined(__x86_64__) || defined(__i386__)
+#define LFD_GATHER_SSSE3 1
+// The same arithmetic with SSSE3, bit-identical to Gather: per sample, both rows' texel pairs
+// in one register, interleaved per channel ([B0 B1 G0 G1 R0 R1] per row), horizontal weights
+// by maddubs (≤ 255·16), vertical ones by 16-bit multiplies (sums ≤ 255·256 fit exactly), the
+// blend in 32 bits. Chosen at run time, so the build needs no -m flags.
+#define LFD_SSSE3 __attribute__((target("ssse3")))
+
+LFD_SSSE3 inline __m128i LoadRows(const uint8_t* r0, const uint8_t* r1) {
+  return _mm_unpacklo_epi64(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(r0)),
+                            _mm_loadl_epi64(reinterpret_cast<const __m128i*>(r1)));
+}
+
+// Per fraction f (0…15): the horizontal byte weights (16 − f, f) for maddubs, and the vertical
+// 16-bit weights, 16 − f for the top row's lanes and f for the bottom row's.
+struct BilinearWeights {
+  alignas(16) int16_t horizontal[16][8];
+  alignas(16) int16_t vertical[16][8];
+  BilinearWeights() {
+    for (int f = 0; f < 16; ++f) {
+      for (int i = 0; i < 8; ++i) {
+        horizontal[f][i] = static_cast<int16_t>((f << 8) | (16 - f));
+        vertical[f][i] = static_cast<int16_t>(i < 4 ? 16 - f : f);
+      }
+    }
+  }
+};
+const BilinearWeights kWeights;
+
+// Colour × 256 as 16-bit lanes [B G R · · · · ·]; false when the footprint, or the 8-byte row
+// loads, could leave the image (then the scalar path takes the pixel).
+LFD_SSSE3 inline bool BilinearSsse3(const ImageView& image, uint16_t u, uint16_t v, __m128i* colour) {
+  const int xs = static_cast<int>(u) - ConversionEntry::kSubpixel / 2;
+  const int ys = static_cast<int>(v) - ConversionEntry::kSubpixel / 2;
+  const int x0 = xs >> 4, y0 = ys >> 4, fx = xs & 15, fy = ys & 15;
+  // One unsigned compare each: x0 ∈ [0, cols − 3] and y0 ∈ [0, rows − 2] keep the 8 bytes read
+  // from texel x0 (2 past texel x0 + 1) inside both rows.
+  if (static_cast<unsigned>(x0) > static_cast<unsigned>(image.cols - 3) ||
+      static_cast<unsigned>(y0) > static_cast<unsigned>(image.rows - 2)) {
+    return false;
+  }
+  const uint8_t* r0 = image.data + image.step * static_cast<size_t>(y0) + 3 * x0;
+  const __m128i texels = LoadRows(r0, r0 + image.step);
+  const __m128i interleave = _mm_setr_epi8(0, 3, 1, 4, 2, 5, -1, -1, 8, 11, 9, 12, 10, 13, -1, -1);
+  const __m128i pairs = _mm_shuffle_epi8(texels, interleave);
+  const __m128i rows = _mm_maddubs_epi16(pairs, _mm_load_si128(reinterpret_cast<const __m128i*>(kWeights.horizontal[fx])));
+  const __m128i weighted = _mm_mullo_epi16(rows, _mm_load_si128(reinterpret_cast<const __m128i*>(kWeights.vertical[fy])));
+  *colour = _mm_add_epi16(weighted, _mm_srli_si128(weighted, 8));
+  return true;
+}
+
+// 16-bit lanes × a 12-bit weight, as 32-bit lanes.
+LFD_SSSE3 inline __m128i Widen(__m128i x, __m128i w) {
+  return _mm_unpacklo_epi16(_mm_mullo_epi16(x, w), _mm_mulhi_epu16(x, w));
+}
+
+// One pixel; its colour in the low 3 bytes (the 4th is 0).
+LFD_SSSE3 inline uint32_t GatherSsse3(const ConversionEntry& e, const ImageView* cameras) {
+  if (e.empty()) return 0;
+  __m128i a, b;
+  if (!BilinearSsse3(cameras[e.camera[0]], e.u[0], e.v[0], &a) ||
+      !BilinearSsse3(cameras[e.camera[1]], e.u[1], e.v[1], &b)) {
+    uint8_t bgr[4] = {0, 0, 0, 0};
+    Gather(e, cameras, bgr);
+    uint32_t c;
+    std::memcpy(&c, bgr, 4);
+    return c;
+  }
+  const int w0 = (static_cast<int>(e.weight0) + 8) >> 4;
+  const __m128i blended = _mm_srli_epi32(
+      _mm_add_epi32(_mm_add_epi32(Widen(a, _mm_set1_epi16(static_cast<int16_t>(w0))),
+                                  Widen(b, _mm_set1_epi16(static_cast<int16_t>(4096 - w0)))),
+                    _mm_set1_epi32(1 << 19)),
+      20);
+  const __m128i bytes = _mm_packus_epi16(_mm_packs_epi32(blended, blended), _mm_setzero_si128());
+  return static_cast<uint32_t>(_mm_cvtsi128_si32(bytes)) & 0xFFFFFFu;
+}
+
+// Four-byte stores run one byte into the next pixel, which is written next; the row's last
+// pixel is stored as three bytes, so no other row is touched.
+LFD_SSSE3 void GatherRowSsse3(const ConversionEntry* e, int w, const ImageView* cameras, uint8_t* row) {
+  for (int x = 0; x + 1 < w; ++x) {
+    const uint32_t c = GatherSsse3(e[x], cameras);
+    std::memcpy(row + 3 * x, &c, 4);
+  }
+  if (w > 0) {
+    const uint32_t c = GatherSsse3(e[w - 1], cameras);
+    std::memcpy(row + 3 * (w - 1), &c, 3);
+  }
+}
+
+bool HasSsse3() {
+  static const bool has = __builtin_cpu_supports("ssse3");
+  return has;
+}
+#endif
+
+// One output row from its entries.
+inline void GatherRow(const ConversionEntry* e, int w, const ImageView* cameras, uint8_t* row) {
+#ifdef LFD_GATHER_SSSE3
+  if (HasSsse3()) return GatherRowSsse3(e, w, cameras, row);
+#endif
+  for (int x = 0; x < w; ++x) Gather(e[x], cameras, row + 3 * x);
+}
+
 }  // namespace
 
 void ApplyEntry(const ConversionEntry& e, const std::vector<cv::Mat>& cameras, uint8_t* bgr) {
@@ -73,19 +183,23 @@ void CheckCameraImages(const Rig& rig, const std::vector<cv::Mat>& cameras) {
 }
 
 cv::Mat ConvertModule(const ConversionTable& table, int module, const std::vector<cv::Mat>& cameras) {
+  cv::Mat out;
+  ConvertModule(table, module, cameras, &out);
+  return out;
+}
+
+void ConvertModule(const ConversionTable& table, int module, const std::vector<cv::Mat>& cameras, cv::Mat* out) {
   CheckCameraCount(table, cameras);
   const std::vector<ImageView> views = Views(cameras);
   const std::vector<ConversionEntry>& entries = table.entries(module);
   const int w = table.width(module), h = table.height(module);
-  cv::Mat out(h, w, CV_8UC3);
+  out->create(h, w, CV_8UC3);  // kept when it already is this size
   ParallelFor(h, 16, [&](int64_t begin, int64_t end, int) {
     for (int64_t y = begin; y < end; ++y) {
-      uint8_t* row = out.ptr<uint8_t>(static_cast<int>(y));
-      const ConversionEntry* e = &entries[static_cast<size_t>(y) * w];
-      for (int x = 0; x < w; ++x) Gather(e[x], views.data(), row + 3 * x);
+      uint8_t* row = out->ptr<uint8_t>(static_cast<int>(y));
+      GatherRow(&entries[static_cast<size_t>(y) * w], w, views.data(), row);
     }
   });
-  return out;
 }
 
 cv::Mat ConvertModuleOnTheFly(const EntryComputer& computer, const Display& display, int module,

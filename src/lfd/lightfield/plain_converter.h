@@ -16,6 +16,9 @@ void CheckCameraImages(const Rig& rig, const std::vector<cv::Mat>& cameras);
 
 // Module `module`'s image (CV_8UC3, module size) from a table.
 cv::Mat ConvertModule(const ConversionTable& table, int module, const std::vector<cv::Mat>& cameras);
+// The same into `out`, whose buffer is reused when it already has the module's size (a render
+// node converting frame after frame allocates nothing).
+void ConvertModule(const ConversionTable& table, int module, const std::vector<cv::Mat>& cameras, cv::Mat* out);
 // The same computed on the fly.
 cv::Mat ConvertModuleOnTheFly(const EntryComputer& computer, const Display& display, int module,
                               const std::vector<cv::Mat>& cameras);
