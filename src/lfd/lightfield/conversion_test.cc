@@ -59,7 +59,9 @@ TEST(PlainConversion, TableAndOnTheFlyGiveIdenticalImages) {
     const uint8_t* buffer = reused.data;
     ConvertModule(table, m, s.cameras, &reused);
     EXPECT_EQ(cv::norm(a, reused, cv::NORM_INF), 0.0);
-    if (m > 34) EXPECT_EQ(reused.data, buffer) << "a node's image buffer is reused";
+    if (m > 34) {
+      EXPECT_EQ(reused.data, buffer) << "a node's image buffer is reused";
+    }
   }
 }
 
