@@ -82,6 +82,18 @@ void BM_NodeConversionTable(benchmark::State& state) {
   }
 }
 
+void BM_NodeConversionPlan(benchmark::State& state) {
+  Fixture& f = Get();
+  const GatherPlan plan(f.table, f.rig);
+  std::vector<cv::Mat> out(kLast - kFirst);
+  for (auto _ : state) {
+    for (int m = kFirst; m < kLast; ++m) {
+      plan.Convert(m, f.cameras, &out[static_cast<size_t>(m - kFirst)]);
+      benchmark::DoNotOptimize(out[static_cast<size_t>(m - kFirst)].data);
+    }
+  }
+}
+
 void BM_NodeConversionTableFreshImages(benchmark::State& state) {
   Fixture& f = Get();
   for (auto _ : state) {
@@ -124,6 +136,7 @@ void BM_BuildTableWholeDisplay(benchmark::State& state) {
 }
 
 BENCHMARK(BM_NodeConversionTable)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_NodeConversionPlan)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_NodeConversionTableFreshImages)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_NodeConversionOnTheFly)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_NodeConversionOpenCvRemap)->Unit(benchmark::kMillisecond)->UseRealTime();

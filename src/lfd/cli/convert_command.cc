@@ -1,6 +1,7 @@
 // lfd convert --method plain: capture frames → module images (thesis 2.7.3).
 #include <cstdio>
 #include <memory>
+#include <optional>
 
 #include "lfd/cli/commands.h"
 #include "lfd/display/display_json.h"
@@ -65,6 +66,8 @@ void AddConvertCommand(CLI::App& app) {
                    build.ElapsedSeconds(), table->bytes() / 1e6);
       if (!a->table.empty()) table->Save(a->table);
     }
+    std::optional<GatherPlan> plan;  // the table laid out for the gather: the per-frame path
+    if (table) plan.emplace(*table, capture.rig);
     StagingFolder staging(a->out);
     ProgressReporter progress("convert", static_cast<int64_t>(f1 - f0) * (last - first));
     for (int f = f0; f < f1; ++f) {
@@ -72,7 +75,12 @@ void AddConvertCommand(CLI::App& app) {
       CheckCameraImages(capture.rig, cameras);
       const std::filesystem::path folder = range ? staging.path() / "frames" / fmt::format("{:06d}", f) : staging.path();
       for (int m = first; m < last; ++m) {
-        const cv::Mat image = table ? ConvertModule(*table, m, cameras) : ConvertModuleOnTheFly(*computer, d, m, cameras);
+        cv::Mat image;
+        if (plan) {
+          plan->Convert(m, cameras, &image);
+        } else {
+          image = ConvertModuleOnTheFly(*computer, d, m, cameras);
+        }
         WritePng(folder / fmt::format("module_{:03d}.png", m), image);
         progress.Advance();
       }

@@ -111,10 +111,13 @@ void AddDemoCommand(CLI::App& app) {
     timer.Restart();
     const ConversionTable table = ConversionTable::Build({&d, &capture.rig, display_from_world}, 0, d.num_modules());
     const double table_s = timer.ElapsedSeconds();
+    const GatherPlan plan(table, capture.rig);
+    const double table_total_s = timer.ElapsedSeconds();
     const std::vector<cv::Mat> frame0 = ReadCaptureFrame(capture, 0);
     timer.Restart();
     ModuleImages converted;
-    for (int m = 0; m < d.num_modules(); ++m) converted.images.push_back(ConvertModule(table, m, frame0));
+    converted.images.resize(static_cast<size_t>(d.num_modules()));
+    for (int m = 0; m < d.num_modules(); ++m) plan.Convert(m, frame0, &converted.images[static_cast<size_t>(m)]);
     const double convert_s = timer.ElapsedSeconds();
     {
       StagingFolder staging(dir / "converted");
@@ -138,6 +141,7 @@ void AddDemoCommand(CLI::App& app) {
                   e.vs_pinhole.psnr_db, e.vs_pinhole.ssim);
     }
     summary["plain_conversion"] = {{"table_build_s", table_s},
+                                   {"table_and_plan_s", table_total_s},
                                    {"table_mb", table.bytes() / 1e6},
                                    {"convert_s", convert_s},
                                    {"folder", "converted"},
@@ -176,8 +180,10 @@ void AddDemoCommand(CLI::App& app) {
                 capture_s, dir.c_str());
     std::printf("module images: %d modules (%.1f M rays) in %.2f s with file writes -> %s/modules\n",
                 d.num_modules(), rays / 1e6, modules_s, dir.c_str());
-    std::printf("plain conversion: table for %d modules in %.2f s (%.0f MB), one frame converted in %.3f s\n",
-                d.num_modules(), table_s, table.bytes() / 1e6, convert_s);
+    std::printf("plain conversion: table for %d modules in %.2f s (%.0f MB; with its gather plan %.2f s), one "
+                "frame converted in %.3f s (%.1f ms per module)\n",
+                d.num_modules(), table_s, table.bytes() / 1e6, table_total_s, convert_s,
+                1e3 * convert_s / d.num_modules());
     std::printf("wrote %s: display.txt, display.json, display_geometry.png, view_centre.png, converted/, eyes/ "
                 "(pinhole | emulated, truth | plain), reduction/masks.png, parallax.mp4, summary.json\n",
                 dir.c_str());

@@ -49,7 +49,8 @@ TEST(PlainConversion, TableAndOnTheFlyGiveIdenticalImages) {
   const ConversionTable table = ConversionTable::Build(s.Geometry(), 34, 38);
   EXPECT_EQ(table.bytes(), 4u * 800 * 600 * 12);
   const EntryComputer computer(s.Geometry());
-  cv::Mat reused;
+  cv::Mat reused, planned;
+  const GatherPlan plan(table, s.rig);
   for (int m = 34; m < 38; ++m) {
     // The table path gathers with SIMD where the CPU has it, on the fly is scalar: the same.
     const cv::Mat a = ConvertModule(table, m, s.cameras);
@@ -62,7 +63,17 @@ TEST(PlainConversion, TableAndOnTheFlyGiveIdenticalImages) {
     if (m > 34) {
       EXPECT_EQ(reused.data, buffer) << "a node's image buffer is reused";
     }
+    plan.Convert(m, s.cameras, &planned);
+    EXPECT_EQ(cv::norm(a, planned, cv::NORM_INF), 0.0) << "gather plan, module " << m;
   }
+  // The plan reads camera images by precomputed offsets: a view into a bigger image or one of
+  // another size is refused.
+  std::vector<cv::Mat> cropped = s.cameras;
+  cv::Mat big(cropped[3].rows + 2, cropped[3].cols + 2, CV_8UC3);
+  cropped[3] = big(cv::Rect(1, 1, cropped[3].cols, cropped[3].rows));
+  EXPECT_THROW(plan.Convert(34, cropped, &planned), InputError);
+  cropped[3] = cv::Mat(10, 10, CV_8UC3);
+  EXPECT_THROW(plan.Convert(34, cropped, &planned), InputError);
 }
 
 TEST(PlainConversion, ScreenPlaneIsReproducedExactlyUpToResampling) {

@@ -11,6 +11,8 @@
 #include "lfd/util/parallel.h"
 
 namespace lfd {
+
+
 namespace {
 
 // What the gather needs of a camera image, kept in one small array (not cv::Mat headers).
@@ -137,6 +139,44 @@ LFD_SSSE3 inline uint32_t GatherSsse3(const ConversionEntry& e, const ImageView*
   return static_cast<uint32_t>(_mm_cvtsi128_si32(bytes)) & 0xFFFFFFu;
 }
 
+
+LFD_SSSE3 inline __m128i PlannedSample(const uint8_t* r0, size_t step, int fraction) {
+  const __m128i texels = LoadRows(r0, r0 + step);
+  const __m128i interleave = _mm_setr_epi8(0, 3, 1, 4, 2, 5, -1, -1, 8, 11, 9, 12, 10, 13, -1, -1);
+  const __m128i rows = _mm_maddubs_epi16(_mm_shuffle_epi8(texels, interleave),
+      _mm_load_si128(reinterpret_cast<const __m128i*>(kWeights.horizontal[fraction & 15])));
+  const __m128i weighted =
+      _mm_mullo_epi16(rows, _mm_load_si128(reinterpret_cast<const __m128i*>(kWeights.vertical[fraction >> 4])));
+  return _mm_add_epi16(weighted, _mm_srli_si128(weighted, 8));
+}
+
+LFD_SSSE3 void PlannedRowSsse3(const PlannedPixel* p, const ConversionEntry* e, int w, const uint8_t* const* bases,
+                               const size_t* steps, const ImageView* views, uint8_t* row) {
+  for (int x = 0; x < w; ++x) {
+    uint32_t c;
+    if (p[x].fast) {
+      const __m128i a = PlannedSample(bases[p[x].camera[0]] + p[x].offset[0], steps[p[x].camera[0]], p[x].fraction[0]);
+      const __m128i b = PlannedSample(bases[p[x].camera[1]] + p[x].offset[1], steps[p[x].camera[1]], p[x].fraction[1]);
+      const int w0 = p[x].blend;
+      const __m128i blended = _mm_srli_epi32(
+          _mm_add_epi32(_mm_add_epi32(Widen(a, _mm_set1_epi16(static_cast<int16_t>(w0))),
+                                      Widen(b, _mm_set1_epi16(static_cast<int16_t>(4096 - w0)))),
+                        _mm_set1_epi32(1 << 19)),
+          20);
+      c = static_cast<uint32_t>(_mm_cvtsi128_si32(_mm_packus_epi16(_mm_packs_epi32(blended, blended), blended)));
+    } else {
+      uint8_t bgr[4] = {0, 0, 0, 0};
+      Gather(e[x], views, bgr);
+      std::memcpy(&c, bgr, 4);
+    }
+    if (x + 1 < w) {
+      std::memcpy(row + 3 * x, &c, 4);
+    } else {
+      std::memcpy(row + 3 * x, &c, 3);
+    }
+  }
+}
+
 // Four-byte stores run one byte into the next pixel, which is written next; the row's last
 // pixel is stored as three bytes, so no other row is touched.
 LFD_SSSE3 void GatherRowSsse3(const ConversionEntry* e, int w, const ImageView* cameras, uint8_t* row) {
@@ -198,6 +238,74 @@ void ConvertModule(const ConversionTable& table, int module, const std::vector<c
     for (int64_t y = begin; y < end; ++y) {
       uint8_t* row = out->ptr<uint8_t>(static_cast<int>(y));
       GatherRow(&entries[static_cast<size_t>(y) * w], w, views.data(), row);
+    }
+  });
+}
+
+GatherPlan::GatherPlan(const ConversionTable& table, const Rig& rig) : table_(&table) {
+  LFD_REQUIRE(static_cast<int>(rig.cameras.size()) == table.camera_count(),
+              "gather plan: rig {} has {} cameras, the table {}", rig.name, rig.cameras.size(), table.camera_count());
+  for (const Camera& c : rig.cameras) camera_sizes_.emplace_back(c.width, c.height);
+  for (int m = table.first_module(); m < table.last_module(); ++m) {
+    const std::vector<ConversionEntry>& entries = table.entries(m);
+    std::vector<PlannedPixel> planned(entries.size());
+    ParallelFor(static_cast<int64_t>(entries.size()), 4096, [&](int64_t begin, int64_t end, int) {
+      for (int64_t i = begin; i < end; ++i) {
+        const ConversionEntry& e = entries[static_cast<size_t>(i)];
+        PlannedPixel& p = planned[static_cast<size_t>(i)];
+        p = PlannedPixel{};
+        if (e.empty()) continue;
+        bool fast = true;
+        for (int k = 0; k < 2; ++k) {
+          const auto [cols, rows] = camera_sizes_[e.camera[k]];
+          const int xs = static_cast<int>(e.u[k]) - ConversionEntry::kSubpixel / 2;
+          const int ys = static_cast<int>(e.v[k]) - ConversionEntry::kSubpixel / 2;
+          const int x0 = xs >> 4, y0 = ys >> 4;
+          // The same rule as the SSSE3 path: 8-byte row loads stay inside the image.
+          fast = fast && x0 >= 0 && y0 >= 0 && x0 <= cols - 3 && y0 <= rows - 2;
+          p.offset[k] = fast ? static_cast<uint32_t>((static_cast<size_t>(y0) * cols + x0) * 3) : 0;
+          p.camera[k] = e.camera[k];
+          p.fraction[k] = static_cast<uint8_t>((xs & 15) | ((ys & 15) << 4));
+        }
+        p.blend = static_cast<uint16_t>((static_cast<uint32_t>(e.weight0) + 8) >> 4);
+        p.fast = fast ? 1 : 0;
+      }
+    });
+    pixels_.push_back(std::move(planned));
+  }
+}
+
+void GatherPlan::Convert(int module, const std::vector<cv::Mat>& cameras, cv::Mat* out) const {
+  CheckCameraCount(*table_, cameras);
+  for (size_t i = 0; i < cameras.size(); ++i) {
+    const auto [cols, rows] = camera_sizes_[i];
+    LFD_REQUIRE(cameras[i].type() == CV_8UC3 && cameras[i].cols == cols && cameras[i].rows == rows &&
+                    cameras[i].isContinuous(),
+                "conversion: camera image {} is {}×{}, expected a continuous {}×{} colour image", i,
+                cameras[i].cols, cameras[i].rows, cols, rows);
+  }
+  const std::vector<ImageView> views = Views(cameras);
+  std::vector<const uint8_t*> bases;
+  std::vector<size_t> steps;
+  for (const cv::Mat& c : cameras) {
+    bases.push_back(c.data);
+    steps.push_back(c.step[0]);
+  }
+  const std::vector<ConversionEntry>& entries = table_->entries(module);
+  const std::vector<PlannedPixel>& planned = pixels_.at(static_cast<size_t>(module - table_->first_module()));
+  const int w = table_->width(module), h = table_->height(module);
+  out->create(h, w, CV_8UC3);
+  ParallelFor(h, 16, [&](int64_t begin, int64_t end, int) {
+    for (int64_t y = begin; y < end; ++y) {
+      uint8_t* row = out->ptr<uint8_t>(static_cast<int>(y));
+      const size_t first = static_cast<size_t>(y) * w;
+#ifdef LFD_GATHER_SSSE3
+      if (HasSsse3()) {
+        PlannedRowSsse3(&planned[first], &entries[first], w, bases.data(), steps.data(), views.data(), row);
+        continue;
+      }
+#endif
+      for (int x = 0; x < w; ++x) Gather(entries[first + x], views.data(), row + 3 * x);
     }
   });
 }
