@@ -370,6 +370,9 @@ TEST_F(Cli, QualityScoresPlainConversionPerRig) {
   EXPECT_THAT(bad.err, HasSubstr("--camera-resolution"));
   const Result one = Run("quality --display " + display + " --scene screen --rig " + rig + " --counts 1");
   EXPECT_EQ(one.code, 2);
+  const Result gif = Run("quality --display " + display + " --scene screen --rig " + rig + " --picture q.gif");
+  EXPECT_EQ(gif.code, 2);
+  EXPECT_THAT(gif.err, HasSubstr(".png, .jpg or .jpeg"));
 }
 
 TEST_F(Cli, ConvertWithAndWithoutTableAndReduceAnalyze) {

@@ -105,7 +105,10 @@ void AddQualityCommand(CLI::App& app) {
                 "Write the central eye's view (the middle of the screen) of the truth and of every rig, a row per "
                 "scene, as one PNG or JPEG (.png, .jpg)");
   q->callback([a] {
-    if (!a->picture.empty() && !a->picture.ends_with(".jpg")) RequireExtension("--picture", a->picture, ".png");
+    if (!a->picture.empty() && !a->picture.ends_with(".png") && !a->picture.ends_with(".jpg") &&
+        !a->picture.ends_with(".jpeg")) {
+      throw UsageError("--picture: expected a .png, .jpg or .jpeg file name, got \"" + a->picture + "\"");
+    }
     ScopedTimer timer("quality");
     const Display d = LoadDisplay(a->display);
     int cam_w = 0, cam_h = 0;
