@@ -70,8 +70,9 @@ void AddConvertCommand(CLI::App& app) {
     if (table) plan.emplace(*table, capture.rig);
     StagingFolder staging(a->out);
     ProgressReporter progress("convert", static_cast<int64_t>(f1 - f0) * (last - first));
+    CaptureFrameReader reader(capture);
     for (int f = f0; f < f1; ++f) {
-      const std::vector<cv::Mat> cameras = ReadCaptureFrame(capture, f);
+      const std::vector<cv::Mat> cameras = reader.Read(f);
       CheckCameraImages(capture.rig, cameras);
       const std::filesystem::path folder = range ? staging.path() / "frames" / fmt::format("{:06d}", f) : staging.path();
       for (int m = first; m < last; ++m) {

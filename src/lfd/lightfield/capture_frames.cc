@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "lfd/capture/rig_json.h"
 #include "lfd/scene/placement.h"
@@ -21,6 +22,22 @@ CaptureFolder OpenCapture(const std::filesystem::path& folder) {
   if (j.Get("version").AsInt() != 1) j.Get("version").Fail("version 1");
   c.frames = j.Get("frames").AsPositiveInt();
   c.rig = LoadRigFile(folder / (j.Has("rig") ? j.Get("rig").AsString() : "rig.json"));
+  if (j.Has("video")) {
+    c.video_pattern = j.Get("video").AsString();
+    if (c.video_pattern.find("{camera}") == std::string::npos) {
+      j.Get("video").Fail("a path pattern holding {camera}, e.g. \"videos/{camera}.mp4\"");
+    }
+    for (const Camera& cam : c.rig.cameras) {
+      const std::filesystem::path file = CaptureVideoFile(c, cam.name);
+      cv::VideoCapture video;
+      LFD_REQUIRE(std::filesystem::is_regular_file(file), "{}: missing (capture.json \"video\" names one per camera)",
+                  file.string());
+      LFD_REQUIRE(video.open(file.string(), cv::CAP_FFMPEG), "{}: not a readable video", file.string());
+      const double count = video.get(cv::CAP_PROP_FRAME_COUNT);
+      LFD_REQUIRE(count <= 0 || count >= c.frames, "{}: holds {:.0f} frames, capture.json says {}", file.string(),
+                  count, c.frames);
+    }
+  }
   if (j.Has("placement")) {
     const JsonValue p = j.Get("placement");
     if (p.Has("behind_screen_fraction")) c.behind_screen_fraction = p.Get("behind_screen_fraction").AsDouble();
@@ -44,19 +61,68 @@ Sim3d CaptureDisplayFromWorld(const CaptureFolder& capture, const Display& displ
   return DisplayFromWorld(*capture.rig.roi, display, capture.behind_screen_fraction, capture.pitch_deg);
 }
 
-std::vector<cv::Mat> ReadCaptureFrame(const CaptureFolder& capture, int frame) {
-  LFD_REQUIRE(frame >= 0 && frame < capture.frames, "{}: frame {} out of range (the capture has {} frames)",
-              capture.folder.string(), frame, capture.frames);
-  std::vector<cv::Mat> images;
+std::filesystem::path CaptureVideoFile(const CaptureFolder& capture, const std::string& camera) {
+  std::string name = capture.video_pattern;
+  name.replace(name.find("{camera}"), 8, camera);
+  return capture.folder / name;
+}
+
+namespace {
+
+void CheckFrameSize(const cv::Mat& image, const Camera& cam, const std::string& source) {
+  LFD_REQUIRE(image.cols == cam.width && image.rows == cam.height, "{}: image is {}×{}, expected camera {}'s {}×{}",
+              source, image.cols, image.rows, cam.name, cam.width, cam.height);
+}
+
+}  // namespace
+
+struct CaptureFrameReader::Videos {
+  std::vector<cv::VideoCapture> videos;
+  int next = 0;  // the frame every video reads next
+};
+
+CaptureFrameReader::CaptureFrameReader(const CaptureFolder& capture) : capture_(capture) {
+  if (capture.video_pattern.empty()) return;
+  videos_ = std::make_unique<Videos>();
   for (const Camera& cam : capture.rig.cameras) {
-    const auto file = capture.folder / "frames" / fmt::format("{:06d}", frame) / (cam.name + ".png");
-    cv::Mat image = ReadImage(file, cv::IMREAD_COLOR);
-    LFD_REQUIRE(image.cols == cam.width && image.rows == cam.height,
-                "{}: image is {}×{}, expected camera {}'s {}×{}", file.string(), image.cols, image.rows, cam.name,
-                cam.width, cam.height);
+    const std::filesystem::path file = CaptureVideoFile(capture, cam.name);
+    videos_->videos.emplace_back();
+    LFD_REQUIRE(videos_->videos.back().open(file.string(), cv::CAP_FFMPEG), "{}: not a readable video",
+                file.string());
+  }
+}
+
+CaptureFrameReader::~CaptureFrameReader() = default;
+
+std::vector<cv::Mat> CaptureFrameReader::Read(int frame) {
+  LFD_REQUIRE(frame >= 0 && frame < capture_.frames, "{}: frame {} out of range (the capture has {} frames)",
+              capture_.folder.string(), frame, capture_.frames);
+  std::vector<cv::Mat> images;
+  const std::vector<Camera>& cameras = capture_.rig.cameras;
+  for (size_t i = 0; i < cameras.size(); ++i) {
+    const Camera& cam = cameras[i];
+    if (!videos_) {
+      const auto file = capture_.folder / "frames" / fmt::format("{:06d}", frame) / (cam.name + ".png");
+      images.push_back(ReadImage(file, cv::IMREAD_COLOR));
+      CheckFrameSize(images.back(), cam, file.string());
+      continue;
+    }
+    cv::VideoCapture& video = videos_->videos[i];
+    if (frame != videos_->next) video.set(cv::CAP_PROP_POS_FRAMES, frame);
+    cv::Mat image;
+    const std::string file = CaptureVideoFile(capture_, cam.name).string();
+    LFD_REQUIRE(video.read(image) && !image.empty(),
+                "{}: cannot decode frame {} (the video is cut short or damaged; capture.json says {} frames)", file,
+                frame, capture_.frames);
+    CheckFrameSize(image, cam, fmt::format("{} frame {}", file, frame));
     images.push_back(std::move(image));
   }
+  if (videos_) videos_->next = frame + 1;
   return images;
+}
+
+std::vector<cv::Mat> ReadCaptureFrame(const CaptureFolder& capture, int frame) {
+  return CaptureFrameReader(capture).Read(frame);
 }
 
 }  // namespace lfd

@@ -3,7 +3,9 @@
 // `lfd scene render-rig`, or laid out the same way from real cameras.
 
 #include <filesystem>
+#include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -18,6 +20,9 @@ struct CaptureFolder {
   std::filesystem::path folder;
   Rig rig;
   int frames = 0;
+  // capture.json "video": one video file per camera, a path pattern with {camera} (e.g.
+  // "videos/{camera}.mp4"), instead of an image per camera and frame. Empty: image frames.
+  std::string video_pattern;
   // How the captured scene is placed in a display (capture.json "placement"; defaults: the
   // ROI centre on the screen, no tilt).
   double behind_screen_fraction = 0.0;
@@ -25,7 +30,9 @@ struct CaptureFolder {
   std::optional<Sim3d> display_from_world;  // an explicit placement, when the scene had one
 };
 
-// Reads capture.json and rig.json; InputError naming the file and field when broken.
+// Reads capture.json and rig.json; InputError naming the file and field when broken, and, for
+// video captures, naming a camera's video file that is missing, unreadable or shorter than
+// the capture's frame count.
 CaptureFolder OpenCapture(const std::filesystem::path& folder);
 
 // display_from_world of the captured scene for `display`: the capture's explicit placement,
@@ -35,5 +42,22 @@ Sim3d CaptureDisplayFromWorld(const CaptureFolder& capture, const Display& displ
 // One multiview frame: an 8-bit BGR image per camera, in rig order. InputError naming the
 // file when one is missing, unreadable or not its camera's size.
 std::vector<cv::Mat> ReadCaptureFrame(const CaptureFolder& capture, int frame);
+
+// Reads frame after frame; for video captures it keeps every camera's video open and decodes
+// in order (seeking only when frames are skipped), where ReadCaptureFrame opens them per call.
+class CaptureFrameReader {
+ public:
+  explicit CaptureFrameReader(const CaptureFolder& capture);
+  ~CaptureFrameReader();
+  std::vector<cv::Mat> Read(int frame);
+
+ private:
+  struct Videos;
+  const CaptureFolder& capture_;
+  std::unique_ptr<Videos> videos_;
+};
+
+// The video file of camera `camera` in a video capture.
+std::filesystem::path CaptureVideoFile(const CaptureFolder& capture, const std::string& camera);
 
 }  // namespace lfd

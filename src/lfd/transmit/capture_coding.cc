@@ -25,8 +25,9 @@ CaptureCodingReport EncodeCapture(const Display& display, const CaptureFolder& c
   std::vector<cv::Mat> packed;
   double jpeg = 0;
   ProgressReporter progress("pack", r.frames);
+  CaptureFrameReader reader(capture);
   for (int f = first; f < last; ++f) {
-    const std::vector<cv::Mat> cameras = ReadCaptureFrame(capture, f);
+    const std::vector<cv::Mat> cameras = reader.Read(f);
     jpeg += static_cast<double>(JpegBytes(cameras));
     packed.push_back(PackFrame(r.layout, r.usage.display, cameras));
     progress.Advance();
