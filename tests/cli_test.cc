@@ -10,6 +10,8 @@
 #include <fstream>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "lfd/util/testing.h"
 
@@ -450,6 +452,48 @@ TEST_F(Cli, ReduceEncodeReportsTheFigures) {
 }  // namespace
 
 namespace {
+
+TEST_F(Cli, ConvertReadsVideoCaptures) {
+  // The same capture as image frames and as one lossless video per camera converts alike.
+  const std::string display = WriteFile("tiny.json", kTinyDisplay);
+  const std::string rig = WriteFile("rig.json", kTinyRig);
+  const auto images = dir_ / "images";
+  ASSERT_EQ(Run("scene render-rig --scene default --rig " + rig + " --frames 3 --out " + images.string()).code, 0);
+  const auto video = dir_ / "video";
+  std::filesystem::create_directories(video / "videos");
+  std::filesystem::copy_file(images / "rig.json", video / "rig.json");
+  auto capture = nlohmann::json::parse(std::ifstream(images / "capture.json"));
+  capture["video"] = "videos/{camera}.avi";
+  std::ofstream(video / "capture.json") << capture.dump();
+  for (const std::string cam : {"cam000", "cam001", "cam002"}) {
+    cv::VideoWriter writer((video / "videos" / (cam + ".avi")).string(), cv::CAP_FFMPEG,
+                           cv::VideoWriter::fourcc('F', 'F', 'V', '1'), 25.0, cv::Size(64, 48));
+    ASSERT_TRUE(writer.isOpened());
+    for (int f = 0; f < 3; ++f) {
+      writer.write(cv::imread((images / "frames" / ("00000" + std::to_string(f)) / (cam + ".png")).string()));
+    }
+  }
+  for (const char* source : {"images", "video"}) {
+    const Result r = Run("convert --display " + display + " --capture " + (dir_ / source).string() +
+                         " --frames 0:3 --out " + (dir_ / (std::string(source) + "_out")).string());
+    ASSERT_EQ(r.code, 0) << source << ": " << r.err;
+  }
+  for (int f = 0; f < 3; ++f) {
+    const std::string frame = "frames/00000" + std::to_string(f) + "/module_004.png";
+    const cv::Mat a = cv::imread((dir_ / "images_out" / frame).string());
+    const cv::Mat b = cv::imread((dir_ / "video_out" / frame).string());
+    ASSERT_FALSE(a.empty());
+    EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0.0) << "frame " << f << ": FFV1 is lossless";
+  }
+  // A camera's video cut short: the error names it, and nothing is written.
+  const auto cut = video / "videos" / "cam001.avi";
+  std::filesystem::resize_file(cut, std::filesystem::file_size(cut) / 2);
+  const Result r = Run("convert --display " + display + " --capture " + video.string() + " --frames 0:3 --out " +
+                       (dir_ / "cut_out").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("cam001.avi"));
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "cut_out"));
+}
 
 TEST_F(Cli, ReducePackUnpackKeepsEveryUsedPixel) {
   const std::string display = WriteFile("tiny.json", kTinyDisplay);
