@@ -91,13 +91,13 @@ void AddDemoCommand(CLI::App& app) {
     // images just written), beside the ray-traced pinhole views from the same eyes.
     const ModuleImages images = LoadModuleImages(dir / "modules", d);
     const QualityReference reference = MakeQualityReference(scene, d, ConversionQualityOptions(), &images);
-    const ViewScores truth_scores = ScoreModuleImages(d, images, reference, ConversionQualityOptions());
     nlohmann::json eyes = nlohmann::json::array();
     std::printf("\nemulated ray-traced module images against pinhole views\n%-24s %10s %8s\n", "eye (mm)", "PSNR (dB)",
                 "SSIM");
     for (size_t k = 0; k < reference.eyes.size(); ++k) {
       const Eigen::Vector3d& eye = reference.eyes[k];
-      const ImageMetrics& m = truth_scores.eyes[k].vs_pinhole;
+      // The reference already holds these images' emulated views.
+      const ImageMetrics m = CompareImages(reference.pinhole[k], reference.emulated_truth[k]);
       WritePng(dir / "eyes" / fmt::format("eye_{}_pinhole_vs_emulated.png", k),
                ImageGrid({reference.pinhole[k], reference.emulated_truth[k]}, 2, 0));
       eyes.push_back({{"eye_mm", {eye.x(), eye.y(), eye.z()}}, {"psnr", m.psnr_db}, {"ssim", m.ssim}, {"rmse", m.rmse}});

@@ -106,7 +106,7 @@ void AddReduceCommands(CLI::App& app) {
   encode->add_option("--crf", e->crf, "x264 constant rate factor")->check(CLI::Range(0, 51))->capture_default_str();
   encode->add_option("--bitrate", e->bitrate_kbps, "Average bitrate in kbit/s instead of CRF")->check(CLI::NonNegativeNumber);
   encode->add_option("--preset", e->preset, "x264 speed preset (ultrafast … veryslow)")
-      ->check(CLI::IsMember({"ultrafast", "superfast", "veryfast", "faster", "fast", "medium", "slow", "slower", "veryslow"}))
+      ->check(CLI::IsMember(X264Presets()))
       ->capture_default_str();
   encode->add_flag("--rig-matched", e->rig_matched, "Place the rig on the observer line instead of the capture's placement");
   encode->add_flag("--json", e->json, "Print one JSON object");

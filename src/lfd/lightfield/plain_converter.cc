@@ -11,8 +11,6 @@
 #include "lfd/util/parallel.h"
 
 namespace lfd {
-
-
 namespace {
 
 // What the gather needs of a camera image, kept in one small array (not cv::Mat headers).
@@ -22,11 +20,30 @@ struct ImageView {
   int cols, rows;
 };
 
-// Bilinear sample in 1/16 px fixed point; returns colour × 256.
-inline void Bilinear(const ImageView& image, uint16_t u, uint16_t v, uint32_t* c) {
+// A sample position in 1/16 px as its footprint's top-left texel and the fractions.
+struct Footprint {
+  int x0, y0, fx, fy;
+};
+inline Footprint Locate(uint16_t u, uint16_t v) {
   const int xs = static_cast<int>(u) - ConversionEntry::kSubpixel / 2;  // pixel centres at +½
   const int ys = static_cast<int>(v) - ConversionEntry::kSubpixel / 2;
-  const int x0 = xs >> 4, y0 = ys >> 4, fx = xs & 15, fy = ys & 15;
+  return {xs >> 4, ys >> 4, xs & 15, ys & 15};
+}
+
+// Whether the SIMD paths may sample there: x0 ∈ [0, cols − 3] and y0 ∈ [0, rows − 2] keep the
+// 8 bytes they read from texel x0 (2 past texel x0 + 1) inside both rows. One unsigned compare
+// each.
+inline bool RowLoadsFit(const Footprint& f, int cols, int rows) {
+  return static_cast<unsigned>(f.x0) <= static_cast<unsigned>(cols - 3) &&
+         static_cast<unsigned>(f.y0) <= static_cast<unsigned>(rows - 2);
+}
+
+// Camera 0's blend weight in 1/4096.
+inline uint32_t BlendWeight(const ConversionEntry& e) { return (static_cast<uint32_t>(e.weight0) + 8) >> 4; }
+
+// Bilinear sample in 1/16 px fixed point; returns colour × 256.
+inline void Bilinear(const ImageView& image, uint16_t u, uint16_t v, uint32_t* c) {
+  const auto [x0, y0, fx, fy] = Locate(u, v);
   const int x1 = std::min(x0 + 1, image.cols - 1), y1 = std::min(y0 + 1, image.rows - 1);
   const uint8_t* r0 = image.data + image.step * static_cast<size_t>(y0);
   const uint8_t* r1 = image.data + image.step * static_cast<size_t>(y1);
@@ -57,7 +74,7 @@ inline void Gather(const ConversionEntry& e, const ImageView* cameras, uint8_t* 
   Bilinear(cameras[e.camera[0]], e.u[0], e.v[0], a);
   Bilinear(cameras[e.camera[1]], e.u[1], e.v[1], b);
   // Blend with 12-bit weights: (a·w + b·(4096 − w)) / 2^20, all in 32 bits (a, b ≤ 255·256).
-  const uint32_t w0 = (static_cast<uint32_t>(e.weight0) + 8) >> 4, w1 = 4096 - w0;
+  const uint32_t w0 = BlendWeight(e), w1 = 4096 - w0;
   for (int k = 0; k < 3; ++k) bgr[k] = static_cast<uint8_t>((a[k] * w0 + b[k] * w1 + (1u << 19)) >> 20);
 }
 
@@ -90,25 +107,24 @@ struct BilinearWeights {
 };
 const BilinearWeights kWeights;
 
-// Colour × 256 as 16-bit lanes [B G R · · · · ·]; false when the footprint, or the 8-byte row
-// loads, could leave the image (then the scalar path takes the pixel).
-LFD_SSSE3 inline bool BilinearSsse3(const ImageView& image, uint16_t u, uint16_t v, __m128i* colour) {
-  const int xs = static_cast<int>(u) - ConversionEntry::kSubpixel / 2;
-  const int ys = static_cast<int>(v) - ConversionEntry::kSubpixel / 2;
-  const int x0 = xs >> 4, y0 = ys >> 4, fx = xs & 15, fy = ys & 15;
-  // One unsigned compare each: x0 ∈ [0, cols − 3] and y0 ∈ [0, rows − 2] keep the 8 bytes read
-  // from texel x0 (2 past texel x0 + 1) inside both rows.
-  if (static_cast<unsigned>(x0) > static_cast<unsigned>(image.cols - 3) ||
-      static_cast<unsigned>(y0) > static_cast<unsigned>(image.rows - 2)) {
-    return false;
-  }
-  const uint8_t* r0 = image.data + image.step * static_cast<size_t>(y0) + 3 * x0;
-  const __m128i texels = LoadRows(r0, r0 + image.step);
+// Colour × 256 as 16-bit lanes [B G R · · · · ·] of the footprint whose top-left texel is at
+// r0 (rows `step` apart).
+LFD_SSSE3 inline __m128i SampleRows(const uint8_t* r0, size_t step, int fx, int fy) {
+  const __m128i texels = LoadRows(r0, r0 + step);
   const __m128i interleave = _mm_setr_epi8(0, 3, 1, 4, 2, 5, -1, -1, 8, 11, 9, 12, 10, 13, -1, -1);
-  const __m128i pairs = _mm_shuffle_epi8(texels, interleave);
-  const __m128i rows = _mm_maddubs_epi16(pairs, _mm_load_si128(reinterpret_cast<const __m128i*>(kWeights.horizontal[fx])));
-  const __m128i weighted = _mm_mullo_epi16(rows, _mm_load_si128(reinterpret_cast<const __m128i*>(kWeights.vertical[fy])));
-  *colour = _mm_add_epi16(weighted, _mm_srli_si128(weighted, 8));
+  const __m128i rows = _mm_maddubs_epi16(_mm_shuffle_epi8(texels, interleave),
+                                         _mm_load_si128(reinterpret_cast<const __m128i*>(kWeights.horizontal[fx])));
+  const __m128i weighted =
+      _mm_mullo_epi16(rows, _mm_load_si128(reinterpret_cast<const __m128i*>(kWeights.vertical[fy])));
+  return _mm_add_epi16(weighted, _mm_srli_si128(weighted, 8));
+}
+
+// false when the footprint, or the 8-byte row loads, could leave the image (then the scalar
+// path takes the pixel).
+LFD_SSSE3 inline bool BilinearSsse3(const ImageView& image, uint16_t u, uint16_t v, __m128i* colour) {
+  const Footprint f = Locate(u, v);
+  if (!RowLoadsFit(f, image.cols, image.rows)) return false;
+  *colour = SampleRows(image.data + image.step * static_cast<size_t>(f.y0) + 3 * f.x0, image.step, f.fx, f.fy);
   return true;
 }
 
@@ -117,19 +133,8 @@ LFD_SSSE3 inline __m128i Widen(__m128i x, __m128i w) {
   return _mm_unpacklo_epi16(_mm_mullo_epi16(x, w), _mm_mulhi_epu16(x, w));
 }
 
-// One pixel; its colour in the low 3 bytes (the 4th is 0).
-LFD_SSSE3 inline uint32_t GatherSsse3(const ConversionEntry& e, const ImageView* cameras) {
-  if (e.empty()) return 0;
-  __m128i a, b;
-  if (!BilinearSsse3(cameras[e.camera[0]], e.u[0], e.v[0], &a) ||
-      !BilinearSsse3(cameras[e.camera[1]], e.u[1], e.v[1], &b)) {
-    uint8_t bgr[4] = {0, 0, 0, 0};
-    Gather(e, cameras, bgr);
-    uint32_t c;
-    std::memcpy(&c, bgr, 4);
-    return c;
-  }
-  const int w0 = (static_cast<int>(e.weight0) + 8) >> 4;
+// (a·w0 + b·(4096 − w0)) / 2^20 per channel; the colour in the low 3 bytes (the 4th is 0).
+LFD_SSSE3 inline uint32_t BlendSsse3(__m128i a, __m128i b, uint32_t w0) {
   const __m128i blended = _mm_srli_epi32(
       _mm_add_epi32(_mm_add_epi32(Widen(a, _mm_set1_epi16(static_cast<int16_t>(w0))),
                                   Widen(b, _mm_set1_epi16(static_cast<int16_t>(4096 - w0)))),
@@ -139,54 +144,48 @@ LFD_SSSE3 inline uint32_t GatherSsse3(const ConversionEntry& e, const ImageView*
   return static_cast<uint32_t>(_mm_cvtsi128_si32(bytes)) & 0xFFFFFFu;
 }
 
-
-LFD_SSSE3 inline __m128i PlannedSample(const uint8_t* r0, size_t step, int fraction) {
-  const __m128i texels = LoadRows(r0, r0 + step);
-  const __m128i interleave = _mm_setr_epi8(0, 3, 1, 4, 2, 5, -1, -1, 8, 11, 9, 12, 10, 13, -1, -1);
-  const __m128i rows = _mm_maddubs_epi16(_mm_shuffle_epi8(texels, interleave),
-      _mm_load_si128(reinterpret_cast<const __m128i*>(kWeights.horizontal[fraction & 15])));
-  const __m128i weighted =
-      _mm_mullo_epi16(rows, _mm_load_si128(reinterpret_cast<const __m128i*>(kWeights.vertical[fraction >> 4])));
-  return _mm_add_epi16(weighted, _mm_srli_si128(weighted, 8));
-}
-
-LFD_SSSE3 void PlannedRowSsse3(const PlannedPixel* p, const ConversionEntry* e, int w, const uint8_t* const* bases,
-                               const size_t* steps, const ImageView* views, uint8_t* row) {
-  for (int x = 0; x < w; ++x) {
-    uint32_t c;
-    if (p[x].fast) {
-      const __m128i a = PlannedSample(bases[p[x].camera[0]] + p[x].offset[0], steps[p[x].camera[0]], p[x].fraction[0]);
-      const __m128i b = PlannedSample(bases[p[x].camera[1]] + p[x].offset[1], steps[p[x].camera[1]], p[x].fraction[1]);
-      const int w0 = p[x].blend;
-      const __m128i blended = _mm_srli_epi32(
-          _mm_add_epi32(_mm_add_epi32(Widen(a, _mm_set1_epi16(static_cast<int16_t>(w0))),
-                                      Widen(b, _mm_set1_epi16(static_cast<int16_t>(4096 - w0)))),
-                        _mm_set1_epi32(1 << 19)),
-          20);
-      c = static_cast<uint32_t>(_mm_cvtsi128_si32(_mm_packus_epi16(_mm_packs_epi32(blended, blended), blended)));
-    } else {
-      uint8_t bgr[4] = {0, 0, 0, 0};
-      Gather(e[x], views, bgr);
-      std::memcpy(&c, bgr, 4);
-    }
-    if (x + 1 < w) {
-      std::memcpy(row + 3 * x, &c, 4);
-    } else {
-      std::memcpy(row + 3 * x, &c, 3);
-    }
-  }
+// The scalar path's colour in the same form.
+inline uint32_t GatherPacked(const ConversionEntry& e, const ImageView* cameras) {
+  uint8_t bgr[4] = {0, 0, 0, 0};
+  Gather(e, cameras, bgr);
+  uint32_t c;
+  std::memcpy(&c, bgr, 4);
+  return c;
 }
 
 // Four-byte stores run one byte into the next pixel, which is written next; the row's last
 // pixel is stored as three bytes, so no other row is touched.
-LFD_SSSE3 void GatherRowSsse3(const ConversionEntry* e, int w, const ImageView* cameras, uint8_t* row) {
-  for (int x = 0; x + 1 < w; ++x) {
-    const uint32_t c = GatherSsse3(e[x], cameras);
+inline void StorePixel(uint8_t* row, int x, int w, uint32_t c) {
+  if (x + 1 < w) {
     std::memcpy(row + 3 * x, &c, 4);
+  } else {
+    std::memcpy(row + 3 * x, &c, 3);
   }
-  if (w > 0) {
-    const uint32_t c = GatherSsse3(e[w - 1], cameras);
-    std::memcpy(row + 3 * (w - 1), &c, 3);
+}
+
+LFD_SSSE3 void GatherRowSsse3(const ConversionEntry* e, int w, const ImageView* cameras, uint8_t* row) {
+  for (int x = 0; x < w; ++x) {
+    __m128i a, b;
+    const bool simd = !e[x].empty() && BilinearSsse3(cameras[e[x].camera[0]], e[x].u[0], e[x].v[0], &a) &&
+                      BilinearSsse3(cameras[e[x].camera[1]], e[x].u[1], e[x].v[1], &b);
+    StorePixel(row, x, w, simd ? BlendSsse3(a, b, BlendWeight(e[x])) : GatherPacked(e[x], cameras));
+  }
+}
+
+LFD_SSSE3 void PlannedRowSsse3(const PlannedPixel* p, const ConversionEntry* e, int w, const ImageView* cameras,
+                               uint8_t* row) {
+  for (int x = 0; x < w; ++x) {
+    uint32_t c;
+    if (p[x].fast) {
+      const ImageView& c0 = cameras[p[x].camera[0]];
+      const ImageView& c1 = cameras[p[x].camera[1]];
+      const __m128i a = SampleRows(c0.data + p[x].offset[0], c0.step, p[x].fraction[0] & 15, p[x].fraction[0] >> 4);
+      const __m128i b = SampleRows(c1.data + p[x].offset[1], c1.step, p[x].fraction[1] & 15, p[x].fraction[1] >> 4);
+      c = BlendSsse3(a, b, p[x].blend);
+    } else {
+      c = GatherPacked(e[x], cameras);
+    }
+    StorePixel(row, x, w, c);
   }
 }
 
@@ -258,16 +257,13 @@ GatherPlan::GatherPlan(const ConversionTable& table, const Rig& rig) : table_(&t
         bool fast = true;
         for (int k = 0; k < 2; ++k) {
           const auto [cols, rows] = camera_sizes_[e.camera[k]];
-          const int xs = static_cast<int>(e.u[k]) - ConversionEntry::kSubpixel / 2;
-          const int ys = static_cast<int>(e.v[k]) - ConversionEntry::kSubpixel / 2;
-          const int x0 = xs >> 4, y0 = ys >> 4;
-          // The same rule as the SSSE3 path: 8-byte row loads stay inside the image.
-          fast = fast && x0 >= 0 && y0 >= 0 && x0 <= cols - 3 && y0 <= rows - 2;
-          p.offset[k] = fast ? static_cast<uint32_t>((static_cast<size_t>(y0) * cols + x0) * 3) : 0;
+          const Footprint f = Locate(e.u[k], e.v[k]);
+          fast = fast && RowLoadsFit(f, cols, rows);
+          p.offset[k] = fast ? static_cast<uint32_t>((static_cast<size_t>(f.y0) * cols + f.x0) * 3) : 0;
           p.camera[k] = e.camera[k];
-          p.fraction[k] = static_cast<uint8_t>((xs & 15) | ((ys & 15) << 4));
+          p.fraction[k] = static_cast<uint8_t>(f.fx | (f.fy << 4));
         }
-        p.blend = static_cast<uint16_t>((static_cast<uint32_t>(e.weight0) + 8) >> 4);
+        p.blend = static_cast<uint16_t>(BlendWeight(e));
         p.fast = fast ? 1 : 0;
       }
     });
@@ -285,12 +281,6 @@ void GatherPlan::Convert(int module, const std::vector<cv::Mat>& cameras, cv::Ma
                 cameras[i].cols, cameras[i].rows, cols, rows);
   }
   const std::vector<ImageView> views = Views(cameras);
-  std::vector<const uint8_t*> bases;
-  std::vector<size_t> steps;
-  for (const cv::Mat& c : cameras) {
-    bases.push_back(c.data);
-    steps.push_back(c.step[0]);
-  }
   const std::vector<ConversionEntry>& entries = table_->entries(module);
   const std::vector<PlannedPixel>& planned = pixels_.at(static_cast<size_t>(module - table_->first_module()));
   const int w = table_->width(module), h = table_->height(module);
@@ -301,7 +291,7 @@ void GatherPlan::Convert(int module, const std::vector<cv::Mat>& cameras, cv::Ma
       const size_t first = static_cast<size_t>(y) * w;
 #ifdef LFD_GATHER_SSSE3
       if (HasSsse3()) {
-        PlannedRowSsse3(&planned[first], &entries[first], w, bases.data(), steps.data(), views.data(), row);
+        PlannedRowSsse3(&planned[first], &entries[first], w, views.data(), row);
         continue;
       }
 #endif

@@ -48,7 +48,7 @@ std::string AvError(int code) {
 // which changes a few values by a level at most.
 class BandedBgrToYuv {
  public:
-  BandedBgrToYuv(int w, int h) : w_(w), h_(h) {
+  BandedBgrToYuv(int w, int h) : h_(h) {
     const int bands = std::max(1, std::min(NumThreads() * 2, h / 64));
     band_h_ = ((h + bands - 1) / bands + 1) & ~1;
     for (int y = 0; y < h; y += band_h_) {
@@ -73,22 +73,29 @@ class BandedBgrToYuv {
   }
 
  private:
-  int w_, h_, band_h_ = 0;
+  int h_, band_h_ = 0;
   std::vector<std::unique_ptr<SwsContext, SwsDeleter>> contexts_;
 };
 
 }  // namespace
+
+const std::vector<std::string>& X264Presets() {
+  static const std::vector<std::string> presets = {"ultrafast", "superfast", "veryfast", "faster",  "fast",
+                                                   "medium",    "slow",      "slower",   "veryslow"};
+  return presets;
+}
 
 void H264Options::Check() const {
   LFD_REQUIRE(crf >= 0 && crf <= 51, "h264: crf must be 0…51, got {}", crf);
   LFD_REQUIRE(bitrate_kbps >= 0, "h264: bitrate must be ≥ 0, got {}", bitrate_kbps);
   LFD_REQUIRE(gop >= 1, "h264: gop must be ≥ 1, got {}", gop);
   LFD_REQUIRE(fps > 0, "h264: fps must be positive, got {}", fps);
-  static const char* const kPresets[] = {"ultrafast", "superfast", "veryfast", "faster", "fast",
-                                         "medium",    "slow",      "slower",   "veryslow"};
-  LFD_REQUIRE(std::find(std::begin(kPresets), std::end(kPresets), preset) != std::end(kPresets),
-              "h264: preset must be one of ultrafast, superfast, veryfast, faster, fast, medium, slow, slower, "
-              "veryslow; got \"{}\"", preset);
+  const std::vector<std::string>& presets = X264Presets();
+  if (std::find(presets.begin(), presets.end(), preset) == presets.end()) {
+    std::string names;
+    for (const std::string& p : presets) names += (names.empty() ? "" : ", ") + p;
+    ThrowInputError("h264: preset must be one of {}; got \"{}\"", names, preset);
+  }
 }
 
 CodingReport EncodeDecodeH264(const std::vector<cv::Mat>& frames, const H264Options& o) {

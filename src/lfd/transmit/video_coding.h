@@ -19,6 +19,9 @@ struct H264Options {
   void Check() const;
 };
 
+// x264's speed presets, fastest first.
+const std::vector<std::string>& X264Presets();
+
 struct CodingReport {
   int frames = 0;
   double coded_bytes_per_frame = 0;
