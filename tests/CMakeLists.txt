@@ -1,4 +1,7 @@
 # End-to-end tests over the `lfd` command line.
-lfd_add_test(cli cli_test SOURCES cli_test.cc DEPS lfd_util nlohmann_json::nlohmann_json opencv_videoio opencv_imgcodecs)
-target_compile_definitions(cli_test PRIVATE LFD_BINARY="$<TARGET_FILE:lfd>")
-add_dependencies(cli_test lfd)
+foreach(t cli_test cli_output_test)
+  lfd_add_test(cli ${t} SOURCES ${t}.cc DEPS lfd_util nlohmann_json::nlohmann_json opencv_videoio opencv_imgcodecs)
+  target_compile_definitions(${t} PRIVATE LFD_BINARY="$<TARGET_FILE:lfd>")
+  target_include_directories(${t} PRIVATE ${CMAKE_SOURCE_DIR})
+  add_dependencies(${t} lfd)
+endforeach()

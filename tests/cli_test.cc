@@ -13,43 +13,15 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "lfd/util/testing.h"
+#include "tests/cli_fixture.h"
 
 namespace {
 
 using ::testing::HasSubstr;
-
-struct Result {
-  int code = -1;
-  std::string out;  // stdout
-  std::string err;  // stderr
-};
-
-class Cli : public lfd::testing::TempDirTest {
- protected:
-  Result Run(const std::string& args) {
-    const std::string err_file = (dir_ / "stderr.txt").string();
-    const std::string command = std::string(LFD_BINARY) + " " + args + " 2>" + err_file;
-    Result r;
-    FILE* pipe = popen(command.c_str(), "r");
-    EXPECT_NE(pipe, nullptr);
-    std::array<char, 4096> buf;
-    size_t n;
-    while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.out.append(buf.data(), n);
-    const int status = pclose(pipe);
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    std::ifstream in(err_file);
-    r.err.assign(std::istreambuf_iterator<char>(in), {});
-    return r;
-  }
-
-  std::string WriteFile(const std::string& name, const std::string& text) {
-    const auto path = dir_ / name;
-    std::ofstream(path) << text;
-    return path.string();
-  }
-
-};
+using lfd::testing::Cli;
+using lfd::testing::Result;
+using lfd::testing::kTinyDisplay;
+using lfd::testing::kTinyRig;
 
 TEST_F(Cli, DisplayInfoJsonHasTheDocumentedFigures) {
   const Result r = Run("display info lfd72 --json");
@@ -217,12 +189,6 @@ TEST_F(Cli, DemoWritesSummaryAndPlot) {
     EXPECT_TRUE(std::filesystem::exists(dir_ / "demo" / f)) << f;
   }
 }
-
-const char* kTinyDisplay = R"({"name": "tiny", "screen": {"width_mm": 160, "height_mm": 90},
-  "modules": {"generate": {"count": 8, "resolution": [64, 36], "fov_deg": 40, "angular_resolution_deg": 2}},
-  "observer": {"distance_mm": 400}, "nodes": {"modules_per_node": 2}})";
-const char* kTinyRig = R"({"name": "tiny", "generate": {"layout": "linear", "count": 3, "baseline": 0.3,
-  "distance": 1.0, "resolution": [64, 48], "fov_deg": 50}})";
 
 TEST_F(Cli, SceneInfo) {
   const Result r = Run("scene info towers --json");

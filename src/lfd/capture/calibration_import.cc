@@ -184,18 +184,25 @@ Rig ImportOpenCvCalibration(const std::vector<std::filesystem::path>& files, con
     if (!fs.isOpened()) {
       ThrowInputError("{}: not a readable OpenCV FileStorage file (YAML, XML or JSON)", file.string());
     }
-    const cv::FileNode cameras = fs["cameras"];
-    if (!cameras.empty()) {
-      if (!cameras.isSeq()) ThrowInputError("{}: cameras: expected a sequence of cameras", file.string());
-      int i = 0;
-      for (const cv::FileNode& node : cameras) {
-        rig.cameras.push_back(CameraFromNode(node, fmt::format("{}: cameras[{}]", file.string(), i),
-                                             fmt::format("cam{:03d}", rig.cameras.size())));
-        ++i;
+    // OpenCV throws from node access on structures it did not expect (a scalar where a map
+    // should be); that is bad input, reported with the file.
+    try {
+      const cv::FileNode cameras = fs["cameras"];
+      if (!cameras.empty()) {
+        if (!cameras.isSeq()) ThrowInputError("{}: cameras: expected a sequence of cameras", file.string());
+        int i = 0;
+        for (const cv::FileNode& node : cameras) {
+          if (!node.isMap()) ThrowInputError("{}: cameras[{}]: expected a map of camera fields", file.string(), i);
+          rig.cameras.push_back(CameraFromNode(node, fmt::format("{}: cameras[{}]", file.string(), i),
+                                               fmt::format("cam{:03d}", rig.cameras.size())));
+          ++i;
+        }
+      } else {
+        if (!fs.root().isMap()) ThrowInputError("{}: expected a map of camera fields at the top", file.string());
+        rig.cameras.push_back(CameraFromNode(fs.root(), file.string(), file.stem().string()));
       }
-    } else {
-      rig.cameras.push_back(CameraFromNode(fs.root(), file.string(),
-                                           file.stem().string()));
+    } catch (const cv::Exception& e) {
+      ThrowInputError("{}: OpenCV cannot read it as a calibration: {}", file.string(), e.err);
     }
   }
   rig.Check(name);

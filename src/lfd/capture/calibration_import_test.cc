@@ -125,6 +125,15 @@ TEST_F(CalibrationImport, ColmapText) {
   const Rig rig = ImportColmap(dir_, "colmap");
   EXPECT_EQ(rig.cameras[0].name, "view00.png");
   ExpectSameProjections(rig);
+  // An image name that would become a path outside the capture folder is refused, with its line.
+  std::string escaping = images;
+  escaping.replace(escaping.find("view00.png"), 10, "../../x.png");
+  Write("images.txt", escaping);
+  EXPECT_THAT(testing::InputErrorMessage([&] { ImportColmap(dir_, "colmap"); }), HasSubstr("../../x.png"));
+  std::string twice = images;
+  twice.replace(twice.find("view00.png"), 10, "view01.png");
+  Write("images.txt", twice);
+  EXPECT_THAT(testing::InputErrorMessage([&] { ImportColmap(dir_, "colmap"); }), HasSubstr("unique"));
 }
 
 TEST_F(CalibrationImport, ColmapSimpleModels) {

@@ -5,6 +5,7 @@
 #include <Eigen/LU>
 
 #include "lfd/util/error.h"
+#include "lfd/util/path_names.h"
 
 namespace lfd {
 
@@ -79,6 +80,8 @@ Ray Camera::RayOfPixel(const Eigen::Vector2d& pixel) const {
 }
 
 void Camera::Check(const std::string& what) const {
+  // The name becomes a file name in capture folders and masks.
+  RequireSafePathName(name, what + ": name");
   LFD_REQUIRE(width > 0 && height > 0, "{}: image size must be positive, got {}×{}", what, width,
               height);
   LFD_REQUIRE(K.allFinite() && K(0, 0) > 0.0 && K(1, 1) > 0.0 && K(2, 2) == 1.0 && K(1, 0) == 0.0 &&

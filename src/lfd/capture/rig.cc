@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "lfd/util/error.h"
+#include "lfd/util/path_names.h"
 
 namespace lfd {
 namespace {
@@ -42,6 +43,9 @@ void Rig::Check(const std::string& source) const {
   MillimetresPerUnit();
   LFD_REQUIRE(!cameras.empty(), "{}: cameras: expected at least one camera", source);
   for (size_t i = 0; i < cameras.size(); ++i) cameras[i].Check(fmt::format("{}: cameras[{}]", source, i));
+  std::vector<std::string> names;
+  for (const Camera& c : cameras) names.push_back(c.name);
+  RequireUniqueSafePathNames(names, fmt::format("{}: camera names", source));
 }
 
 void LinearRigOptions::Check() const {

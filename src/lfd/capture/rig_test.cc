@@ -122,6 +122,15 @@ TEST(Rig, BadJsonNamesTheField) {
       {R"({"unit": "furlong", "generate": {"layout": "linear", "count": 3, "baseline": 1,
            "distance": 1, "resolution": [10, 10], "fov_deg": 40}})", "unit"},
       {R"({"generate": {}, "cameras": []})", "exactly one"},
+      // Camera names become file names: no escaping the output folder, none empty, no repeats.
+      {R"({"cameras": [{"name": "../../escape", "resolution": [10, 10], "K": [[1, 0, 5], [0, 1, 5], [0, 0, 1]],
+           "R": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "t": [0, 0, 0]}]})", "cameras[0]: name"},
+      {R"({"cameras": [{"name": "", "resolution": [10, 10], "K": [[1, 0, 5], [0, 1, 5], [0, 0, 1]],
+           "R": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "t": [0, 0, 0]}]})", "empty"},
+      {R"({"cameras": [{"name": "a", "resolution": [10, 10], "K": [[1, 0, 5], [0, 1, 5], [0, 0, 1]],
+           "R": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "t": [0, 0, 0]},
+          {"name": "a", "resolution": [10, 10], "K": [[1, 0, 5], [0, 1, 5], [0, 0, 1]],
+           "R": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "t": [1, 0, 0]}]})", "unique"},
   };
   for (const Case& c : cases) {
     try {

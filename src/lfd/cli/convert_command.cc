@@ -38,6 +38,7 @@ void AddConvertCommand(CLI::App& app) {
   convert->add_option("--out", a->out, "Output folder (module_NNN.png; frames/NNNNNN/ for a range)")->required();
   convert->callback([a] {
     ScopedTimer timer("convert");
+    RequireReplaceableOutputFolder(a->out);  // refused before the table is built
     const Display d = LoadDisplay(a->display);
     const CaptureFolder capture = OpenCapture(a->capture);
     auto [first, last] = std::pair<int, int>(0, d.num_modules());

@@ -56,7 +56,11 @@ void AddDemoCommand(CLI::App& app) {
   demo->add_option("--scene", args->scene, "Scene")->capture_default_str();
   demo->add_option("--rig", args->rig, "Capture rig preset or JSON file")->capture_default_str();
   demo->callback([args] {
-    const std::filesystem::path dir(args->out);
+    // The whole demo folder is staged and committed at the end: an earlier demo's output is
+    // replaced whole, a folder lfd did not write is refused before any work.
+    StagingFolder output(args->out);
+    const std::filesystem::path& dir = output.path();
+    const std::filesystem::path& shown = output.target();
     const Display d = LoadDisplay(args->display);
     std::printf("%s", DisplaySummaryText(d).c_str());
     WriteJsonFile(dir / "display.json", DisplaySummaryJson(d));
@@ -176,17 +180,18 @@ void AddDemoCommand(CLI::App& app) {
     for (const Eigen::Vector3d& eye : ObserverLineEyes(d, 50)) frames.push_back(emulator.Render(images, eye).image);
     WriteMp4(dir / "parallax.mp4", frames, 25.0);
     WriteJsonFile(dir / "summary.json", summary);
+    output.Commit();
     std::printf("\ncapture: %zu cameras of %s in %.2f s -> %s/capture\n", rig.cameras.size(), rig.name.c_str(),
-                capture_s, dir.c_str());
+                capture_s, shown.c_str());
     std::printf("module images: %d modules (%.1f M rays) in %.2f s with file writes -> %s/modules\n",
-                d.num_modules(), rays / 1e6, modules_s, dir.c_str());
+                d.num_modules(), rays / 1e6, modules_s, shown.c_str());
     std::printf("plain conversion: table for %d modules in %.2f s (%.0f MB; with its gather plan %.2f s), one "
                 "frame converted in %.3f s (%.1f ms per module)\n",
                 d.num_modules(), table_s, table.bytes() / 1e6, table_total_s, convert_s,
                 1e3 * convert_s / d.num_modules());
     std::printf("wrote %s: display.txt, display.json, display_geometry.png, view_centre.png, converted/, eyes/ "
                 "(pinhole | emulated, truth | plain), reduction/masks.png, parallax.mp4, summary.json\n",
-                dir.c_str());
+                shown.c_str());
   });
 }
 

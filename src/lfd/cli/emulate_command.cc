@@ -61,6 +61,7 @@ void AddEmulateCommands(CLI::App& app) {
     if (a->sweep > 0 && !a->eye.empty()) throw UsageError("give --eye or --sweep, not both");
     const bool to_video = a->sweep > 0 && a->out.ends_with(".mp4");
     if (a->sweep == 0) RequireExtension("--out", a->out, ".png");
+    if (a->sweep > 0 && !to_video) RequireReplaceableOutputFolder(a->out);
     const Display d = LoadDisplay(a->display);
     EmulatorOptions options;
     options.width = a->width > 0 ? a->width : (a->height > 0 ? d.equivalent_width() : 0);

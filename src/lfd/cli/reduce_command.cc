@@ -165,10 +165,9 @@ void AddReduceCommands(CLI::App& app) {
     const cv::Mat packed = PackFrame(layout, plan.usage.display, ReadCaptureFrame(capture, pk->frame));
     StagingFolder staging(pk->out);
     WritePng(staging.path() / "packed.png", packed);
-    nlohmann::json j = layout.ToJson();
-    j["camera_names"] = nlohmann::json::array();
-    for (const Camera& c : capture.rig.cameras) j["camera_names"].push_back(c.name);
-    WriteJsonFile(staging.path() / "layout.json", j);
+    PackLayout named = layout;
+    for (const Camera& c : capture.rig.cameras) named.camera_names.push_back(c.name);
+    WriteJsonFile(staging.path() / "layout.json", named.ToJson());
     staging.Commit();
     spdlog::info("wrote {} ({}×{} packed frame, {:.1f}% of the camera pixels)", pk->out, layout.width, layout.height,
                  100.0 * layout.width * layout.height / [&] {
@@ -187,13 +186,11 @@ void AddReduceCommands(CLI::App& app) {
   unpack->add_option("--out", up->out, "Output folder: one PNG per camera")->required();
   unpack->callback([up] {
     const std::filesystem::path folder(up->in);
-    const JsonValue json = JsonValue::Load(folder / "layout.json");
-    const PackLayout layout = PackLayout::FromJson(json.raw(), (folder / "layout.json").string());
-    const std::vector<cv::Mat> cameras = UnpackFrame(layout, ReadImage(folder / "packed.png", cv::IMREAD_COLOR));
+    const PackLayout layout = PackLayout::FromJson(JsonValue::Load(folder / "layout.json"));
     StagingFolder staging(up->out);
+    const std::vector<cv::Mat> cameras = UnpackFrame(layout, ReadImage(folder / "packed.png", cv::IMREAD_COLOR));
     for (size_t i = 0; i < cameras.size(); ++i) {
-      const auto& names = json.raw().contains("camera_names") ? json.raw()["camera_names"] : nlohmann::json::array();
-      const std::string name = i < names.size() && names[i].is_string() ? names[i].get<std::string>() : fmt::format("cam{:03d}", i);
+      const std::string name = layout.camera_names.empty() ? fmt::format("cam{:03d}", i) : layout.camera_names[i];
       WritePng(staging.path() / (name + ".png"), cameras[i]);
     }
     staging.Commit();

@@ -1,7 +1,11 @@
 #include <cstdio>
 
+#include <opencv2/core.hpp>
+
 #include "lfd/cli/commands.h"
 #include "lfd/util/error.h"
+#include "lfd/util/file_io.h"
+#include "lfd/util/version.h"
 #include "lfd/util/log.h"
 #include "lfd/util/parallel.h"
 
@@ -15,7 +19,10 @@ void RequireExtension(const std::string& option, const std::string& path, const 
 
 int Run(int argc, char** argv) {
   CLI::App app{"lfd: an engine for projection-based light field displays", "lfd"};
-  app.set_version_flag("--version", "lfd 0.1.0");
+  app.set_version_flag("--version", std::string("lfd ") + LfdVersion());
+  std::string command_line = "lfd";
+  for (int i = 1; i < argc; ++i) command_line += std::string(" ") + argv[i];
+  SetOutputMarkerCommand(command_line);
   app.require_subcommand(1);
   app.fallthrough();  // global options may follow the subcommand
   bool verbose = false, quiet = false;
@@ -55,6 +62,11 @@ int Run(int argc, char** argv) {
     return 2;
   } catch (const InputError& e) {
     std::fprintf(stderr, "lfd: error: %s\n", e.what());
+    return 1;
+  } catch (const cv::Exception& e) {
+    // OpenCV refusing what it was handed is bad input (a damaged image or video), not a bug
+    // of lfd; the loaders name the file where they can, this names OpenCV's complaint.
+    std::fprintf(stderr, "lfd: error: OpenCV refused the input: %s (in %s)\n", e.err.c_str(), e.func.c_str());
     return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "lfd: internal error: %s\n", e.what());

@@ -1,27 +1,73 @@
 #include "lfd/lightfield/capture_frames.h"
 
+#include <cmath>
+
 #include <fmt/format.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
 #include "lfd/capture/rig_json.h"
-#include "lfd/scene/placement.h"
+#include "lfd/display/placement.h"
+#include "lfd/geometry/transform_json.h"
 #include "lfd/util/error.h"
 #include "lfd/util/image_io.h"
 #include "lfd/util/json.h"
 
 namespace lfd {
 
+namespace {
+
+// The colour-image pattern capture.json "colour" names: {camera} and {frame} or {frame:06d}.
+constexpr const char* kDefaultColourPattern = "frames/{frame:06d}/{camera}.png";
+
+std::string ExpandPattern(std::string pattern, const std::string& camera, int frame) {
+  for (size_t at; (at = pattern.find("{camera}")) != std::string::npos;) pattern.replace(at, 8, camera);
+  for (size_t at; (at = pattern.find("{frame:06d}")) != std::string::npos;) {
+    pattern.replace(at, 11, fmt::format("{:06d}", frame));
+  }
+  for (size_t at; (at = pattern.find("{frame}")) != std::string::npos;) pattern.replace(at, 7, std::to_string(frame));
+  return pattern;
+}
+
+}  // namespace
+
 CaptureFolder OpenCapture(const std::filesystem::path& folder) {
   CaptureFolder c;
   c.folder = folder;
   const JsonValue j = JsonValue::Load(folder / "capture.json");
+  // Every key lfd writes, and no other: a typo ("vidoe") must not silently mean image frames.
+  j.ExpectOnlyKeys({"format", "version", "scene", "frames", "cameras", "rig", "colour", "depth", "depth_unit",
+                    "video", "placement"});
   if (!j.Has("format") || j.Get("format").AsString() != "lfd-capture") {
     j.FailMessage("not an lfd capture (expected \"format\": \"lfd-capture\")");
   }
   if (j.Get("version").AsInt() != 1) j.Get("version").Fail("version 1");
   c.frames = j.Get("frames").AsPositiveInt();
+  if (c.frames > 10000000) j.Get("frames").Fail("at most 10000000 frames");
   c.rig = LoadRigFile(folder / (j.Has("rig") ? j.Get("rig").AsString() : "rig.json"));
+  if (j.Has("cameras")) {
+    // The list is informative, but when present it must be the rig's cameras in rig order.
+    const JsonValue names = j.Get("cameras");
+    if (names.Size() != c.rig.cameras.size()) {
+      names.Fail(fmt::format("the rig's {} camera names", c.rig.cameras.size()));
+    }
+    for (size_t i = 0; i < names.Size(); ++i) {
+      if (names.At(i).AsString() != c.rig.cameras[i].name) names.At(i).Fail("\"" + c.rig.cameras[i].name + "\" (the rig's camera)");
+    }
+  }
+  for (const char* key : {"scene", "depth", "depth_unit"}) {
+    if (j.Has(key)) j.Get(key).AsString();
+  }
+  c.colour_pattern = kDefaultColourPattern;
+  if (j.Has("colour")) {
+    const JsonValue colour = j.Get("colour");
+    c.colour_pattern = colour.AsString();
+    if (c.colour_pattern.find("{camera}") == std::string::npos ||
+        (c.colour_pattern.find("{frame}") == std::string::npos &&
+         c.colour_pattern.find("{frame:06d}") == std::string::npos)) {
+      colour.Fail("a path pattern holding {camera} and {frame} or {frame:06d}, e.g. \"frames/{frame:06d}/{camera}.png\"");
+    }
+  }
   if (j.Has("video")) {
     c.video_pattern = j.Get("video").AsString();
     if (c.video_pattern.find("{camera}") == std::string::npos) {
@@ -40,17 +86,22 @@ CaptureFolder OpenCapture(const std::filesystem::path& folder) {
   }
   if (j.Has("placement")) {
     const JsonValue p = j.Get("placement");
-    if (p.Has("behind_screen_fraction")) c.behind_screen_fraction = p.Get("behind_screen_fraction").AsDouble();
-    if (p.Has("pitch_deg")) c.pitch_deg = p.Get("pitch_deg").AsDouble();
-    if (p.Has("display_from_world")) {
-      const JsonValue t = p.Get("display_from_world");
-      const auto q = t.Get("rotation_wxyz").AsDoubleArray<4>();
-      const auto tr = t.Get("translation").AsDoubleArray<3>();
-      c.display_from_world = Sim3d(t.Get("scale").AsPositive(), Eigen::Quaterniond(q[0], q[1], q[2], q[3]),
-                                   Eigen::Vector3d(tr[0], tr[1], tr[2]));
+    p.ExpectOnlyKeys({"behind_screen_fraction", "pitch_deg", "display_from_world"});
+    if (p.Has("behind_screen_fraction")) {
+      c.behind_screen_fraction = p.Get("behind_screen_fraction").AsDouble();
+      if (std::abs(c.behind_screen_fraction) > 1) p.Get("behind_screen_fraction").Fail("a fraction within ±1");
     }
+    if (p.Has("pitch_deg")) {
+      c.pitch_deg = p.Get("pitch_deg").AsDouble();
+      if (std::abs(c.pitch_deg) > 60) p.Get("pitch_deg").Fail("an angle within ±60°");
+    }
+    if (p.Has("display_from_world")) c.display_from_world = Sim3FromJson(p.Get("display_from_world"));
   }
   return c;
+}
+
+std::filesystem::path CaptureColourFile(const CaptureFolder& capture, const std::string& camera, int frame) {
+  return capture.folder / ExpandPattern(capture.colour_pattern, camera, frame);
 }
 
 Sim3d CaptureDisplayFromWorld(const CaptureFolder& capture, const Display& display) {
@@ -102,7 +153,7 @@ std::vector<cv::Mat> CaptureFrameReader::Read(int frame) {
   for (size_t i = 0; i < cameras.size(); ++i) {
     const Camera& cam = cameras[i];
     if (!videos_) {
-      const auto file = capture_.folder / "frames" / fmt::format("{:06d}", frame) / (cam.name + ".png");
+      const auto file = CaptureColourFile(capture_, cam.name, frame);
       images.push_back(ReadImage(file, cv::IMREAD_COLOR));
       CheckFrameSize(images.back(), cam, file.string());
       continue;

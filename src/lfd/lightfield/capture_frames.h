@@ -23,6 +23,9 @@ struct CaptureFolder {
   // capture.json "video": one video file per camera, a path pattern with {camera} (e.g.
   // "videos/{camera}.mp4"), instead of an image per camera and frame. Empty: image frames.
   std::string video_pattern;
+  // capture.json "colour": the image of a camera and frame, a path pattern with {camera} and
+  // {frame} or {frame:06d} (default "frames/{frame:06d}/{camera}.png").
+  std::string colour_pattern = "frames/{frame:06d}/{camera}.png";
   // How the captured scene is placed in a display (capture.json "placement"; defaults: the
   // ROI centre on the screen, no tilt).
   double behind_screen_fraction = 0.0;
@@ -56,6 +59,9 @@ class CaptureFrameReader {
   const CaptureFolder& capture_;
   std::unique_ptr<Videos> videos_;
 };
+
+// The colour image of camera `camera` at `frame` in an image-frame capture.
+std::filesystem::path CaptureColourFile(const CaptureFolder& capture, const std::string& camera, int frame);
 
 // The video file of camera `camera` in a video capture.
 std::filesystem::path CaptureVideoFile(const CaptureFolder& capture, const std::string& camera);

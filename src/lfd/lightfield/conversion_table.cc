@@ -165,6 +165,22 @@ ConversionEntry EntryComputer::Compute(int module, const Eigen::Vector2d& pixel)
   return e;
 }
 
+bool EntryFitsCameras(const ConversionEntry& e, const std::vector<std::pair<int, int>>& sizes) {
+  if (e.empty()) return true;
+  // A sample at (u, v)/16 reads texels floor(u/16 − ½) … +1 (clamped at the far edge):
+  // inside when ½ ≤ u/16 ≤ width − ½, as EntryComputer::Sample requires.
+  constexpr int half = ConversionEntry::kSubpixel / 2;
+  for (int k = 0; k < 2; ++k) {
+    if (e.camera[k] >= sizes.size()) return false;
+    const auto [w, h] = sizes[e.camera[k]];
+    if (e.u[k] < half || e.v[k] < half || e.u[k] > ConversionEntry::kSubpixel * w - half ||
+        e.v[k] > ConversionEntry::kSubpixel * h - half) {
+      return false;
+    }
+  }
+  return true;
+}
+
 ConversionTable ConversionTable::Build(const ConversionGeometry& geometry, int first, int last) {
   LFD_REQUIRE(first >= 0 && last <= geometry.display->num_modules() && first < last,
               "conversion table: modules {}:{} out of range 0:{}", first, last, geometry.display->num_modules());
@@ -172,7 +188,7 @@ ConversionTable ConversionTable::Build(const ConversionGeometry& geometry, int f
   ConversionTable t;
   t.first_ = first;
   t.last_ = last;
-  t.camera_count_ = static_cast<int>(geometry.rig->cameras.size());
+  for (const Camera& c : geometry.rig->cameras) t.camera_sizes_.emplace_back(c.width, c.height);
   t.display_fingerprint_ = geometry.DisplayFingerprint();
   t.rig_fingerprint_ = geometry.RigFingerprint();
   for (int m = first; m < last; ++m) {
@@ -256,7 +272,7 @@ ConversionTable ConversionTable::Load(const std::filesystem::path& file, const C
   ConversionTable t;
   t.first_ = static_cast<int>(header[2]);
   t.last_ = static_cast<int>(header[3]);
-  t.camera_count_ = static_cast<int>(geometry.rig->cameras.size());
+  for (const Camera& c : geometry.rig->cameras) t.camera_sizes_.emplace_back(c.width, c.height);
   get(&t.display_fingerprint_, 8, "the display fingerprint");
   get(&t.rig_fingerprint_, 8, "the rig fingerprint");
   if (t.display_fingerprint_ != geometry.DisplayFingerprint()) {
@@ -282,10 +298,13 @@ ConversionTable ConversionTable::Load(const std::filesystem::path& file, const C
     t.sizes_.emplace_back(p.width(), p.height());
     std::vector<ConversionEntry> entries(static_cast<size_t>(p.width()) * p.height());
     get(entries.data(), entries.size() * sizeof(ConversionEntry), "the entries");
-    for (const ConversionEntry& e : entries) {
-      const int cams = static_cast<int>(geometry.rig->cameras.size());
-      if (!e.empty() && (e.camera[0] >= cams || e.camera[1] >= cams)) {
-        ThrowInputError("{}: corrupt entry (camera index {} of {})", file.string(), std::max(e.camera[0], e.camera[1]), cams);
+    for (size_t i = 0; i < entries.size(); ++i) {
+      if (!EntryFitsCameras(entries[i], t.camera_sizes_)) {
+        const ConversionEntry& e = entries[i];
+        ThrowInputError("{}: corrupt entry at module {} pixel {}: cameras {} and {} of {}, samples ({}, {}) and ({}, {}) "
+                        "in 1/16 px, outside the cameras' images",
+                        file.string(), m, i, e.camera[0], e.camera[1], t.camera_sizes_.size(), e.u[0], e.v[0], e.u[1],
+                        e.v[1]);
       }
     }
     t.entries_.push_back(std::move(entries));

@@ -28,6 +28,11 @@ struct ConversionEntry {
 };
 static_assert(sizeof(ConversionEntry) == 12, "conversion entries must stay compact");
 
+// Whether an entry's cameras exist and its bilinear footprints lie inside their images
+// (sizes: width, height per camera): true for every entry lfd computes, checked for every
+// entry of a table read from a file, so a gather never reads outside a camera image.
+bool EntryFitsCameras(const ConversionEntry& e, const std::vector<std::pair<int, int>>& sizes);
+
 // The geometry a table is made for: the display, the rig (cameras in world coordinates) and
 // the display_from_world placement of the captured scene.
 struct ConversionGeometry {
@@ -45,6 +50,7 @@ class EntryComputer {
  public:
   explicit EntryComputer(const ConversionGeometry& geometry);
   ConversionEntry Compute(int module, const Eigen::Vector2d& pixel) const;
+  const ConversionGeometry& geometry() const { return g_; }
 
  private:
   struct CameraInDisplay {
@@ -72,10 +78,13 @@ class ConversionTable {
   int width(int module) const { return sizes_.at(static_cast<size_t>(module - first_)).first; }
   int height(int module) const { return sizes_.at(static_cast<size_t>(module - first_)).second; }
   size_t bytes() const;
-  int camera_count() const { return camera_count_; }
+  int camera_count() const { return static_cast<int>(camera_sizes_.size()); }
+  // The cameras' image sizes (width, height) the entries sample, in rig order.
+  const std::vector<std::pair<int, int>>& camera_sizes() const { return camera_sizes_; }
 
  private:
-  int first_ = 0, last_ = 0, camera_count_ = 0;
+  int first_ = 0, last_ = 0;
+  std::vector<std::pair<int, int>> camera_sizes_;
   uint64_t display_fingerprint_ = 0, rig_fingerprint_ = 0;
   std::vector<std::pair<int, int>> sizes_;
   std::vector<std::vector<ConversionEntry>> entries_;

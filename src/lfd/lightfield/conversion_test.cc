@@ -16,6 +16,7 @@
 #include "lfd/scene/placement.h"
 #include "lfd/scene/render_outputs.h"
 #include "lfd/scene/renderers.h"
+#include "lfd/util/file_io.h"
 #include "lfd/util/testing.h"
 
 namespace lfd {
@@ -152,8 +153,104 @@ TEST_F(TableFiles, CaptureFolderErrorsNameTheFile) {
   cv::Mat small(10, 10, CV_8UC3);
   cv::imwrite((dir_ / "cap" / "frames" / "000000" / "cam001.png").string(), small);
   EXPECT_THAT(testing::InputErrorMessage([&] { ReadCaptureFrame(capture, 0); }), HasSubstr("cam001.png"));
+  const std::string good = ReadTextFile(dir_ / "cap" / "capture.json");
   std::ofstream(dir_ / "cap" / "capture.json") << "{\"format\": \"something\"}";
   EXPECT_THAT(testing::InputErrorMessage([&] { OpenCapture(dir_ / "cap"); }), HasSubstr("not an lfd capture"));
+  // Every key is checked: a typo is named, not silently ignored.
+  auto with = [&](const std::string& key, const nlohmann::json& value) {
+    nlohmann::json j = nlohmann::json::parse(good);
+    j[key] = value;
+    WriteFileAtomic(dir_ / "cap" / "capture.json", j.dump());
+    return testing::InputErrorMessage([&] { OpenCapture(dir_ / "cap"); });
+  };
+  EXPECT_THAT(with("vidoe", "videos/{camera}.mp4"), HasSubstr("vidoe"));
+  EXPECT_THAT(with("frames", 0), HasSubstr("frames"));
+  EXPECT_THAT(with("cameras", {"cam000", "cam001"}), HasSubstr("cameras"));
+  EXPECT_THAT(with("cameras", {"cam000", "cam001", "camXXX"}), HasSubstr("cameras[2]"));
+  EXPECT_THAT(with("colour", "frames/{camera}.png"), HasSubstr("colour"));
+  EXPECT_THAT(with("placement", {{"pitch", 3}}), HasSubstr("placement"));
+  EXPECT_THAT(with("placement", {{"display_from_world", {{"scale", 1}, {"rotation_wxyz", {0, 0, 0, 0}},
+                                                         {"translation", {0, 0, 0}}}}}),
+              HasSubstr("placement.display_from_world.rotation_wxyz"));
+  EXPECT_THAT(with("placement", {{"display_from_world", {{"scale", -1}, {"rotation_wxyz", {1, 0, 0, 0}},
+                                                         {"translation", {0, 0, 0}}}}}),
+              HasSubstr("scale"));
+  // A quaternion slightly off unit length is normalised (hand-edited files round their digits).
+  nlohmann::json j = nlohmann::json::parse(good);
+  j["placement"] = {{"display_from_world", {{"scale", 2}, {"rotation_wxyz", {2, 0, 0, 0}}, {"translation", {0, 0, 0}}}}};
+  WriteFileAtomic(dir_ / "cap" / "capture.json", j.dump());
+  const CaptureFolder placed = OpenCapture(dir_ / "cap");
+  ASSERT_TRUE(placed.display_from_world.has_value());
+  EXPECT_NEAR(placed.display_from_world->rotation.norm(), 1.0, 1e-12);
+  // A colour pattern other than the default is followed.
+  std::filesystem::rename(dir_ / "cap" / "frames", dir_ / "cap" / "images");
+  j = nlohmann::json::parse(good);
+  j["colour"] = "images/{frame:06d}/{camera}.png";
+  WriteFileAtomic(dir_ / "cap" / "capture.json", j.dump());
+  EXPECT_THAT(testing::InputErrorMessage([&] { ReadCaptureFrame(OpenCapture(dir_ / "cap"), 0); }),
+              HasSubstr("images/000000/cam001.png"));  // the small image written above
+}
+
+TEST(PlainConversion, LibraryCallersGetInputErrorsNotOutOfBoundsReads) {
+  const Display display = LoadDisplayPreset("desk");
+  LinearRigOptions o;
+  o.count = 4;
+  o.width = 64;
+  o.height = 48;
+  const Rig rig = MakeLinearRig("small", o);
+  const Sim3d display_from_world(100.0, Eigen::Quaterniond::Identity(), Eigen::Vector3d(0, 0, -1000));
+  const ConversionGeometry geometry{&display, &rig, display_from_world};
+  const ConversionTable table = ConversionTable::Build(geometry, 0, 1);
+  const GatherPlan plan(table, rig);
+  const EntryComputer computer(geometry);
+  const std::vector<cv::Mat> good(4, cv::Mat(48, 64, CV_8UC3, cv::Scalar(1, 2, 3)));
+  cv::Mat out;
+  plan.Convert(0, good, &out);
+  EXPECT_EQ(cv::norm(out, ConvertModule(table, 0, good), cv::NORM_INF), 0.0);
+  struct Case {
+    std::string name;
+    std::vector<cv::Mat> cameras;
+    std::string expected;
+  };
+  std::vector<cv::Mat> small = good, grey = good, wide = good;
+  small[2] = cv::Mat(40, 64, CV_8UC3);
+  grey[1] = cv::Mat(48, 64, CV_8UC1);
+  cv::Mat big(48, 128, CV_8UC3);
+  wide[0] = big(cv::Rect(0, 0, 64, 48));  // right size, not continuous
+  const std::vector<Case> cases = {{"too few", {good[0], good[1]}, "2 camera images, expected 4"},
+                                   {"small", small, "camera 2 image is 64×40, expected 64×48"},
+                                   {"grey", grey, "CV_8UC1"}};
+  for (const Case& c : cases) {
+    EXPECT_THAT(testing::InputErrorMessage([&] { ConvertModule(table, 0, c.cameras); }), HasSubstr(c.expected)) << c.name;
+    EXPECT_THAT(testing::InputErrorMessage([&] { plan.Convert(0, c.cameras, &out); }), HasSubstr(c.expected)) << c.name;
+    EXPECT_THAT(testing::InputErrorMessage([&] { ConvertModuleOnTheFly(computer, display, 0, c.cameras); }),
+                HasSubstr(c.name == "small" ? "64×40" : c.expected))
+        << c.name;
+  }
+  // A view into a larger image is fine for the table gather, not for the planned one.
+  EXPECT_EQ(cv::norm(ConvertModule(table, 0, wide), ConvertModule(table, 0, [&] {
+                       std::vector<cv::Mat> w = wide;
+                       w[0] = w[0].clone();
+                       return w;
+                     }()), cv::NORM_INF),
+            0.0);
+  EXPECT_THAT(testing::InputErrorMessage([&] { plan.Convert(0, wide, &out); }), HasSubstr("continuous"));
+  // A plan for another rig, and entries that point outside the images given.
+  Rig other = rig;
+  other.cameras[0].width = 80;
+  EXPECT_THAT(testing::InputErrorMessage([&] { GatherPlan(table, other); }), HasSubstr("not the rig"));
+  ConversionEntry e;
+  e.camera[0] = 3;
+  e.camera[1] = 9;
+  e.u[0] = e.u[1] = e.v[0] = e.v[1] = 100;
+  uint8_t bgr[3];
+  EXPECT_THAT(testing::InputErrorMessage([&] { ApplyEntry(e, good, bgr); }), HasSubstr("outside"));
+  e.camera[1] = 2;
+  e.u[1] = 64 * 16;
+  EXPECT_THAT(testing::InputErrorMessage([&] { ApplyEntry(e, good, bgr); }), HasSubstr("outside"));
+  e.u[1] = 64 * 16 - 8;
+  ApplyEntry(e, good, bgr);
+  EXPECT_EQ(bgr[0], 1);
 }
 
 }  // namespace

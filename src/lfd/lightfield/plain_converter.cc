@@ -53,10 +53,31 @@ inline void Bilinear(const ImageView& image, uint16_t u, uint16_t v, uint32_t* c
   }
 }
 
-// Entries index cameras by number; a frame with fewer images must not be read past its end.
-void CheckCameraCount(const ConversionTable& table, const std::vector<cv::Mat>& cameras) {
-  LFD_REQUIRE(static_cast<int>(cameras.size()) == table.camera_count(),
-              "conversion: {} camera images for a table made for {} cameras", cameras.size(), table.camera_count());
+// What every conversion entry point checks before it reads a pixel: one 8-bit BGR image per
+// camera, each of its camera's size (and, for the planned gather, continuous), so that a
+// library caller's mistake is an InputError, never a read outside an image.
+void CheckImagesAgainstSizes(const std::vector<std::pair<int, int>>& sizes, const std::vector<cv::Mat>& cameras,
+                             bool continuous, const std::vector<Camera>* named) {
+  LFD_REQUIRE(cameras.size() == sizes.size(), "conversion: {} camera images, expected {} (one per camera)",
+              cameras.size(), sizes.size());
+  for (size_t i = 0; i < cameras.size(); ++i) {
+    const cv::Mat& m = cameras[i];
+    const auto [w, h] = sizes[i];
+    const std::string name = named ? (*named)[i].name : fmt::format("{}", i);
+    LFD_REQUIRE(m.type() == CV_8UC3, "conversion: camera {} image is of type {}, expected CV_8UC3 (8-bit BGR)", name,
+                cv::typeToString(m.type()));
+    LFD_REQUIRE(m.cols == w && m.rows == h, "conversion: camera {} image is {}×{}, expected {}×{}", name, m.cols,
+                m.rows, w, h);
+    LFD_REQUIRE(!continuous || m.isContinuous(),
+                "conversion: camera {} image is a view into a larger image; the planned gather needs a continuous "
+                "image (clone it)", name);
+  }
+}
+
+std::vector<std::pair<int, int>> SizesOf(const std::vector<Camera>& cameras) {
+  std::vector<std::pair<int, int>> sizes;
+  for (const Camera& c : cameras) sizes.emplace_back(c.width, c.height);
+  return sizes;
 }
 
 std::vector<ImageView> Views(const std::vector<cv::Mat>& cameras) {
@@ -206,19 +227,19 @@ inline void GatherRow(const ConversionEntry* e, int w, const ImageView* cameras,
 }  // namespace
 
 void ApplyEntry(const ConversionEntry& e, const std::vector<cv::Mat>& cameras, uint8_t* bgr) {
+  std::vector<std::pair<int, int>> sizes;
+  for (const cv::Mat& m : cameras) {
+    LFD_REQUIRE(m.type() == CV_8UC3, "conversion: camera images must be 8-bit BGR");
+    sizes.emplace_back(m.cols, m.rows);
+  }
+  LFD_REQUIRE(EntryFitsCameras(e, sizes), "conversion: the entry samples cameras {} and {} outside the {} images given",
+              e.camera[0], e.camera[1], cameras.size());
   const std::vector<ImageView> views = Views(cameras);
   Gather(e, views.data(), bgr);
 }
 
 void CheckCameraImages(const Rig& rig, const std::vector<cv::Mat>& cameras) {
-  LFD_REQUIRE(cameras.size() == rig.cameras.size(), "conversion: {} camera images for rig {} with {} cameras",
-              cameras.size(), rig.name, rig.cameras.size());
-  for (size_t i = 0; i < cameras.size(); ++i) {
-    const Camera& c = rig.cameras[i];
-    LFD_REQUIRE(cameras[i].type() == CV_8UC3 && cameras[i].cols == c.width && cameras[i].rows == c.height,
-                "conversion: camera {} image is {}×{}, expected {}×{} colour", c.name, cameras[i].cols,
-                cameras[i].rows, c.width, c.height);
-  }
+  CheckImagesAgainstSizes(SizesOf(rig.cameras), cameras, false, &rig.cameras);
 }
 
 cv::Mat ConvertModule(const ConversionTable& table, int module, const std::vector<cv::Mat>& cameras) {
@@ -228,7 +249,7 @@ cv::Mat ConvertModule(const ConversionTable& table, int module, const std::vecto
 }
 
 void ConvertModule(const ConversionTable& table, int module, const std::vector<cv::Mat>& cameras, cv::Mat* out) {
-  CheckCameraCount(table, cameras);
+  CheckImagesAgainstSizes(table.camera_sizes(), cameras, false, nullptr);
   const std::vector<ImageView> views = Views(cameras);
   const std::vector<ConversionEntry>& entries = table.entries(module);
   const int w = table.width(module), h = table.height(module);
@@ -242,9 +263,10 @@ void ConvertModule(const ConversionTable& table, int module, const std::vector<c
 }
 
 GatherPlan::GatherPlan(const ConversionTable& table, const Rig& rig) : table_(&table) {
-  LFD_REQUIRE(static_cast<int>(rig.cameras.size()) == table.camera_count(),
-              "gather plan: rig {} has {} cameras, the table {}", rig.name, rig.cameras.size(), table.camera_count());
-  for (const Camera& c : rig.cameras) camera_sizes_.emplace_back(c.width, c.height);
+  LFD_REQUIRE(SizesOf(rig.cameras) == table.camera_sizes(),
+              "gather plan: rig {} ({} cameras) is not the rig the table was made for ({} cameras of other sizes)",
+              rig.name, rig.cameras.size(), table.camera_count());
+  camera_sizes_ = table.camera_sizes();
   for (int m = table.first_module(); m < table.last_module(); ++m) {
     const std::vector<ConversionEntry>& entries = table.entries(m);
     std::vector<PlannedPixel> planned(entries.size());
@@ -272,14 +294,7 @@ GatherPlan::GatherPlan(const ConversionTable& table, const Rig& rig) : table_(&t
 }
 
 void GatherPlan::Convert(int module, const std::vector<cv::Mat>& cameras, cv::Mat* out) const {
-  CheckCameraCount(*table_, cameras);
-  for (size_t i = 0; i < cameras.size(); ++i) {
-    const auto [cols, rows] = camera_sizes_[i];
-    LFD_REQUIRE(cameras[i].type() == CV_8UC3 && cameras[i].cols == cols && cameras[i].rows == rows &&
-                    cameras[i].isContinuous(),
-                "conversion: camera image {} is {}×{}, expected a continuous {}×{} colour image", i,
-                cameras[i].cols, cameras[i].rows, cols, rows);
-  }
+  CheckImagesAgainstSizes(camera_sizes_, cameras, true, nullptr);
   const std::vector<ImageView> views = Views(cameras);
   const std::vector<ConversionEntry>& entries = table_->entries(module);
   const std::vector<PlannedPixel>& planned = pixels_.at(static_cast<size_t>(module - table_->first_module()));
@@ -302,6 +317,10 @@ void GatherPlan::Convert(int module, const std::vector<cv::Mat>& cameras, cv::Ma
 
 cv::Mat ConvertModuleOnTheFly(const EntryComputer& computer, const Display& display, int module,
                               const std::vector<cv::Mat>& cameras) {
+  LFD_REQUIRE(&display == computer.geometry().display, "conversion: the display is not the entry computer's");
+  LFD_REQUIRE(module >= 0 && module < display.num_modules(), "conversion: module {} out of range 0:{}", module,
+              display.num_modules());
+  CheckImagesAgainstSizes(SizesOf(computer.geometry().rig->cameras), cameras, false, &computer.geometry().rig->cameras);
   const ModuleProjection& p = display.module(module);
   const std::vector<ImageView> views = Views(cameras);
   cv::Mat out(p.height(), p.width(), CV_8UC3);

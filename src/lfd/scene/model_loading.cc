@@ -82,9 +82,16 @@ class AccessorReader {
     if (components_ <= 0 || component_size_ <= 0) ThrowInputError("{}: accessor {} has an unknown type", what, index);
     stride_ = a_->ByteStride(view);
     if (stride_ <= 0) ThrowInputError("{}: accessor {} has an invalid stride", what, index);
-    const size_t begin = view.byteOffset + a_->byteOffset;
-    const size_t end = a_->count == 0 ? begin : begin + (a_->count - 1) * stride_ + components_ * component_size_;
-    if (end > buffer.size() || end > view.byteOffset + view.byteLength) {
+    // The offsets and counts come from the file: add and multiply without wrapping around.
+    const size_t element = static_cast<size_t>(components_) * static_cast<size_t>(component_size_);
+    size_t begin = 0, span = 0, end = 0, view_end = 0;
+    const bool wraps = __builtin_add_overflow(view.byteOffset, a_->byteOffset, &begin) ||
+                       (a_->count > 0 && __builtin_mul_overflow(a_->count - 1, static_cast<size_t>(stride_), &span)) ||
+                       __builtin_add_overflow(begin, span, &end) ||
+                       (a_->count > 0 && __builtin_add_overflow(end, element, &end)) ||
+                       __builtin_add_overflow(view.byteOffset, view.byteLength, &view_end);
+    if (a_->count == 0) end = begin;
+    if (wraps || end > buffer.size() || end > view_end) {
       ThrowInputError("{}: accessor {} reads past the end of its buffer", what, index);
     }
     data_ = buffer.data() + begin;
@@ -140,6 +147,7 @@ void AddGltfPrimitive(const tinygltf::Model& model, const tinygltf::Primitive& p
   if (pos == prim.attributes.end()) ThrowInputError("{}: mesh \"{}\" has a primitive without POSITION", what, name);
   const AccessorReader positions(model, pos->second, what);
   if (positions.components() != 3) ThrowInputError("{}: mesh \"{}\": POSITION must be VEC3", what, name);
+  if (positions.count() > (1u << 28)) ThrowInputError("{}: mesh \"{}\": more than 2^28 positions", what, name);
   Mesh mesh;
   mesh.name = name;
   mesh.object_id = object_id;
@@ -150,10 +158,15 @@ void AddGltfPrimitive(const tinygltf::Model& model, const tinygltf::Primitive& p
   if (prim.indices >= 0) {
     const AccessorReader indices(model, prim.indices, what);
     if (indices.count() % 3 != 0) ThrowInputError("{}: mesh \"{}\": index count is not a multiple of 3", what, name);
-    for (size_t i = 0; i + 2 < indices.count(); i += 3) {
-      mesh.triangles.emplace_back(static_cast<int>(indices.Get(i, 0)), static_cast<int>(indices.Get(i + 1, 0)),
-                                  static_cast<int>(indices.Get(i + 2, 0)));
-    }
+    const double last_vertex = static_cast<double>(positions.count()) - 1.0;
+    auto vertex = [&](size_t i) {
+      const double v = indices.Get(i, 0);
+      if (!(v >= 0.0 && v <= last_vertex)) {
+        ThrowInputError("{}: mesh \"{}\": index {} is {}, expected a vertex within 0…{}", what, name, i, v, last_vertex);
+      }
+      return static_cast<int>(v);
+    };
+    for (size_t i = 0; i + 2 < indices.count(); i += 3) mesh.triangles.emplace_back(vertex(i), vertex(i + 1), vertex(i + 2));
   } else {
     for (int i = 0; i + 2 < static_cast<int>(positions.count()); i += 3) mesh.triangles.emplace_back(i, i + 1, i + 2);
   }
@@ -222,6 +235,7 @@ void LoadGltf(const std::filesystem::path& file, const Eigen::Affine3d& world_fr
     }
     const auto& node = model.nodes[static_cast<size_t>(node_index)];
     const Eigen::Affine3d transform = parent * NodeTransform(node);
+    if (!transform.matrix().allFinite()) ThrowInputError("{}: node {} has a non-finite transform", what, node_index);
     if (node.mesh >= 0) {
       if (node.mesh >= static_cast<int>(model.meshes.size())) ThrowInputError("{}: mesh {} does not exist", what, node.mesh);
       const auto& mesh = model.meshes[static_cast<size_t>(node.mesh)];
@@ -234,6 +248,9 @@ void LoadGltf(const std::filesystem::path& file, const Eigen::Affine3d& world_fr
   };
   if (!model.scenes.empty()) {
     const int s = model.defaultScene >= 0 ? model.defaultScene : 0;
+    if (s >= static_cast<int>(model.scenes.size())) {
+      ThrowInputError("{}: \"scene\": {} does not exist (the file has {} scenes)", what, s, model.scenes.size());
+    }
     for (int n : model.scenes[static_cast<size_t>(s)].nodes) visit(n, world_from_model, 0);
   } else {
     for (size_t n = 0; n < model.nodes.size(); ++n) visit(static_cast<int>(n), world_from_model, 0);
@@ -261,7 +278,12 @@ void LoadObj(const std::filesystem::path& file, const Eigen::Affine3d& world_fro
     if (name.empty()) continue;
     std::replace(name.begin(), name.end(), '\\', '/');
     const std::filesystem::path path = file.parent_path() / name;
-    const cv::Mat image = cv::imread(path.string(), cv::IMREAD_COLOR);
+    cv::Mat image;
+    try {
+      image = cv::imread(path.string(), cv::IMREAD_COLOR);
+    } catch (const cv::Exception& e) {
+      spdlog::warn("{}: texture {}: OpenCV: {}", file.string(), path.string(), e.err);
+    }
     if (image.empty()) {
       spdlog::warn("{}: material \"{}\": texture {} not found or unreadable; using its diffuse colour",
                    file.string(), materials[i].name, path.string());
@@ -275,21 +297,24 @@ void LoadObj(const std::filesystem::path& file, const Eigen::Affine3d& world_fro
     // One mesh per material used by the shape; a vertex per face corner.
     std::map<int, Mesh> by_material;
     const auto& indices = shape.mesh.indices;
-    for (size_t f = 0; f < shape.mesh.num_face_vertices.size(); ++f) {
-      if (shape.mesh.num_face_vertices[f] != 3) continue;
+    size_t first_corner = 0;  // faces may have other corner counts than 3 (then skipped)
+    for (size_t f = 0; f < shape.mesh.num_face_vertices.size(); first_corner += shape.mesh.num_face_vertices[f], ++f) {
+      if (shape.mesh.num_face_vertices[f] != 3 || first_corner + 3 > indices.size()) continue;
       const int material = f < shape.mesh.material_ids.size() ? shape.mesh.material_ids[f] : -1;
       Mesh& mesh = by_material[material];
       const int base = static_cast<int>(mesh.positions.size());
-      for (int k = 0; k < 3; ++k) {
-        const tinyobj::index_t idx = indices[3 * f + static_cast<size_t>(k)];
-        if (idx.vertex_index < 0 || static_cast<size_t>(3 * idx.vertex_index + 2) >= attrib.vertices.size()) {
+      for (size_t k = 0; k < 3; ++k) {
+        const tinyobj::index_t idx = indices[first_corner + k];
+        // In size_t: an index read from the file times 3 may not fit an int.
+        const size_t v = static_cast<size_t>(idx.vertex_index) * 3;
+        if (idx.vertex_index < 0 || v + 2 >= attrib.vertices.size()) {
           ThrowInputError("{}: shape \"{}\": vertex index out of range", file.string(), shape.name);
         }
-        mesh.positions.emplace_back(attrib.vertices[3 * idx.vertex_index], attrib.vertices[3 * idx.vertex_index + 1],
-                                    attrib.vertices[3 * idx.vertex_index + 2]);
-        if (idx.texcoord_index >= 0 && static_cast<size_t>(2 * idx.texcoord_index + 1) < attrib.texcoords.size()) {
+        mesh.positions.emplace_back(attrib.vertices[v], attrib.vertices[v + 1], attrib.vertices[v + 2]);
+        const size_t t = static_cast<size_t>(idx.texcoord_index) * 2;
+        if (idx.texcoord_index >= 0 && t + 1 < attrib.texcoords.size()) {
           // OBJ's v runs upwards; lfd's textures have v = 0 at the top row.
-          mesh.uvs.emplace_back(attrib.texcoords[2 * idx.texcoord_index], 1.0f - attrib.texcoords[2 * idx.texcoord_index + 1]);
+          mesh.uvs.emplace_back(attrib.texcoords[t], 1.0f - attrib.texcoords[t + 1]);
         } else {
           mesh.uvs.emplace_back(0.0f, 0.0f);
         }

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "lfd/capture/rig_json.h"
+#include "lfd/geometry/transform_json.h"
 #include "lfd/scene/placement.h"
 #include "lfd/scene/ray_tracer.h"
 #include "lfd/scene/renderers.h"
@@ -16,12 +17,6 @@
 
 namespace lfd {
 namespace {
-
-nlohmann::json Sim3ToJson(const Sim3d& s) {
-  const auto& q = s.rotation;
-  const auto& t = s.translation;
-  return {{"scale", s.scale}, {"rotation_wxyz", {q.w(), q.x(), q.y(), q.z()}}, {"translation", {t.x(), t.y(), t.z()}}};
-}
 
 nlohmann::json PlacementJson(const Scene& scene) {
   nlohmann::json j = {{"behind_screen_fraction", scene.behind_screen_fraction},

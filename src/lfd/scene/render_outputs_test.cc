@@ -111,6 +111,14 @@ TEST_F(RenderOutputs, ExistingOutputIsReplacedWholeAndFailuresLeaveNothing) {
   const Display display = SmallDisplay();
   std::filesystem::create_directories(dir_ / "out");
   std::ofstream(dir_ / "out" / "stale.txt") << "old";
+  // A folder lfd did not write is never replaced...
+  EXPECT_THAT(testing::InputErrorMessage([&] { WriteDisplayRender(MakeBuiltinScene("screen"), display, 0, 1, dir_ / "out"); }),
+              HasSubstr("lfd did not write"));
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "out" / "stale.txt"));
+  // ...one it wrote is, whole.
+  std::filesystem::remove(dir_ / "out" / "stale.txt");
+  WriteDisplayRender(MakeBuiltinScene("screen"), display, 0, 1, dir_ / "out");
+  std::ofstream(dir_ / "out" / "stale.txt") << "old";
   WriteDisplayRender(MakeBuiltinScene("screen"), display, 0, 1, dir_ / "out");
   EXPECT_FALSE(std::filesystem::exists(dir_ / "out" / "stale.txt"));
   EXPECT_TRUE(std::filesystem::exists(dir_ / "out" / "module_000.png"));

@@ -144,5 +144,33 @@ TEST_F(SharedModels, BadInputGivesClearErrors) {
   EXPECT_THAT(error_of("no_such_scene"), HasSubstr("default, layers, screen, towers"));
 }
 
+// Indices inside glTF files that tinygltf does not check are checked by the loader.
+TEST_F(SharedModels, GltfIndicesAreBoundsChecked) {
+  // One triangle: positions (3 × 3 floats) and indices (3 shorts) in an embedded buffer.
+  const std::string good = "AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAAABAAIA";  // indices 0 1 2
+  const std::string past_end = "AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAAABAAkA";  // indices 0 1 9
+  auto gltf = [&](const std::string& scene, const std::string& buffer, const std::string& indices) {
+    return R"({"asset": {"version": "2.0"}, "scene": )" + scene + R"(, "scenes": [{"nodes": [0]}],
+      "nodes": [{"mesh": 0}],
+      "meshes": [{"primitives": [{"attributes": {"POSITION": 0})" + indices + R"(}]}],
+      "buffers": [{"byteLength": 42, "uri": "data:application/octet-stream;base64,)" + buffer + R"("}],
+      "bufferViews": [{"buffer": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 6}],
+      "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                     "min": [0, 0, 0], "max": [1, 1, 0]},
+                    {"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"}]})";
+  };
+  auto load = [&](const std::string& text) {
+    std::ofstream(dir_ / "m.gltf") << text;
+    Scene s;
+    LoadModel(dir_ / "m.gltf", Eigen::Affine3d::Identity(), 0, s);
+    return s;
+  };
+  EXPECT_EQ(load(gltf("0", good, R"(, "indices": 1)")).meshes.at(0).triangles.size(), 1u);
+  EXPECT_THAT(testing::InputErrorMessage([&] { load(gltf("3", good, "")); }), HasSubstr("\"scene\": 3 does not exist"));
+  EXPECT_THAT(testing::InputErrorMessage([&] { load(gltf("0", good, R"(, "indices": 7)")); }), HasSubstr("out of bounds"));
+  EXPECT_THAT(testing::InputErrorMessage([&] { load(gltf("0", past_end, R"(, "indices": 1)")); }),
+              HasSubstr("index 2 is 9, expected a vertex within 0…2"));
+}
+
 }  // namespace
 }  // namespace lfd

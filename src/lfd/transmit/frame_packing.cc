@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "lfd/util/error.h"
+#include "lfd/util/path_names.h"
 
 namespace lfd {
 
@@ -88,41 +89,77 @@ nlohmann::json PackLayout::ToJson() const {
   }
   nlohmann::json sizes = nlohmann::json::array();
   for (const cv::Size& s : cameras) sizes.push_back({s.width, s.height});
-  return {{"format", "lfd-packed-frame"}, {"version", 1}, {"mode", mode == PackMode::kMask ? "mask" : "bounding_box"},
-          {"width", width}, {"height", height}, {"cameras", sizes}, {"regions", regions_json}};
+  nlohmann::json j = {{"format", "lfd-packed-frame"}, {"version", 1}, {"mode", mode == PackMode::kMask ? "mask" : "bbox"},
+                      {"width", width}, {"height", height}, {"cameras", sizes}, {"regions", regions_json}};
+  if (!camera_names.empty()) j["camera_names"] = camera_names;
+  return j;
 }
 
-PackLayout PackLayout::FromJson(const nlohmann::json& j, const std::string& source) {
-  PackLayout l;
-  try {
-    if (j.at("format") != "lfd-packed-frame" || j.at("version") != 1) {
-      ThrowInputError("{}: not an lfd packed-frame layout (version 1)", source);
-    }
-    l.mode = j.at("mode") == "mask" ? PackMode::kMask : PackMode::kBoundingBox;
-    l.width = j.at("width").get<int>();
-    l.height = j.at("height").get<int>();
-    for (const auto& s : j.at("cameras")) l.cameras.emplace_back(s.at(0).get<int>(), s.at(1).get<int>());
-    for (const auto& r : j.at("regions")) {
-      Region region;
-      region.camera = r.at("camera").get<int>();
-      const auto& b = r.at("box");
-      region.box = cv::Rect(b.at(0).get<int>(), b.at(1).get<int>(), b.at(2).get<int>(), b.at(3).get<int>());
-      region.packed_x = r.at("packed_x").get<int>();
-      region.packed_y = r.at("packed_y").get<int>();
-      l.regions.push_back(region);
-    }
-  } catch (const nlohmann::json::exception& e) {
-    ThrowInputError("{}: broken layout: {}", source, e.what());
+namespace {
+
+// Sizes a layout may name: bounded, so that a broken file cannot make unpacking allocate
+// without limit.
+constexpr int kMaxImageSide = 16384;
+
+int SizeField(const JsonValue& v) {
+  const int n = v.AsPositiveInt();
+  if (n > kMaxImageSide) v.Fail(fmt::format("a size of 1…{} pixels", kMaxImageSide));
+  return n;
+}
+
+}  // namespace
+
+PackLayout PackLayout::FromJson(const JsonValue& j) {
+  j.ExpectOnlyKeys({"format", "version", "mode", "width", "height", "cameras", "regions", "camera_names"});
+  if (!j.Has("format") || j.Get("format").AsString() != "lfd-packed-frame") {
+    j.FailMessage("not an lfd packed-frame layout (expected \"format\": \"lfd-packed-frame\")");
   }
-  // Every region must lie inside its camera and the packed image.
-  for (const Region& r : l.regions) {
-    LFD_REQUIRE(r.camera >= 0 && r.camera < static_cast<int>(l.cameras.size()), "{}: region of unknown camera {}",
-                source, r.camera);
-    const cv::Size s = l.cameras[static_cast<size_t>(r.camera)];
-    LFD_REQUIRE(r.box.x >= 0 && r.box.y >= 0 && r.box.width > 0 && r.box.height > 0 && r.box.x + r.box.width <= s.width &&
-                    r.box.y + r.box.height <= s.height && r.packed_x >= 0 && r.packed_y >= 0 &&
-                    r.packed_y + r.box.width <= l.height && r.packed_x + r.box.height <= l.width,
-                "{}: region of camera {} does not fit its camera or the packed frame", source, r.camera);
+  if (j.Get("version").AsInt() != 1) j.Get("version").Fail("version 1");
+  PackLayout l;
+  const JsonValue mode = j.Get("mode");
+  const std::string m = mode.AsString();
+  if (m != "mask" && m != "bbox") mode.Fail("\"mask\" or \"bbox\"");
+  l.mode = m == "mask" ? PackMode::kMask : PackMode::kBoundingBox;
+  l.width = SizeField(j.Get("width"));
+  l.height = SizeField(j.Get("height"));
+  const JsonValue cameras = j.Get("cameras");
+  if (cameras.Size() == 0 || cameras.Size() > 4096) cameras.Fail("a list of 1…4096 camera sizes [width, height]");
+  for (const JsonValue& c : cameras.Elements()) {
+    if (c.Size() != 2) c.Fail("[width, height]");
+    l.cameras.emplace_back(SizeField(c.At(0)), SizeField(c.At(1)));
+  }
+  // Every region must lie inside its camera and the packed image (transposed there).
+  const JsonValue regions = j.Get("regions");
+  regions.Size();
+  for (const JsonValue& r : regions.Elements()) {
+    r.ExpectOnlyKeys({"camera", "box", "packed_x", "packed_y"});
+    Region region;
+    region.camera = r.Get("camera").AsInt();
+    if (region.camera < 0 || region.camera >= static_cast<int>(l.cameras.size())) {
+      r.Get("camera").Fail(fmt::format("a camera index within 0…{}", l.cameras.size() - 1));
+    }
+    const JsonValue b = r.Get("box");
+    if (b.Size() != 4) b.Fail("[x, y, width, height]");
+    region.box = cv::Rect(b.At(0).AsInt(), b.At(1).AsInt(), b.At(2).AsInt(), b.At(3).AsInt());
+    region.packed_x = r.Get("packed_x").AsInt();
+    region.packed_y = r.Get("packed_y").AsInt();
+    const cv::Size s = l.cameras[static_cast<size_t>(region.camera)];
+    const cv::Rect& x = region.box;
+    // In 64 bits: the sums of two ints read from a file may overflow an int.
+    const auto sum = [](int a, int b) { return static_cast<int64_t>(a) + b; };
+    if (x.x < 0 || x.y < 0 || x.width <= 0 || x.height <= 0 || sum(x.x, x.width) > s.width ||
+        sum(x.y, x.height) > s.height || region.packed_x < 0 || region.packed_y < 0 ||
+        sum(region.packed_y, x.width) > l.height || sum(region.packed_x, x.height) > l.width) {
+      r.FailMessage(fmt::format("region of camera {} does not fit its camera ({}×{}) or the packed frame ({}×{})",
+                                region.camera, s.width, s.height, l.width, l.height));
+    }
+    l.regions.push_back(region);
+  }
+  if (j.Has("camera_names")) {
+    const JsonValue names = j.Get("camera_names");
+    if (names.Size() != l.cameras.size()) names.Fail(fmt::format("{} names, one per camera", l.cameras.size()));
+    for (const JsonValue& n : names.Elements()) l.camera_names.push_back(n.AsString());
+    RequireUniqueSafePathNames(l.camera_names, j.source() + ": camera_names");
   }
   return l;
 }

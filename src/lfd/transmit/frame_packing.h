@@ -6,12 +6,14 @@
 // rows, as video coders limit frame sizes — with a layout descriptor to unpack it on the
 // receiving side.
 
+#include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
 #include "lfd/transmit/usage_masks.h"
+#include "lfd/util/json.h"
 
 namespace lfd {
 
@@ -29,9 +31,15 @@ struct PackLayout {
   int width = 0, height = 0;      // packed image size
   std::vector<cv::Size> cameras;  // every camera's size, for unpacking
   std::vector<Region> regions;    // used cameras only
+  // The cameras' names, one per camera, when known (they name the unpacked files); else
+  // empty and the files are cam000, cam001, ….
+  std::vector<std::string> camera_names;
 
   nlohmann::json ToJson() const;
-  static PackLayout FromJson(const nlohmann::json& j, const std::string& source);  // InputError on bad fields
+  // layout.json: InputError naming the file and field on unknown keys, a mode other than
+  // "mask" or "bbox", sizes that are not positive (or above 16384), regions outside their
+  // camera or the packed frame, and camera names that cannot name files or repeat.
+  static PackLayout FromJson(const JsonValue& json);
 };
 
 PackLayout MakePackLayout(const UsageMasks& masks, PackMode mode);

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "lfd/util/error.h"
+#include "lfd/util/version.h"
 
 namespace lfd {
 
@@ -29,8 +30,45 @@ std::string ReadTextFile(const std::filesystem::path& path) {
   return buffer.str();
 }
 
+namespace {
+
+std::string& MarkerCommand() {
+  static std::string command;
+  return command;
+}
+
+}  // namespace
+
+void SetOutputMarkerCommand(const std::string& command_line) { MarkerCommand() = command_line; }
+
+std::string OutputMarkerText() {
+  std::string text = fmt::format("written by lfd {}\n", LfdVersion());
+  if (!MarkerCommand().empty()) text += "command: " + MarkerCommand() + "\n";
+  return text;
+}
+
+void RequireReplaceableOutputFolder(const std::filesystem::path& target) {
+  std::error_code ec;
+  const std::filesystem::file_status status = std::filesystem::symlink_status(target, ec);
+  if (ec || status.type() == std::filesystem::file_type::not_found) return;
+  if (status.type() == std::filesystem::file_type::symlink) {
+    ThrowInputError("{}: is a symbolic link; lfd writes output folders only where nothing or an lfd output folder is",
+                    target.string());
+  }
+  if (status.type() != std::filesystem::file_type::directory) {
+    ThrowInputError("{}: exists and is not a folder; choose another output folder", target.string());
+  }
+  if (std::filesystem::is_regular_file(target / kOutputMarkerName, ec)) return;
+  if (std::filesystem::is_empty(target, ec) && !ec) return;
+  ThrowInputError(
+      "{}: exists and holds files lfd did not write (no {} marker); lfd never replaces such a folder. Choose a new "
+      "or empty folder, or move those files away",
+      target.string(), kOutputMarkerName);
+}
+
 StagingFolder::StagingFolder(std::filesystem::path target) : target_(std::move(target)) {
   if (target_.filename().empty()) target_ = target_.parent_path();  // "out/" → "out"
+  RequireReplaceableOutputFolder(target_);
   std::error_code ec;
   const std::filesystem::path parent = target_.has_parent_path() ? target_.parent_path() : ".";
   std::filesystem::create_directories(parent, ec);
@@ -49,12 +87,12 @@ StagingFolder::~StagingFolder() {
 }
 
 void StagingFolder::Commit() {
+  // Checked again: the target may have appeared or been filled while the output was made.
+  RequireReplaceableOutputFolder(target_);
+  WriteFileAtomic(staging_ / kOutputMarkerName, OutputMarkerText());
   std::error_code ec;
   std::filesystem::path old;
   if (std::filesystem::exists(target_, ec)) {
-    if (!std::filesystem::is_directory(target_, ec)) {
-      ThrowInputError("{}: exists and is not a folder", target_.string());
-    }
     old = staging_.string() + ".old";
     std::filesystem::rename(target_, old, ec);
     if (ec) ThrowInputError("{}: cannot replace the folder: {}", target_.string(), ec.message());

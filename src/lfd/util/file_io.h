@@ -25,9 +25,26 @@ std::filesystem::path TemporaryPathBeside(const std::filesystem::path& target, s
 // InputError naming `target`.
 void MoveIntoPlace(const std::filesystem::path& temporary, const std::filesystem::path& target);
 
+// The marker file lfd leaves in every folder it writes (DESIGN.md "Reliability rules"): it holds
+// the lfd version and the command that wrote the folder, and it is what allows lfd to replace
+// that folder later. A folder without it is the user's and is never replaced.
+inline constexpr const char* kOutputMarkerName = ".lfd-output";
+
+// The text written into every marker from now on (the CLI sets the command line once at start;
+// library callers get "lfd <version>").
+void SetOutputMarkerCommand(const std::string& command_line);
+std::string OutputMarkerText();
+
+// Throws InputError unless `target` may receive a folder output: it does not exist, is an empty
+// folder, or is a folder holding lfd's marker. The message names `target` and says why.
+void RequireReplaceableOutputFolder(const std::filesystem::path& target);
+
 // A folder written in full or not at all: files go into a hidden staging folder beside
-// `target`, and Commit() renames it to `target` (replacing an older one). If Commit() is
-// never reached (an error), the staging folder is removed and `target` is untouched.
+// `target`, and Commit() renames it to `target`. The constructor refuses (InputError, nothing
+// touched) a target that exists but is a file, or a non-empty folder lfd did not write (no
+// marker); Commit() checks again, writes the marker and replaces an older lfd-written folder.
+// If Commit() is never reached (an error), the staging folder is removed and `target` is
+// untouched.
 class StagingFolder {
  public:
   explicit StagingFolder(std::filesystem::path target);
