@@ -21,6 +21,24 @@ if(LFD_NATIVE)
   add_compile_options(-march=native)
 endif()
 
+# Sanitizers (DESIGN.md "Reliability rules"): LFD_SANITIZE=address,undefined builds everything
+# instrumented (`make test-asan`, in its own build folder); undefined behaviour aborts rather
+# than being reported and carried on.
+set(LFD_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined")
+if(LFD_SANITIZE)
+  add_compile_options(-fsanitize=${LFD_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all -g)
+  add_link_options(-fsanitize=${LFD_SANITIZE})
+endif()
+# libFuzzer targets (fuzz/): clang only; every library gets coverage instrumentation, and the
+# targets link libFuzzer's main. Combine with LFD_SANITIZE (as `make fuzz` does).
+option(LFD_FUZZ "Build the libFuzzer targets in fuzz/ (clang)" OFF)
+if(LFD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "LFD_FUZZ needs clang (e.g. CXX=clang++-14); this is ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 find_package(TBB REQUIRED)
@@ -52,6 +70,7 @@ add_subdirectory(src/lfd/lightfield)
 add_subdirectory(src/lfd/emulate)
 add_subdirectory(src/lfd/transmit)
 add_subdirectory(src/lfd/cli)
+add_subdirectory(fuzz)
 if(LFD_BUILD_TESTS)
   add_subdirectory(tests)
 endif()

@@ -5,3 +5,6 @@ foreach(t cli_test cli_output_test)
   target_include_directories(${t} PRIVATE ${CMAKE_SOURCE_DIR})
   add_dependencies(${t} lfd)
 endforeach()
+
+# The fuzz targets' seeds and every input fuzzing found, replayed through the loaders.
+lfd_add_test(fuzz fuzz_regression_test SOURCES fuzz_regression_test.cc DEPS lfd_fuzz_inputs)

@@ -165,6 +165,40 @@ ColmapIntrinsics ParseColmapCamera(const std::vector<std::string>& t, const std:
 
 }  // namespace
 
+std::vector<Camera> CamerasFromOpenCvText(const std::string& text, const std::string& source,
+                                          const std::string& single_camera_name, size_t first_index) {
+  std::vector<Camera> result;
+  cv::FileStorage fs;
+  try {
+    // Open from memory so the format is detected from the content.
+    fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
+  } catch (const cv::Exception& e) {
+    ThrowInputError("{}: not a readable OpenCV FileStorage file (YAML, XML or JSON): {}", source, e.err);
+  }
+  if (!fs.isOpened()) ThrowInputError("{}: not a readable OpenCV FileStorage file (YAML, XML or JSON)", source);
+  // OpenCV throws from node access on structures it did not expect (a scalar where a map
+  // should be); that is bad input, reported with the file.
+  try {
+    const cv::FileNode cameras = fs["cameras"];
+    if (!cameras.empty()) {
+      if (!cameras.isSeq()) ThrowInputError("{}: cameras: expected a sequence of cameras", source);
+      int i = 0;
+      for (const cv::FileNode& node : cameras) {
+        if (!node.isMap()) ThrowInputError("{}: cameras[{}]: expected a map of camera fields", source, i);
+        result.push_back(CameraFromNode(node, fmt::format("{}: cameras[{}]", source, i),
+                                        fmt::format("cam{:03d}", first_index + result.size())));
+        ++i;
+      }
+    } else {
+      if (!fs.root().isMap()) ThrowInputError("{}: expected a map of camera fields at the top", source);
+      result.push_back(CameraFromNode(fs.root(), source, single_camera_name));
+    }
+  } catch (const cv::Exception& e) {
+    ThrowInputError("{}: OpenCV cannot read it as a calibration: {}", source, e.err);
+  }
+  return result;
+}
+
 Rig ImportOpenCvCalibration(const std::vector<std::filesystem::path>& files, const std::string& name,
                             const std::string& unit) {
   LFD_REQUIRE(!files.empty(), "OpenCV calibration import: expected at least one file");
@@ -172,37 +206,9 @@ Rig ImportOpenCvCalibration(const std::vector<std::filesystem::path>& files, con
   rig.name = name;
   rig.unit = unit;
   for (const auto& file : files) {
-    const std::string text = ReadTextFile(file);  // names a missing file clearly
-    cv::FileStorage fs;
-    try {
-      // Open from memory so the format is detected from the content.
-      fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
-    } catch (const cv::Exception& e) {
-      ThrowInputError("{}: not a readable OpenCV FileStorage file (YAML, XML or JSON): {}",
-                      file.string(), e.err);
-    }
-    if (!fs.isOpened()) {
-      ThrowInputError("{}: not a readable OpenCV FileStorage file (YAML, XML or JSON)", file.string());
-    }
-    // OpenCV throws from node access on structures it did not expect (a scalar where a map
-    // should be); that is bad input, reported with the file.
-    try {
-      const cv::FileNode cameras = fs["cameras"];
-      if (!cameras.empty()) {
-        if (!cameras.isSeq()) ThrowInputError("{}: cameras: expected a sequence of cameras", file.string());
-        int i = 0;
-        for (const cv::FileNode& node : cameras) {
-          if (!node.isMap()) ThrowInputError("{}: cameras[{}]: expected a map of camera fields", file.string(), i);
-          rig.cameras.push_back(CameraFromNode(node, fmt::format("{}: cameras[{}]", file.string(), i),
-                                               fmt::format("cam{:03d}", rig.cameras.size())));
-          ++i;
-        }
-      } else {
-        if (!fs.root().isMap()) ThrowInputError("{}: expected a map of camera fields at the top", file.string());
-        rig.cameras.push_back(CameraFromNode(fs.root(), file.string(), file.stem().string()));
-      }
-    } catch (const cv::Exception& e) {
-      ThrowInputError("{}: OpenCV cannot read it as a calibration: {}", file.string(), e.err);
+    // ReadTextFile names a missing file clearly.
+    for (Camera& c : CamerasFromOpenCvText(ReadTextFile(file), file.string(), file.stem().string(), rig.cameras.size())) {
+      rig.cameras.push_back(std::move(c));
     }
   }
   rig.Check(name);
@@ -210,11 +216,15 @@ Rig ImportOpenCvCalibration(const std::vector<std::filesystem::path>& files, con
 }
 
 Rig ImportColmap(const std::filesystem::path& folder, const std::string& name, const std::string& unit) {
-  const auto cameras_file = folder / "cameras.txt";
-  const auto images_file = folder / "images.txt";
+  return ImportColmapText(ReadTextFile(folder / "cameras.txt"), (folder / "cameras.txt").string(),
+                          ReadTextFile(folder / "images.txt"), (folder / "images.txt").string(), name, unit);
+}
+
+Rig ImportColmapText(const std::string& cameras_text, const std::string& cameras_file, const std::string& images_text,
+                     const std::string& images_file, const std::string& name, const std::string& unit) {
   std::map<int, ColmapIntrinsics> intrinsics;
-  for (const auto& [number, line] : DataLines(ReadTextFile(cameras_file))) {
-    const std::string where = fmt::format("{}:{}", cameras_file.string(), number);
+  for (const auto& [number, line] : DataLines(cameras_text)) {
+    const std::string where = fmt::format("{}:{}", cameras_file, number);
     const auto t = Tokens(line);
     if (t.size() < 5) {
       ThrowInputError("{}: expected CAMERA_ID MODEL WIDTH HEIGHT PARAMS..., got \"{}\"", where, line);
@@ -223,11 +233,11 @@ Rig ImportColmap(const std::filesystem::path& folder, const std::string& name, c
     if (intrinsics.count(id)) ThrowInputError("{}: camera id {} appears twice", where, id);
     intrinsics[id] = ParseColmapCamera(t, where);
   }
-  LFD_REQUIRE(!intrinsics.empty(), "{}: no cameras", cameras_file.string());
+  LFD_REQUIRE(!intrinsics.empty(), "{}: no cameras", cameras_file);
 
   // images.txt: two lines per image; the second (2D points) may be empty, so read by lines.
   std::vector<std::pair<std::string, Camera>> images;
-  std::istringstream in(ReadTextFile(images_file));
+  std::istringstream in(images_text);
   int number = 0;
   bool expect_points = false;
   for (std::string line; std::getline(in, line);) {
@@ -239,7 +249,7 @@ Rig ImportColmap(const std::filesystem::path& folder, const std::string& name, c
     }
     const size_t first = line.find_first_not_of(" \t");
     if (first == std::string::npos || line[first] == '#') continue;
-    const std::string where = fmt::format("{}:{}", images_file.string(), number);
+    const std::string where = fmt::format("{}:{}", images_file, number);
     const auto t = Tokens(line);
     if (t.size() < 10) {
       ThrowInputError("{}: expected IMAGE_ID QW QX QY QZ TX TY TZ CAMERA_ID NAME, got \"{}\"",
@@ -251,7 +261,7 @@ Rig ImportColmap(const std::filesystem::path& folder, const std::string& name, c
     const int camera_id = ParseInt(t[8], where + " (CAMERA_ID)");
     const auto it = intrinsics.find(camera_id);
     if (it == intrinsics.end()) {
-      ThrowInputError("{}: camera id {} is not in {}", where, camera_id, cameras_file.string());
+      ThrowInputError("{}: camera id {} is not in {}", where, camera_id, cameras_file);
     }
     const Eigen::Quaterniond rotation(q[0], q[1], q[2], q[3]);
     if (std::abs(rotation.norm() - 1.0) > 1e-3) {
@@ -268,7 +278,7 @@ Rig ImportColmap(const std::filesystem::path& folder, const std::string& name, c
     images.emplace_back(cam.name, cam);
     expect_points = true;
   }
-  LFD_REQUIRE(!images.empty(), "{}: no images", images_file.string());
+  LFD_REQUIRE(!images.empty(), "{}: no images", images_file);
   std::stable_sort(images.begin(), images.end(),
                    [](const auto& a, const auto& b) { return a.first < b.first; });
   Rig rig;

@@ -26,4 +26,15 @@ Rig ImportOpenCvCalibration(const std::vector<std::filesystem::path>& files, con
 Rig ImportColmap(const std::filesystem::path& folder, const std::string& name,
                  const std::string& unit = "m");
 
+// The same from the files' text (the names are for errors): what ImportColmap and the fuzz
+// targets use.
+Rig ImportColmapText(const std::string& cameras_text, const std::string& cameras_file, const std::string& images_text,
+                     const std::string& images_file, const std::string& name, const std::string& unit = "m");
+
+// The cameras of one OpenCV FileStorage text (`source` names it in errors): its `cameras`
+// sequence (unnamed ones become cam<first_index + i>) or its one camera, named
+// `single_camera_name` unless it has a name.
+std::vector<Camera> CamerasFromOpenCvText(const std::string& text, const std::string& source,
+                                          const std::string& single_camera_name, size_t first_index = 0);
+
 }  // namespace lfd

@@ -56,7 +56,7 @@ struct CommonRigFields {
 CommonRigFields CommonFieldsFromJson(const JsonValue& g) {
   CommonRigFields c;
   c.count = g.Get("count").AsPositiveInt();
-  if (c.count < 2) g.Get("count").Fail("at least 2 cameras");
+  if (c.count < 2 || c.count > 1024) g.Get("count").Fail("2…1024 cameras");
   std::tie(c.width, c.height) = g.Get("resolution").AsResolution();
   c.fov_deg = g.Get("fov_deg").AsPositive();
   if (c.fov_deg >= 180.0) g.Get("fov_deg").Fail("an angle in (0, 180)");

@@ -75,7 +75,7 @@ GeneratedModules GeneratedFromJson(const JsonValue& j, double screen_width_mm) {
   j.ExpectOnlyKeys({"count", "resolution", "distance_mm", "fov_deg", "angular_resolution_deg"});
   GeneratedModules g;
   g.count = j.Get("count").AsPositiveInt();
-  if (g.count < 2) j.Get("count").Fail("at least 2 modules");
+  if (g.count < 2 || g.count > 1024) j.Get("count").Fail("2…1024 modules");
   std::tie(g.width, g.height) = j.Get("resolution").AsResolution();
   g.fov_deg = j.Get("fov_deg").AsPositive();
   if (g.fov_deg >= 180.0) j.Get("fov_deg").Fail("an angle in (0, 180)");

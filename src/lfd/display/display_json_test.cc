@@ -81,7 +81,7 @@ TEST(DisplayJson, BadInputNamesTheField) {
       {Replace(good, "\"width_mm\": 1000", "\"width_mm\": -1000"), {"screen.width_mm", "positive"}},
       {Replace(good, "\"width_mm\": 1000", "\"width_mm\": 0"), {"screen.width_mm", "positive"}},
       {Replace(good, "\"count\": 40", "\"count\": 0"), {"modules.generate.count", "positive integer"}},
-      {Replace(good, "\"count\": 40", "\"count\": 1"), {"modules.generate.count", "at least 2"}},
+      {Replace(good, "\"count\": 40", "\"count\": 1"), {"modules.generate.count", "2…1024 modules"}},
       {Replace(good, "\"count\": 40", "\"count\": 2.5"), {"modules.generate.count", "integer"}},
       {Replace(good, "\"fov_deg\": 40", "\"fov_deg\": NaN"), {"bad.json:", "fov_deg", "NaN"}},
       {Replace(good, "\"fov_deg\": 40", "\"fov_deg\": 200"), {"modules.generate.fov_deg", "(0, 180)"}},

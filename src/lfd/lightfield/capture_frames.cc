@@ -32,9 +32,12 @@ std::string ExpandPattern(std::string pattern, const std::string& camera, int fr
 }  // namespace
 
 CaptureFolder OpenCapture(const std::filesystem::path& folder) {
+  return CaptureFromJson(JsonValue::Load(folder / "capture.json"), folder);
+}
+
+CaptureFolder CaptureFromJson(const JsonValue& j, const std::filesystem::path& folder) {
   CaptureFolder c;
   c.folder = folder;
-  const JsonValue j = JsonValue::Load(folder / "capture.json");
   // Every key lfd writes, and no other: a typo ("vidoe") must not silently mean image frames.
   j.ExpectOnlyKeys({"format", "version", "scene", "frames", "cameras", "rig", "colour", "depth", "depth_unit",
                     "video", "placement"});

@@ -13,6 +13,7 @@
 #include "lfd/capture/rig.h"
 #include "lfd/display/display.h"
 #include "lfd/geometry/rigid3.h"
+#include "lfd/util/json.h"
 
 namespace lfd {
 
@@ -37,6 +38,8 @@ struct CaptureFolder {
 // video captures, naming a camera's video file that is missing, unreadable or shorter than
 // the capture's frame count.
 CaptureFolder OpenCapture(const std::filesystem::path& folder);
+// The same from capture.json already parsed (its rig file and videos are read from `folder`).
+CaptureFolder CaptureFromJson(const JsonValue& capture_json, const std::filesystem::path& folder);
 
 // display_from_world of the captured scene for `display`: the capture's explicit placement,
 // or its rig's region of interest placed as the scene was (InputError when the rig has none).

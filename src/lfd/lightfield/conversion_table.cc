@@ -252,6 +252,11 @@ void ConversionTable::Save(const std::filesystem::path& file) const {
 ConversionTable ConversionTable::Load(const std::filesystem::path& file, const ConversionGeometry& geometry) {
   std::ifstream in(file, std::ios::binary);
   if (!in) ThrowInputError("{}: no such file or not readable", file.string());
+  return Load(in, file, geometry);
+}
+
+ConversionTable ConversionTable::Load(std::istream& in, const std::filesystem::path& file,
+                                      const ConversionGeometry& geometry) {
   Hasher checksum;
   auto get = [&](void* data, size_t n, const char* what) {
     in.read(static_cast<char*>(data), static_cast<std::streamsize>(n));

@@ -8,6 +8,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <istream>
 #include <vector>
 
 #include "lfd/capture/rig.h"
@@ -70,6 +71,8 @@ class ConversionTable {
   // Reads a table written by Save, refusing (InputError naming the file) one that is
   // truncated, corrupt, of another version, or made for another display, rig or placement.
   static ConversionTable Load(const std::filesystem::path& file, const ConversionGeometry& geometry);
+  // The same from a stream (`file` names it in errors).
+  static ConversionTable Load(std::istream& in, const std::filesystem::path& file, const ConversionGeometry& geometry);
   void Save(const std::filesystem::path& file) const;
 
   int first_module() const { return first_; }

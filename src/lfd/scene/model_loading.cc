@@ -198,24 +198,24 @@ void AddGltfPrimitive(const tinygltf::Model& model, const tinygltf::Primitive& p
   if (!mesh.triangles.empty()) scene.meshes.push_back(std::move(mesh));
 }
 
-void LoadGltf(const std::filesystem::path& file, const Eigen::Affine3d& world_from_model, int object_id,
-              Scene& scene) {
-  ReadTextFile(file);  // clear "no such file" error before tinygltf's
+void LoadGltf(std::string_view bytes, bool binary, const std::filesystem::path& base_folder, const std::string& what,
+              const Eigen::Affine3d& world_from_model, int object_id, Scene& scene) {
+  LFD_REQUIRE(bytes.size() < (1ull << 31), "{}: larger than 2 GB", what);
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(DecodeGltfImage, nullptr);
   std::string err, warn;
-  const bool binary = Lower(file.extension().string()) == ".glb";
   bool ok = false;
   try {
-    ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, file.string())
-                : loader.LoadASCIIFromFile(&model, &err, &warn, file.string());
+    const auto length = static_cast<unsigned int>(bytes.size());
+    ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()),
+                                              length, base_folder.string())
+                : loader.LoadASCIIFromString(&model, &err, &warn, bytes.data(), length, base_folder.string());
   } catch (const std::exception& e) {
     err += e.what();
   }
-  if (!warn.empty()) spdlog::warn("{}: {}", file.string(), warn);
-  if (!ok) ThrowInputError("{}: not a readable glTF 2.0 file: {}", file.string(), err.empty() ? "unknown error" : err);
-  const std::string what = file.string();
+  if (!warn.empty()) spdlog::warn("{}: {}", what, warn);
+  if (!ok) ThrowInputError("{}: not a readable glTF 2.0 file: {}", what, err.empty() ? "unknown error" : err);
   std::map<int, int> texture_of_image;
   for (size_t i = 0; i < model.images.size(); ++i) {
     const auto& image = model.images[i];
@@ -258,16 +258,9 @@ void LoadGltf(const std::filesystem::path& file, const Eigen::Affine3d& world_fr
   if (scene.meshes.size() == before) ThrowInputError("{}: the model has no triangle meshes", what);
 }
 
-void LoadObj(const std::filesystem::path& file, const Eigen::Affine3d& world_from_model, int object_id,
-             Scene& scene) {
-  ReadTextFile(file);
-  tinyobj::ObjReaderConfig config;
-  config.triangulate = true;
-  config.mtl_search_path = file.parent_path().string();
-  tinyobj::ObjReader reader;
-  if (!reader.ParseFromFile(file.string(), config)) {
-    ThrowInputError("{}: not a readable OBJ file: {}", file.string(), reader.Error());
-  }
+// `reader` has parsed the OBJ named `file` (for errors); textures are looked up beside it.
+void AppendObj(const tinyobj::ObjReader& reader, const std::filesystem::path& file,
+               const Eigen::Affine3d& world_from_model, int object_id, Scene& scene) {
   if (!reader.Warning().empty()) spdlog::debug("{}: {}", file.string(), reader.Warning());
   const auto& attrib = reader.GetAttrib();
   const auto& materials = reader.GetMaterials();
@@ -349,9 +342,39 @@ bool IsModelFile(const std::filesystem::path& file) {
 void LoadModel(const std::filesystem::path& file, const Eigen::Affine3d& world_from_model, int object_id,
                Scene& scene) {
   const std::string ext = Lower(file.extension().string());
-  if (ext == ".gltf" || ext == ".glb") return LoadGltf(file, world_from_model, object_id, scene);
-  if (ext == ".obj") return LoadObj(file, world_from_model, object_id, scene);
+  if (ext == ".gltf" || ext == ".glb") {
+    // Read here, so a missing file gets lfd's clear error rather than tinygltf's.
+    return LoadGltf(ReadTextFile(file), ext == ".glb", file.parent_path(), file.string(), world_from_model, object_id,
+                    scene);
+  }
+  if (ext == ".obj") {
+    ReadTextFile(file);
+    tinyobj::ObjReaderConfig config;
+    config.triangulate = true;
+    config.mtl_search_path = file.parent_path().string();
+    tinyobj::ObjReader reader;
+    if (!reader.ParseFromFile(file.string(), config)) {
+      ThrowInputError("{}: not a readable OBJ file: {}", file.string(), reader.Error());
+    }
+    return AppendObj(reader, file, world_from_model, object_id, scene);
+  }
   ThrowInputError("{}: unsupported model format \"{}\" (expected .gltf, .glb or .obj)", file.string(), ext);
+}
+
+void LoadGltfFromMemory(std::string_view bytes, bool binary, const std::filesystem::path& base_folder,
+                        const std::string& source, Scene& scene) {
+  LoadGltf(bytes, binary, base_folder, source, Eigen::Affine3d::Identity(), 0, scene);
+}
+
+void LoadObjFromText(const std::string& obj_text, const std::string& mtl_text, const std::filesystem::path& base_folder,
+                     const std::string& source, Scene& scene) {
+  tinyobj::ObjReaderConfig config;
+  config.triangulate = true;
+  tinyobj::ObjReader reader;
+  if (!reader.ParseFromString(obj_text, mtl_text, config)) {
+    ThrowInputError("{}: not a readable OBJ file: {}", source, reader.Error());
+  }
+  AppendObj(reader, base_folder / std::filesystem::path(source).filename(), Eigen::Affine3d::Identity(), 0, scene);
 }
 
 }  // namespace lfd

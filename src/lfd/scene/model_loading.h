@@ -4,6 +4,8 @@
 // diffuse colour and map_Kd textures).
 
 #include <filesystem>
+#include <string>
+#include <string_view>
 
 #include <Eigen/Geometry>
 
@@ -20,5 +22,14 @@ void LoadModel(const std::filesystem::path& file, const Eigen::Affine3d& world_f
                int object_id, Scene& scene);
 
 bool IsModelFile(const std::filesystem::path& file);  // .gltf, .glb or .obj
+
+// The same from memory (what LoadModel does after reading the file; the fuzz targets call
+// these): a glTF JSON or GLB, external URIs resolved in `base_folder`; an OBJ whose `mtllib`
+// statements all read `mtl_text`, textures in `base_folder`. `source` names the input in
+// errors. Identity transform, object id 0.
+void LoadGltfFromMemory(std::string_view bytes, bool binary, const std::filesystem::path& base_folder,
+                        const std::string& source, Scene& scene);
+void LoadObjFromText(const std::string& obj_text, const std::string& mtl_text, const std::filesystem::path& base_folder,
+                     const std::string& source, Scene& scene);
 
 }  // namespace lfd

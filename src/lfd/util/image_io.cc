@@ -1,5 +1,6 @@
 #include "lfd/util/image_io.h"
 
+#include <cstdint>
 #include <vector>
 
 #include <opencv2/imgcodecs.hpp>
@@ -43,17 +44,18 @@ void WritePfm(const std::filesystem::path& file, const cv::Mat& depth) {
   Encode(file, ".pfm", depth);
 }
 
-cv::Mat ReadImage(const std::filesystem::path& file, int flags) {
-  const std::string bytes = ReadTextFile(file);
+cv::Mat ReadImage(const std::filesystem::path& file, int flags) { return DecodeImage(ReadTextFile(file), file.string(), flags); }
+
+cv::Mat DecodeImage(std::string_view bytes, const std::string& source, int flags) {
+  if (bytes.empty()) ThrowInputError("{}: empty file, expected an image", source);
+  if (bytes.size() > static_cast<size_t>(INT32_MAX)) ThrowInputError("{}: larger than 2 GB", source);
   cv::Mat image;
   try {
-    image = cv::imdecode(cv::Mat(1, static_cast<int>(bytes.size()), CV_8UC1,
-                                 const_cast<char*>(bytes.data())),
-                         flags);
+    image = cv::imdecode(cv::Mat(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<char*>(bytes.data())), flags);
   } catch (const cv::Exception& e) {
-    ThrowInputError("{}: not a readable image: {}", file.string(), e.err);
+    ThrowInputError("{}: not a readable image: {}", source, e.err);
   }
-  if (image.empty()) ThrowInputError("{}: not a readable image", file.string());
+  if (image.empty()) ThrowInputError("{}: not a readable image", source);
   return image;
 }
 

@@ -3,6 +3,8 @@
 // to top, as OpenCV reads and writes it). Writes are atomic (file_io.h).
 
 #include <filesystem>
+#include <string>
+#include <string_view>
 
 #include <opencv2/core.hpp>
 
@@ -15,5 +17,7 @@ void WritePicture(const std::filesystem::path& file, const cv::Mat& image);
 void WritePfm(const std::filesystem::path& file, const cv::Mat& depth);  // CV_32F, 1 channel
 // Throws InputError naming the file when it is missing or not a readable image.
 cv::Mat ReadImage(const std::filesystem::path& file, int flags);
+// The same from the file's bytes (`source` names them in errors).
+cv::Mat DecodeImage(std::string_view bytes, const std::string& source, int flags);
 
 }  // namespace lfd

@@ -176,6 +176,9 @@ int JsonValue::AsPositiveInt() const {
 
 std::pair<int, int> JsonValue::AsResolution() const {
   if (!IsArray() || Size() != 2) Fail("[width, height] in pixels");
+  for (size_t i = 0; i < 2; ++i) {
+    if (At(i).AsPositiveInt() > kMaxResolution) At(i).Fail(fmt::format("1…{} pixels", kMaxResolution));
+  }
   return {At(0).AsPositiveInt(), At(1).AsPositiveInt()};
 }
 

@@ -50,7 +50,9 @@ class JsonValue {
   double AsNonNegative() const;  // ≥ 0
   int AsInt() const;             // an integer value that fits in int
   int AsPositiveInt() const;     // ≥ 1
-  // [width, height] in pixels, both positive integers.
+  // [width, height] in pixels, both integers within 1…kMaxResolution (a bound, so that a
+  // broken file cannot ask for images larger than any projector or camera).
+  static constexpr int kMaxResolution = 16384;
   std::pair<int, int> AsResolution() const;
   bool AsBool() const;
   std::string AsString() const;

@@ -1,0 +1,181 @@
+#include "fuzz/fuzz_inputs.h"
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <sstream>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "lfd/capture/calibration_import.h"
+#include "lfd/capture/rig_json.h"
+#include "lfd/display/display_geometry.h"
+#include "lfd/display/display_json.h"
+#include "lfd/lightfield/capture_frames.h"
+#include "lfd/lightfield/conversion_table.h"
+#include "lfd/lightfield/plain_converter.h"
+#include "lfd/scene/model_loading.h"
+#include "lfd/scene/scene_json.h"
+#include "lfd/transmit/frame_packing.h"
+#include "lfd/util/check.h"
+#include "lfd/util/error.h"
+#include "lfd/util/file_io.h"
+#include "lfd/util/image_io.h"
+#include "lfd/util/json.h"
+#include "lfd/util/log.h"
+#include "lfd/util/parallel.h"
+
+namespace lfd::fuzz {
+namespace {
+
+// Inputs made of two files (COLMAP's cameras.txt and images.txt, an OBJ and its MTL) are one
+// fuzz input split at the first NUL byte.
+std::pair<std::string, std::string> SplitAtNul(std::string_view bytes) {
+  const size_t at = bytes.find('\0');
+  if (at == std::string_view::npos) return {std::string(bytes), ""};
+  return {std::string(bytes.substr(0, at)), std::string(bytes.substr(at + 1))};
+}
+
+// A folder of this process with what the capture and table targets need beside their input.
+const std::filesystem::path& ScratchFolder() {
+  static const std::filesystem::path folder = [] {
+    const auto f = std::filesystem::temp_directory_path() / ("lfd-fuzz-" + std::to_string(getpid()));
+    std::filesystem::create_directories(f);
+    // The model the scene_json seeds name.
+    WriteFileAtomic(f / "box.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 3 4\nf 1 2 5\n");
+    return f;
+  }();
+  return folder;
+}
+
+// The geometry the conversion-table target reads tables for: a small display and rig, so a
+// seed table is a few kilobytes (scripts/fuzz.sh writes it with --write-seed).
+const char* kTableDisplay = R"({"name": "fuzz", "screen": {"width_mm": 160, "height_mm": 90},
+  "modules": {"generate": {"count": 2, "resolution": [16, 9], "fov_deg": 40, "angular_resolution_deg": 2}},
+  "observer": {"distance_mm": 400}})";
+const char* kTableRig = R"({"name": "fuzz", "generate": {"layout": "linear", "count": 3, "baseline": 0.3,
+  "distance": 1.0, "resolution": [32, 24], "fov_deg": 50}})";
+
+struct TableSetup {
+  Display display = DisplayFromJson(JsonValue::Parse(kTableDisplay, "fuzz display"));
+  Rig rig = RigFromJson(JsonValue::Parse(kTableRig, "fuzz rig"));
+  Sim3d display_from_world{100.0, Eigen::Quaterniond::Identity(), Eigen::Vector3d(0, 0, -50)};
+  ConversionGeometry geometry() const { return {&display, &rig, display_from_world}; }
+};
+
+const TableSetup& Table() {
+  static const TableSetup setup;
+  return setup;
+}
+
+void FeedDisplay(std::string_view bytes) {
+  const Display d = DisplayFromJson(JsonValue::Parse(bytes, "display.json"));
+  // The geometry a valid display promises: the central pixel of every module traced.
+  for (int m = 0; m < d.num_modules(); ++m) {
+    const auto hit = TraceModulePixel(d, m, Eigen::Vector2d(d.module(m).width() / 2.0, d.module(m).height() / 2.0));
+    if (hit) RenderingRay(d, *hit);
+  }
+}
+
+void FeedRig(std::string_view bytes) { RigFromJson(JsonValue::Parse(bytes, "rig.json")); }
+
+void FeedOpenCvCalibration(std::string_view bytes) {
+  Rig rig;
+  rig.cameras = CamerasFromOpenCvText(std::string(bytes), "calibration.yml", "camera");
+  rig.Check("calibration.yml");
+}
+
+void FeedColmap(std::string_view bytes) {
+  const auto [cameras, images] = SplitAtNul(bytes);
+  ImportColmapText(cameras, "cameras.txt", images, "images.txt", "colmap");
+}
+
+void FeedScene(std::string_view bytes) {
+  SceneFromJson(JsonValue::Parse(bytes, "scene.json"), ScratchFolder());
+}
+
+void FeedCapture(std::string_view bytes) {
+  const std::filesystem::path folder = ScratchFolder() / "capture";
+  if (!std::filesystem::exists(folder / "rig.json")) WriteRigFile(Table().rig, folder / "rig.json");
+  const CaptureFolder capture = CaptureFromJson(JsonValue::Parse(bytes, "capture.json"), folder);
+  CaptureColourFile(capture, capture.rig.cameras.front().name, capture.frames - 1);
+}
+
+void FeedLayout(std::string_view bytes) {
+  const PackLayout layout = PackLayout::FromJson(JsonValue::Parse(bytes, "layout.json"));
+  // Unpack a black frame of the layout's size when that stays small (a valid layout may
+  // describe gigapixels of cameras; the fuzzer's memory is bounded).
+  double pixels = 1.0 * layout.width * layout.height;
+  for (const cv::Size& s : layout.cameras) pixels += 1.0 * s.width * s.height;
+  if (pixels < 4e6) UnpackFrame(layout, cv::Mat(layout.height, layout.width, CV_8UC3, cv::Scalar(0, 0, 0)));
+}
+
+void FeedTable(std::string_view bytes) {
+  std::istringstream in{std::string(bytes)};
+  const ConversionTable table = ConversionTable::Load(in, "table.lfdct", Table().geometry());
+  std::vector<cv::Mat> cameras;
+  for (const Camera& c : Table().rig.cameras) cameras.emplace_back(c.height, c.width, CV_8UC3, cv::Scalar(9, 99, 199));
+  for (int m = table.first_module(); m < table.last_module(); ++m) ConvertModule(table, m, cameras);
+}
+
+void FeedImage(std::string_view bytes) { DecodeImage(bytes, "image.pfm", cv::IMREAD_UNCHANGED); }
+
+void FeedObj(std::string_view bytes) {
+  const auto [obj, mtl] = SplitAtNul(bytes);
+  Scene scene;
+  LoadObjFromText(obj, mtl, ScratchFolder(), "model.obj", scene);
+  scene.Check("model.obj");
+}
+
+void FeedGltf(std::string_view bytes) {
+  Scene scene;
+  const bool binary = bytes.substr(0, 4) == "glTF";
+  LoadGltfFromMemory(bytes, binary, ScratchFolder(), binary ? "model.glb" : "model.gltf", scene);
+  scene.Check("model.gltf");
+}
+
+}  // namespace
+
+const std::vector<FuzzTarget>& FuzzTargets() {
+  static const std::vector<FuzzTarget> targets = {
+      {"display_json", "display JSON", FeedDisplay},
+      {"rig_json", "rig JSON", FeedRig},
+      {"opencv_calibration", "OpenCV FileStorage calibration (YAML, XML, JSON)", FeedOpenCvCalibration},
+      {"colmap_text", "COLMAP cameras.txt + images.txt", FeedColmap},
+      {"scene_json", "scene JSON", FeedScene},
+      {"capture_json", "capture.json", FeedCapture},
+      {"layout_json", "packed-frame layout.json", FeedLayout},
+      {"conversion_table", "conversion-table file (.lfdct)", FeedTable},
+      {"pfm_image", "PFM depth and other images (DecodeImage)", FeedImage},
+      {"obj_mtl", "OBJ + MTL model", FeedObj},
+      {"gltf", "glTF 2.0 / GLB model", FeedGltf},
+  };
+  return targets;
+}
+
+bool Feed(std::string_view name, std::string_view bytes) {
+  static const bool quiet = [] {
+    InitLogging(Verbosity::kQuiet);  // warnings about fuzzed files are expected, not news
+    SetNumThreads(1);                // deterministic, and the fuzzer runs one input at a time
+    spdlog::set_level(spdlog::level::off);
+    return true;
+  }();
+  (void)quiet;
+  for (const FuzzTarget& t : FuzzTargets()) {
+    if (name != t.name) continue;
+    try {
+      t.feed(bytes);
+      return true;
+    } catch (const InputError&) {
+      return false;
+    }
+  }
+  LFD_CHECK(false, "unknown fuzz target {}", std::string(name));
+  return false;
+}
+
+void WriteConversionTableSeed(const std::string& file) {
+  ConversionTable::Build(Table().geometry(), 0, Table().display.num_modules()).Save(file);
+}
+
+}  // namespace lfd::fuzz
