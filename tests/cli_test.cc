@@ -178,7 +178,8 @@ TEST_F(Cli, DemoWritesSummaryAndPlot) {
   EXPECT_LT(reduction["used_fraction"].get<double>(), 0.6);
   EXPECT_GT(reduction["coded_bytes_per_frame"].get<double>(), 1000.0);
   EXPECT_LT(reduction["coded_bytes_per_frame"].get<double>(), reduction["jpeg_bytes_per_frame"].get<double>());
-  EXPECT_GT(reduction["psnr_db"].get<double>(), 30.0);
+  EXPECT_GT(reduction["end_to_end_psnr_db"].get<double>(), 28.0);
+  EXPECT_GT(reduction["psnr_used_pixels_db"].get<double>(), 28.0);
   for (const char* f : {"display.txt", "display.json", "display_geometry.png", "view_centre.png",
                         "converted/module_071.png", "eyes/eye_2_truth_vs_plain.png", "reduction/masks.png",
                         "capture/frames/000024/cam000.png",
@@ -402,13 +403,15 @@ TEST_F(Cli, ReduceEncodeReportsTheFigures) {
                        " --rig-matched --crf 20 --json");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  for (const char* key : {"coded_bytes_per_frame", "bitrate_mbps_25fps", "psnr_db", "jpeg_bytes_per_frame", "used_fraction"}) {
+  for (const char* key : {"coded_bytes_per_frame", "bitrate_mbps_25fps", "end_to_end_psnr_db", "psnr_used_pixels_db",
+                          "psnr_whole_packed_frame_db", "jpeg_bytes_per_frame", "used_fraction"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
   EXPECT_EQ(j["frames"], 3);
   // A toy 64×48-camera rig: thin masked strips suffer from 4:2:0 chroma; quality is tested in
   // transmit/VideoCoding and measured on the telepresence setup (docs/data-reduction.md).
-  EXPECT_GT(j["psnr_db"].get<double>(), 15.0);
+  EXPECT_GT(j["end_to_end_psnr_db"].get<double>(), 15.0);
+  EXPECT_GT(j["psnr_whole_packed_frame_db"].get<double>(), j["psnr_used_pixels_db"].get<double>());
   EXPECT_LT(j["coded_bytes_per_frame"].get<double>(), j["raw_bytes_per_frame_full"].get<double>());
   const Result bad = Run("reduce encode --display " + display + " --capture " + (dir_ / "cap").string() + " --frames 2:9");
   EXPECT_EQ(bad.code, 1);

@@ -172,8 +172,10 @@ void AddDemoCommand(CLI::App& app) {
                 coding.usage.display.ViewsUsed(), rig.cameras.size());
     std::printf("  raw multiview frame    %.2f MB, packed %.2f MB, JPEG %.3f MB\n", coding.raw_bytes_per_frame_full / 1e6,
                 coding.raw_bytes_per_frame_packed / 1e6, coding.jpeg_bytes_per_frame / 1e6);
-    std::printf("  H.264 coded frame      %.1f KB (%.2f Mbit/s at 25 fps), PSNR %.2f dB\n",
-                coding.coding.coded_bytes_per_frame / 1e3, coding.coding.bitrate_mbps, coding.coding.psnr_db);
+    std::printf("  H.264 coded frame      %.1f KB (%.2f Mbit/s at 25 fps), PSNR %.2f dB end to end (%.2f dB over "
+                "the used pixels)\n",
+                coding.coding.coded_bytes_per_frame / 1e3, coding.coding.bitrate_mbps, coding.end_to_end_psnr_db,
+                coding.psnr_used_pixels_db);
 
     const Emulator emulator(d);
     std::vector<cv::Mat> frames;

@@ -150,6 +150,7 @@ void AddReduceCommands(CLI::App& app) {
   AddReducePackCommand(*reduce);
   AddReduceUnpackCommand(*reduce);
   AddReduceFovStudyCommand(*reduce);
+  AddReduceRdStudyCommand(*reduce);
 }
 
 }  // namespace lfd::cli

@@ -18,6 +18,7 @@ void AddReduceFovStudyCommand(CLI::App& reduce);
 void AddReduceEncodeCommand(CLI::App& reduce);
 void AddReducePackCommand(CLI::App& reduce);
 void AddReduceUnpackCommand(CLI::App& reduce);
+void AddReduceRdStudyCommand(CLI::App& reduce);
 
 // Where a capture's scene sits in the display: the capture's own placement, or (rig_matched)
 // the rig stood on the display's observer line.

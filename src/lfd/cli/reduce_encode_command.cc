@@ -20,6 +20,7 @@ struct EncodeOptions {
   std::string x264_preset = "veryfast";
   int crf = 23;
   int bitrate_kbps = 0;  // > 0: average bitrate instead of CRF
+  int quality_frames = 5;  // frames converted to every module for the end-to-end PSNR
   bool rig_matched = false;
   bool json = false;
 };
@@ -35,7 +36,7 @@ void RunEncode(const EncodeOptions& o) {
   h264.bitrate_kbps = o.bitrate_kbps;
   h264.preset = o.x264_preset;
   const CaptureCodingReport report = EncodeCapture(d, capture, CapturePlacement(d, capture, o.rig_matched),
-                                                   ParsePackMode(o.pack_mode), first, last, h264);
+                                                   ParsePackMode(o.pack_mode), first, last, h264, o.quality_frames);
   const CodingReport& r = report.coding;
   const PackLayout& layout = report.layout;
   nlohmann::json j = CaptureCodingJson(report, d, capture.rig);
@@ -53,8 +54,16 @@ void RunEncode(const EncodeOptions& o) {
   std::printf("  raw multiview frame       %.2f MB (packed: %.2f MB, %d×%d)\n", report.raw_bytes_per_frame_full / 1e6,
               report.raw_bytes_per_frame_packed / 1e6, layout.width, layout.height);
   std::printf("  JPEG multiview frame      %.3f MB (all cameras, quality 90)\n", report.jpeg_bytes_per_frame / 1e6);
-  std::printf("  H.264 coded frame         %.1f KB, %.2f Mbit/s at 25 fps, PSNR %.2f dB, %.0f frames/s encoded\n",
-              r.coded_bytes_per_frame / 1e3, r.bitrate_mbps, r.psnr_db, r.encode_fps);
+  std::printf("  H.264 coded frame         %.1f KB, %.2f Mbit/s at 25 fps, %.0f frames/s encoded\n",
+              r.coded_bytes_per_frame / 1e3, r.bitrate_mbps, r.encode_fps);
+  std::printf("  PSNR, used pixels         %.2f dB (the packed frame's pixels the display reads)\n",
+              report.psnr_used_pixels_db);
+  if (!report.quality_frames.empty()) {
+    std::printf("  PSNR, end to end          %.2f dB (module images from decoded vs original frames, %zu frames)\n",
+                report.end_to_end_psnr_db, report.quality_frames.size());
+  }
+  std::printf("  PSNR, whole packed frame  %.2f dB (zeroed unused pixels and padding included)\n",
+              r.psnr_whole_frame_db);
 }
 
 }  // namespace
@@ -73,6 +82,11 @@ void AddReduceEncodeCommand(CLI::App& reduce) {
   encode->add_option("--bitrate", o->bitrate_kbps, "Average bitrate in kbit/s instead of CRF")->check(CLI::NonNegativeNumber);
   encode->add_option("--preset", o->x264_preset, "x264 speed preset (ultrafast … veryslow)")
       ->check(CLI::IsMember(X264Presets()))
+      ->capture_default_str();
+  encode->add_option("--quality-frames", o->quality_frames,
+                     "Frames (spread over the range) converted to every module from the original and the decoded "
+                     "frames for the end-to-end PSNR; 0 skips it")
+      ->check(CLI::Range(0, 1000))
       ->capture_default_str();
   encode->add_flag("--rig-matched", o->rig_matched, "Place the rig on the observer line instead of the capture's placement");
   encode->add_flag("--json", o->json, "Print one JSON object");

@@ -19,8 +19,6 @@ double MaskedMean(const cv::Mat& map, const cv::Mat& mask) {
 
 }  // namespace
 
-double PsnrFromMse(double mse) { return mse > 0 ? std::min(999.0, 10.0 * std::log10(255.0 * 255.0 / mse)) : 999.0; }
-
 ImageMetrics CompareImages(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask, bool ssim) {
   LFD_REQUIRE(!a.empty() && !b.empty(), "compare: an image is empty");
   LFD_REQUIRE(a.size() == b.size() && a.type() == b.type(),

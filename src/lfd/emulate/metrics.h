@@ -4,6 +4,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "lfd/util/psnr.h"  // PsnrFromMse
+
 namespace lfd {
 
 struct ImageMetrics {
@@ -16,8 +18,5 @@ struct ImageMetrics {
 // (non-zero = evaluated). Throws InputError on mismatched sizes or an empty mask. ssim = false
 // skips SSIM (left 0), the slow part (about 0.5 s per 1066×600 pair on two cores).
 ImageMetrics CompareImages(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask = cv::Mat(), bool ssim = true);
-
-// PSNR of 8-bit images from their mean squared error, capped at 999 dB.
-double PsnrFromMse(double mse);
 
 }  // namespace lfd

@@ -9,6 +9,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "lfd/capture/rig_json.h"
+#include "lfd/emulate/video_writer.h"
 #include "lfd/util/file_io.h"
 #include "lfd/util/testing.h"
 
@@ -99,6 +100,37 @@ TEST_F(VideoCapture, MissingTruncatedOrMisnamedVideosAreNamed) {
   std::filesystem::remove(second);
   WriteFileAtomic(second, "not a video at all");
   EXPECT_THAT(testing::InputErrorMessage([&] { OpenCapture(dir_); }), HasSubstr(rig_.cameras[1].name + ".avi"));
+}
+
+// A long-GOP H.264 capture (P frames between I frames every 12): reading frames out of order
+// must give exactly what decoding the videos from the start gives, not the nearest key frame.
+TEST_F(VideoCapture, SeekingInLongGopH264GivesTheFramesADecoderGivesInOrder) {
+  constexpr int kLong = 30;
+  for (int c = 0; c < 3; ++c) {
+    std::vector<cv::Mat> frames;
+    for (int f = 0; f < kLong; ++f) {
+      cv::Mat image(48, 64, CV_8UC3, cv::Scalar(40, 80, 120));
+      cv::rectangle(image, cv::Rect(f % 48, 10 + 4 * c, 16, 16), cv::Scalar(250, 200 - 5 * f, 30), cv::FILLED);
+      cv::putText(image, std::to_string(f), cv::Point(2, 44), cv::FONT_HERSHEY_PLAIN, 1.0, cv::Scalar(255, 255, 255));
+      frames.push_back(image);
+    }
+    WriteMp4(dir_ / "videos" / (rig_.cameras[c].name + ".mp4"), frames, 25.0);
+  }
+  WriteFileAtomic(dir_ / "capture.json", R"({"format": "lfd-capture", "version": 1, "frames": 30, "rig": "rig.json",
+      "video": "videos/{camera}.mp4"})");
+  const CaptureFolder capture = OpenCapture(dir_);
+  std::vector<std::vector<cv::Mat>> in_order;
+  {
+    CaptureFrameReader reader(capture);
+    for (int f = 0; f < kLong; ++f) in_order.push_back(reader.Read(f));
+  }
+  CaptureFrameReader reader(capture);
+  for (int f : {17, 5, 29, 13, 14, 2, 26, 0, 11}) {
+    const std::vector<cv::Mat> frame = reader.Read(f);
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_EQ(cv::norm(frame[c], in_order[f][c], cv::NORM_INF), 0.0) << "camera " << c << " frame " << f;
+    }
+  }
 }
 
 }  // namespace

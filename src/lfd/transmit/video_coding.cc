@@ -14,7 +14,7 @@ extern "C" {
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "lfd/emulate/metrics.h"
+#include "lfd/util/psnr.h"
 #include "lfd/util/check.h"
 #include "lfd/util/error.h"
 #include "lfd/util/parallel.h"
@@ -98,7 +98,8 @@ void H264Options::Check() const {
   }
 }
 
-CodingReport EncodeDecodeH264(const std::vector<cv::Mat>& frames, const H264Options& o) {
+CodingReport EncodeDecodeH264(const std::vector<cv::Mat>& frames, const H264Options& o, std::vector<cv::Mat>* decoded_frames) {
+  if (decoded_frames) decoded_frames->clear();
   o.Check();
   LFD_REQUIRE(!frames.empty(), "h264: no frames");
   const int w = frames[0].cols, h = frames[0].rows;
@@ -159,6 +160,7 @@ CodingReport EncodeDecodeH264(const std::vector<cv::Mat>& frames, const H264Opti
                          static_cast<double>(bgr.total() * 3);
       psnr_sum += PsnrFromMse(mse);
       ++decoded_count;
+      if (decoded_frames) decoded_frames->push_back(std::move(bgr));
     }
   };
   auto drain_encoder = [&] {
@@ -193,7 +195,7 @@ CodingReport EncodeDecodeH264(const std::vector<cv::Mat>& frames, const H264Opti
   for (int b : report.frame_bytes) total += b;
   report.coded_bytes_per_frame = total / report.frames;
   report.bitrate_mbps = report.coded_bytes_per_frame * 8.0 * o.fps / 1e6;
-  report.psnr_db = decoded_count > 0 ? psnr_sum / decoded_count : 0.0;
+  report.psnr_whole_frame_db = decoded_count > 0 ? psnr_sum / decoded_count : 0.0;
   report.encode_fps = encode_seconds > 0 ? report.frames / encode_seconds : 0.0;
   LFD_REQUIRE(decoded_count == report.frames, "h264: decoded {} of {} frames", decoded_count, report.frames);
   return report;

@@ -26,14 +26,19 @@ struct CodingReport {
   int frames = 0;
   double coded_bytes_per_frame = 0;
   double bitrate_mbps = 0;   // at options.fps
-  double psnr_db = 0;        // decoded against uncompressed, mean over frames (Y'CbCr→BGR)
+  // Decoded against uncompressed over the whole frame (Y'CbCr→BGR), mean over frames. For
+  // packed raw 3D frames this counts the zeroed unused pixels and the padding too, which
+  // inflates it: see coding_quality.h for the figures a viewer sees.
+  double psnr_whole_frame_db = 0;
   double encode_fps = 0;     // frames encoded per second on this machine
   std::vector<int> frame_bytes;
 };
 
 // frames: CV_8UC3, all the same even size. Throws InputError when the encoder or decoder
-// cannot be opened or a frame does not fit.
-CodingReport EncodeDecodeH264(const std::vector<cv::Mat>& frames, const H264Options& options);
+// cannot be opened or a frame does not fit. `decoded`, when given, receives the decoded frames
+// (BGR), what a receiving node works from.
+CodingReport EncodeDecodeH264(const std::vector<cv::Mat>& frames, const H264Options& options,
+                              std::vector<cv::Mat>* decoded = nullptr);
 
 // The "before" figure: bytes of every image as JPEG (quality 90), summed.
 size_t JpegBytes(const std::vector<cv::Mat>& images, int quality = 90);

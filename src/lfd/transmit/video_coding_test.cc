@@ -30,7 +30,7 @@ TEST(VideoCoding, EncodesDecodesAndReportsRateAndQuality) {
   const CodingReport r = EncodeDecodeH264(frames, o);
   EXPECT_EQ(r.frames, 30);
   EXPECT_EQ(r.frame_bytes.size(), 30u);
-  EXPECT_GT(r.psnr_db, 30.0);
+  EXPECT_GT(r.psnr_whole_frame_db, 30.0);
   EXPECT_LT(r.coded_bytes_per_frame, 128.0 * 160 * 3);  // it compresses
   // The I frames (every 25th) are the biggest.
   EXPECT_GT(r.frame_bytes[0], r.frame_bytes[5]);
@@ -39,7 +39,7 @@ TEST(VideoCoding, EncodesDecodesAndReportsRateAndQuality) {
   o.crf = 35;
   const CodingReport coarse = EncodeDecodeH264(frames, o);
   EXPECT_LT(coarse.coded_bytes_per_frame, r.coded_bytes_per_frame);
-  EXPECT_LT(coarse.psnr_db, r.psnr_db);
+  EXPECT_LT(coarse.psnr_whole_frame_db, r.psnr_whole_frame_db);
   EXPECT_GT(JpegBytes(frames), 0u);
 }
 
@@ -62,7 +62,7 @@ TEST(VideoCoding, FasterPresetsSpendMoreBitsForTheSameQualityTarget) {
   slow.preset = "medium";
   const CodingReport a = EncodeDecodeH264(frames, fast), b = EncodeDecodeH264(frames, slow);
   EXPECT_GT(a.coded_bytes_per_frame, b.coded_bytes_per_frame);
-  EXPECT_GT(a.psnr_db, 30.0);
+  EXPECT_GT(a.psnr_whole_frame_db, 30.0);
 }
 
 }  // namespace
