@@ -43,58 +43,68 @@ namespace {
 
 std::string EyeLabel(const Eigen::Vector3d& eye) { return fmt::format("({:.0f}, {:.0f}, {:.0f})", eye.x(), eye.y(), eye.z()); }
 
-}  // namespace
+struct DemoOptions {
+  std::string out = "out/demo";
+  std::string display = "lfd72";
+  std::string scene = "default";
+  std::string rig = "linear18";
+};
 
-void AddDemoCommand(CLI::App& app) {
-  struct Args {
-    std::string out = "out/demo", display = "lfd72", scene = "default", rig = "linear18";
-  };
-  auto args = std::make_shared<Args>();
-  CLI::App* demo = app.add_subcommand("demo", "Run the main job on the built-in default display and scene");
-  demo->add_option("--out", args->out, "Output folder")->capture_default_str();
-  demo->add_option("--display", args->display, "Display preset or JSON file")->capture_default_str();
-  demo->add_option("--scene", args->scene, "Scene")->capture_default_str();
-  demo->add_option("--rig", args->rig, "Capture rig preset or JSON file")->capture_default_str();
-  demo->callback([args] {
-    // The whole demo folder is staged and committed at the end: an earlier demo's output is
-    // replaced whole, a folder lfd did not write is refused before any work.
-    StagingFolder output(args->out);
-    const std::filesystem::path& dir = output.path();
-    const std::filesystem::path& shown = output.target();
-    const Display d = LoadDisplay(args->display);
-    std::printf("%s", DisplaySummaryText(d).c_str());
-    WriteJsonFile(dir / "display.json", DisplaySummaryJson(d));
-    WriteFileAtomic(dir / "display.txt", DisplaySummaryText(d));
-    WriteDisplayPlot(d, dir / "display_geometry.png");
+// One run of the demo: its steps in order, sharing what earlier steps made. The whole output
+// folder is staged and committed at the end: an earlier demo's output is replaced whole, a
+// folder lfd did not write is refused before any work.
+struct DemoRun {
+  explicit DemoRun(const DemoOptions& options)
+      : o(options), output(options.out), dir(output.path()), shown(output.target()), d(LoadDisplay(o.display)) {}
 
-    const Scene scene = LoadScene(args->scene);
-    std::printf("\n%s", SceneSummaryText(scene).c_str());
-    nlohmann::json summary = {{"display", DisplaySummaryJson(d)}, {"scene", SceneSummaryJson(scene)}};
+  void Run() {
+    DisplayAndScene();
+    RenderTruth();
+    EmulatedEyes();
+    PlainConversion();
+    DataReduction();
+    ParallaxAndSummary();
+  }
 
-    // One GOP of frames, so the coded size per frame is an I frame and its P frames.
-    constexpr int kFrames = 25;
+  // One GOP of frames, so the coded size per frame is an I frame and its P frames.
+  static constexpr int kFrames = 25;
+
+  void DisplayAndScene() {
+      std::printf("%s", DisplaySummaryText(d).c_str());
+      WriteJsonFile(dir / "display.json", DisplaySummaryJson(d));
+      WriteFileAtomic(dir / "display.txt", DisplaySummaryText(d));
+      WriteDisplayPlot(d, dir / "display_geometry.png");
+      scene = LoadScene(o.scene);
+      std::printf("\n%s", SceneSummaryText(scene).c_str());
+      summary = {{"display", DisplaySummaryJson(d)}, {"scene", SceneSummaryJson(scene)}};
+  }
+
+  // The capture, the display's module images and the central pinhole view, all ray traced.
+  void RenderTruth() {
     Timer timer;
-    const Rig rig = PlaceRigOnObserverLine(LoadRig(args->rig), scene, d);
+    rig = PlaceRigOnObserverLine(LoadRig(o.rig), scene, d);
     WriteRigCapture(scene, rig, kFrames, dir / "capture");
-    const double capture_s = timer.ElapsedSeconds();
+    capture_s = timer.ElapsedSeconds();
     summary["capture"] = {{"rig", rig.name}, {"cameras", rig.cameras.size()}, {"frames", kFrames},
                           {"placement", "cameras on the observer line"}, {"folder", "capture"}, {"seconds", capture_s}};
 
     timer.Restart();
     WriteDisplayRender(scene, d, 0, d.num_modules(), dir / "modules");
-    const double modules_s = timer.ElapsedSeconds();
-    double rays = 0;
+    modules_s = timer.ElapsedSeconds();
     for (int m = 0; m < d.num_modules(); ++m) rays += 1.0 * d.module(m).width() * d.module(m).height();
     summary["module_images"] = {{"modules", d.num_modules()}, {"rays", rays}, {"folder", "modules"},
                                 {"seconds_including_file_writes", modules_s}};
 
     WriteEyeView(scene, d, d.observer(), d.equivalent_width(), d.equivalent_height(), dir / "view_centre.png",
                  dir / "view_centre.depth.pfm");
+  }
 
+  void EmulatedEyes() {
     // What five eyes along the observer line see on the display (emulated from the module
     // images just written), beside the ray-traced pinhole views from the same eyes.
-    const ModuleImages images = LoadModuleImages(dir / "modules", d);
-    const QualityReference reference = MakeQualityReference(scene, d, ConversionQualityOptions(), &images);
+    images = LoadModuleImages(dir / "modules", d);
+    reference.emplace(MakeQualityReference(scene, d, ConversionQualityOptions(), &images));
+    const QualityReference& reference = *this->reference;
     nlohmann::json eyes = nlohmann::json::array();
     std::printf("\nemulated ray-traced module images against pinhole views\n%-24s %10s %8s\n", "eye (mm)", "PSNR (dB)",
                 "SSIM");
@@ -106,77 +116,84 @@ void AddDemoCommand(CLI::App& app) {
                ImageGrid({reference.pinhole[k], reference.emulated_truth[k]}, 2, 0));
       eyes.push_back({{"eye_mm", {eye.x(), eye.y(), eye.z()}}, {"psnr", m.psnr_db}, {"ssim", m.ssim}, {"rmse", m.rmse}});
       std::printf("%-24s %10.2f %8.4f\n", EyeLabel(eye).c_str(), m.psnr_db, m.ssim);
-    }
-    summary["emulated_vs_pinhole"] = eyes;
+  }
+  summary["emulated_vs_pinhole"] = eyes;
+  }
 
+  void PlainConversion() {
+    const QualityReference& reference = *this->reference;
     // Plain conversion of the capture's first frame (thesis 2.7.3), seen by the same eyes.
-    const CaptureFolder capture = OpenCapture(dir / "capture");
-    const Sim3d display_from_world = CaptureDisplayFromWorld(capture, d);
-    timer.Restart();
-    const ConversionTable table = ConversionTable::Build({&d, &capture.rig, display_from_world}, 0, d.num_modules());
-    const double table_s = timer.ElapsedSeconds();
-    const GatherPlan plan(table, capture.rig);
-    const double table_total_s = timer.ElapsedSeconds();
-    const std::vector<cv::Mat> frame0 = ReadCaptureFrame(capture, 0);
+    capture.emplace(OpenCapture(dir / "capture"));
+    display_from_world = CaptureDisplayFromWorld(*capture, d);
+    Timer timer;
+    table.emplace(ConversionTable::Build({&d, &capture->rig, display_from_world}, 0, d.num_modules()));
+    table_s = timer.ElapsedSeconds();
+    const GatherPlan plan(*table, capture->rig);
+    table_total_s = timer.ElapsedSeconds();
+    const std::vector<cv::Mat> frame0 = ReadCaptureFrame(*capture, 0);
     timer.Restart();
     ModuleImages converted;
     converted.images.resize(static_cast<size_t>(d.num_modules()));
     for (int m = 0; m < d.num_modules(); ++m) plan.Convert(m, frame0, &converted.images[static_cast<size_t>(m)]);
-    const double convert_s = timer.ElapsedSeconds();
+    convert_s = timer.ElapsedSeconds();
     {
       StagingFolder staging(dir / "converted");
       for (int m = 0; m < d.num_modules(); ++m) {
         WritePng(staging.path() / fmt::format("module_{:03d}.png", m), converted.images[static_cast<size_t>(m)]);
       }
       staging.Commit();
-    }
-    const ViewScores plain = ScoreModuleImages(d, converted, reference, ConversionQualityOptions());
-    nlohmann::json plain_eyes = nlohmann::json::array();
-    std::printf("\nplain conversion of the %s capture (%zu cameras), emulated\n%-24s %12s %8s %14s %8s\n",
-                rig.name.c_str(), rig.cameras.size(), "eye (mm)", "vs truth dB", "SSIM", "vs pinhole dB", "SSIM");
-    for (size_t k = 0; k < reference.eyes.size(); ++k) {
-      const EyeQuality& e = plain.eyes[k];
-      WritePng(dir / "eyes" / fmt::format("eye_{}_truth_vs_plain.png", k),
-               ImageGrid({reference.emulated_truth[k], plain.views[k]}, 2, 0));
-      plain_eyes.push_back({{"eye_mm", {e.eye.x(), e.eye.y(), e.eye.z()}},
-                            {"vs_truth", {{"psnr", e.vs_truth.psnr_db}, {"ssim", e.vs_truth.ssim}}},
-                            {"vs_pinhole", {{"psnr", e.vs_pinhole.psnr_db}, {"ssim", e.vs_pinhole.ssim}}}});
-      std::printf("%-24s %12.2f %8.4f %14.2f %8.4f\n", EyeLabel(e.eye).c_str(), e.vs_truth.psnr_db, e.vs_truth.ssim,
-                  e.vs_pinhole.psnr_db, e.vs_pinhole.ssim);
-    }
-    summary["plain_conversion"] = {{"table_build_s", table_s},
-                                   {"table_and_plan_s", table_total_s},
-                                   {"table_mb", table.bytes() / 1e6},
-                                   {"convert_s", convert_s},
-                                   {"folder", "converted"},
-                                   {"cameras_needed", CamerasNeeded(d)},
-                                   {"mean_vs_truth", {{"psnr", plain.mean_vs_truth.psnr_db}, {"ssim", plain.mean_vs_truth.ssim}}},
-                                   {"mean_vs_pinhole", {{"psnr", plain.mean_vs_pinhole.psnr_db}, {"ssim", plain.mean_vs_pinhole.ssim}}},
-                                   {"eyes", plain_eyes}};
+  }
+  const ViewScores plain = ScoreModuleImages(d, converted, reference, ConversionQualityOptions());
+  nlohmann::json plain_eyes = nlohmann::json::array();
+  std::printf("\nplain conversion of the %s capture (%zu cameras), emulated\n%-24s %12s %8s %14s %8s\n",
+              rig.name.c_str(), rig.cameras.size(), "eye (mm)", "vs truth dB", "SSIM", "vs pinhole dB", "SSIM");
+  for (size_t k = 0; k < reference.eyes.size(); ++k) {
+    const EyeQuality& e = plain.eyes[k];
+    WritePng(dir / "eyes" / fmt::format("eye_{}_truth_vs_plain.png", k),
+             ImageGrid({reference.emulated_truth[k], plain.views[k]}, 2, 0));
+    plain_eyes.push_back({{"eye_mm", {e.eye.x(), e.eye.y(), e.eye.z()}},
+                          {"vs_truth", {{"psnr", e.vs_truth.psnr_db}, {"ssim", e.vs_truth.ssim}}},
+                          {"vs_pinhole", {{"psnr", e.vs_pinhole.psnr_db}, {"ssim", e.vs_pinhole.ssim}}}});
+    std::printf("%-24s %12.2f %8.4f %14.2f %8.4f\n", EyeLabel(e.eye).c_str(), e.vs_truth.psnr_db, e.vs_truth.ssim,
+                e.vs_pinhole.psnr_db, e.vs_pinhole.ssim);
+  }
+  summary["plain_conversion"] = {{"table_build_s", table_s},
+                                 {"table_and_plan_s", table_total_s},
+                                 {"table_mb", table->bytes() / 1e6},
+                                 {"convert_s", convert_s},
+                                 {"folder", "converted"},
+                                 {"cameras_needed", CamerasNeeded(d)},
+                                 {"mean_vs_truth", {{"psnr", plain.mean_vs_truth.psnr_db}, {"ssim", plain.mean_vs_truth.ssim}}},
+                                 {"mean_vs_pinhole", {{"psnr", plain.mean_vs_pinhole.psnr_db}, {"ssim", plain.mean_vs_pinhole.ssim}}},
+                                 {"eyes", plain_eyes}};
+  }
 
+  void DataReduction() {
     // What of the capture has to travel (thesis 3.6): usage masks, the packed raw 3D frames,
     // H.264 coded.
     const CaptureCodingReport coding =
-        EncodeCapture(d, capture, display_from_world, PackMode::kMask, 0, kFrames, H264Options());
+        EncodeCapture(d, *capture, display_from_world, PackMode::kMask, 0, kFrames, H264Options());
     std::vector<cv::Mat> masks;
     for (const cv::Mat& m : coding.usage.display.masks) {
       cv::Mat half;
       cv::resize(m, half, cv::Size(), 0.5, 0.5, cv::INTER_AREA);
       masks.push_back(half);
-    }
-    WritePng(dir / "reduction" / "masks.png", ImageGrid(masks, 6));
-    summary["data_reduction"] = CaptureCodingJson(coding, d, capture.rig);
-    summary["data_reduction"]["masks_picture"] = "reduction/masks.png";
-    std::printf("\ndata reduction for %s → %s over %d frames\n", rig.name.c_str(), d.name().c_str(), kFrames);
-    std::printf("  camera pixels used     %.1f%% (%d of %zu views)\n", 100 * coding.usage.display.UsedFraction(),
-                coding.usage.display.ViewsUsed(), rig.cameras.size());
-    std::printf("  raw multiview frame    %.2f MB, packed %.2f MB, JPEG %.3f MB\n", coding.raw_bytes_per_frame_full / 1e6,
-                coding.raw_bytes_per_frame_packed / 1e6, coding.jpeg_bytes_per_frame / 1e6);
-    std::printf("  H.264 coded frame      %.1f KB (%.2f Mbit/s at 25 fps), PSNR %.2f dB end to end (%.2f dB over "
-                "the used pixels)\n",
-                coding.coding.coded_bytes_per_frame / 1e3, coding.coding.bitrate_mbps, coding.end_to_end_psnr_db,
-                coding.psnr_used_pixels_db);
+  }
+  WritePng(dir / "reduction" / "masks.png", ImageGrid(masks, 6));
+  summary["data_reduction"] = CaptureCodingJson(coding, d, capture->rig);
+  summary["data_reduction"]["masks_picture"] = "reduction/masks.png";
+  std::printf("\ndata reduction for %s → %s over %d frames\n", rig.name.c_str(), d.name().c_str(), kFrames);
+  std::printf("  camera pixels used     %.1f%% (%d of %zu views)\n", 100 * coding.usage.display.UsedFraction(),
+              coding.usage.display.ViewsUsed(), rig.cameras.size());
+  std::printf("  raw multiview frame    %.2f MB, packed %.2f MB, JPEG %.3f MB\n", coding.raw_bytes_per_frame_full / 1e6,
+              coding.raw_bytes_per_frame_packed / 1e6, coding.jpeg_bytes_per_frame / 1e6);
+  std::printf("  H.264 coded frame      %.1f KB (%.2f Mbit/s at 25 fps), PSNR %.2f dB end to end (%.2f dB over "
+              "the used pixels)\n",
+              coding.coding.coded_bytes_per_frame / 1e3, coding.coding.bitrate_mbps, coding.end_to_end_psnr_db,
+              coding.psnr_used_pixels_db);
+  }
 
+  void ParallaxAndSummary() {
     const Emulator emulator(d);
     std::vector<cv::Mat> frames;
     for (const Eigen::Vector3d& eye : ObserverLineEyes(d, 50)) frames.push_back(emulator.Render(images, eye).image);
@@ -189,12 +206,41 @@ void AddDemoCommand(CLI::App& app) {
                 d.num_modules(), rays / 1e6, modules_s, shown.c_str());
     std::printf("plain conversion: table for %d modules in %.2f s (%.0f MB; with its gather plan %.2f s), one "
                 "frame converted in %.3f s (%.1f ms per module)\n",
-                d.num_modules(), table_s, table.bytes() / 1e6, table_total_s, convert_s,
+                d.num_modules(), table_s, table->bytes() / 1e6, table_total_s, convert_s,
                 1e3 * convert_s / d.num_modules());
     std::printf("wrote %s: display.txt, display.json, display_geometry.png, view_centre.png, converted/, eyes/ "
                 "(pinhole | emulated, truth | plain), reduction/masks.png, parallax.mp4, summary.json\n",
                 shown.c_str());
-  });
+  }
+
+  // What the steps share.
+  const DemoOptions o;
+  StagingFolder output;
+  const std::filesystem::path& dir;
+  const std::filesystem::path& shown;
+  const Display d;
+  Scene scene;
+  nlohmann::json summary;
+  Rig rig;
+  double capture_s = 0, modules_s = 0, rays = 0;
+  ModuleImages images;
+  std::optional<QualityReference> reference;
+  std::optional<CaptureFolder> capture;
+  Sim3d display_from_world;
+  std::optional<ConversionTable> table;
+  double table_s = 0, table_total_s = 0, convert_s = 0;
+};
+
+}  // namespace
+
+void AddDemoCommand(CLI::App& app) {
+  auto o = std::make_shared<DemoOptions>();
+  CLI::App* demo = app.add_subcommand("demo", "Run the main job on the built-in default display and scene");
+  demo->add_option("--out", o->out, "Output folder")->capture_default_str();
+  demo->add_option("--display", o->display, "Display preset or JSON file")->capture_default_str();
+  demo->add_option("--scene", o->scene, "Scene")->capture_default_str();
+  demo->add_option("--rig", o->rig, "Capture rig preset or JSON file")->capture_default_str();
+  demo->callback([o] { DemoRun(*o).Run(); });
 }
 
 }  // namespace lfd::cli

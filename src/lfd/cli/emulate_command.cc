@@ -24,123 +24,143 @@
 
 namespace lfd::cli {
 
-void AddEmulateCommands(CLI::App& app) {
-  struct Args {
-    std::string display, modules, eye, out, model = "optical", scene, kernel = "gaussian", blur_axes = "both";
-    int width = 0, height = 0, sweep = 0;
-    double kernel_width = 0.0;
+namespace {
+
+struct EmulateOptions {
+  std::string display;
+  std::string modules_folder;  // module images (optical model)
+  std::string eye;             // x,y,z in display mm; empty: the central observer
+  std::string out;             // PNG; with sweep_eyes an .mp4 file or a folder
+  std::string model = "optical";
+  std::string scene;           // for the blur model
+  std::string kernel = "gaussian";
+  std::string blur_axes = "both";
+  int width = 0, height = 0;   // 0: the 2D-equivalent size
+  int sweep_eyes = 0;          // > 0: that many eyes along the observer line
+  double kernel_width = 0.0;   // in angular resolutions; 0: the display's
+};
+
+void RunEmulate(const EmulateOptions& o) {
+  ScopedTimer timer("emulate");
+  const bool optical = o.model == "optical";
+  if (optical && o.modules_folder.empty()) throw UsageError("emulate --model optical needs --modules DIR");
+  if (!optical && o.scene.empty()) throw UsageError("emulate --model blur needs --scene S");
+  if (o.sweep_eyes > 0 && !o.eye.empty()) throw UsageError("give --eye or --sweep, not both");
+  const bool to_video = o.sweep_eyes > 0 && o.out.ends_with(".mp4");
+  if (o.sweep_eyes == 0) RequireExtension("--out", o.out, ".png");
+  if (o.sweep_eyes > 0 && !to_video) RequireReplaceableOutputFolder(o.out);
+  const Display d = LoadDisplay(o.display);
+  EmulatorOptions options;
+  options.width = o.width > 0 ? o.width : (o.height > 0 ? d.equivalent_width() : 0);
+  options.height = o.height > 0 ? o.height : (o.width > 0 ? d.equivalent_height() : 0);
+  options.kernel = o.kernel == "triangle" ? DiffusionKernel::kTriangle : DiffusionKernel::kGaussian;
+  options.kernel_width = o.kernel_width;
+  const Emulator emulator(d, options);
+  const std::vector<Eigen::Vector3d> eyes =
+      o.sweep_eyes > 0 ? ObserverLineEyes(d, o.sweep_eyes)
+                       : std::vector<Eigen::Vector3d>{o.eye.empty() ? d.observer() : ParseVector3("--eye", o.eye)};
+  ModuleImages images;
+  if (optical) images = LoadModuleImages(o.modules_folder, d);
+  std::optional<Scene> scene;
+  std::optional<RayTracer> tracer;
+  if (!optical) {
+    scene = LoadScene(o.scene);
+    tracer.emplace(*scene, DisplayFromWorld(*scene, d));
+  }
+  auto render = [&](const Eigen::Vector3d& eye) {
+    if (optical) return emulator.Render(images, eye).image;
+    const RenderedImage view = RenderView(*tracer, d, eye, emulator.width(), emulator.height());
+    BlurModelOptions blur;
+    blur.horizontal_only = o.blur_axes == "horizontal";
+    return ApplyDepthBlur(view.colour, view.depth, d, blur);
   };
-  auto a = std::make_shared<Args>();
+  if (o.sweep_eyes == 0) {
+    WritePng(o.out, render(eyes[0]));
+    spdlog::info("wrote {} ({}×{}, eye {:.0f},{:.0f},{:.0f} mm)", o.out, emulator.width(), emulator.height(),
+                 eyes[0].x(), eyes[0].y(), eyes[0].z());
+    return;
+  }
+  ProgressReporter progress("emulate", static_cast<int64_t>(eyes.size()));
+  std::vector<cv::Mat> frames;
+  std::optional<StagingFolder> folder;
+  if (!to_video) folder.emplace(o.out);
+  for (size_t i = 0; i < eyes.size(); ++i) {
+    cv::Mat frame = render(eyes[i]);
+    if (to_video) {
+      frames.push_back(std::move(frame));
+    } else {
+      WritePng(folder->path() / fmt::format("eye_{:03d}.png", i), frame);
+    }
+    progress.Advance();
+  }
+  progress.Done();
+  if (to_video) {
+    WriteMp4(o.out, frames, 25.0);
+  } else {
+    folder->Commit();
+  }
+  spdlog::info("wrote {} ({} eyes from x = {:.0f} to {:.0f} mm)", o.out, eyes.size(), eyes.front().x(), eyes.back().x());
+}
+
+struct CompareOptions {
+  std::string reference, compared;
+  std::string mask;  // non-zero = evaluated
+  bool json = false;
+};
+
+void RunCompare(const CompareOptions& o) {
+  const cv::Mat a = ReadImage(o.reference, cv::IMREAD_COLOR), b = ReadImage(o.compared, cv::IMREAD_COLOR);
+  if (a.size() != b.size()) {
+    ThrowInputError("{} is {}×{} but {} is {}×{}; expected the same size", o.reference, a.cols, a.rows, o.compared,
+                    b.cols, b.rows);
+  }
+  const cv::Mat mask = o.mask.empty() ? cv::Mat() : ReadImage(o.mask, cv::IMREAD_GRAYSCALE);
+  if (!mask.empty() && mask.size() != a.size()) {
+    ThrowInputError("{}: mask is {}×{}, expected {}×{}", o.mask, mask.cols, mask.rows, a.cols, a.rows);
+  }
+  const ImageMetrics m = CompareImages(a, b, mask);
+  if (o.json) {
+    std::printf("%s\n", nlohmann::json({{"psnr", m.psnr_db}, {"ssim", m.ssim}, {"rmse", m.rmse}}).dump(2).c_str());
+  } else {
+    std::printf("PSNR %.2f dB  SSIM %.4f  RMSE %.3f\n", m.psnr_db, m.ssim, m.rmse);
+  }
+}
+
+}  // namespace
+
+void AddEmulateCommands(CLI::App& app) {
+  auto o = std::make_shared<EmulateOptions>();
   CLI::App* emulate = app.add_subcommand("emulate", "Show what an eye in front of the display sees");
-  emulate->add_option("--display", a->display, "Display preset or JSON file")->required();
-  emulate->add_option("--modules", a->modules, "Folder of module images (optical model)");
-  emulate->add_option("--eye", a->eye, "Eye position x,y,z in display mm (default: the central observer)");
-  emulate->add_option("--out", a->out, "Output PNG; with --sweep an .mp4 file or a folder")->required();
-  emulate->add_option("--sweep", a->sweep, "Render N eyes along the observer line (a parallax animation)")
+  emulate->add_option("--display", o->display, "Display preset or JSON file")->required();
+  emulate->add_option("--modules", o->modules_folder, "Folder of module images (optical model)");
+  emulate->add_option("--eye", o->eye, "Eye position x,y,z in display mm (default: the central observer)");
+  emulate->add_option("--out", o->out, "Output PNG; with --sweep an .mp4 file or a folder")->required();
+  emulate->add_option("--sweep", o->sweep_eyes, "Render N eyes along the observer line (a parallax animation)")
       ->check(CLI::Range(2, 1000));
-  emulate->add_option("--model", a->model, "optical: blend the module images through the screen's diffusion; "
+  emulate->add_option("--model", o->model, "optical: blend the module images through the screen's diffusion; "
                                            "blur: the thesis' s(z) blur of a pinhole view (needs --scene)")
       ->check(CLI::IsMember({"optical", "blur"}))
       ->capture_default_str();
-  emulate->add_option("--scene", a->scene, "Scene for --model blur");
-  emulate->add_option("--blur-axes", a->blur_axes, "Blur model: both axes (the thesis) or horizontal only (HPO)")
+  emulate->add_option("--scene", o->scene, "Scene for --model blur");
+  emulate->add_option("--blur-axes", o->blur_axes, "Blur model: both axes (the thesis) or horizontal only (HPO)")
       ->check(CLI::IsMember({"both", "horizontal"}))
       ->capture_default_str();
-  emulate->add_option("--kernel", a->kernel, "Diffusion kernel")->check(CLI::IsMember({"gaussian", "triangle"}))
+  emulate->add_option("--kernel", o->kernel, "Diffusion kernel")->check(CLI::IsMember({"gaussian", "triangle"}))
       ->capture_default_str();
-  emulate->add_option("--kernel-width", a->kernel_width,
+  emulate->add_option("--kernel-width", o->kernel_width,
                       "Kernel width in angular resolutions (Gaussian FWHM or triangle half-width; default: the "
                       "display's diffusion, 1)");
-  emulate->add_option("--width", a->width, "Output width (default: the 2D-equivalent width)")->check(CLI::Range(1, 16384));
-  emulate->add_option("--height", a->height, "Output height (default: the 2D-equivalent height)")->check(CLI::Range(1, 16384));
-  emulate->callback([a] {
-    ScopedTimer timer("emulate");
-    const bool optical = a->model == "optical";
-    if (optical && a->modules.empty()) throw UsageError("emulate --model optical needs --modules DIR");
-    if (!optical && a->scene.empty()) throw UsageError("emulate --model blur needs --scene S");
-    if (a->sweep > 0 && !a->eye.empty()) throw UsageError("give --eye or --sweep, not both");
-    const bool to_video = a->sweep > 0 && a->out.ends_with(".mp4");
-    if (a->sweep == 0) RequireExtension("--out", a->out, ".png");
-    if (a->sweep > 0 && !to_video) RequireReplaceableOutputFolder(a->out);
-    const Display d = LoadDisplay(a->display);
-    EmulatorOptions options;
-    options.width = a->width > 0 ? a->width : (a->height > 0 ? d.equivalent_width() : 0);
-    options.height = a->height > 0 ? a->height : (a->width > 0 ? d.equivalent_height() : 0);
-    options.kernel = a->kernel == "triangle" ? DiffusionKernel::kTriangle : DiffusionKernel::kGaussian;
-    options.kernel_width = a->kernel_width;
-    const Emulator emulator(d, options);
-    const std::vector<Eigen::Vector3d> eyes =
-        a->sweep > 0 ? ObserverLineEyes(d, a->sweep)
-                     : std::vector<Eigen::Vector3d>{a->eye.empty() ? d.observer() : ParseVector3("--eye", a->eye)};
-    ModuleImages images;
-    if (optical) images = LoadModuleImages(a->modules, d);
-    std::optional<Scene> scene;
-    std::optional<RayTracer> tracer;
-    if (!optical) {
-      scene = LoadScene(a->scene);
-      tracer.emplace(*scene, DisplayFromWorld(*scene, d));
-    }
-    auto render = [&](const Eigen::Vector3d& eye) {
-      if (optical) return emulator.Render(images, eye).image;
-      const RenderedImage view = RenderView(*tracer, d, eye, emulator.width(), emulator.height());
-      BlurModelOptions blur;
-      blur.horizontal_only = a->blur_axes == "horizontal";
-      return ApplyDepthBlur(view.colour, view.depth, d, blur);
-    };
-    if (a->sweep == 0) {
-      WritePng(a->out, render(eyes[0]));
-      spdlog::info("wrote {} ({}×{}, eye {:.0f},{:.0f},{:.0f} mm)", a->out, emulator.width(), emulator.height(),
-                   eyes[0].x(), eyes[0].y(), eyes[0].z());
-      return;
-    }
-    ProgressReporter progress("emulate", static_cast<int64_t>(eyes.size()));
-    std::vector<cv::Mat> frames;
-    std::optional<StagingFolder> folder;
-    if (!to_video) folder.emplace(a->out);
-    for (size_t i = 0; i < eyes.size(); ++i) {
-      cv::Mat frame = render(eyes[i]);
-      if (to_video) {
-        frames.push_back(std::move(frame));
-      } else {
-        WritePng(folder->path() / fmt::format("eye_{:03d}.png", i), frame);
-      }
-      progress.Advance();
-    }
-    progress.Done();
-    if (to_video) {
-      WriteMp4(a->out, frames, 25.0);
-    } else {
-      folder->Commit();
-    }
-    spdlog::info("wrote {} ({} eyes from x = {:.0f} to {:.0f} mm)", a->out, eyes.size(), eyes.front().x(), eyes.back().x());
-  });
+  emulate->add_option("--width", o->width, "Output width (default: the 2D-equivalent width)")->check(CLI::Range(1, 16384));
+  emulate->add_option("--height", o->height, "Output height (default: the 2D-equivalent height)")->check(CLI::Range(1, 16384));
+  emulate->callback([o] { RunEmulate(*o); });
 
-  struct CompareArgs {
-    std::string a, b, mask;
-    bool json = false;
-  };
-  auto c = std::make_shared<CompareArgs>();
+  auto c = std::make_shared<CompareOptions>();
   CLI::App* compare = app.add_subcommand("compare", "PSNR, SSIM and RMSE between two images");
-  compare->add_option("a", c->a, "Reference image")->required();
-  compare->add_option("b", c->b, "Compared image")->required();
+  compare->add_option("a", c->reference, "Reference image")->required();
+  compare->add_option("b", c->compared, "Compared image")->required();
   compare->add_option("--mask", c->mask, "Mask image (non-zero = evaluated)");
   compare->add_flag("--json", c->json, "Print one JSON object");
-  compare->callback([c] {
-    const cv::Mat a = ReadImage(c->a, cv::IMREAD_COLOR), b = ReadImage(c->b, cv::IMREAD_COLOR);
-    if (a.size() != b.size()) {
-      ThrowInputError("{} is {}×{} but {} is {}×{}; expected the same size", c->a, a.cols, a.rows, c->b, b.cols, b.rows);
-    }
-    const cv::Mat mask = c->mask.empty() ? cv::Mat() : ReadImage(c->mask, cv::IMREAD_GRAYSCALE);
-    if (!mask.empty() && mask.size() != a.size()) {
-      ThrowInputError("{}: mask is {}×{}, expected {}×{}", c->mask, mask.cols, mask.rows, a.cols, a.rows);
-    }
-    const ImageMetrics m = CompareImages(a, b, mask);
-    if (c->json) {
-      std::printf("%s\n", nlohmann::json({{"psnr", m.psnr_db}, {"ssim", m.ssim}, {"rmse", m.rmse}}).dump(2).c_str());
-    } else {
-      std::printf("PSNR %.2f dB  SSIM %.4f  RMSE %.3f\n", m.psnr_db, m.ssim, m.rmse);
-    }
-  });
+  compare->callback([c] { RunCompare(*c); });
 }
 
 }  // namespace lfd::cli

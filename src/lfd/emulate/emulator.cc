@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "lfd/display/display_geometry.h"
+#include "lfd/util/bilinear.h"
 #include "lfd/util/error.h"
 #include "lfd/util/log.h"
 #include "lfd/util/parallel.h"
@@ -24,20 +25,15 @@ struct Contribution {
   Eigen::Vector3d h0, h1;
 };
 
-// Bilinear sample at framebuffer position (x, y) (pixel centres at +0.5), edges clamped.
-inline void SampleBilinear(const cv::Mat& image, double x, double y, double weight, double* acc) {
-  const double fx = x - 0.5, fy = y - 0.5;
-  const int x0 = static_cast<int>(std::floor(fx)), y0 = static_cast<int>(std::floor(fy));
-  const double ax = fx - x0, ay = fy - y0;
-  const int xa = std::clamp(x0, 0, image.cols - 1), xb = std::clamp(x0 + 1, 0, image.cols - 1);
-  const int ya = std::clamp(y0, 0, image.rows - 1), yb = std::clamp(y0 + 1, 0, image.rows - 1);
-  const uint8_t* r0 = image.ptr<uint8_t>(ya);
-  const uint8_t* r1 = image.ptr<uint8_t>(yb);
-  const double w00 = (1 - ax) * (1 - ay) * weight, w01 = ax * (1 - ay) * weight;
-  const double w10 = (1 - ax) * ay * weight, w11 = ax * ay * weight;
-  for (int c = 0; c < 3; ++c) {
-    acc[c] += w00 * r0[3 * xa + c] + w01 * r0[3 * xb + c] + w10 * r1[3 * xa + c] + w11 * r1[3 * xb + c];
-  }
+// Bilinear sample at framebuffer position (x, y) (pixel centres at +0.5), edges clamped: the
+// converter's sampler (util/bilinear.h), at the nearest 1/16 px. (x, y) lies in the module's
+// viewport, so the fixed-point position fits easily.
+inline void SampleModule(const cv::Mat& image, double x, double y, double weight, double* acc) {
+  uint32_t c[3];
+  SampleBilinear(image.data, image.step[0], image.cols, image.rows, static_cast<int>(std::lround(x * kSubpixel)),
+                 static_cast<int>(std::lround(y * kSubpixel)), c);
+  const double w = weight / 256.0;
+  for (int k = 0; k < 3; ++k) acc[k] += w * c[k];
 }
 
 }  // namespace
@@ -142,7 +138,7 @@ EmulatedView Emulator::Render(const ModuleImages& images, const Eigen::Vector3d&
           Eigen::Vector2d pixel(h.x() / h.z(), h.y() / h.z());
           if (c.module->has_warp()) pixel = c.module->warp().Apply(pixel, c.module->width(), c.module->height());
           if (!c.module->InViewport(pixel)) continue;
-          SampleBilinear(*c.image, pixel.x(), pixel.y(), c.weight, acc);
+          SampleModule(*c.image, pixel.x(), pixel.y(), c.weight, acc);
           total += c.weight;
         }
         if (total <= 0.0) continue;

@@ -7,6 +7,7 @@
 #include <tmmintrin.h>
 #endif
 
+#include "lfd/util/bilinear.h"
 #include "lfd/util/error.h"
 #include "lfd/util/parallel.h"
 
@@ -20,15 +21,11 @@ struct ImageView {
   int cols, rows;
 };
 
-// A sample position in 1/16 px as its footprint's top-left texel and the fractions.
-struct Footprint {
-  int x0, y0, fx, fy;
-};
-inline Footprint Locate(uint16_t u, uint16_t v) {
-  const int xs = static_cast<int>(u) - ConversionEntry::kSubpixel / 2;  // pixel centres at +½
-  const int ys = static_cast<int>(v) - ConversionEntry::kSubpixel / 2;
-  return {xs >> 4, ys >> 4, xs & 15, ys & 15};
-}
+// The footprint rule and sampler are util/bilinear.h's, shared with the usage masks and the
+// emulator; entries hold positions in the same 1/16 px.
+static_assert(ConversionEntry::kSubpixel == kSubpixel, "conversion entries use the shared sample positions");
+using Footprint = BilinearFootprint;
+inline Footprint Locate(uint16_t u, uint16_t v) { return LocateBilinear(u, v); }
 
 // Whether the SIMD paths may sample there: x0 ∈ [0, cols − 3] and y0 ∈ [0, rows − 2] keep the
 // 8 bytes they read from texel x0 (2 past texel x0 + 1) inside both rows. One unsigned compare
@@ -43,14 +40,7 @@ inline uint32_t BlendWeight(const ConversionEntry& e) { return (static_cast<uint
 
 // Bilinear sample in 1/16 px fixed point; returns colour × 256.
 inline void Bilinear(const ImageView& image, uint16_t u, uint16_t v, uint32_t* c) {
-  const auto [x0, y0, fx, fy] = Locate(u, v);
-  const int x1 = std::min(x0 + 1, image.cols - 1), y1 = std::min(y0 + 1, image.rows - 1);
-  const uint8_t* r0 = image.data + image.step * static_cast<size_t>(y0);
-  const uint8_t* r1 = image.data + image.step * static_cast<size_t>(y1);
-  const uint32_t w00 = (16 - fx) * (16 - fy), w01 = fx * (16 - fy), w10 = (16 - fx) * fy, w11 = fx * fy;
-  for (int k = 0; k < 3; ++k) {
-    c[k] = w00 * r0[3 * x0 + k] + w01 * r0[3 * x1 + k] + w10 * r1[3 * x0 + k] + w11 * r1[3 * x1 + k];
-  }
+  SampleBilinear(image.data, image.step, image.cols, image.rows, u, v, c);
 }
 
 // What every conversion entry point checks before it reads a pixel: one 8-bit BGR image per

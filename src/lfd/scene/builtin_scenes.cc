@@ -162,9 +162,58 @@ Scene ScreenScene() {
   return s;
 }
 
+
+// The fair input for the thesis' telepresence figures (3.7): a person-sized figure of
+// primitives standing 1.75 m from the rig before a static textured room; only the figure moves,
+// and only a little (a nodding head, a swaying torso, one gesturing forearm) — as a person
+// talking on a video call. World: metres, the rig's viewpoint at the origin 1.5 m above the
+// floor, looking along −z.
+Scene TelepresenceScene() {
+  Scene s;
+  s.name = "telepresence";
+  s.viewpoint = V3(0, 1.5, 0);
+  s.roi.centre = V3(0, 1.15, -2.4);
+  s.roi.extents = V3(2.6, 2.3, 2.4);
+  s.behind_screen_fraction = 0.0;
+  const int wall = AddTexture(s, MakeNoiseTexture("wallpaper", 256, C3(0.55f, 0.5f, 0.42f), C3(0.8f, 0.76f, 0.66f), 51, 8, 3));
+  const int floor = AddTexture(s, MakeCheckerTexture("floorboards", 256, 8, C3(0.45f, 0.3f, 0.18f), C3(0.6f, 0.42f, 0.25f), 52));
+  const int books = AddTexture(s, MakeCheckerTexture("books", 256, 6, C3(0.7f, 0.2f, 0.15f), C3(0.2f, 0.3f, 0.6f), 53));
+  const int picture = AddTexture(s, MakeNoiseTexture("picture", 256, C3(0.1f, 0.3f, 0.5f), C3(0.9f, 0.8f, 0.3f), 54, 10, 4));
+  const int skin = AddTexture(s, MakeNoiseTexture("skin", 128, C3(0.78f, 0.56f, 0.45f), C3(0.88f, 0.68f, 0.56f), 55, 4, 2));
+  const int shirt = AddTexture(s, MakeNoiseTexture("shirt", 128, C3(0.2f, 0.35f, 0.6f), C3(0.35f, 0.5f, 0.75f), 56, 6, 3));
+  const int cloth = AddTexture(s, MakeNoiseTexture("trousers", 128, C3(0.12f, 0.12f, 0.16f), C3(0.3f, 0.3f, 0.35f), 57, 6, 3));
+  const int hair = AddTexture(s, MakeNoiseTexture("hair", 128, C3(0.15f, 0.09f, 0.05f), C3(0.32f, 0.2f, 0.1f), 58, 12, 3));
+  // The room: floor, back wall, side walls, a bookshelf and a picture (static: object 0).
+  Add(s, MakeQuad("floor", V3(0, 0, -2.2), V3(2.2, 0, 0), V3(0, 0, -1.6), 6, 4), floor, 0);
+  Add(s, MakeQuad("back wall", V3(0, 1.6, -3.8), V3(2.2, 0, 0), V3(0, 1.6, 0), 4, 3), wall, 0);
+  Add(s, MakeQuad("left wall", V3(-2.2, 1.6, -2.2), V3(0, 0, -1.6), V3(0, 1.6, 0), 3, 3), wall, 0);
+  Add(s, MakeQuad("right wall", V3(2.2, 1.6, -2.2), V3(0, 0, 1.6), V3(0, 1.6, 0), 3, 3), wall, 0);
+  Add(s, MakeQuad("ceiling", V3(0, 3.2, -2.2), V3(2.2, 0, 0), V3(0, 0, 1.6), 1, 1), wall, 0, {}, C3(0.9f, 0.9f, 0.9f));
+  Add(s, MakeBox("bookshelf", V3(-1.3, 0.9, -3.6), V3(1.0, 1.8, 0.35), 2), books, 0);
+  Add(s, MakeQuad("picture", V3(1.1, 1.6, -3.79), V3(0.45, 0, 0), V3(0, 0.32, 0)), picture, 0);
+  // The figure, 1.75 m tall, 1.75 m from the rig. Objects 1…: head, torso, arms, legs.
+  const double z = -1.75;
+  const Motion nod = Sway(0.004, 0.012, 18, 0.0);       // talking: the head bobs
+  const Motion breathe = Sway(0.006, 0.004, 60, 1.0);  // the body sways a little
+  const Motion gesture = Sway(0.05, 0.06, 32, 0.4);    // the right forearm and hand gesture
+  Add(s, MakeSphere("head", V3(0, 1.63, z), 0.11, 48, 24, 1), skin, 1, nod);
+  Add(s, MakeSphere("hair", V3(0, 1.67, z - 0.02), 0.105, 48, 24, 2), hair, 1, nod);
+  Add(s, MakeCylinder("neck", V3(0, 1.45, z), 0.05, 0.09, 24, 1), skin, 2, breathe);
+  Add(s, MakeBox("torso", V3(0, 1.17, z), V3(0.40, 0.56, 0.22), 2), shirt, 2, breathe);
+  Add(s, MakeCylinder("left upper arm", V3(-0.25, 1.0, z), 0.05, 0.42, 24, 1), shirt, 3, breathe);
+  Add(s, MakeCylinder("left forearm", V3(-0.25, 0.74, z), 0.04, 0.27, 24, 1), skin, 3, breathe);
+  Add(s, MakeCylinder("right upper arm", V3(0.25, 1.06, z), 0.05, 0.36, 24, 1), shirt, 4, breathe);
+  Add(s, MakeBox("right forearm", V3(0.27, 1.05, z + 0.14), V3(0.07, 0.07, 0.28), 1), skin, 4, gesture);
+  Add(s, MakeSphere("right hand", V3(0.27, 1.07, z + 0.31), 0.05, 24, 12, 1), skin, 4, gesture);
+  Add(s, MakeBox("hips", V3(0, 0.85, z), V3(0.36, 0.18, 0.2), 1), cloth, 5);
+  Add(s, MakeCylinder("left leg", V3(-0.1, 0, z), 0.075, 0.8, 24, 1), cloth, 5);
+  Add(s, MakeCylinder("right leg", V3(0.1, 0, z), 0.075, 0.8, 24, 1), cloth, 5);
+  return s;
+}
+
 }  // namespace
 
-std::vector<std::string> BuiltinSceneNames() { return {"default", "layers", "screen", "towers"}; }
+std::vector<std::string> BuiltinSceneNames() { return {"default", "layers", "screen", "telepresence", "towers"}; }
 
 bool IsBuiltinScene(const std::string& name) {
   for (const auto& n : BuiltinSceneNames()) {
@@ -178,8 +227,9 @@ Scene MakeBuiltinScene(const std::string& name) {
   if (name == "towers") return TowersScene();
   if (name == "layers") return LayersScene();
   if (name == "screen") return ScreenScene();
+  if (name == "telepresence") return TelepresenceScene();
   ThrowInputError("unknown scene \"{}\" (expected a scene JSON file, a .gltf/.glb/.obj model, or "
-                  "one of: default, layers, screen, towers)",
+                  "one of: default, layers, screen, telepresence, towers)",
                   name);
 }
 

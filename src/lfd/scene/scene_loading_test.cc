@@ -141,7 +141,7 @@ TEST_F(SharedModels, BadInputGivesClearErrors) {
     EXPECT_THAT(e, HasSubstr(field)) << text;
     EXPECT_THAT(e, HasSubstr("bad.json")) << text;
   }
-  EXPECT_THAT(error_of("no_such_scene"), HasSubstr("default, layers, screen, towers"));
+  EXPECT_THAT(error_of("no_such_scene"), HasSubstr("default, layers, screen, telepresence, towers"));
 }
 
 // Indices inside glTF files that tinygltf does not check are checked by the loader.

@@ -5,6 +5,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "lfd/util/bilinear.h"
 #include "lfd/util/error.h"
 #include "lfd/util/parallel.h"
 
@@ -69,11 +70,10 @@ UsageMasks ComputeUsageMasks(const EntryComputer& computer, const Display& displ
           if (e.empty()) continue;
           for (int k = 0; k < 2; ++k) {
             cv::Mat& m = masks.masks[e.camera[k]];
-            // The bilinear footprint (see plain_converter.cc): texels x0, x0+1 and y0, y0+1.
-            const int xs = e.u[k] - ConversionEntry::kSubpixel / 2, ys = e.v[k] - ConversionEntry::kSubpixel / 2;
-            const int x0 = xs >> 4, y0 = ys >> 4;
-            const int x1 = std::min(x0 + 1, m.cols - 1), y1 = std::min(y0 + 1, m.rows - 1);
-            m.at<uint8_t>(y0, x0) = m.at<uint8_t>(y0, x1) = m.at<uint8_t>(y1, x0) = m.at<uint8_t>(y1, x1) = 255;
+            // The texels the converter's bilinear sample reads (util/bilinear.h).
+            const BilinearTexels t = TexelsOf(LocateBilinear(e.u[k], e.v[k]), m.cols, m.rows);
+            m.at<uint8_t>(t.y0, t.x0) = m.at<uint8_t>(t.y0, t.x1) = m.at<uint8_t>(t.y1, t.x0) =
+                m.at<uint8_t>(t.y1, t.x1) = 255;
           }
         }
       }
