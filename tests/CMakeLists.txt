@@ -8,3 +8,6 @@ endforeach()
 
 # The fuzz targets' seeds and every input fuzzing found, replayed through the loaders.
 lfd_add_test(fuzz fuzz_regression_test SOURCES fuzz_regression_test.cc DEPS lfd_fuzz_inputs)
+
+# docs/architecture.md's layer order holds.
+lfd_add_test(architecture layering_test SOURCES layering_test.cc DEPS lfd_util)
