@@ -10,10 +10,21 @@ DEMO_OUT ?= out/demo
 # and UBSan, libFuzzer coverage instrumentation.
 ASAN_DIR ?= build-asan
 FUZZ_SECONDS ?= 60
+FUZZ_CI_SECONDS ?= 15
 ASAN_CMAKE = cmake -S . -B $(ASAN_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	-DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g" -DCMAKE_CXX_COMPILER=clang++-14 -DLFD_SANITIZE=address,undefined -DLFD_FUZZ=ON -DLFD_BUILD_BENCHMARKS=OFF
 
-.PHONY: all deps configure build test demo bench clean test-asan fuzz
+# The sanitizer half CI runs (docs/reliability.md): the parsers' and converters' suites, the
+# fuzz regression replay and every fuzz target briefly; the emulator's and CLI's slow suites
+# run under the sanitizers only in `make test-asan`.
+ASAN_FAST_TARGETS = fuzz_targets fuzz_regression_test layering_test util_test geometry_test display_test \
+	capture_test scene_test lightfield_test transmit_test
+ASAN_FAST_TESTS = ^(util|geometry|display|capture|scene|lightfield|transmit|fuzz|architecture)/
+ASAN_SLOW_TESTS = PlainConversion.ScreenPlane|PlainConversion.TableAndOnTheFly|UsageMasks.NodesUseFewer
+ASAN_ENV = ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	LSAN_OPTIONS=suppressions=$(CURDIR)/scripts/lsan.supp
+
+.PHONY: all deps configure build test demo bench clean test-asan test-asan-fast fuzz
 
 all: build
 
@@ -38,9 +49,14 @@ bench: build
 test-asan: deps
 	$(ASAN_CMAKE)
 	cmake --build $(ASAN_DIR) -j$(JOBS)
-	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-	  LSAN_OPTIONS=suppressions=$(CURDIR)/scripts/lsan.supp \
-	  ctest --test-dir $(ASAN_DIR) --output-on-failure -j$(JOBS) --timeout 900
+	$(ASAN_ENV) ctest --test-dir $(ASAN_DIR) --output-on-failure -j$(JOBS) --timeout 3600
+
+test-asan-fast: deps
+	$(ASAN_CMAKE)
+	cmake --build $(ASAN_DIR) -j$(JOBS) --target $(ASAN_FAST_TARGETS)
+	$(ASAN_ENV) ctest --test-dir $(ASAN_DIR) --output-on-failure -j$(JOBS) --timeout 900 \
+	  -R '$(ASAN_FAST_TESTS)' -E '$(ASAN_SLOW_TESTS)'
+	FUZZ_SEED=1 bash scripts/fuzz.sh $(ASAN_DIR)/fuzz $(FUZZ_CI_SECONDS)
 
 fuzz: deps
 	$(ASAN_CMAKE)

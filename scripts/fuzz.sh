@@ -10,6 +10,7 @@
 # FUZZ_BIN_DIR/corpus/<target>/ (kept between runs). A crash, leak, timeout or out-of-memory
 # input is written to FUZZ_BIN_DIR/artifacts/<target>/; the script exits 1 when any target
 # found one. Fix it, then keep the input in tests/corpus/<target>/ as a regression case.
+# FUZZ_SEED=N fixes libFuzzer's random seed (CI does, so a run is repeatable).
 set -uo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 bin=${1:?usage: scripts/fuzz.sh FUZZ_BIN_DIR [SECONDS] [TARGET...]}
@@ -49,7 +50,7 @@ for t in "${targets[@]}"; do
   # file can demand without limit is a finding too.
   ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     LSAN_OPTIONS=suppressions="$root/scripts/lsan.supp" \
-    "$exe" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
+    "$exe" ${FUZZ_SEED:+-seed="$FUZZ_SEED"} -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
     -artifact_prefix="$artifacts/" "$work" "${seeds[@]}" >"$log" 2>&1
   rc=$?
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -1)

@@ -15,7 +15,22 @@
 namespace lfd {
 namespace {
 
+// Calibration matrices are small (3×3, 3×1, up to 8 coefficients).
+constexpr int kMaxMatrixValues = 64;
+
 cv::Mat ReadMat(const cv::FileNode& node, const std::string& what, int rows, int cols) {
+  // OpenCV allocates rows × cols as the file declares them before it reads the data (a file
+  // declaring 10^9 rows made it ask for 48 GB): check the declaration first.
+  if (!node.isMap()) ThrowInputError("{}: expected an opencv-matrix (rows, cols, dt, data)", what);
+  const cv::FileNode declared_rows = node["rows"], declared_cols = node["cols"], data = node["data"];
+  if (!declared_rows.isInt() || !declared_cols.isInt() || !data.isSeq()) {
+    ThrowInputError("{}: expected an opencv-matrix with integer rows and cols and a data sequence", what);
+  }
+  const int64_t r = static_cast<int>(declared_rows), c = static_cast<int>(declared_cols);
+  if (r < 1 || c < 1 || r * c > kMaxMatrixValues || data.size() > static_cast<size_t>(4 * kMaxMatrixValues)) {
+    ThrowInputError("{}: a {}×{} matrix of {} values; expected a calibration matrix of at most {} values", what, r, c,
+                    data.size(), kMaxMatrixValues);
+  }
   cv::Mat m;
   try {
     node >> m;
