@@ -18,8 +18,13 @@ function(lfd_add_test subsystem name)
   target_compile_definitions(${name} PRIVATE
     LFD_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     LFD_SHARED_DATA_DIR="${LFD_SHARED_DATA_DIR}")
-  gtest_discover_tests(${name} TEST_PREFIX "${subsystem}/" DISCOVERY_TIMEOUT 60
-    PROPERTIES TIMEOUT 300)
+  # Sanitized builds run 5–50 times slower (the emulator's tests most): a longer limit there.
+  set(timeout 300)
+  if(LFD_SANITIZE)
+    set(timeout 3600)
+  endif()
+  gtest_discover_tests(${name} TEST_PREFIX "${subsystem}/" DISCOVERY_TIMEOUT 120
+    PROPERTIES TIMEOUT ${timeout})
 endfunction()
 
 # lfd_embed_presets(HEADER VARIABLE FILES...): writes HEADER declaring

@@ -142,7 +142,7 @@ TEST_F(Cli, HelpOnEveryCommand) {
                                  "scene --help", "scene info --help", "scene render-rig --help",
                                  "scene render-display --help", "scene render-view --help", "emulate --help",
                                  "compare --help", "convert --help", "reduce --help", "reduce analyze --help",
-                                 "reduce fov-study --help", "reduce encode --help", "reduce pack --help", "reduce unpack --help",
+                                 "reduce fov-study --help", "reduce encode --help", "reduce pack --help", "reduce unpack --help", "reduce rd-study --help",
                                  "demo --help"}) {
     const Result r = Run(args);
     EXPECT_EQ(r.code, 0) << args;
@@ -416,6 +416,18 @@ TEST_F(Cli, ReduceEncodeReportsTheFigures) {
   const Result bad = Run("reduce encode --display " + display + " --capture " + (dir_ / "cap").string() + " --frames 2:9");
   EXPECT_EQ(bad.code, 1);
   EXPECT_THAT(bad.err, HasSubstr("2:9"));
+
+  // The rate–distortion study: three methods, a point per CRF, a plot.
+  const std::string plot = (dir_ / "rd.png").string();
+  const Result rd = Run("reduce rd-study --display " + display + " --capture " + (dir_ / "cap").string() +
+                        " --rig-matched --crf 24,36 --quality-frames 1 --preset ultrafast --picture " + plot + " --json");
+  ASSERT_EQ(rd.code, 0) << rd.err;
+  const auto study = nlohmann::json::parse(rd.out);
+  ASSERT_EQ(study["curves"].size(), 3u);
+  for (const auto& c : study["curves"]) EXPECT_EQ(c["points"].size(), 2u) << c["method"];
+  EXPECT_TRUE(study.contains("bd_rate_percent_vs_tiled"));
+  EXPECT_TRUE(std::filesystem::exists(plot));
+  EXPECT_EQ(Run("reduce rd-study --display " + display + " --capture " + (dir_ / "cap").string() + " --crf 99").code, 2);
 }
 
 }  // namespace
