@@ -411,7 +411,7 @@ TEST_F(Cli, ReduceEncodeReportsTheFigures) {
   // A toy 64×48-camera rig: thin masked strips suffer from 4:2:0 chroma; quality is tested in
   // transmit/VideoCoding and measured on the telepresence setup (docs/data-reduction.md).
   EXPECT_GT(j["end_to_end_psnr_db"].get<double>(), 15.0);
-  EXPECT_GT(j["psnr_whole_packed_frame_db"].get<double>(), j["psnr_used_pixels_db"].get<double>());
+  EXPECT_GT(j["psnr_used_pixels_db"].get<double>(), 10.0);
   EXPECT_LT(j["coded_bytes_per_frame"].get<double>(), j["raw_bytes_per_frame_full"].get<double>());
   const Result bad = Run("reduce encode --display " + display + " --capture " + (dir_ / "cap").string() + " --frames 2:9");
   EXPECT_EQ(bad.code, 1);

@@ -3,6 +3,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <opencv2/imgproc.hpp>
+
 #include "lfd/capture/rig_json.h"
 #include "lfd/display/display_json.h"
 #include "lfd/scene/builtin_scenes.h"
@@ -14,22 +16,54 @@
 namespace lfd {
 namespace {
 
-TEST(CodingQuality, PackedUsedPixelsAreWhereMaskPackingPutsPixels) {
+TEST(CodingQuality, PackedUsedPixelsAreWhereThePackedFrameHoldsReadPixels) {
   UsageMasks masks;
   masks.masks = {cv::Mat::zeros(10, 20, CV_8U), cv::Mat::zeros(10, 20, CV_8U)};
   masks.masks[1](cv::Rect(5, 2, 4, 6)).setTo(255);
   masks.masks[0].at<uint8_t>(3, 7) = 255;
+  masks.masks[0].at<uint8_t>(5, 9) = 255;
+  // Camera images whose read pixels are white and the rest black: packed, the used pixels are
+  // exactly the white ones that came from read pixels.
+  std::vector<cv::Mat> cameras;
+  for (const cv::Mat& m : masks.masks) {
+    cv::Mat bgr;
+    cv::cvtColor(m, bgr, cv::COLOR_GRAY2BGR);
+    cameras.push_back(bgr);
+  }
   for (PackMode mode : {PackMode::kMask, PackMode::kBoundingBox}) {
     const PackLayout layout = MakePackLayout(masks, mode);
-    const std::vector<cv::Mat> white(2, cv::Mat(10, 20, CV_8UC3, cv::Scalar(255, 255, 255)));
-    cv::Mat packed_mask_mode = PackFrame(MakePackLayout(masks, PackMode::kMask), masks, white);
     const cv::Mat used = PackedUsedPixels(layout, masks);
-    EXPECT_EQ(cv::countNonZero(used), 1 + 24);
-    if (mode == PackMode::kMask) {
-      cv::Mat grey;
-      cv::extractChannel(packed_mask_mode, grey, 0);
-      EXPECT_EQ(cv::norm(grey, used, cv::NORM_INF), 0.0);
-    }
+    EXPECT_EQ(cv::countNonZero(used), 2 + 24);
+    cv::Mat packed_grey;
+    cv::extractChannel(PackFrame(layout, masks, cameras), packed_grey, 0);
+    cv::Mat read_and_white;
+    cv::bitwise_and(packed_grey, used, read_and_white);
+    EXPECT_EQ(cv::countNonZero(read_and_white), 2 + 24);
+  }
+}
+
+TEST(FramePacking, MaskModeFillsUnreadPixelsFromTheNearestReadPixelOfTheirRow) {
+  UsageMasks masks;
+  masks.masks = {cv::Mat::zeros(4, 8, CV_8U)};
+  masks.masks[0].at<uint8_t>(1, 2) = 255;
+  masks.masks[0].at<uint8_t>(1, 6) = 255;
+  masks.masks[0].at<uint8_t>(2, 3) = 255;
+  cv::Mat camera(4, 8, CV_8UC3, cv::Scalar(0, 0, 0));
+  camera.at<cv::Vec3b>(1, 2) = cv::Vec3b(10, 10, 10);
+  camera.at<cv::Vec3b>(1, 6) = cv::Vec3b(60, 60, 60);
+  camera.at<cv::Vec3b>(2, 3) = cv::Vec3b(30, 30, 30);
+  const PackLayout layout = MakePackLayout(masks, PackMode::kMask);
+  const std::vector<cv::Mat> back = UnpackFrame(layout, PackFrame(layout, masks, {camera}));
+  // The box is columns 2…6, rows 1…2; row 1: 10 10 | 60 60 60 (the gap split at its middle).
+  const cv::Mat& b = back[0];
+  EXPECT_EQ(b.at<cv::Vec3b>(1, 3)[0], 10);
+  EXPECT_EQ(b.at<cv::Vec3b>(1, 4)[0], 60);
+  EXPECT_EQ(b.at<cv::Vec3b>(1, 5)[0], 60);
+  for (int x = 2; x <= 6; ++x) EXPECT_EQ(b.at<cv::Vec3b>(2, x)[0], 30) << x;
+  // Regions start on even packed rows and columns (4:2:0 chroma blocks never straddle two).
+  for (const PackLayout::Region& r : layout.regions) {
+    EXPECT_EQ(r.packed_x % 2, 0);
+    EXPECT_EQ(r.packed_y % 2, 0);
   }
 }
 

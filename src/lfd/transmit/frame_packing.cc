@@ -1,6 +1,7 @@
 #include "lfd/transmit/frame_packing.h"
 
 #include <algorithm>
+#include <cstdlib>
 
 #include "lfd/util/error.h"
 #include "lfd/util/path_names.h"
@@ -20,8 +21,12 @@ PackLayout MakePackLayout(const UsageMasks& masks, PackMode mode) {
     band_width = std::max(band_width, boxes[i].height);
     tallest = std::max(tallest, boxes[i].width);
   }
+  // Regions start on even rows and columns, so that no 2×2 block of the coder's 4:2:0 chroma
+  // straddles two regions (their colours would bleed into each other's edge pixels).
+  auto even = [](int n) { return n + (n & 1); };
+  band_width = even(band_width);
   const int columns = std::max(1, (total + kMaxPackedHeight - 1) / kMaxPackedHeight);
-  const int column_height = std::max(tallest, (total + columns - 1) / columns);
+  const int column_height = std::max(even(tallest), (total + columns - 1) / columns);
   int x = 0, y = 0;
   for (size_t i = 0; i < masks.masks.size(); ++i) {
     if (boxes[i].area() == 0) continue;
@@ -34,7 +39,7 @@ PackLayout MakePackLayout(const UsageMasks& masks, PackMode mode) {
     r.box = boxes[i];
     r.packed_x = x;
     r.packed_y = y;
-    y += r.box.width;
+    y += even(r.box.width);
     layout.height = std::max(layout.height, y);
     layout.width = std::max(layout.width, x + r.box.height);
     layout.regions.push_back(r);
@@ -44,6 +49,42 @@ PackLayout MakePackLayout(const UsageMasks& masks, PackMode mode) {
   layout.height += layout.height % 2;
   return layout;
 }
+
+namespace {
+
+// Mask mode sends only the used pixels, but what stands in the others decides what the coder
+// does at their edges: zeros make a hard edge at every strip border, whose ringing and 4:2:0
+// chroma (a 2×2 block averaging a used pixel with black) cost bits and quality exactly where
+// the display reads. Instead every unused pixel repeats the nearest used pixel of its row
+// (rows without any repeat the nearest row that has one): flat runs, cheap to code, no edges.
+void FillUnusedFromUsed(const cv::Mat& used, cv::Mat* crop) {
+  const int w = crop->cols, h = crop->rows;
+  std::vector<int> filled_rows;
+  for (int y = 0; y < h; ++y) {
+    const uint8_t* m = used.ptr<uint8_t>(y);
+    cv::Vec3b* row = crop->ptr<cv::Vec3b>(y);
+    int last = -1;  // the last used pixel to the left
+    for (int x = 0; x < w; ++x) {
+      if (m[x]) {
+        // The gap before it: its left half from the previous used pixel, the rest from this one.
+        const int from = last < 0 ? 0 : (last + x + 1) / 2;
+        for (int g = last + 1; g < x; ++g) row[g] = g < from ? row[last] : row[x];
+        last = x;
+      }
+    }
+    if (last < 0) continue;
+    for (int g = last + 1; g < w; ++g) row[g] = row[last];
+    filled_rows.push_back(y);
+  }
+  if (filled_rows.empty()) return;
+  size_t k = 0;
+  for (int y = 0; y < h; ++y) {
+    while (k + 1 < filled_rows.size() && std::abs(filled_rows[k + 1] - y) <= std::abs(filled_rows[k] - y)) ++k;
+    if (filled_rows[k] != y && !cv::countNonZero(used.row(y))) crop->row(filled_rows[k]).copyTo(crop->row(y));
+  }
+}
+
+}  // namespace
 
 cv::Mat PackFrame(const PackLayout& layout, const UsageMasks& masks, const std::vector<cv::Mat>& cameras) {
   LFD_REQUIRE(cameras.size() == layout.cameras.size(), "pack: {} camera images for a layout of {} cameras",
@@ -56,11 +97,7 @@ cv::Mat PackFrame(const PackLayout& layout, const UsageMasks& masks, const std::
   cv::Mat packed(layout.height, layout.width, CV_8UC3, cv::Scalar(0, 0, 0));
   for (const PackLayout::Region& r : layout.regions) {
     cv::Mat crop = cameras[static_cast<size_t>(r.camera)](r.box).clone();
-    if (layout.mode == PackMode::kMask) {
-      cv::Mat cleared(crop.size(), CV_8UC3, cv::Scalar(0, 0, 0));
-      crop.copyTo(cleared, masks.masks[static_cast<size_t>(r.camera)](r.box));
-      crop = cleared;
-    }
+    if (layout.mode == PackMode::kMask) FillUnusedFromUsed(masks.masks[static_cast<size_t>(r.camera)](r.box), &crop);
     cv::Mat transposed;
     cv::transpose(crop, transposed);
     transposed.copyTo(packed(cv::Rect(r.packed_x, r.packed_y, transposed.cols, transposed.rows)));

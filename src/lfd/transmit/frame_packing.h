@@ -1,7 +1,8 @@
 #pragma once
 // Raw 3D frames (thesis 3.6): only the camera pixels the display reads are sent. Each used
-// camera is cropped to its used region — its bounding box, or the box with unread pixels
-// zeroed (mask mode) — transposed (HPO regions are tall strips; transposed they are wide
+// camera is cropped to its used region — its bounding box, or (mask mode) the box with each
+// unread pixel replaced by the nearest read one of its row, so nothing but read pixels is
+// sent and the coder sees no edges — transposed (HPO regions are tall strips; transposed they are wide
 // bands) and stacked into one image — in side-by-side columns of at most kMaxPackedHeight
 // rows, as video coders limit frame sizes — with a layout descriptor to unpack it on the
 // receiving side.

@@ -150,9 +150,14 @@ CodingReport EncodeDecodeH264(const std::vector<cv::Mat>& frames, const H264Opti
   double encode_seconds = 0;
   auto drain_decoder = [&] {
     while (avcodec_receive_frame(dec.get(), decoded.get()) == 0) {
-      cv::Mat bgr(h, w, CV_8UC3);
-      uint8_t* dst[1] = {bgr.data};
-      const int dst_stride[1] = {static_cast<int>(bgr.step[0])};
+      // swscale's SIMD output writes whole vectors, past the end of a row of BGR24 (found when
+      // the packed width changed: the heap after the last row was overwritten — invisible to
+      // ASan and valgrind, as swscale is not instrumented and valgrind's CPU lacks its SIMD
+      // path): decode into a buffer with spare columns and rows, and keep the w × h view.
+      cv::Mat buffer(h + 2, w + 32, CV_8UC3);
+      cv::Mat bgr = buffer(cv::Rect(0, 0, w, h));
+      uint8_t* dst[1] = {buffer.data};
+      const int dst_stride[1] = {static_cast<int>(buffer.step[0])};
       sws_scale(to_bgr.get(), decoded->data, decoded->linesize, 0, h, dst, dst_stride);
       LFD_CHECK_LT(decoded_count, static_cast<int>(frames.size()));
       // PSNR over all channels (SSIM would cost seconds per large packed frame).
