@@ -189,6 +189,10 @@ std::vector<Camera> CamerasFromOpenCvText(const std::string& text, const std::st
     fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
   } catch (const cv::Exception& e) {
     ThrowInputError("{}: not a readable OpenCV FileStorage file (YAML, XML or JSON): {}", source, e.err);
+  } catch (const std::exception& e) {
+    // OpenCV's parsers also let standard exceptions through (a YAML file made its parser ask
+    // for an impossible string: std::length_error, found by fuzzing).
+    ThrowInputError("{}: not a readable OpenCV FileStorage file (YAML, XML or JSON): {}", source, e.what());
   }
   if (!fs.isOpened()) ThrowInputError("{}: not a readable OpenCV FileStorage file (YAML, XML or JSON)", source);
   // OpenCV throws from node access on structures it did not expect (a scalar where a map
@@ -208,8 +212,12 @@ std::vector<Camera> CamerasFromOpenCvText(const std::string& text, const std::st
       if (!fs.root().isMap()) ThrowInputError("{}: expected a map of camera fields at the top", source);
       result.push_back(CameraFromNode(fs.root(), source, single_camera_name));
     }
+  } catch (const InputError&) {
+    throw;
   } catch (const cv::Exception& e) {
     ThrowInputError("{}: OpenCV cannot read it as a calibration: {}", source, e.err);
+  } catch (const std::exception& e) {
+    ThrowInputError("{}: OpenCV cannot read it as a calibration: {}", source, e.what());
   }
   return result;
 }

@@ -1,6 +1,7 @@
 #include "lfd/util/image_io.h"
 
 #include <cstdint>
+#include <cstdlib>
 #include <vector>
 
 #include <opencv2/imgcodecs.hpp>
@@ -46,8 +47,32 @@ void WritePfm(const std::filesystem::path& file, const cv::Mat& depth) {
 
 cv::Mat ReadImage(const std::filesystem::path& file, int flags) { return DecodeImage(ReadTextFile(file), file.string(), flags); }
 
+namespace {
+
+// The formats lfd reads images in: PNG, JPEG, PFM, and the plain PPM/PGM and BMP a camera tool
+// may write. OpenCV's decoder would also take DICOM, TIFF, JPEG 2000, OpenEXR, … each with its
+// own parser (a fuzzed "PFM" that OpenCV took for DICOM made gdcm allocate 3 GB), so the rest
+// are refused by their first bytes.
+bool IsReadFormat(std::string_view b) {
+  auto starts = [&](std::string_view magic) { return b.substr(0, magic.size()) == magic; };
+  return starts("\x89PNG\r\n\x1a\n") || starts("\xff\xd8\xff") || starts("PF\n") || starts("Pf\n") ||
+         starts("PF\r") || starts("Pf\r") || starts("P5") || starts("P6") || starts("BM");
+}
+
+// OpenCV's own bound on decoded images (pixels), lowered from its 2^30 to 2^28 — a 16384² image,
+// the largest side lfd accepts — so that a header cannot demand gigabytes. Set before any image
+// is decoded; a value the user set is kept.
+const bool kImageLimitSet = [] {
+  setenv("OPENCV_IO_MAX_IMAGE_PIXELS", "268435456", 0);
+  return true;
+}();
+
+}  // namespace
+
 cv::Mat DecodeImage(std::string_view bytes, const std::string& source, int flags) {
+  (void)kImageLimitSet;
   if (bytes.empty()) ThrowInputError("{}: empty file, expected an image", source);
+  if (!IsReadFormat(bytes)) ThrowInputError("{}: not a PNG, JPEG, PFM, PPM/PGM or BMP image", source);
   if (bytes.size() > static_cast<size_t>(INT32_MAX)) ThrowInputError("{}: larger than 2 GB", source);
   cv::Mat image;
   try {
