@@ -74,7 +74,7 @@ void AddReduceEncodeCommand(CLI::App& reduce) {
       "encode", "Pack the used camera pixels of a capture into raw 3D frames, H.264-code them and report");
   encode->add_option("--display", o->display, "Display preset or JSON file")->required();
   encode->add_option("--capture", o->capture, "Capture folder")->required();
-  encode->add_option("--pack", o->pack_mode, "mask: unused pixels zeroed; bbox: whole bounding boxes")
+  encode->add_option("--pack", o->pack_mode, "mask: unread pixels replaced by the nearest read one; bbox: whole bounding boxes")
       ->check(CLI::IsMember({"mask", "bbox"}))
       ->capture_default_str();
   encode->add_option("--frames", o->frames, "Frame range FIRST:LAST (default all)");

@@ -115,8 +115,8 @@ TEST_F(SmallCapture, EncodeReportsUsedPixelAndEndToEndPsnr) {
   EXPECT_EQ(r.quality_frames, (std::vector<int>{0, 3}));
   EXPECT_GT(r.psnr_used_pixels_db, 20.0);
   EXPECT_GT(r.end_to_end_psnr_db, 20.0);
-  // Zeroed pixels code perfectly: the whole-frame figure flatters when there are any.
-  EXPECT_GE(r.coding.psnr_whole_frame_db, r.psnr_used_pixels_db);
+  // Nearly all of this small capture's packed frame is read: the two figures stay close.
+  EXPECT_NEAR(r.coding.psnr_whole_frame_db, r.psnr_used_pixels_db, 2.0);
   // The same frames without loss: converted modules are identical.
   const EndToEndQuality quality({&display_, &capture_.rig, placement});
   const std::vector<cv::Mat> frame = ReadCaptureFrame(capture_, 2);

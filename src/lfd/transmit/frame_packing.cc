@@ -14,23 +14,45 @@ PackLayout MakePackLayout(const UsageMasks& masks, PackMode mode) {
   const std::vector<cv::Rect> boxes = masks.BoundingBoxes();
   // Transposed, a box is box.height wide and box.width tall. Columns as wide as the widest
   // band; as many columns as needed to keep each under kMaxPackedHeight rows, balanced.
-  int total = 0, band_width = 0, tallest = 0;
-  for (size_t i = 0; i < masks.masks.size(); ++i) {
-    layout.cameras.push_back(masks.masks[i].size());
-    total += boxes[i].width;
-    band_width = std::max(band_width, boxes[i].height);
-    tallest = std::max(tallest, boxes[i].width);
-  }
   // Regions start on even rows and columns, so that no 2×2 block of the coder's 4:2:0 chroma
   // straddles two regions (their colours would bleed into each other's edge pixels).
   auto even = [](int n) { return n + (n & 1); };
-  band_width = even(band_width);
-  const int columns = std::max(1, (total + kMaxPackedHeight - 1) / kMaxPackedHeight);
-  const int column_height = std::max(even(tallest), (total + columns - 1) / columns);
+  int total = 0, band_width = 0, tallest = 0;
+  for (size_t i = 0; i < masks.masks.size(); ++i) {
+    layout.cameras.push_back(masks.masks[i].size());
+    total += even(boxes[i].width);
+    band_width = std::max(band_width, even(boxes[i].height));
+    tallest = std::max(tallest, even(boxes[i].width));
+  }
+  // The columns greedy filling needs at a given height.
+  auto columns_at = [&](int height) {
+    int used = 1, y = 0;
+    for (const cv::Rect& b : boxes) {
+      if (b.area() == 0) continue;
+      if (y + even(b.width) > height) {
+        ++used;
+        y = 0;
+      }
+      y += even(b.width);
+    }
+    return used;
+  };
+  // The fewest columns of at most kMaxPackedHeight rows, then the lowest height at which
+  // greedy filling keeps to them (an average height alone would spill a last box into an
+  // extra column).
+  int columns = std::max(1, (total + kMaxPackedHeight - 1) / kMaxPackedHeight);
+  int column_height = std::max(tallest, even((total + columns - 1) / columns));
+  while (columns_at(column_height) > columns) {
+    column_height += 2;
+    if (column_height > std::max(kMaxPackedHeight, tallest)) {
+      ++columns;
+      column_height = std::max(tallest, even((total + columns - 1) / columns));
+    }
+  }
   int x = 0, y = 0;
   for (size_t i = 0; i < masks.masks.size(); ++i) {
     if (boxes[i].area() == 0) continue;
-    if (y + boxes[i].width > column_height) {
+    if (y + even(boxes[i].width) > column_height) {
       x += band_width;
       y = 0;
     }
