@@ -56,7 +56,7 @@ test-asan-fast: deps
 	cmake --build $(ASAN_DIR) -j$(JOBS) --target $(ASAN_FAST_TARGETS)
 	$(ASAN_ENV) ctest --test-dir $(ASAN_DIR) --output-on-failure -j$(JOBS) --timeout 900 \
 	  -R '$(ASAN_FAST_TESTS)' -E '$(ASAN_SLOW_TESTS)'
-	FUZZ_SEED=1 bash scripts/fuzz.sh $(ASAN_DIR)/fuzz $(FUZZ_CI_SECONDS)
+	FUZZ_SEED=1 FUZZ_SKIP=opencv_calibration bash scripts/fuzz.sh $(ASAN_DIR)/fuzz $(FUZZ_CI_SECONDS)
 
 fuzz: deps
 	$(ASAN_CMAKE)

@@ -30,6 +30,13 @@ extra_seeds() {
 }
 
 status=0
+# FUZZ_SKIP="a b": targets to leave out (CI leaves out opencv_calibration, whose library has a
+# known hang: fuzz/known-upstream/README.md).
+if [ -n "${FUZZ_SKIP:-}" ]; then
+  kept=()
+  for t in "${targets[@]}"; do [[ " $FUZZ_SKIP " == *" $t "* ]] || kept+=("$t"); done
+  targets=("${kept[@]}")
+fi
 printf '%-20s %12s %10s %8s  %s\n' target executions corpus crashes "first finding"
 for t in "${targets[@]}"; do
   exe="$bin/${t}_fuzz"

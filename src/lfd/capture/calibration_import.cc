@@ -183,6 +183,23 @@ ColmapIntrinsics ParseColmapCamera(const std::vector<std::string>& t, const std:
 std::vector<Camera> CamerasFromOpenCvText(const std::string& text, const std::string& source,
                                           const std::string& single_camera_name, size_t first_index) {
   std::vector<Camera> result;
+  // FileStorage files are text. OpenCV's parsers treat the buffer as a C string: a NUL byte
+  // inside one made its XML parser read through a null pointer (found by fuzzing), so bytes no
+  // YAML, XML or JSON text holds are refused first.
+  for (size_t i = 0; i < text.size(); ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7f || c == 0xfe || c == 0xff) {
+      ThrowInputError("{}: byte {} is 0x{:02x}; expected the text of an OpenCV FileStorage file (YAML, XML or JSON)",
+                      source, i, c);
+    }
+  }
+  // OpenCV's YAML reader loops forever on a document marker "---" that does not start its line
+  // (found by fuzzing: `    0---` under a mapping); no calibration file has one.
+  for (size_t at = text.find("---"); at != std::string::npos; at = text.find("---", at + 3)) {
+    if (at > 0 && text[at - 1] != '\n' && text[at - 1] != '-') {
+      ThrowInputError("{}: \"---\" at byte {} inside a line; YAML document markers must start their line", source, at);
+    }
+  }
   cv::FileStorage fs;
   try {
     // Open from memory so the format is detected from the content.

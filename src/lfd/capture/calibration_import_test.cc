@@ -189,7 +189,7 @@ TEST_F(CalibrationImport, OpenCvGarbageNamesFileAndField) {
        "camera_matrix: expected 3×3"},
       {"%YAML:1.0\nimage_width: wide\nimage_height: 480\ncamera_matrix: 1\n", "integers"},
       {"this is : : not [ yaml", "not a readable OpenCV FileStorage"},
-      {std::string("\x00\x01\x02garbage", 10), "not a readable OpenCV FileStorage"},
+      {std::string("\x00\x01\x02garbage", 10), "byte 0 is 0x00"},
       {"%YAML:1.0\nimage_width: 640\nimage_height: 480\ncamera_matrix: !!opencv-matrix\n"
        "   rows: 3\n   cols: 3\n   dt: d\n   data: [500, 0, 320, 0, 500, 240, 0, 0, 1]\n"
        "distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 3\n   dt: d\n"

@@ -1,5 +1,6 @@
 #include "lfd/util/image_io.h"
 
+#include <cctype>
 #include <cstdint>
 #include <cstdlib>
 #include <vector>
@@ -55,8 +56,11 @@ namespace {
 // are refused by their first bytes.
 bool IsReadFormat(std::string_view b) {
   auto starts = [&](std::string_view magic) { return b.substr(0, magic.size()) == magic; };
-  return starts("\x89PNG\r\n\x1a\n") || starts("\xff\xd8\xff") || starts("PF\n") || starts("Pf\n") ||
-         starts("PF\r") || starts("Pf\r") || starts("P5") || starts("P6") || starts("BM");
+  // Each exactly as the OpenCV decoder for it recognises it, so that decoder takes the file (a
+  // "P5" not followed by white space was passed on to gdcm's DICOM reader, fuzzing found).
+  const bool pnm = b.size() > 2 && b[0] == 'P' && (b[1] == '5' || b[1] == '6') && std::isspace(static_cast<unsigned char>(b[2]));
+  const bool pfm = b.size() > 2 && b[0] == 'P' && (b[1] == 'F' || b[1] == 'f') && std::isspace(static_cast<unsigned char>(b[2]));
+  return starts("\x89PNG\r\n\x1a\n") || starts("\xff\xd8\xff") || pnm || pfm || starts("BM");
 }
 
 // OpenCV's own bound on decoded images (pixels), lowered from its 2^30 to 2^28 — a 16384² image,
