@@ -30,8 +30,9 @@ struct Contribution {
 // viewport, so the fixed-point position fits easily.
 inline void SampleModule(const cv::Mat& image, double x, double y, double weight, double* acc) {
   uint32_t c[3];
-  SampleBilinear(image.data, image.step[0], image.cols, image.rows, static_cast<int>(std::lround(x * kSubpixel)),
-                 static_cast<int>(std::lround(y * kSubpixel)), c);
+  // x, y ≥ 0 (in the viewport): truncating x·16 + ½ rounds, without lround's library call.
+  SampleBilinear(image.data, image.step[0], image.cols, image.rows, static_cast<int>(x * kSubpixel + 0.5),
+                 static_cast<int>(y * kSubpixel + 0.5), c);
   const double w = weight / 256.0;
   for (int k = 0; k < 3; ++k) acc[k] += w * c[k];
 }
