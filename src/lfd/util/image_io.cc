@@ -2,7 +2,10 @@
 
 #include <cctype>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include <opencv2/imgcodecs.hpp>
@@ -63,20 +66,64 @@ bool IsReadFormat(std::string_view b) {
   return starts("\x89PNG\r\n\x1a\n") || starts("\xff\xd8\xff") || pnm || pfm || starts("BM");
 }
 
-// OpenCV's own bound on decoded images (pixels), lowered from its 2^30 to 2^28 — a 16384² image,
-// the largest side lfd accepts — so that a header cannot demand gigabytes. Set before any image
-// is decoded; a value the user set is kept.
-const bool kImageLimitSet = [] {
-  setenv("OPENCV_IO_MAX_IMAGE_PIXELS", "268435456", 0);
-  return true;
-}();
+// The size an image's header declares, read before OpenCV allocates it: OpenCV's own bound
+// (OPENCV_IO_MAX_IMAGE_PIXELS, 2^30 pixels, read when the library loads) lets a 60-byte PFM
+// ask for 3.5 GB, fuzzing found. {0, 0} where the header is too short or unreadable (OpenCV
+// then refuses the file itself).
+std::pair<int64_t, int64_t> DeclaredSize(std::string_view b) {
+  auto be16 = [&](size_t i) { return i + 1 < b.size() ? (int64_t{uint8_t(b[i])} << 8) | uint8_t(b[i + 1]) : 0; };
+  auto be32 = [&](size_t i) { return (be16(i) << 16) | be16(i + 2); };
+  auto le32 = [&](size_t i) {
+    if (i + 3 >= b.size()) return int64_t{0};
+    return int64_t{static_cast<int32_t>(uint32_t(uint8_t(b[i])) | uint32_t(uint8_t(b[i + 1])) << 8 |
+                                        uint32_t(uint8_t(b[i + 2])) << 16 | uint32_t(uint8_t(b[i + 3])) << 24)};
+  };
+  if (b[0] == '\x89') return {be32(16), be32(20)};                      // PNG IHDR
+  if (b[0] == 'B') return {le32(18), std::abs(le32(22))};                // BMP info header
+  if (b[0] == 'P') {  // PFM, PGM, PPM: "P? width height": strictly, so that OpenCV reads the same
+    int64_t size[2] = {0, 0};
+    size_t i = 2;
+    for (int k = 0; k < 2; ++k) {
+      while (i < b.size() && (std::isspace(static_cast<unsigned char>(b[i])) || b[i] == '#')) {
+        if (b[i] == '#') {
+          while (i < b.size() && b[i] != '\n') ++i;
+        } else {
+          ++i;
+        }
+      }
+      const size_t start = i;
+      while (i < b.size() && std::isdigit(static_cast<unsigned char>(b[i])) && i - start < 9) {
+        size[k] = size[k] * 10 + (b[i] - '0');
+        ++i;
+      }
+      if (i == start || i >= b.size() || !std::isspace(static_cast<unsigned char>(b[i]))) return {-1, -1};
+    }
+    return {size[0], size[1]};
+  }
+  for (size_t i = 2; i + 8 < b.size();) {  // JPEG: walk the markers to the frame header
+    if (uint8_t(b[i]) != 0xff) return {0, 0};
+    const int marker = uint8_t(b[i + 1]);
+    if (marker >= 0xc0 && marker <= 0xcf && marker != 0xc4 && marker != 0xc8 && marker != 0xcc) {
+      return {be16(i + 7), be16(i + 5)};
+    }
+    i += 2 + static_cast<size_t>(be16(i + 2));
+  }
+  return {0, 0};
+}
+
+// Declared sizes above this are refused (16384², the largest side lfd accepts anywhere).
+constexpr int64_t kMaxImagePixels = int64_t{16384} * 16384;
 
 }  // namespace
 
 cv::Mat DecodeImage(std::string_view bytes, const std::string& source, int flags) {
-  (void)kImageLimitSet;
   if (bytes.empty()) ThrowInputError("{}: empty file, expected an image", source);
   if (!IsReadFormat(bytes)) ThrowInputError("{}: not a PNG, JPEG, PFM, PPM/PGM or BMP image", source);
+  const auto [w, h] = DeclaredSize(bytes);
+  if (w < 0 || h < 0) ThrowInputError("{}: malformed image header (expected width and height)", source);
+  if (w > 65535 || h > 65535 || w * h > kMaxImagePixels) {
+    ThrowInputError("{}: the header declares a {}×{} image; expected at most {} pixels", source, w, h, kMaxImagePixels);
+  }
   if (bytes.size() > static_cast<size_t>(INT32_MAX)) ThrowInputError("{}: larger than 2 GB", source);
   cv::Mat image;
   try {
