@@ -20,7 +20,15 @@ cv::Mat PackedUsedPixels(const PackLayout& layout, const UsageMasks& masks) {
 }
 
 EndToEndQuality::EndToEndQuality(const ConversionGeometry& geometry)
-    : table_(ConversionTable::Build(geometry, 0, geometry.display->num_modules())) {}
+    : table_(ConversionTable::Build(geometry, 0, geometry.display->num_modules())) {
+  // Module pixels that read no camera are black in both images compared: they add nothing to
+  // the sum and are left out of the count, counted once here rather than per comparison.
+  for (int m = table_.first_module(); m < table_.last_module(); ++m) {
+    double read = 0;
+    for (const ConversionEntry& e : table_.entries(m)) read += e.empty() ? 0 : 1;
+    read_pixels_.push_back(read);
+  }
+}
 
 SquaredError EndToEndQuality::Compare(const std::vector<cv::Mat>& sent, const std::vector<cv::Mat>& received) const {
   SquaredError total;
@@ -28,12 +36,8 @@ SquaredError EndToEndQuality::Compare(const std::vector<cv::Mat>& sent, const st
   for (int m = table_.first_module(); m < table_.last_module(); ++m) {
     ConvertModule(table_, m, sent, &a);
     ConvertModule(table_, m, received, &b);
-    // Module pixels that read no camera are black in both: they add nothing to the sum and
-    // are left out of the count.
-    double read = 0;
-    for (const ConversionEntry& e : table_.entries(m)) read += e.empty() ? 0 : 1;
     SquaredError e = SumSquaredError(a, b);
-    e.count = read * 3;
+    e.count = read_pixels_[static_cast<size_t>(m - table_.first_module())] * 3;
     total += e;
   }
   return total;

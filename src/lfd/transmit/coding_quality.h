@@ -33,6 +33,7 @@ class EndToEndQuality {
 
  private:
   ConversionTable table_;
+  std::vector<double> read_pixels_;  // per module: pixels whose entry reads a camera
 };
 
 // `count` frame indices spread evenly over [first, last), the first frame always among them.

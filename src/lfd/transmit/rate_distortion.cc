@@ -113,9 +113,13 @@ RateDistortionStudy StudyRateDistortion(const Display& display, const CaptureFol
   }
   const std::vector<int> quality = SpreadFrames(0, last - first, options.quality_frames);
   const EndToEndQuality scorer({&display, &capture.rig, display_from_world});
-  auto end_to_end = [&](const std::function<std::vector<cv::Mat>(int)>& received) {
+  // Mean end-to-end PSNR over the quality frames; received(k) gives the cameras received for
+  // quality frame k (frame quality[k] of the range).
+  auto end_to_end = [&](const std::function<std::vector<cv::Mat>(size_t)>& received) {
     double sum = 0;
-    for (int q : quality) sum += PsnrFromMse(scorer.Compare(frames[static_cast<size_t>(q)], received(q)).Mse());
+    for (size_t k = 0; k < quality.size(); ++k) {
+      sum += PsnrFromMse(scorer.Compare(frames[static_cast<size_t>(quality[k])], received(k)).Mse());
+    }
     return sum / static_cast<double>(quality.size());
   };
 
@@ -129,14 +133,14 @@ RateDistortionStudy StudyRateDistortion(const Display& display, const CaptureFol
     h264.preset = options.preset;
     std::vector<cv::Mat> decoded;
     CodingReport r = EncodeDecodeH264(packed, h264, &decoded);
-    study.curves[0].points.push_back(Point(crf, r.coded_bytes_per_frame, end_to_end([&](int q) {
-                                             return UnpackFrame(layout, decoded[static_cast<size_t>(q)]);
+    study.curves[0].points.push_back(Point(crf, r.coded_bytes_per_frame, end_to_end([&](size_t k) {
+                                             return UnpackFrame(layout, decoded[static_cast<size_t>(quality[k])]);
                                            })));
     progress.Advance();
     r = EncodeDecodeH264(tiled, h264, &decoded);
-    study.curves[1].points.push_back(Point(crf, r.coded_bytes_per_frame, end_to_end([&](int q) {
-                                             return tiling.Untile(decoded[static_cast<size_t>(q)],
-                                                                  frames[static_cast<size_t>(q)]);
+    study.curves[1].points.push_back(Point(crf, r.coded_bytes_per_frame, end_to_end([&](size_t k) {
+                                             const auto q = static_cast<size_t>(quality[k]);
+                                             return tiling.Untile(decoded[q], frames[q]);
                                            })));
     progress.Advance();
     double bytes = 0;
@@ -149,8 +153,7 @@ RateDistortionStudy StudyRateDistortion(const Display& display, const CaptureFol
         received[k][c] = decoded[static_cast<size_t>(quality[k])](cv::Rect(0, 0, like.cols, like.rows)).clone();
       }
     }
-    size_t k = 0;
-    study.curves[2].points.push_back(Point(crf, bytes, end_to_end([&](int) { return received[k++]; })));
+    study.curves[2].points.push_back(Point(crf, bytes, end_to_end([&](size_t k) { return received[k]; })));
     progress.Advance();
     spdlog::debug("crf {}: packed {:.1f} KB {:.2f} dB, tiled {:.1f} KB {:.2f} dB, per camera {:.1f} KB {:.2f} dB", crf,
                   study.curves[0].points.back().bytes_per_frame / 1e3, study.curves[0].points.back().end_to_end_psnr_db,

@@ -41,9 +41,11 @@ TEST(FileIo, ReadNamesMissingFileAndFolders) {
   EXPECT_THROW(ReadTextFile(std::filesystem::temp_directory_path()), InputError);
 }
 
-TEST(FileIo, StagingFolderReplacesOnlyWhatLfdWrote) {
-  const auto dir = std::filesystem::temp_directory_path() / "lfd_file_io_staging_test";
-  std::filesystem::remove_all(dir);
+class StagingFolderTest : public testing::TempDirTest {};
+
+// dir_: a fresh folder of this test's own (TempDirTest), removed after it.
+TEST_F(StagingFolderTest, ReplacesOnlyWhatLfdWrote) {
+  const auto& dir = dir_;
   const auto out = dir / "out";
   auto write = [&](const char* contents) {
     StagingFolder staging(out);
@@ -78,7 +80,6 @@ TEST(FileIo, StagingFolderReplacesOnlyWhatLfdWrote) {
   for (const auto& e : std::filesystem::directory_iterator(dir)) {
     EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
   }
-  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
