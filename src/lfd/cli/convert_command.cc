@@ -1,10 +1,12 @@
-// lfd convert --method plain: capture frames → module images (thesis 2.7.3).
+// lfd convert: capture frames → module images, by plain conversion (thesis 2.7.3) or
+// all-in-focus conversion (depth along every display ray, thesis 4.5.2).
 #include <cstdio>
 #include <memory>
 #include <optional>
 
 #include "lfd/cli/commands.h"
 #include "lfd/display/display_json.h"
+#include "lfd/lightfield/all_in_focus.h"
 #include "lfd/lightfield/capture_frames.h"
 #include "lfd/lightfield/conversion_table.h"
 #include "lfd/lightfield/plain_converter.h"
@@ -20,13 +22,13 @@ namespace lfd::cli {
 
 void AddConvertCommand(CLI::App& app) {
   struct Args {
-    std::string method = "plain", display, capture, frames, modules, table, out;
+    std::string method = "plain", display, capture, frames, modules, table, out, depth_out, options;
     int frame = -1;
     bool on_the_fly = false;
   };
   auto a = std::make_shared<Args>();
   CLI::App* convert = app.add_subcommand("convert", "Convert captured multiview frames into module images");
-  convert->add_option("--method", a->method, "Conversion method")->check(CLI::IsMember({"plain"}))->capture_default_str();
+  convert->add_option("--method", a->method, "Conversion method")->check(CLI::IsMember({"plain", "all-in-focus"}))->capture_default_str();
   convert->add_option("--display", a->display, "Display preset or JSON file")->required();
   convert->add_option("--capture", a->capture, "Capture folder")->required();
   auto* frame = convert->add_option("--frame", a->frame, "Frame index (default 0)")->check(CLI::NonNegativeNumber);
@@ -35,10 +37,21 @@ void AddConvertCommand(CLI::App& app) {
   convert->add_option("--table", a->table,
                       "Conversion table file: read when it exists (refused if it does not match), written otherwise");
   convert->add_flag("--on-the-fly", a->on_the_fly, "Compute the geometry per pixel instead of using a table");
+  convert->add_option("--depth-out", a->depth_out,
+                      "all-in-focus: also write each ray's display depth (module_NNN.depth.pfm, mm) to this folder");
+  convert->add_option("--options", a->options, "all-in-focus: options file (JSON, docs/all-in-focus.md)");
   convert->add_option("--out", a->out, "Output folder (module_NNN.png; frames/NNNNNN/ for a range)")->required();
   convert->callback([a] {
     ScopedTimer timer("convert");
+    const bool aif = a->method == "all-in-focus";
+    LFD_REQUIRE(aif || (a->depth_out.empty() && a->options.empty()),
+                "--depth-out and --options are all-in-focus options (--method all-in-focus)");
+    LFD_REQUIRE(!aif || (!a->on_the_fly && a->table.empty()),
+                "--table and --on-the-fly are plain-conversion options (--method plain)");
     RequireReplaceableOutputFolder(a->out);  // refused before the table is built
+    if (!a->depth_out.empty()) RequireReplaceableOutputFolder(a->depth_out);
+    const AllInFocusOptions aif_options =
+        a->options.empty() ? AllInFocusOptions() : AllInFocusOptionsFromJson(JsonValue::Load(a->options));
     const Display d = LoadDisplay(a->display);
     const CaptureFolder capture = OpenCapture(a->capture);
     auto [first, last] = std::pair<int, int>(0, d.num_modules());
@@ -53,7 +66,15 @@ void AddConvertCommand(CLI::App& app) {
     const ConversionGeometry geometry{&d, &capture.rig, CaptureDisplayFromWorld(capture, d)};
     std::optional<ConversionTable> table;
     std::optional<EntryComputer> computer;
-    if (a->on_the_fly) {
+    std::optional<AllInFocusConverter> all_in_focus;
+    if (aif) {
+      Timer build;
+      all_in_focus.emplace(geometry, first, last, aif_options);
+      spdlog::info("planned the all-in-focus sweep of modules {}:{} in {:.2f} s (depth {:.0f} … {:.0f} mm, {} planes, "
+                   "{} levels)",
+                   first, last, build.ElapsedSeconds(), all_in_focus->depth_min_mm(), all_in_focus->depth_max_mm(),
+                   aif_options.sweep.planes, aif_options.sweep.levels);
+    } else if (a->on_the_fly) {
       computer.emplace(geometry);
     } else if (!a->table.empty() && std::filesystem::exists(a->table)) {
       table = ConversionTable::Load(a->table, geometry);
@@ -70,15 +91,24 @@ void AddConvertCommand(CLI::App& app) {
     std::optional<GatherPlan> plan;  // the table laid out for the gather: the per-frame path
     if (table) plan.emplace(*table, capture.rig);
     StagingFolder staging(a->out);
+    std::optional<StagingFolder> depth_staging;
+    if (!a->depth_out.empty()) depth_staging.emplace(a->depth_out);
+    DepthSweepResult swept;
     ProgressReporter progress("convert", static_cast<int64_t>(f1 - f0) * (last - first));
     CaptureFrameReader reader(capture);
     for (int f = f0; f < f1; ++f) {
       const std::vector<cv::Mat> cameras = reader.Read(f);
       CheckCameraImages(capture.rig, cameras);
-      const std::filesystem::path folder = range ? staging.path() / "frames" / fmt::format("{:06d}", f) : staging.path();
+      const std::filesystem::path frame_folder = range ? std::filesystem::path("frames") / fmt::format("{:06d}", f) : "";
+      const std::filesystem::path folder = staging.path() / frame_folder;
+      if (all_in_focus) all_in_focus->Prepare(cameras);
       for (int m = first; m < last; ++m) {
         cv::Mat image;
-        if (plan) {
+        if (all_in_focus) {
+          all_in_focus->Convert(m, &swept);
+          image = swept.colour;
+          if (depth_staging) WritePfm(depth_staging->path() / frame_folder / fmt::format("module_{:03d}.depth.pfm", m), swept.depth);
+        } else if (plan) {
           plan->Convert(m, cameras, &image);
         } else {
           image = ConvertModuleOnTheFly(*computer, d, m, cameras);
@@ -94,9 +124,23 @@ void AddConvertCommand(CLI::App& app) {
                                              {"display", d.name()},
                                              {"modules", {first, last}},
                                              {"colour", "module_{module:03d}.png"}});
+      if (depth_staging) {
+        WriteJsonFile(depth_staging->path() / frame_folder / "render.json",
+                      {{"format", "lfd-display-render"},
+                       {"version", 1},
+                       {"method", a->method},
+                       {"capture", a->capture},
+                       {"frame", f},
+                       {"display", d.name()},
+                       {"modules", {first, last}},
+                       {"depth", "module_{module:03d}.depth.pfm"},
+                       {"depth_unit", "display-space z (mm) of the depth found along each rendering ray; +inf: no ray"},
+                       {"options", AllInFocusOptionsToJson(aif_options, d)}});
+      }
     }
     progress.Done();
     staging.Commit();
+    if (depth_staging) depth_staging->Commit();
     spdlog::info("wrote {} (frames {}:{}, modules {}:{})", a->out, f0, f1, first, last);
   });
 }

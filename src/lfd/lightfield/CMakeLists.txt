@@ -1,9 +1,11 @@
-find_package(OpenCV 4.6 REQUIRED COMPONENTS videoio)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS imgproc videoio)
 
 lfd_add_library(lightfield
-  SOURCES capture_frames.cc conversion_table.cc plain_converter.cc
-  DEPS lfd_display lfd_capture lfd_util opencv_core opencv_imgcodecs opencv_videoio)
+  SOURCES capture_frames.cc conversion_table.cc plain_converter.cc census.cc depth_sweep.cc all_in_focus.cc stereo_metrics.cc camera_depth.cc
+  DEPS lfd_display lfd_capture lfd_util opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio)
 
 lfd_add_test(lightfield lightfield_test
-  SOURCES conversion_test.cc capture_frames_test.cc
+  SOURCES conversion_test.cc capture_frames_test.cc all_in_focus_test.cc stereo_metrics_test.cc
   DEPS lfd_lightfield lfd_scene lfd_emulate)
+# Real external data (../shared/data, docs/all-in-focus.md); LFD_SHARED_DATA overrides it.
+target_compile_definitions(lightfield_test PRIVATE LFD_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")

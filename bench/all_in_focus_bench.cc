@@ -1,0 +1,105 @@
+// All-in-focus conversion (issue 10): one render node's work — 4 lfd72 modules of 800×600 from
+// the 18 linear18 cameras (640×480) — per stage and whole; the brute-force reference with the
+// same cost (a full-resolution sweep of every plane); and OpenCV's StereoSGBM on the adjacent
+// camera pairs (peer b), in one run.
+#include <benchmark/benchmark.h>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "lfd/capture/rig_json.h"
+#include "lfd/display/display_json.h"
+#include "lfd/lightfield/all_in_focus.h"
+#include "lfd/scene/builtin_scenes.h"
+#include "lfd/scene/placement.h"
+#include "lfd/scene/render_outputs.h"
+#include "lfd/scene/renderers.h"
+
+namespace lfd {
+namespace {
+
+constexpr int kFirst = 34, kLast = 38;  // node 8 of lfd72
+
+struct Fixture {
+  Display display = LoadDisplayPreset("lfd72");
+  Scene scene = MakeBuiltinScene("default");
+  Rig rig = PlaceRigOnObserverLine(LoadRigPreset("linear18"), scene, display);
+  ConversionGeometry geometry{&display, &rig, DisplayFromWorld(scene, display)};
+  std::vector<cv::Mat> cameras;
+  Fixture() {
+    const RayTracer tracer(scene, Sim3d());
+    for (const Camera& c : rig.cameras) cameras.push_back(RenderCamera(tracer, c).colour);
+  }
+};
+
+Fixture& Get() {
+  static Fixture f;
+  return f;
+}
+
+AllInFocusOptions BruteForce() {
+  AllInFocusOptions o;
+  o.sweep.levels = 1;
+  o.sweep.finest_level = 0;
+  return o;
+}
+
+// Per frame: every camera's Gaussian, luminance and census pyramids (shared by the node's modules).
+void BM_AllInFocusPyramids(benchmark::State& state) {
+  Fixture& f = Get();
+  AllInFocusConverter converter(f.geometry, kFirst, kFirst + 1, AllInFocusOptions());
+  for (auto _ : state) converter.Prepare(f.cameras);
+}
+BENCHMARK(BM_AllInFocusPyramids)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// One module's sweep and colour on prepared pyramids; arg 1: the brute-force reference.
+void BM_AllInFocusModule(benchmark::State& state) {
+  Fixture& f = Get();
+  AllInFocusConverter converter(f.geometry, kFirst, kFirst + 1, state.range(0) ? BruteForce() : AllInFocusOptions());
+  converter.Prepare(f.cameras);
+  DepthSweepResult result;
+  for (auto _ : state) {
+    converter.Convert(kFirst, &result);
+    benchmark::DoNotOptimize(result.colour.data);
+  }
+}
+BENCHMARK(BM_AllInFocusModule)->ArgName("brute_force")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// A node's frame: pyramids once, then its four modules (the 5 frames/s target: ≤ 200 ms).
+void BM_AllInFocusNode(benchmark::State& state) {
+  Fixture& f = Get();
+  AllInFocusConverter converter(f.geometry, kFirst, kLast, AllInFocusOptions());
+  DepthSweepResult result;
+  for (auto _ : state) {
+    converter.Prepare(f.cameras);
+    for (int m = kFirst; m < kLast; ++m) {
+      converter.Convert(m, &result);
+      benchmark::DoNotOptimize(result.colour.data);
+    }
+  }
+  state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_AllInFocusNode)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Peer (b): OpenCV's semi-global matcher on the 17 adjacent camera pairs of the rig, set up as
+// its documentation suggests for speed (MODE_SGBM_3WAY, grey images, a matcher made once).
+void BM_StereoSgbmAdjacentPairs(benchmark::State& state) {
+  Fixture& f = Get();
+  std::vector<cv::Mat> gray(f.cameras.size());
+  for (size_t i = 0; i < f.cameras.size(); ++i) cv::cvtColor(f.cameras[i], gray[i], cv::COLOR_BGR2GRAY);
+  cv::Ptr<cv::StereoSGBM> sgbm = cv::StereoSGBM::create(0, 64, 5, 8 * 25, 32 * 25, 1, 0, 10, 100, 2,
+                                                        cv::StereoSGBM::MODE_SGBM_3WAY);
+  cv::Mat disparity;
+  for (auto _ : state) {
+    for (size_t i = 0; i + 1 < gray.size(); ++i) {
+      sgbm->compute(gray[i], gray[i + 1], disparity);
+      benchmark::DoNotOptimize(disparity.data);
+    }
+  }
+}
+BENCHMARK(BM_StereoSgbmAdjacentPairs)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+}  // namespace lfd
+
+BENCHMARK_MAIN();

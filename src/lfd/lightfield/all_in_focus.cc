@@ -1,0 +1,95 @@
+#include "lfd/lightfield/all_in_focus.h"
+
+#include "lfd/display/display_geometry.h"
+#include "lfd/util/error.h"
+
+namespace lfd {
+
+void AllInFocusOptions::Check() const {
+  sweep.Check();
+  for (const auto* v : {&depth_min_mm, &depth_max_mm}) {
+    LFD_REQUIRE(!v->has_value() || std::isfinite(**v), "all-in-focus option {}: expected a finite number",
+                v == &depth_min_mm ? "depth_min_mm" : "depth_max_mm");
+  }
+  if (depth_min_mm && depth_max_mm) {
+    LFD_REQUIRE(*depth_min_mm < *depth_max_mm,
+                "all-in-focus options depth_min_mm = {} and depth_max_mm = {}: the depth range is empty, expected "
+                "depth_min_mm < depth_max_mm",
+                *depth_min_mm, *depth_max_mm);
+  }
+}
+
+AllInFocusOptions AllInFocusOptionsFromJson(const JsonValue& json) {
+  if (!json.IsObject()) json.Fail("an object of all-in-focus options");
+  AllInFocusOptions o;
+  nlohmann::json sweep = nlohmann::json::object();
+  for (const auto& [key, value] : json.raw().items()) {
+    if (key != "depth_min_mm" && key != "depth_max_mm") sweep[key] = value;
+  }
+  if (auto j = json.Find("depth_min_mm")) o.depth_min_mm = j->AsDouble();
+  if (auto j = json.Find("depth_max_mm")) o.depth_max_mm = j->AsDouble();
+  o.sweep = DepthSweepOptionsFromJson(JsonValue::Parse(sweep.dump(), json.source()), DepthSweepOptions());
+  try {
+    o.Check();
+  } catch (const InputError& e) {
+    ThrowInputError("{}: {}", json.source(), e.what());
+  }
+  return o;
+}
+
+nlohmann::json AllInFocusOptionsToJson(const AllInFocusOptions& o, const Display& d) {
+  nlohmann::json j = DepthSweepOptionsToJson(o.sweep);
+  j["depth_min_mm"] = o.depth_min_mm.value_or(-d.comfortable_back_mm());
+  j["depth_max_mm"] = o.depth_max_mm.value_or(d.comfortable_front_mm());
+  return j;
+}
+
+bool ModuleRays::RayAt(double x, double y, Ray* ray) const {
+  const auto r = RenderingRayOfPixel(display_, module_, Eigen::Vector2d(x, y));
+  if (!r) return false;
+  *ray = *r;
+  return true;
+}
+
+AllInFocusConverter::AllInFocusConverter(const ConversionGeometry& geometry, int first, int last,
+                                         const AllInFocusOptions& options)
+    : geometry_(geometry), options_(options), first_(first), mapping_(geometry.display_from_world.Inverse()) {
+  LFD_REQUIRE(geometry.display && geometry.rig, "all-in-focus: a display and a rig are needed");
+  const Display& d = *geometry.display;
+  LFD_REQUIRE(first >= 0 && last <= d.num_modules() && first < last, "all-in-focus: modules {}:{} out of range 0:{}",
+              first, last, d.num_modules());
+  options_.Check();
+  depth_min_ = options_.depth_min_mm.value_or(-d.comfortable_back_mm());
+  depth_max_ = options_.depth_max_mm.value_or(d.comfortable_front_mm());
+  LFD_REQUIRE(depth_min_ < depth_max_, "all-in-focus depth range {} … {} mm: expected depth_min_mm < depth_max_mm",
+              depth_min_, depth_max_);
+  // The rendering rays start on the observer line in front of the screen: the range must end
+  // before it.
+  LFD_REQUIRE(depth_max_ < d.observer().z(),
+              "all-in-focus option depth_max_mm = {}: expected less than the observer distance {} mm", depth_max_,
+              d.observer().z());
+  for (const Camera& c : geometry.rig->cameras) {
+    LFD_REQUIRE(!c.HasDistortion(),
+                "all-in-focus: camera {} has lens distortion; undistort its images (and zero its coefficients) first",
+                c.name);
+  }
+  for (int m = first; m < last; ++m) {
+    rays_.push_back(std::make_unique<ModuleRays>(d, m));
+    plans_.push_back(
+        std::make_unique<DepthSweepPlan>(*rays_.back(), mapping_, *geometry.rig, depth_min_, depth_max_, options_.sweep));
+  }
+}
+
+void AllInFocusConverter::Prepare(const std::vector<cv::Mat>& cameras) {
+  pyramids_.Build(*geometry_.rig, cameras, options_.sweep);
+}
+
+void AllInFocusConverter::Convert(int module, DepthSweepResult* result) const {
+  const int k = module - first_;
+  LFD_REQUIRE(k >= 0 && k < static_cast<int>(plans_.size()), "all-in-focus: module {} is not among the converter's {}:{}",
+              module, first_, first_ + static_cast<int>(plans_.size()));
+  LFD_REQUIRE(pyramids_.cameras() > 0, "all-in-focus: Prepare a frame before converting");
+  plans_[static_cast<size_t>(k)]->Sweep(pyramids_, result);
+}
+
+}  // namespace lfd

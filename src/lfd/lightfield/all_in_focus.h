@@ -1,0 +1,74 @@
+#pragma once
+// All-in-focus light field conversion (thesis 2.7.3 "light field rendering through geometry
+// estimation", 4.5.2): the depth along every rendering ray of a module by coarse-to-fine plane
+// sweeping in display space (depth_sweep.h), and the colour the ray's cameras see there —
+// where plain conversion takes the screen point and doubles everything off the screen.
+
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "lfd/display/display.h"
+#include "lfd/lightfield/conversion_table.h"
+#include "lfd/lightfield/depth_sweep.h"
+
+namespace lfd {
+
+struct AllInFocusOptions {
+  DepthSweepOptions sweep;
+  // Display-space depth range swept (z in mm, z > 0 towards the viewers). Default: the
+  // display's comfortable range, −comfortable_back … +comfortable_front.
+  std::optional<double> depth_min_mm, depth_max_mm;
+
+  void Check() const;
+};
+
+// Reads an options file: {"depth_min_mm", "depth_max_mm", and the sweep options' keys}.
+AllInFocusOptions AllInFocusOptionsFromJson(const JsonValue& json);
+nlohmann::json AllInFocusOptionsToJson(const AllInFocusOptions& options, const Display& display);
+
+// The rendering rays of one module: level-0 position (x, y) is the framebuffer position.
+class ModuleRays : public SweepRays {
+ public:
+  ModuleRays(const Display& display, int module) : display_(display), module_(module) {}
+  int width() const override { return display_.module(module_).width(); }
+  int height() const override { return display_.module(module_).height(); }
+  bool RayAt(double x, double y, Ray* ray) const override;
+
+ private:
+  const Display& display_;
+  int module_;
+};
+
+// Converts modules [first, last) of a display from a capture's frames. The per-module sweep
+// plans (rays, their cameras) are built once; per frame, Prepare builds the cameras'
+// pyramids once and Convert runs each module's sweep on them.
+class AllInFocusConverter {
+ public:
+  AllInFocusConverter(const ConversionGeometry& geometry, int first, int last, const AllInFocusOptions& options);
+
+  // The frame's pyramids, shared by every module (InputError on images of the wrong count,
+  // type or size).
+  void Prepare(const std::vector<cv::Mat>& cameras);
+  // Module `module`'s image and per-ray display depth (after Prepare).
+  void Convert(int module, DepthSweepResult* result) const;
+
+  double depth_min_mm() const { return depth_min_; }
+  double depth_max_mm() const { return depth_max_; }
+  const AllInFocusOptions& options() const { return options_; }
+  const CameraPyramids& pyramids() const { return pyramids_; }
+
+ private:
+  ConversionGeometry geometry_;
+  AllInFocusOptions options_;
+  double depth_min_ = 0, depth_max_ = 0;
+  int first_ = 0;
+  DisplayDepthToScene mapping_;
+  std::vector<std::unique_ptr<ModuleRays>> rays_;
+  std::vector<std::unique_ptr<DepthSweepPlan>> plans_;
+  CameraPyramids pyramids_;
+};
+
+}  // namespace lfd

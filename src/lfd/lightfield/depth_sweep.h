@@ -1,0 +1,200 @@
+#pragma once
+// Coarse-to-fine plane sweeping along rays (thesis 2.7.3 and 4.5.2, after Marton et al.): the
+// depth of every ray of a batch — a display module's rendering rays, or a camera's own pixel
+// rays — found by matching the cameras nearest to the ray, and the colour seen there.
+//
+// Per camera and frame: a Gaussian BGR pyramid (5-tap separable, factor 2: cv::pyrDown), its
+// luminance and a census pyramid (CameraPyramids, computed once and shared by every batch of
+// a frame). Per batch: at the coarsest level every depth plane of that level is tried; each
+// finer level doubles the plane count, upsamples the depth and searches `refine_radius` planes
+// around it (and around the 3×3 neighbourhood's nearest and farthest depth), then a median
+// filter removes speckle. At each candidate depth the scene point comes from one function
+// (DepthToScene, which the retargeting issue replaces by its non-linear mapping, thesis
+// Algorithm 1), is projected into the `cameras` cameras nearest to the scene ray, and costs
+//   Σ_{i<j} w_i·w_j·(α·ρ(|L_i − L_j|, λ_L) + β·ρ(H(c_i, c_j), λ_C)) / Σ_{i<j} w_i·w_j,
+// ρ(d, λ) = 1 − exp(−d/λ) — luminance difference L and Hamming distance H of census codes c
+// between each pair of those cameras, made robust as in AD-Census (Mei et al. 2011) so that
+// one camera that sees an occluder cannot outweigh the others. The colour is the weighted
+// mean of those cameras at the chosen depth. w_i falls linearly from 1 at the ray to 0 at the
+// first camera left out, so the camera set changes without a seam.
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "lfd/capture/rig.h"
+#include "lfd/geometry/ray.h"
+#include "lfd/geometry/rigid3.h"
+#include "lfd/lightfield/census.h"
+#include "lfd/util/json.h"
+
+namespace lfd {
+
+struct DepthSweepOptions {
+  // Pyramid levels of the coarse-to-fine sweep; 1 sweeps every plane at full resolution (the
+  // brute-force reference).
+  int levels = 4;
+  // Depth planes at full resolution, evenly spaced over the depth range; level l has
+  // planes / 2^l of them (two or more at the coarsest level).
+  int planes = 128;
+  // The finest level searched: below it, each ray takes the depth of whichever of its 2×2 nearest
+  // coarser rays it matches best (edge-aware upsampling), and only the colour is per ray. 0
+  // searches at full resolution; 1 costs a quarter and looks the same on the display (the
+  // colour barely depends on small depth errors, docs/all-in-focus.md).
+  int finest_level = 1;
+  // Planes tried on either side of each candidate centre at every finer level.
+  int refine_radius = 2;
+  // Census window (odd sides, at most 64 bits: width·height − 1 ≤ 64).
+  int census_width = 7, census_height = 7;
+  // Cost weights α, β and robust scales λ_L (grey levels), λ_C (bits). With λ_C ≈ a third of the
+  // census bits and λ_L = 10 (AD-Census' values) the two terms weigh alike on texture; the
+  // census term alone decides on gain differences and the luminance term on faint texture.
+  double luminance_weight = 1.0, census_weight = 1.0;
+  double luminance_lambda = 10.0, census_lambda = 16.0;
+  // Median filter of the depth after every level (odd; 1: none).
+  int median_size = 5;
+  // Also search around the nearest and farthest depth of the coarse 3×3 neighbourhood, so that
+  // rays at an occlusion edge, blurred by the coarse level, can take either surface's depth.
+  bool edge_candidates = true;
+  // Cameras matched and blended per ray: the nearest to the scene ray.
+  int cameras = 4;
+
+  // InputError naming the option when a value is out of range.
+  void Check() const;
+  // Also that `levels` fits a width × height batch of rays (its coarsest level ≥ 2×2).
+  void CheckFor(int width, int height) const;
+};
+
+// Options from JSON (keys as the field names; unknown keys refused), naming `source`.
+DepthSweepOptions DepthSweepOptionsFromJson(const JsonValue& json, DepthSweepOptions defaults);
+nlohmann::json DepthSweepOptionsToJson(const DepthSweepOptions& options);
+
+// One camera's pyramids for one frame.
+struct CameraPyramid {
+  std::vector<cv::Mat> bgr;    // CV_8UC3, level 0 = the camera image
+  std::vector<cv::Mat> gray;   // CV_8UC1 luminance of each level
+  std::vector<CensusImage> census;
+};
+
+// Every camera's pyramids for one frame, computed once (cameras in parallel) and shared by
+// every batch of rays of that frame.
+class CameraPyramids {
+ public:
+  CameraPyramids() = default;
+  // `images`: one 8-bit BGR image per rig camera, of its size.
+  void Build(const Rig& rig, const std::vector<cv::Mat>& images, const DepthSweepOptions& options);
+  int cameras() const { return static_cast<int>(pyramids_.size()); }
+  int levels() const { return levels_; }
+  const CameraPyramid& camera(int i) const { return pyramids_[static_cast<size_t>(i)]; }
+
+ private:
+  int levels_ = 0;
+  std::vector<CameraPyramid> pyramids_;
+};
+
+// The depth → scene mapping: the scene point (homogeneous, rig world frame) that a ray shows
+// at depth value `depth`. The display's is linear (DisplayDepthToScene); retargeting
+// substitutes its non-linear one.
+class DepthToScene {
+ public:
+  virtual ~DepthToScene() = default;
+  virtual Eigen::Vector4d ScenePoint(const Ray& ray, double depth) const = 0;
+  // True when the homogeneous point is affine in depth for every ray: the scene ray is then
+  // straight, its nearest cameras are the same at every depth and the sweep picks them once.
+  virtual bool AffineInDepth() const { return false; }
+};
+
+// Display rays and display-space z (mm) as depth; world_from_display places the capture.
+class DisplayDepthToScene : public DepthToScene {
+ public:
+  explicit DisplayDepthToScene(const Sim3d& world_from_display) : world_from_display_(world_from_display) {}
+  Eigen::Vector4d ScenePoint(const Ray& ray, double depth) const override;
+  bool AffineInDepth() const override { return true; }
+
+ private:
+  Sim3d world_from_display_;
+};
+
+// A batch of rays on a grid: level 0 has width × height rays; level l has
+// ceil(width/2^l) × ceil(height/2^l), ray (i, j) through the level-0 position
+// ((i + ½)·2^l, (j + ½)·2^l) (clamped to the grid).
+class SweepRays {
+ public:
+  virtual ~SweepRays() = default;
+  virtual int width() const = 0;
+  virtual int height() const = 0;
+  // The ray through level-0 position (x, y); false when there is none (the light misses the
+  // screen).
+  virtual bool RayAt(double x, double y, Ray* ray) const = 0;
+};
+
+struct DepthSweepResult {
+  cv::Mat colour;  // CV_8UC3, width × height (black where there is no ray)
+  cv::Mat depth;   // CV_32F depth value of every ray (+inf where there is no ray)
+  cv::Mat cost;    // CV_32F matching cost at that depth (0…α+β; +inf where there is none)
+};
+
+// The static part of a sweep: the rays of every level and, for straight scene rays, their
+// cameras and weights. Built once per batch (a module), reused every frame.
+class DepthSweepPlan {
+ public:
+  DepthSweepPlan(const SweepRays& rays, const DepthToScene& mapping, const Rig& rig, double depth_min,
+                 double depth_max, const DepthSweepOptions& options);
+  // Sweeps one frame's pyramids (built with the same options' census window and enough levels):
+  // the depth of every ray, then its colour there.
+  void Sweep(const CameraPyramids& pyramids, DepthSweepResult* result) const;
+  // The colour step alone, at given depths (CV_32F, width × height; non-finite values and
+  // rays without cameras give black): e.g. at the ray tracer's true depth, the best colour
+  // the cameras can give.
+  void ColourAtDepth(const CameraPyramids& pyramids, const cv::Mat& depth, cv::Mat* colour) const;
+
+  int width() const { return width_; }
+  int height() const { return height_; }
+  double depth_min() const { return depth_min_; }
+  double depth_max() const { return depth_max_; }
+  // Depth value of plane k of level l (planes >> l planes over the range).
+  double PlaneDepth(int level, int k) const;
+  int PlanesAt(int level) const { return options_.planes >> level; }
+  const DepthSweepOptions& options() const { return options_; }
+
+  static constexpr int kMaxCameras = 8;
+  struct PlannedRay {
+    Ray ray;
+    bool valid = false;
+    // Straight mappings: the nearest cameras and their weights (camera < 0: unused).
+    std::array<int16_t, kMaxCameras> camera{};
+    std::array<float, kMaxCameras> weight{};
+  };
+
+ private:
+  struct Level {
+    int width = 0, height = 0;
+    std::vector<PlannedRay> rays;
+  };
+  struct Worker;
+  void SweepLevel(int level, const CameraPyramids& pyramids, const std::vector<int>* coarse, int coarse_width,
+                  int coarse_height, std::vector<int>* planes, std::vector<float>* costs) const;
+
+  const DepthToScene& mapping_;
+  const Rig& rig_;
+  DepthSweepOptions options_;
+  int width_ = 0, height_ = 0;
+  double depth_min_ = 0.0, depth_max_ = 0.0;
+  std::vector<Level> levels_;
+  std::vector<Eigen::Matrix<double, 3, 4>> projections_;  // pixel_from_world of each camera (no distortion)
+  std::vector<Eigen::Vector3d> centres_;
+};
+
+// The nearest `count` cameras to the line through `point` along `direction` (world frame)
+// and their weights (1 at the line, falling linearly to 0 at the nearest camera left out).
+int NearestCamerasToRay(const std::vector<Eigen::Vector3d>& centres, const Eigen::Vector3d& point,
+                        const Eigen::Vector3d& direction, int count, int16_t* cameras, float* weights);
+
+
+}  // namespace lfd
