@@ -56,6 +56,7 @@ BENCHMARK(BM_AllInFocusPyramids)->Unit(benchmark::kMillisecond)->UseRealTime();
 void BM_AllInFocusModule(benchmark::State& state) {
   Fixture& f = Get();
   AllInFocusConverter converter(f.geometry, kFirst, kFirst + 1, state.range(0) ? BruteForce() : AllInFocusOptions());
+  converter.PlanAll();  // the static part, once per node
   converter.Prepare(f.cameras);
   DepthSweepResult result;
   for (auto _ : state) {
@@ -69,6 +70,7 @@ BENCHMARK(BM_AllInFocusModule)->ArgName("brute_force")->Arg(0)->Arg(1)->Unit(ben
 void BM_AllInFocusNode(benchmark::State& state) {
   Fixture& f = Get();
   AllInFocusConverter converter(f.geometry, kFirst, kLast, AllInFocusOptions());
+  converter.PlanAll();
   DepthSweepResult result;
   for (auto _ : state) {
     converter.Prepare(f.cameras);

@@ -113,6 +113,13 @@ TEST_F(CliOutput, Convert) {
   CheckOutputFolderRule("convert --method plain --display " + display_ + " --capture " + capture() + " --out");
 }
 
+TEST_F(CliOutput, ConvertAllInFocus) {
+  MakeInputs();
+  CheckOutputFolderRule("convert --method all-in-focus --display " + display_ + " --capture " + capture() + " --out");
+  CheckOutputFolderRule("convert --method all-in-focus --display " + display_ + " --capture " + capture() + " --out " +
+                        (dir_ / "images").string() + " --depth-out");
+}
+
 TEST_F(CliOutput, ReduceAnalyzeMasks) {
   CheckOutputFolderRule("reduce analyze --display " + display_ + " --rig " + rig_ + " --masks-out");
 }

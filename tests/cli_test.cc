@@ -172,6 +172,13 @@ TEST_F(Cli, DemoWritesSummaryAndPlot) {
   ASSERT_EQ(plain["eyes"].size(), 5u);
   EXPECT_GT(plain["mean_vs_truth"]["psnr"].get<double>(), 22.0);
   EXPECT_LT(plain["mean_vs_truth"]["psnr"].get<double>(), 40.0);
+  // All-in-focus conversion of the same frame: above plain at every eye.
+  const auto& aif = summary["all_in_focus_conversion"];
+  ASSERT_EQ(aif["eyes"].size(), 5u);
+  for (size_t k = 0; k < 5; ++k) {
+    EXPECT_GT(aif["eyes"][k]["vs_truth"]["psnr"].get<double>(), plain["eyes"][k]["vs_truth"]["psnr"].get<double>())
+        << "eye " << k;
+  }
   const auto& reduction = summary["data_reduction"];
   EXPECT_EQ(reduction["frames"].get<int>(), 25);
   EXPECT_GT(reduction["used_fraction"].get<double>(), 0.1);
@@ -181,7 +188,9 @@ TEST_F(Cli, DemoWritesSummaryAndPlot) {
   EXPECT_GT(reduction["end_to_end_psnr_db"].get<double>(), 28.0);
   EXPECT_GT(reduction["psnr_used_pixels_db"].get<double>(), 28.0);
   for (const char* f : {"display.txt", "display.json", "display_geometry.png", "view_centre.png",
-                        "converted/module_071.png", "eyes/eye_2_truth_vs_plain.png", "reduction/masks.png",
+                        "converted/module_071.png", "eyes/eye_2_truth_vs_plain.png",
+                        "all_in_focus/module_071.png", "all_in_focus/depth_module_036_found_vs_true.png",
+                        "eyes/eye_4_truth_vs_plain_vs_all_in_focus.png", "reduction/masks.png",
                         "capture/frames/000024/cam000.png",
                         "summary.json", "capture/capture.json", "capture/rig.json",
                         "capture/frames/000000/cam017.png", "modules/render.json", "modules/module_071.png",
@@ -367,6 +376,25 @@ TEST_F(Cli, ConvertWithAndWithoutTableAndReduceAnalyze) {
                 (dir_ / "r").string()).code, 0);
   EXPECT_TRUE(std::filesystem::exists(dir_ / "r" / "frames" / "000001" / "module_002.png"));
   EXPECT_FALSE(std::filesystem::exists(dir_ / "r" / "frames" / "000001" / "module_003.png"));
+  // All-in-focus: module images and each ray's depth (PFM), options from a file; options
+  // errors name the key, plain-only and all-in-focus-only flags are refused with the other method.
+  const Result aif = Run("convert --method all-in-focus --display " + display + " --capture " + (dir_ / "cap").string() +
+                         " --out " + (dir_ / "aif").string() + " --depth-out " + (dir_ / "aifd").string() +
+                         " --options " + WriteFile("aif.json", R"({"levels": 2, "planes": 32})"));
+  ASSERT_EQ(aif.code, 0) << aif.err;
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "aif" / "module_007.png"));
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "aifd" / "module_007.depth.pfm"));
+  EXPECT_EQ(nlohmann::json::parse(std::ifstream(dir_ / "aifd" / "render.json"))["options"]["planes"], 32);
+  const Result typo = Run("convert --method all-in-focus --display " + display + " --capture " + (dir_ / "cap").string() +
+                          " --out " + (dir_ / "aif2").string() + " --options " + WriteFile("typo.json", R"({"plane": 32})"));
+  EXPECT_EQ(typo.code, 1);
+  EXPECT_THAT(typo.err, HasSubstr("typo.json"));
+  EXPECT_THAT(typo.err, HasSubstr("plane"));
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "aif2"));
+  const Result mixed = Run("convert --method plain --display " + display + " --capture " + (dir_ / "cap").string() +
+                           " --out " + (dir_ / "aif3").string() + " --depth-out " + (dir_ / "aif3d").string());
+  EXPECT_EQ(mixed.code, 1);
+  EXPECT_THAT(mixed.err, HasSubstr("--method all-in-focus"));
   // A table made for another display is refused.
   const std::string other = WriteFile("other.json", std::string(kTinyDisplay).replace(std::string(kTinyDisplay).find("\"count\": 8"), 10, "\"count\": 6"));
   const Result refused = Run("convert --display " + other + " --capture " + (dir_ / "cap").string() + " --table " + table +

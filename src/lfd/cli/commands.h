@@ -27,6 +27,7 @@ void AddEmulateCommands(CLI::App& app);
 void AddConvertCommand(CLI::App& app);
 void AddReduceCommands(CLI::App& app);
 void AddQualityCommand(CLI::App& app);
+void AddStudyCommands(CLI::App& app);
 void AddDemoCommand(CLI::App& app);
 
 // Runs the whole command line; returns the process exit code (0 ok, 1 failure, 2 bad usage).

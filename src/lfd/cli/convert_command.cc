@@ -68,12 +68,12 @@ void AddConvertCommand(CLI::App& app) {
     std::optional<EntryComputer> computer;
     std::optional<AllInFocusConverter> all_in_focus;
     if (aif) {
-      Timer build;
-      all_in_focus.emplace(geometry, first, last, aif_options);
-      spdlog::info("planned the all-in-focus sweep of modules {}:{} in {:.2f} s (depth {:.0f} … {:.0f} mm, {} planes, "
-                   "{} levels)",
-                   first, last, build.ElapsedSeconds(), all_in_focus->depth_min_mm(), all_in_focus->depth_max_mm(),
-                   aif_options.sweep.planes, aif_options.sweep.levels);
+      // Plans (rays and cameras, 48 bytes a ray) are kept from frame to frame only for a range.
+      all_in_focus.emplace(geometry, first, last, aif_options,
+                           range ? AllInFocusConverter::Plans::kKeep : AllInFocusConverter::Plans::kPerCall);
+      spdlog::info("all-in-focus sweep of modules {}:{}: depth {:.0f} … {:.0f} mm, {} planes, {} levels", first, last,
+                   all_in_focus->depth_min_mm(), all_in_focus->depth_max_mm(), aif_options.sweep.planes,
+                   aif_options.sweep.levels);
     } else if (a->on_the_fly) {
       computer.emplace(geometry);
     } else if (!a->table.empty() && std::filesystem::exists(a->table)) {

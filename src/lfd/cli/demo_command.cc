@@ -2,14 +2,15 @@
 // geometry plot, a ray-traced linear18 capture of the default scene with the cameras on the
 // observer line, the display's ray-traced module images, a pinhole view from the central
 // observer, five emulated eyes beside their pinhole views, the parallax animation, plain
-// conversion of the capture scored against the ray-traced truth, and the data-reduction
-// figures (usage masks, used fraction, H.264 coded size); later issues add all-in-focus
-// conversion, retargeting and the cluster.
+// conversion of the capture scored against the ray-traced truth, all-in-focus conversion beside
+// it with the depth it found, and the data-reduction figures (usage masks, used fraction, H.264
+// coded size); later issues add retargeting and the cluster.
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 
 #include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "lfd/capture/rig_json.h"
@@ -23,6 +24,7 @@
 #include "lfd/emulate/module_images.h"
 #include "lfd/emulate/observer_eyes.h"
 #include "lfd/emulate/video_writer.h"
+#include "lfd/lightfield/all_in_focus.h"
 #include "lfd/lightfield/capture_frames.h"
 #include "lfd/lightfield/conversion_table.h"
 #include "lfd/lightfield/plain_converter.h"
@@ -33,6 +35,7 @@
 #include "lfd/scene/scene_json.h"
 #include "lfd/transmit/capture_coding.h"
 #include "lfd/util/file_io.h"
+#include "lfd/util/depth_picture.h"
 #include "lfd/util/image_grid.h"
 #include "lfd/util/json.h"
 #include "lfd/util/log.h"
@@ -62,6 +65,7 @@ struct DemoRun {
     RenderTruth();
     EmulatedEyes();
     PlainConversion();
+    AllInFocusConversion();
     DataReduction();
     ParallaxAndSummary();
   }
@@ -144,6 +148,8 @@ struct DemoRun {
       staging.Commit();
   }
   const ViewScores plain = ScoreModuleImages(d, converted, reference, ConversionQualityOptions());
+  plain_views = plain.views;
+  plain_eyes_quality = plain.eyes;
   nlohmann::json plain_eyes = nlohmann::json::array();
   std::printf("\nplain conversion of the %s capture (%zu cameras), emulated\n%-24s %12s %8s %14s %8s\n",
               rig.name.c_str(), rig.cameras.size(), "eye (mm)", "vs truth dB", "SSIM", "vs pinhole dB", "SSIM");
@@ -166,6 +172,61 @@ struct DemoRun {
                                  {"mean_vs_truth", {{"psnr", plain.mean_vs_truth.psnr_db}, {"ssim", plain.mean_vs_truth.ssim}}},
                                  {"mean_vs_pinhole", {{"psnr", plain.mean_vs_pinhole.psnr_db}, {"ssim", plain.mean_vs_pinhole.ssim}}},
                                  {"eyes", plain_eyes}};
+  }
+
+  // All-in-focus conversion of the same frame (thesis 4.5.2): depth along every display ray,
+  // scored like plain by the same eyes; the central module's depth beside the ray tracer's.
+  void AllInFocusConversion() {
+    const QualityReference& reference = *this->reference;
+    const std::vector<cv::Mat> frame0 = ReadCaptureFrame(*capture, 0);
+    Timer timer;
+    // One frame of all 72 modules: each module's plan is built, used and dropped.
+    AllInFocusConverter converter({&d, &capture->rig, display_from_world}, 0, d.num_modules(), AllInFocusOptions(),
+                                  AllInFocusConverter::Plans::kPerCall);
+    converter.Prepare(frame0);
+    ModuleImages converted;
+    converted.images.resize(static_cast<size_t>(d.num_modules()));
+    const int centre = d.num_modules() / 2;
+    cv::Mat centre_depth;
+    {
+      StagingFolder staging(dir / "all_in_focus");
+      DepthSweepResult r;
+      for (int m = 0; m < d.num_modules(); ++m) {
+        converter.Convert(m, &r);
+        converted.images[static_cast<size_t>(m)] = r.colour.clone();
+        if (m == centre) centre_depth = r.depth.clone();
+      }
+      aif_convert_s = timer.ElapsedSeconds();
+      for (int m = 0; m < d.num_modules(); ++m) {
+        WritePng(staging.path() / fmt::format("module_{:03d}.png", m), converted.images[static_cast<size_t>(m)]);
+      }
+      const cv::Mat true_depth = ReadImage(dir / "modules" / fmt::format("module_{:03d}.depth.pfm", centre), cv::IMREAD_UNCHANGED);
+      const double near = converter.depth_max_mm(), far = converter.depth_min_mm();
+      WritePng(staging.path() / fmt::format("depth_module_{:03d}_found_vs_true.png", centre),
+               ImageGrid({DepthPicture(centre_depth, near, far), DepthPicture(true_depth, near, far)}, 2, 0));
+      staging.Commit();
+    }
+    const ViewScores aif = ScoreModuleImages(d, converted, reference, ConversionQualityOptions());
+    nlohmann::json eyes = nlohmann::json::array();
+    std::printf("\nall-in-focus conversion of the same frame (depth along every display ray), emulated\n%-24s %12s %8s "
+                "%14s %8s\n",
+                "eye (mm)", "vs truth dB", "SSIM", "plain dB", "SSIM");
+    for (size_t k = 0; k < reference.eyes.size(); ++k) {
+      const EyeQuality& e = aif.eyes[k];
+      WritePng(dir / "eyes" / fmt::format("eye_{}_truth_vs_plain_vs_all_in_focus.png", k),
+               ImageGrid({reference.emulated_truth[k], plain_views[k], aif.views[k]}, 3, 0));
+      eyes.push_back({{"eye_mm", {e.eye.x(), e.eye.y(), e.eye.z()}},
+                      {"vs_truth", {{"psnr", e.vs_truth.psnr_db}, {"ssim", e.vs_truth.ssim}}},
+                      {"vs_pinhole", {{"psnr", e.vs_pinhole.psnr_db}, {"ssim", e.vs_pinhole.ssim}}}});
+      std::printf("%-24s %12.2f %8.4f %14.2f %8.4f\n", EyeLabel(e.eye).c_str(), e.vs_truth.psnr_db, e.vs_truth.ssim,
+                  plain_eyes_quality[k].vs_truth.psnr_db, plain_eyes_quality[k].vs_truth.ssim);
+    }
+    summary["all_in_focus_conversion"] = {
+        {"convert_s_including_plans", aif_convert_s},
+        {"folder", "all_in_focus"},
+        {"options", AllInFocusOptionsToJson(converter.options(), d)},
+        {"mean_vs_truth", {{"psnr", aif.mean_vs_truth.psnr_db}, {"ssim", aif.mean_vs_truth.ssim}}},
+        {"eyes", eyes}};
   }
 
   void DataReduction() {
@@ -208,8 +269,12 @@ struct DemoRun {
                 "frame converted in %.3f s (%.1f ms per module)\n",
                 d.num_modules(), table_s, table->bytes() / 1e6, table_total_s, convert_s,
                 1e3 * convert_s / d.num_modules());
-    std::printf("wrote %s: display.txt, display.json, display_geometry.png, view_centre.png, converted/, eyes/ "
-                "(pinhole | emulated, truth | plain), reduction/masks.png, parallax.mp4, summary.json\n",
+    std::printf("all-in-focus conversion: one frame converted in %.2f s (%.0f ms per module, each module's rays "
+                "planned and the camera pyramids included)\n",
+                aif_convert_s, 1e3 * aif_convert_s / d.num_modules());
+    std::printf("wrote %s: display.txt, display.json, display_geometry.png, view_centre.png, converted/, "
+                "all_in_focus/ (with the central module's depth found | true), eyes/ (pinhole | emulated, truth | plain, "
+                "truth | plain | all-in-focus), reduction/masks.png, parallax.mp4, summary.json\n",
                 shown.c_str());
   }
 
@@ -229,6 +294,9 @@ struct DemoRun {
   Sim3d display_from_world;
   std::optional<ConversionTable> table;
   double table_s = 0, table_total_s = 0, convert_s = 0;
+  std::vector<cv::Mat> plain_views;
+  std::vector<EyeQuality> plain_eyes_quality;
+  double aif_convert_s = 0;
 };
 
 }  // namespace

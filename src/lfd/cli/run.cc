@@ -43,6 +43,7 @@ int Run(int argc, char** argv) {
   AddReduceCommands(app);
   AddQualityCommand(app);
   AddEmulateCommands(app);
+  AddStudyCommands(app);
   AddDemoCommand(app);
 
   try {

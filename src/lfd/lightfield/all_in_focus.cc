@@ -52,8 +52,9 @@ bool ModuleRays::RayAt(double x, double y, Ray* ray) const {
 }
 
 AllInFocusConverter::AllInFocusConverter(const ConversionGeometry& geometry, int first, int last,
-                                         const AllInFocusOptions& options)
-    : geometry_(geometry), options_(options), first_(first), mapping_(geometry.display_from_world.Inverse()) {
+                                         const AllInFocusOptions& options, Plans plans)
+    : geometry_(geometry), options_(options), keep_(plans), first_(first),
+      mapping_(geometry.display_from_world.Inverse()) {
   LFD_REQUIRE(geometry.display && geometry.rig, "all-in-focus: a display and a rig are needed");
   const Display& d = *geometry.display;
   LFD_REQUIRE(first >= 0 && last <= d.num_modules() && first < last, "all-in-focus: modules {}:{} out of range 0:{}",
@@ -73,23 +74,49 @@ AllInFocusConverter::AllInFocusConverter(const ConversionGeometry& geometry, int
                 "all-in-focus: camera {} has lens distortion; undistort its images (and zero its coefficients) first",
                 c.name);
   }
+  LFD_REQUIRE(geometry.rig->cameras.size() >= 2, "all-in-focus: rig {} has {} camera(s), expected at least 2",
+              geometry.rig->name, geometry.rig->cameras.size());
   for (int m = first; m < last; ++m) {
+    options_.sweep.CheckFor(d.module(m).width(), d.module(m).height());
     rays_.push_back(std::make_unique<ModuleRays>(d, m));
-    plans_.push_back(
-        std::make_unique<DepthSweepPlan>(*rays_.back(), mapping_, *geometry.rig, depth_min_, depth_max_, options_.sweep));
   }
+  plans_.resize(rays_.size());
+}
+
+const DepthSweepPlan& AllInFocusConverter::PlanOf(int module) {
+  const int k = module - first_;
+  LFD_REQUIRE(k >= 0 && k < static_cast<int>(plans_.size()), "all-in-focus: module {} is not among the converter's {}:{}",
+              module, first_, first_ + static_cast<int>(plans_.size()));
+  auto& plan = plans_[static_cast<size_t>(k)];
+  if (!plan) {
+    plan = std::make_unique<DepthSweepPlan>(*rays_[static_cast<size_t>(k)], mapping_, *geometry_.rig, depth_min_,
+                                            depth_max_, options_.sweep);
+  }
+  return *plan;
+}
+
+void AllInFocusConverter::PlanAll() {
+  for (int m = first_; m < first_ + static_cast<int>(plans_.size()); ++m) PlanOf(m);
+}
+
+void AllInFocusConverter::Release(int module) {
+  if (keep_ == Plans::kPerCall) plans_[static_cast<size_t>(module - first_)].reset();
 }
 
 void AllInFocusConverter::Prepare(const std::vector<cv::Mat>& cameras) {
   pyramids_.Build(*geometry_.rig, cameras, options_.sweep);
 }
 
-void AllInFocusConverter::Convert(int module, DepthSweepResult* result) const {
-  const int k = module - first_;
-  LFD_REQUIRE(k >= 0 && k < static_cast<int>(plans_.size()), "all-in-focus: module {} is not among the converter's {}:{}",
-              module, first_, first_ + static_cast<int>(plans_.size()));
+void AllInFocusConverter::ColourAtDepth(int module, const cv::Mat& depth, cv::Mat* colour) {
   LFD_REQUIRE(pyramids_.cameras() > 0, "all-in-focus: Prepare a frame before converting");
-  plans_[static_cast<size_t>(k)]->Sweep(pyramids_, result);
+  PlanOf(module).ColourAtDepth(pyramids_, depth, colour);
+  Release(module);
+}
+
+void AllInFocusConverter::Convert(int module, DepthSweepResult* result) {
+  LFD_REQUIRE(pyramids_.cameras() > 0, "all-in-focus: Prepare a frame before converting");
+  PlanOf(module).Sweep(pyramids_, result);
+  Release(module);
 }
 
 }  // namespace lfd

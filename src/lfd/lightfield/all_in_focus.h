@@ -42,18 +42,27 @@ class ModuleRays : public SweepRays {
   int module_;
 };
 
-// Converts modules [first, last) of a display from a capture's frames. The per-module sweep
-// plans (rays, their cameras) are built once; per frame, Prepare builds the cameras'
+// Converts modules [first, last) of a display from a capture's frames. A module's sweep plan
+// (its rays and their cameras, 48 bytes per ray) is built at its first conversion and kept for
+// the next frames (kKeep: a render node), or dropped after it (kPerCall: one frame of many
+// modules, where keeping 72 plans would take 2.2 GB). Per frame, Prepare builds the cameras'
 // pyramids once and Convert runs each module's sweep on them.
 class AllInFocusConverter {
  public:
-  AllInFocusConverter(const ConversionGeometry& geometry, int first, int last, const AllInFocusOptions& options);
+  enum class Plans { kKeep, kPerCall };
+  AllInFocusConverter(const ConversionGeometry& geometry, int first, int last, const AllInFocusOptions& options,
+                      Plans plans = Plans::kKeep);
 
+  // Builds every module's plan now (kKeep), so that the first frame costs what later ones do.
+  void PlanAll();
   // The frame's pyramids, shared by every module (InputError on images of the wrong count,
   // type or size).
   void Prepare(const std::vector<cv::Mat>& cameras);
   // Module `module`'s image and per-ray display depth (after Prepare).
-  void Convert(int module, DepthSweepResult* result) const;
+  void Convert(int module, DepthSweepResult* result);
+  // Module `module`'s colour at given depths (CV_32F display z per pixel): e.g. at the ray
+  // tracer's true depth, the best the colour rule can do.
+  void ColourAtDepth(int module, const cv::Mat& depth, cv::Mat* colour);
 
   double depth_min_mm() const { return depth_min_; }
   double depth_max_mm() const { return depth_max_; }
@@ -61,8 +70,13 @@ class AllInFocusConverter {
   const CameraPyramids& pyramids() const { return pyramids_; }
 
  private:
+  // The module's plan, built when missing.
+  const DepthSweepPlan& PlanOf(int module);
+  void Release(int module);
+
   ConversionGeometry geometry_;
   AllInFocusOptions options_;
+  Plans keep_;
   double depth_min_ = 0, depth_max_ = 0;
   int first_ = 0;
   DisplayDepthToScene mapping_;

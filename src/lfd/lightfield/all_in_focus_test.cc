@@ -163,12 +163,10 @@ TEST(AllInFocus, RecoversTexturedPlanesAtKnownDepthsWithinOnePlaneStep) {
     const int m = 36;
     const Swept w = SweepModule(s, m);
     const double ok = ShareWithin(w.result.depth, w.truth.depth, w.step);
-    const double near = ShareWithin(w.result.depth, w.truth.depth, 1.5 * w.step);
     const ImageMetrics aif = CompareImages(w.truth.colour, w.result.colour);
-    std::printf("plane at world z %.2f: %.1f%% of rays within one plane step (%.1f mm), %.1f%% within 1.5, PSNR %.2f dB\n",
-                z, 100 * ok, w.step, 100 * near, aif.psnr_db);
-    EXPECT_GT(ok, 0.85) << "plane at world z " << z;
-    EXPECT_GT(near, 0.95) << "plane at world z " << z;
+    std::printf("plane at world z %.2f: %.1f%% of rays within one plane step (%.1f mm), PSNR %.2f dB\n", z, 100 * ok,
+                w.step, aif.psnr_db);
+    EXPECT_GT(ok, 0.95) << "plane at world z " << z;
   }
 }
 

@@ -196,13 +196,15 @@ DepthSweepPlan::DepthSweepPlan(const SweepRays& rays, const DepthToScene& mappin
   options_.CheckFor(width_, height_);
   LFD_REQUIRE(std::isfinite(depth_min) && std::isfinite(depth_max) && depth_min < depth_max,
               "all-in-focus depth range {} … {}: expected a finite, non-empty range (min < max)", depth_min, depth_max);
-  LFD_REQUIRE(rig.cameras.size() >= 2, "all-in-focus: rig {} has {} camera(s), expected at least 2", rig.name,
-              rig.cameras.size());
+  LFD_REQUIRE(rig.cameras.size() >= 2 && rig.cameras.size() < PlannedRay::kNone,
+              "all-in-focus: rig {} has {} camera(s), expected 2 to {}", rig.name, rig.cameras.size(),
+              PlannedRay::kNone - 1);
   for (const Camera& c : rig.cameras) {
     Eigen::Matrix<double, 3, 4> rt;
     rt.leftCols<3>() = c.camera_from_world.rotation.toRotationMatrix();
     rt.col(3) = c.camera_from_world.translation;
     projections_.push_back(c.K * rt);
+    projections_f_.push_back(projections_.back().cast<float>());
     centres_.push_back(c.Centre());
   }
 
@@ -219,12 +221,29 @@ DepthSweepPlan::DepthSweepPlan(const SweepRays& rays, const DepthToScene& mappin
         for (int i = 0; i < level.width; ++i) {
           PlannedRay& r = level.rays[static_cast<size_t>(j) * level.width + i];
           const double x = std::min((i + 0.5) * step, width_ - 0.5), y = std::min((j + 0.5) * step, height_ - 0.5);
-          r.valid = rays.RayAt(x, y, &r.ray);
-          r.camera.fill(-1);
-          if (!r.valid || !affine) continue;
-          const Eigen::Vector4d a = mapping_.ScenePoint(r.ray, depth_min_), b = mapping_.ScenePoint(r.ray, depth_max_);
+          Ray ray;
+          r.camera.fill(PlannedRay::kNone);
+          r.weight.fill(0);
+          r.origin.setZero();
+          r.direction.setZero();  // no ray
+          if (!rays.RayAt(x, y, &ray)) continue;
+          r.origin << ray.origin.cast<float>(), 0.0f;
+          r.direction << ray.direction.cast<float>(), 0.0f;
+          if (!affine) continue;
+          // Straight: keep the scene segment instead (origin: the homogeneous scene point at
+          // depth_min, direction: on to depth_max), so a frame's setup is two projections per camera.
+          const Eigen::Vector4d a = mapping_.ScenePoint(ray, depth_min_), b = mapping_.ScenePoint(ray, depth_max_);
+          LFD_CHECK(a.w() != 0.0 && b.w() != 0.0, "a straight mapping gave a point at infinity");
           const Eigen::Vector3d pa = a.head<3>() / a.w(), pb = b.head<3>() / b.w();
-          NearestCamerasToRay(centres_, pa, pb - pa, options_.cameras, r.camera.data(), r.weight.data());
+          r.origin = a.cast<float>();
+          r.direction = (b - a).cast<float>();
+          int16_t cams[kMaxCameras];
+          float weights[kMaxCameras];
+          NearestCamerasToRay(centres_, pa, pb - pa, options_.cameras, cams, weights);
+          for (int k = 0; k < options_.cameras; ++k) {
+            r.camera[static_cast<size_t>(k)] = cams[k] < 0 ? PlannedRay::kNone : static_cast<uint8_t>(cams[k]);
+            r.weight[static_cast<size_t>(k)] = static_cast<uint8_t>(std::lround(255.0f * weights[k]));
+          }
         }
       }
     });
@@ -334,14 +353,13 @@ struct DepthSweepPlan::Worker {
   // The cameras of a straight ray with their image positions as affine functions of the
   // depth fraction.
   int Setup(const PlannedRay& r, RayCamera* rc) const {
-    const Eigen::Vector4d xa = plan.mapping_.ScenePoint(r.ray, plan.depth_min_);
-    const Eigen::Vector4d xb = plan.mapping_.ScenePoint(r.ray, plan.depth_max_);
     int n = 0;
     for (int k = 0; k < plan.options_.cameras; ++k) {
-      if (r.camera[k] < 0) continue;
-      const auto& p = plan.projections_[static_cast<size_t>(r.camera[k])];
-      const Eigen::Vector3d a = p * xa, b = p * xb;
-      rc[n++] = {r.camera[k], r.weight[k], a.cast<float>(), (b - a).cast<float>()};
+      if (r.camera[k] == PlannedRay::kNone || r.weight[k] == 0) continue;
+      const Eigen::Matrix<float, 3, 4>& p = plan.projections_f_[r.camera[k]];
+      const Eigen::Vector3f a = p * r.origin;
+      const Eigen::Vector3f b = p * r.direction;
+      rc[n++] = {r.camera[k], r.weight[k] / 255.0f, a, b};
     }
     return n;
   }
@@ -350,8 +368,9 @@ struct DepthSweepPlan::Worker {
   // the scene ray's local direction, by finite differences: thesis 4.5.2).
   int SetupCurved(const PlannedRay& r, double depth, RayCamera* rc) const {
     const double delta = (plan.depth_max_ - plan.depth_min_) * 1e-3;
-    const Eigen::Vector4d x0 = plan.mapping_.ScenePoint(r.ray, depth);
-    const Eigen::Vector4d x1 = plan.mapping_.ScenePoint(r.ray, depth + delta);
+    const Ray ray = r.ToRay();
+    const Eigen::Vector4d x0 = plan.mapping_.ScenePoint(ray, depth);
+    const Eigen::Vector4d x1 = plan.mapping_.ScenePoint(ray, depth + delta);
     const Eigen::Vector3d p0 = x0.head<3>() / x0.w(), p1 = x1.head<3>() / x1.w();
     int16_t cams[kMaxCameras];
     float weights[kMaxCameras];
@@ -381,26 +400,62 @@ struct DepthSweepPlan::Worker {
     return PairCost<kPopcnt>(s, m, tables);
   }
 
-  // Best plane of one ray among the candidate ranges [lo_i, hi_i].
+  // The cost of plane k of this level.
   template <bool kPopcnt>
-  // `rc`, `n`: the ray's cameras from Setup (straight mappings; unused otherwise).
+  float CostOf(const PlannedRay& r, const RayCamera* rc, int n, int k) const {
+    if (plan.mapping_.AffineInDepth()) return CostAt<kPopcnt>(rc, n, static_cast<float>(k) / (plan.PlanesAt(level) - 1));
+    RayCamera curved[kMaxCameras];
+    const int m = SetupCurved(r, plan.PlaneDepth(level, k), curved);
+    return CostAt<kPopcnt>(curved, m, 0.0f);
+  }
+
+  // The colour of a ray at depth z (level 0): the weighted mean of its cameras' bilinear
+  // samples at full resolution; black when none sees the point. `rc`, `n`: from Setup
+  // (straight mappings).
+  void Colour(const PlannedRay& ray, const RayCamera* straight, int n, double z, uint8_t* out) const {
+    RayCamera curved[kMaxCameras];
+    const RayCamera* rc = straight;
+    float t = static_cast<float>((z - plan.depth_min_) / (plan.depth_max_ - plan.depth_min_));
+    if (!plan.mapping_.AffineInDepth()) {
+      n = SetupCurved(ray, z, curved);
+      rc = curved;
+      t = 0.0f;
+    }
+    float sum[3] = {0, 0, 0}, norm = 0;
+    for (int c = 0; c < n; ++c) {
+      const Eigen::Vector3f p = rc[c].a + t * rc[c].b;
+      if (!(p.z() > 0.0f) || rc[c].weight <= 0.0f) continue;
+      const cv::Mat& im = pyramids.camera(rc[c].camera).bgr[0];
+      const float u = p.x() / p.z() - 0.5f, v = p.y() / p.z() - 0.5f;
+      if (!(u >= 0.0f && v >= 0.0f && u <= im.cols - 1 && v <= im.rows - 1)) continue;
+      const int x0 = std::min(static_cast<int>(u), std::max(0, im.cols - 2));
+      const int y0 = std::min(static_cast<int>(v), std::max(0, im.rows - 2));
+      const int x1 = std::min(x0 + 1, im.cols - 1), y1 = std::min(y0 + 1, im.rows - 1);
+      const float fx = u - x0, fy = v - y0;
+      const uint8_t* r0 = im.ptr<uint8_t>(y0);
+      const uint8_t* r1 = im.ptr<uint8_t>(y1);
+      for (int ch = 0; ch < 3; ++ch) {
+        const float top = r0[3 * x0 + ch] + fx * (r0[3 * x1 + ch] - r0[3 * x0 + ch]);
+        const float bottom = r1[3 * x0 + ch] + fx * (r1[3 * x1 + ch] - r1[3 * x0 + ch]);
+        sum[ch] += rc[c].weight * (top + fy * (bottom - top));
+      }
+      norm += rc[c].weight;
+    }
+    if (norm > 0.0f) {
+      for (int ch = 0; ch < 3; ++ch) out[ch] = static_cast<uint8_t>(std::min(255.0f, sum[ch] / norm + 0.5f));
+    }
+  }
+
+  // Best plane of one ray among the candidate ranges [lo_i, hi_i] (sorted by lo).
+  template <bool kPopcnt>
   void BestPlane(const PlannedRay& r, const RayCamera* rc, int n, const int* lo, const int* hi, int ranges,
                  int* best_plane, float* best_cost) const {
-    const int planes = plan.PlanesAt(level);
-    const bool affine = plan.mapping_.AffineInDepth();
     int best = -1;
     float best_c = kNoCost;
-    int done_hi = -1;  // ranges are sorted by lo: skip planes already tried
+    int done_hi = -1;  // skip planes already tried
     for (int q = 0; q < ranges; ++q) {
       for (int k = std::max(lo[q], done_hi + 1); k <= hi[q]; ++k) {
-        float c;
-        if (affine) {
-          c = CostAt<kPopcnt>(rc, n, static_cast<float>(k) / (planes - 1));
-        } else {
-          RayCamera curved[kMaxCameras];
-          const int m = SetupCurved(r, plan.PlaneDepth(level, k), curved);
-          c = CostAt<kPopcnt>(curved, m, 0.0f);
-        }
+        const float c = CostOf<kPopcnt>(r, rc, n, k);
         if (c < best_c) {
           best_c = c;
           best = k;
@@ -416,14 +471,16 @@ struct DepthSweepPlan::Worker {
 };
 
 void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const std::vector<int>* coarse,
-                                int coarse_width, int coarse_height, std::vector<int>* planes,
-                                std::vector<float>* costs) const {
+                                int coarse_width, int coarse_height, std::vector<int>* planes, std::vector<float>* costs,
+                                std::vector<std::array<float, 2>>* neighbours) const {
   const Level& lv = levels_[static_cast<size_t>(level)];
   const CostTables tables(options_);
   const Worker worker(*this, pyramids, tables, level);
   const int n_planes = PlanesAt(level);
   planes->assign(lv.rays.size(), -1);
   costs->assign(lv.rays.size(), kNoCost);
+  if (neighbours) neighbours->clear();
+  if (neighbours && coarse && level < options_.finest_level) neighbours->assign(lv.rays.size(), {kNoCost, kNoCost});
   const int r = options_.refine_radius;
   const int coarse_planes = coarse ? PlanesAt(level + 1) : 0;
   auto up = [&](int k) {  // a coarse plane index at this level
@@ -437,7 +494,7 @@ void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const
       for (int i = 0; i < lv.width; ++i) {
         const size_t idx = static_cast<size_t>(j) * lv.width + i;
         const PlannedRay& ray = lv.rays[idx];
-        if (!ray.valid) continue;
+        if (!ray.valid()) continue;
         int lo[4], hi[4], ranges = 0;
         int c[4], m = 0;
         if (!coarse) {
@@ -506,24 +563,37 @@ void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const
         };
         search(lo, hi, ranges, &best, &cost);
         if (select) {
-          // Then the planes between the coarse ones, on either side of the chosen depth.
-          int best2;
-          float cost2;
-          const int l2[2] = {std::max(0, best - 1), std::min(n_planes - 1, best + 1)};
-          const int h2[2] = {l2[0], l2[1]};
-          search(l2, h2, 2, &best2, &cost2);
-          if (cost2 < cost) {
-            best = best2;
-            cost = cost2;
+          // Then the planes between the coarse ones, on either side of the chosen depth, moving
+          // to a neighbour while it is better; its neighbours' costs give the sub-plane depth.
+          auto cost_of = [&](int k) {
+            if (k < 0 || k >= n_planes) return kNoCost;
+            int b;
+            float c;
+            search(&k, &k, 1, &b, &c);
+            return c;
+          };
+          float below = cost_of(best - 1), above = cost_of(best + 1);
+          for (int moves = 0; moves < 2 && (below < cost || above < cost); ++moves) {
+            if (below < above) {
+              above = cost;
+              cost = below;
+              --best;
+              below = cost_of(best - 1);
+            } else {
+              below = cost;
+              cost = above;
+              ++best;
+              above = cost_of(best + 1);
+            }
           }
-        }
-        (*planes)[idx] = best;
+          if (neighbours) (*neighbours)[idx] = {below, above};
+        }        (*planes)[idx] = best;
         (*costs)[idx] = cost;
       }
     }
   });
   // Median filter of the plane indices over the valid rays of each window.
-  if (options_.median_size > 1 && !select) {
+  if (options_.median_size > 1) {
     const int h = options_.median_size / 2;
     std::vector<int> filtered(planes->size());
     ParallelFor(lv.height, 8, [&](int64_t begin, int64_t end, int) {
@@ -548,6 +618,10 @@ void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const
           }
           std::nth_element(window, window + n / 2, window + n);
           filtered[idx] = window[n / 2];
+          // The plane ±1 costs a select level found are for the plane before filtering.
+          if (neighbours && !neighbours->empty() && filtered[idx] != (*planes)[idx]) {
+            (*neighbours)[idx] = {std::numeric_limits<float>::quiet_NaN(), 0.0f};
+          }
         }
       }
     });
@@ -560,16 +634,19 @@ void DepthSweepPlan::Sweep(const CameraPyramids& pyramids, DepthSweepResult* res
               "all-in-focus: pyramids of {} cameras for a rig of {}", pyramids.cameras(), rig_.cameras.size());
   std::vector<int> coarse, fine;
   std::vector<float> costs;
+  std::vector<std::array<float, 2>> neighbours;  // level 0's plane ±1 costs, when its search gave them
   for (int l = options_.levels - 1; l >= 0; --l) {
     const Level* upper = l + 1 < options_.levels ? &levels_[static_cast<size_t>(l + 1)] : nullptr;
     SweepLevel(l, pyramids, upper ? &coarse : nullptr, upper ? upper->width : 0, upper ? upper->height : 0, &fine,
-               &costs);
+               &costs, l == 0 ? &neighbours : nullptr);
     coarse.swap(fine);
   }
   result->depth.create(height_, width_, CV_32F);
   result->cost.create(height_, width_, CV_32F);
+  result->colour.create(height_, width_, CV_8UC3);
   // Sub-plane depth: the vertex of the parabola through the costs of the chosen plane and its
-  // neighbours (within ±½ plane), so that a surface between two planes is not rounded to one.
+  // neighbours (within ±½ plane), so that a surface between two planes is not rounded to one;
+  // then the colour there, with the ray's cameras set up once.
   const CostTables tables(options_);
   const Worker worker(*this, pyramids, tables, 0);
   const bool affine = mapping_.AffineInDepth();
@@ -579,26 +656,27 @@ void DepthSweepPlan::Sweep(const CameraPyramids& pyramids, DepthSweepResult* res
     for (int64_t j = begin; j < end; ++j) {
       float* depth = result->depth.ptr<float>(static_cast<int>(j));
       float* cost = result->cost.ptr<float>(static_cast<int>(j));
+      uint8_t* colour = result->colour.ptr<uint8_t>(static_cast<int>(j));
       for (int i = 0; i < width_; ++i) {
         const size_t idx = static_cast<size_t>(j) * width_ + i;
         const int k = coarse[idx];
         const PlannedRay& ray = levels_[0].rays[idx];
-        if (!ray.valid || k < 0) {
+        colour[3 * i] = colour[3 * i + 1] = colour[3 * i + 2] = 0;
+        if (!ray.valid() || k < 0) {
           depth[i] = cost[i] = std::numeric_limits<float>::infinity();
           continue;
         }
-        float c[3];
         RayCamera rc[kMaxCameras];
         const int n = affine ? worker.Setup(ray, rc) : 0;
-        for (int d = -1; d <= 1; ++d) {
-          const int kk = std::clamp(k + d, 0, planes - 1);
-          if (affine) {
-            const float t = static_cast<float>(kk) / (planes - 1);
-            c[d + 1] = popcnt ? worker.CostAt<true>(rc, n, t) : worker.CostAt<false>(rc, n, t);
-          } else {
-            RayCamera curved[kMaxCameras];
-            const int m = worker.SetupCurved(ray, PlaneDepth(0, kk), curved);
-            c[d + 1] = popcnt ? worker.CostAt<true>(curved, m, 0.0f) : worker.CostAt<false>(curved, m, 0.0f);
+        float c[3];
+        if (!neighbours.empty() && !std::isnan(neighbours[idx][0])) {
+          c[0] = neighbours[idx][0];
+          c[1] = costs[idx];
+          c[2] = neighbours[idx][1];
+        } else {
+          for (int d = -1; d <= 1; ++d) {
+            const int kk = std::clamp(k + d, 0, planes - 1);
+            c[d + 1] = popcnt ? worker.CostOf<true>(ray, rc, n, kk) : worker.CostOf<false>(ray, rc, n, kk);
           }
         }
         double offset = 0.0;
@@ -606,19 +684,19 @@ void DepthSweepPlan::Sweep(const CameraPyramids& pyramids, DepthSweepResult* res
         if (k > 0 && k < planes - 1 && std::isfinite(curvature) && curvature > 0 && c[1] <= c[0] && c[1] <= c[2]) {
           offset = std::clamp(0.5 * (c[0] - c[2]) / curvature, -0.5, 0.5);
         }
-        depth[i] = static_cast<float>(depth_min_ + (depth_max_ - depth_min_) * (k + offset) / (planes - 1));
+        const double z = depth_min_ + (depth_max_ - depth_min_) * (k + offset) / (planes - 1);
+        depth[i] = static_cast<float>(z);
         cost[i] = c[1];
+        worker.Colour(ray, rc, n, z, colour + 3 * i);
       }
     }
   });
-  ColourAtDepth(pyramids, result->depth, &result->colour);
 }
 
 void DepthSweepPlan::ColourAtDepth(const CameraPyramids& pyramids, const cv::Mat& depth_map, cv::Mat* colour) const {
   LFD_REQUIRE(depth_map.type() == CV_32F && depth_map.cols == width_ && depth_map.rows == height_,
               "all-in-focus: a depth map of {}×{} (type {}) for a batch of {}×{} rays, expected CV_32F",
               depth_map.cols, depth_map.rows, depth_map.type(), width_, height_);
-  // The weighted mean of the ray's cameras at its depth, bilinear at full resolution.
   const Level& lv = levels_[0];
   colour->create(height_, width_, CV_8UC3);
   const bool affine = mapping_.AffineInDepth();
@@ -629,37 +707,12 @@ void DepthSweepPlan::ColourAtDepth(const CameraPyramids& pyramids, const cv::Mat
       uint8_t* out = colour->ptr<uint8_t>(static_cast<int>(j));
       const float* depth = depth_map.ptr<float>(static_cast<int>(j));
       for (int i = 0; i < width_; ++i) {
-        const size_t idx = static_cast<size_t>(j) * width_ + i;
-        const PlannedRay& ray = lv.rays[idx];
+        const PlannedRay& ray = lv.rays[static_cast<size_t>(j) * width_ + i];
         out[3 * i] = out[3 * i + 1] = out[3 * i + 2] = 0;
-        if (!ray.valid || !std::isfinite(depth[i])) continue;
-        const double z = depth[i];
+        if (!ray.valid() || !std::isfinite(depth[i])) continue;
         RayCamera rc[kMaxCameras];
-        const int n = affine ? worker.Setup(ray, rc) : worker.SetupCurved(ray, z, rc);
-        const float t = affine ? static_cast<float>((z - depth_min_) / (depth_max_ - depth_min_)) : 0.0f;
-        float sum[3] = {0, 0, 0}, norm = 0;
-        for (int c = 0; c < n; ++c) {
-          const Eigen::Vector3f p = rc[c].a + t * rc[c].b;
-          if (!(p.z() > 0.0f) || rc[c].weight <= 0.0f) continue;
-          const cv::Mat& im = pyramids.camera(rc[c].camera).bgr[0];
-          const float u = p.x() / p.z() - 0.5f, v = p.y() / p.z() - 0.5f;
-          if (!(u >= 0.0f && v >= 0.0f && u <= im.cols - 1 && v <= im.rows - 1)) continue;
-          const int x0 = std::min(static_cast<int>(u), std::max(0, im.cols - 2));
-          const int y0 = std::min(static_cast<int>(v), std::max(0, im.rows - 2));
-          const int x1 = std::min(x0 + 1, im.cols - 1), y1 = std::min(y0 + 1, im.rows - 1);
-          const float fx = u - x0, fy = v - y0;
-          const uint8_t* r0 = im.ptr<uint8_t>(y0);
-          const uint8_t* r1 = im.ptr<uint8_t>(y1);
-          for (int ch = 0; ch < 3; ++ch) {
-            const float top = r0[3 * x0 + ch] + fx * (r0[3 * x1 + ch] - r0[3 * x0 + ch]);
-            const float bottom = r1[3 * x0 + ch] + fx * (r1[3 * x1 + ch] - r1[3 * x0 + ch]);
-            sum[ch] += rc[c].weight * (top + fy * (bottom - top));
-          }
-          norm += rc[c].weight;
-        }
-        if (norm > 0.0f) {
-          for (int ch = 0; ch < 3; ++ch) out[3 * i + ch] = static_cast<uint8_t>(std::min(255.0f, sum[ch] / norm + 0.5f));
-        }
+        const int n = affine ? worker.Setup(ray, rc) : 0;
+        worker.Colour(ray, rc, n, depth[i], out + 3 * i);
       }
     }
   });

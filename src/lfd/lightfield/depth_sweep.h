@@ -26,6 +26,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/StdVector>
 #include <opencv2/core.hpp>
 
 #include "lfd/capture/rig.h"
@@ -164,12 +165,17 @@ class DepthSweepPlan {
   const DepthSweepOptions& options() const { return options_; }
 
   static constexpr int kMaxCameras = 8;
+  // 48 bytes per ray: a 4-module node plans 2.6 M rays (levels included) in 123 MB.
   struct PlannedRay {
-    Ray ray;
-    bool valid = false;
-    // Straight mappings: the nearest cameras and their weights (camera < 0: unused).
-    std::array<int16_t, kMaxCameras> camera{};
-    std::array<float, kMaxCameras> weight{};
+    static constexpr uint8_t kNone = 255;
+    // The ray (in the mapping's frame, w = 0); for straight mappings instead the scene segment
+    // it shows: the homogeneous world point at depth_min and the step on to depth_max.
+    Eigen::Vector4f origin, direction;
+    // Straight mappings: the nearest cameras (kNone: unused) and their weights × 255.
+    std::array<uint8_t, kMaxCameras> camera{};
+    std::array<uint8_t, kMaxCameras> weight{};
+    bool valid() const { return direction.squaredNorm() > 0.0f; }
+    Ray ToRay() const { return {origin.head<3>().cast<double>(), direction.head<3>().cast<double>()}; }
   };
 
  private:
@@ -178,8 +184,11 @@ class DepthSweepPlan {
     std::vector<PlannedRay> rays;
   };
   struct Worker;
+  // `neighbours`: where the level's search evaluates each ray's plane ±1 (levels below the
+  // finest searched one), their costs.
   void SweepLevel(int level, const CameraPyramids& pyramids, const std::vector<int>* coarse, int coarse_width,
-                  int coarse_height, std::vector<int>* planes, std::vector<float>* costs) const;
+                  int coarse_height, std::vector<int>* planes, std::vector<float>* costs,
+                  std::vector<std::array<float, 2>>* neighbours) const;
 
   const DepthToScene& mapping_;
   const Rig& rig_;
@@ -188,6 +197,7 @@ class DepthSweepPlan {
   double depth_min_ = 0.0, depth_max_ = 0.0;
   std::vector<Level> levels_;
   std::vector<Eigen::Matrix<double, 3, 4>> projections_;  // pixel_from_world of each camera (no distortion)
+  std::vector<Eigen::Matrix<float, 3, 4>, Eigen::aligned_allocator<Eigen::Matrix<float, 3, 4>>> projections_f_;
   std::vector<Eigen::Vector3d> centres_;
 };
 

@@ -1,6 +1,6 @@
 lfd_add_library(util
-  SOURCES check.cc embedded_preset.cc file_io.cc image_grid.cc image_io.cc json.cc log.cc parallel.cc path_names.cc progress.cc psnr.cc timer.cc version.cc
-  DEPS fmt::fmt spdlog::spdlog nlohmann_json::nlohmann_json TBB::tbb opencv_core opencv_imgcodecs)
+  SOURCES check.cc depth_picture.cc embedded_preset.cc file_io.cc image_grid.cc image_io.cc json.cc log.cc parallel.cc path_names.cc progress.cc psnr.cc timer.cc version.cc
+  DEPS fmt::fmt spdlog::spdlog nlohmann_json::nlohmann_json TBB::tbb opencv_core opencv_imgproc opencv_imgcodecs)
 set_source_files_properties(version.cc PROPERTIES COMPILE_DEFINITIONS LFD_VERSION_STRING="${PROJECT_VERSION}")
 
 lfd_add_test(util util_test

@@ -1,0 +1,481 @@
+// lfd study all-in-focus: the figures of docs/all-in-focus.md (issue 10) in one run — depth
+// against the ray tracer's truth and emulated views of all-in-focus beside plain conversion on
+// the built-in scenes, the brute-force sweep beside coarse-to-fine, all-in-focus from k cameras
+// beside plain from about 5k, depth on the HCI benchmark's rows beside OpenCV's StereoSGBM, and
+// the Middlebury metric check. Writes study.json, all-in-focus.md and pictures to --out.
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "lfd/capture/rig_json.h"
+#include "lfd/cli/commands.h"
+#include "lfd/display/display_json.h"
+#include "lfd/emulate/conversion_quality.h"
+#include "lfd/emulate/metrics.h"
+#include "lfd/lightfield/all_in_focus.h"
+#include "lfd/lightfield/camera_depth.h"
+#include "lfd/lightfield/conversion_table.h"
+#include "lfd/lightfield/plain_converter.h"
+#include "lfd/lightfield/stereo_metrics.h"
+#include "lfd/scene/placement.h"
+#include "lfd/scene/render_outputs.h"
+#include "lfd/scene/renderers.h"
+#include "lfd/scene/scene_json.h"
+#include "lfd/util/depth_picture.h"
+#include "lfd/util/file_io.h"
+#include "lfd/util/image_grid.h"
+#include "lfd/util/image_io.h"
+#include "lfd/util/json.h"
+#include "lfd/util/log.h"
+#include "lfd/util/timer.h"
+
+namespace lfd::cli {
+namespace {
+
+// The hand-written part of docs/all-in-focus.md; the measured part follows it.
+constexpr const char* kMethod = R"md(# All-in-focus conversion
+
+Plain conversion (docs/data-reduction.md) takes every ray's screen point as the scene point, so
+whatever lies off the screen is doubled. All-in-focus conversion (thesis 2.7.3 "light field
+rendering through geometry estimation", after Marton et al.; 4.5.2, the back end) finds the
+depth along every display ray first and samples the cameras there.
+
+```
+lfd convert --method all-in-focus --display lfd72 --capture CAP --out DIR [--depth-out DEPTH] [--options opts.json]
+```
+
+writes `DIR/module_NNN.png` and, with `--depth-out`, `DEPTH/module_NNN.depth.pfm`: the display
+depth (z in mm, towards the viewer positive; +inf where the module pixel has no ray) along each
+rendering ray, the convention of `lfd scene render-display`'s truth.
+
+## The algorithm (`lightfield/depth_sweep.h`)
+
+1. **Per camera and frame** (`CameraPyramids`, once per frame for all of a node's modules): a
+   Gaussian BGR pyramid (cv::pyrDown: 5-tap [1 4 6 4 1]/16, separable, factor 2), its
+   luminance, and a census pyramid: per pixel a 64-bit code, one bit per window neighbour darker
+   than the centre (7×7 by default: 48 bits). The census transform runs 16 pixels at a time
+   with SSE2 (byte planes transposed into codes); Hamming distances use POPCNT, chosen at run
+   time (lfd's baseline is plain x86-64).
+2. **Per module, coarse to fine in display space.** Level l has the module's rays at 1/2^l
+   resolution and `planes`/2^l depth planes evenly over the depth range (default: the display's
+   comfortable range, −500 … +500 mm on lfd72). At the coarsest level every plane is tried; at
+   each finer level the depth is upsampled and `refine_radius` planes are tried around it and
+   around the nearest and farthest depth of the coarse 3×3 neighbourhood (so a ray at an
+   occlusion edge can take either surface), then a median filter removes speckle. Below
+   `finest_level` (default 1) a ray only chooses among the depths of its 2×2 nearest coarse
+   rays and their neighbouring planes (edge-aware upsampling): a quarter of the work for the
+   same picture. Finally the depth is refined below a plane step by the parabola through the
+   chosen plane's cost and its neighbours'.
+3. **At each candidate depth** the scene point comes from one function, `DepthToScene`
+   (display z → point on the rendering ray → world; the retargeting issue substitutes its
+   non-linear mapping, thesis Algorithm 1), and is projected into the `cameras` (4) cameras
+   nearest to the scene ray. For straight mappings the ray's cameras are chosen once; for
+   curved ones they are chosen again at every candidate along the local ray direction (finite
+   differences, thesis 4.5.2). The sweep runs on any batch of rays: a module's rendering rays
+   (`ModuleRays`) or a camera's own pixel rays (`CameraPixelRays`, used for the HCI data).
+4. **Cost** over each pair of those cameras, weighted by w_i·w_j:
+   ρ(|L_i − L_j|, λ_L) + ρ(H(c_i, c_j), λ_C) with ρ(d, λ) = 1 − e^(−d/λ) — luminance
+   difference (local depth variation) plus Hamming distance of census codes (texture and depth
+   edges, robust to gain between cameras), each made robust as in AD-Census (Mei et al. 2011)
+   so that a camera that sees an occluder adds at most 1. λ_L = 10 grey levels (AD-Census);
+   λ_C = 16 bits, a third of the 48-bit code, so that both terms weigh alike on texture.
+5. **Colour**: the weighted mean of those cameras' bilinear samples at the chosen depth. w_i
+   falls linearly from 1 at the ray to 0 at the first camera left out, so the camera set
+   changes across the image without a seam.
+
+## Options (`--options FILE.json`; unknown keys are refused, values checked with the option named)
+
+| key | default | meaning |
+|---|---|---|
+| `levels` | 4 | pyramid levels (1: every plane at full resolution — the brute-force reference) |
+| `planes` | 128 | depth planes at full resolution; level l has planes/2^l (≥ 2 at the coarsest) |
+| `finest_level` | 1 | the finest level searched; finer ones choose among their coarse neighbours' depths |
+| `refine_radius` | 2 | planes tried on either side of each candidate centre at every finer level |
+| `census_width`, `census_height` | 7, 7 | census window, odd sides, at most 64 neighbours |
+| `luminance_weight`, `census_weight` | 1, 1 | α, β |
+| `luminance_lambda`, `census_lambda` | 10, 16 | λ_L (grey levels), λ_C (bits) |
+| `median_size` | 5 | median filter of the depth after each searched level (1: none) |
+| `edge_candidates` | true | also search around the coarse neighbourhood's nearest and farthest depth |
+| `cameras` | 4 | cameras matched and blended per ray (2 … 8) |
+| `depth_min_mm`, `depth_max_mm` | −back, +front comfortable depth | the swept display-space range |
+
+The defaults were chosen on `default`'s node 8 and three modules of `layers` against the ray
+tracer's truth (emulated PSNR first, bad-ray rate second). Tried and measured worse, so not kept:
+occlusion handling by the cameras on one side of the ray alone (Kang, Szeliski & Chai 2001:
+−0.5 dB on default, −1 dB on layers, the two-camera halves match too weakly), a smoothness
+cost towards the coarse depth, sharper (Gaussian) and blurrier (pyramid level 1) colour
+sampling, and colour from 1–3 instead of 4 cameras (within 0.3 dB).
+
+## What limits the picture
+
+The colour rule at the ray tracer's *true* depth is the ceiling of any depth estimate: its row
+in the tables below. On `default` from linear18 it is below 30 dB at every eye, and the
+estimate reaches it: the rest is camera resolution. linear18's 640×480 cameras with 55° field
+of view see the 1594 mm screen from 2.5 m at about 3.9 mm a pixel, against the modules' 1.85
+mm; the ground's texture has texels far finer than either, so both captures and truth are
+point samples of a texture no pixel resolves, which no blend of camera pixels predicts.
+Downsampling the emulated truth itself by 2.6 and back up scores 29.3 dB. With the same rig
+at 1280×960 all-in-focus reaches 30.2 / 30.4 dB at the central and lateral eyes (measured
+during development with `lfd convert` and `lfd compare`).
+)md";
+
+struct StudyOptions {
+  std::string out;
+  std::string display = "lfd72";
+  std::string rig = "linear18";
+  std::vector<std::string> scenes = {"default", "towers", "layers"};
+  std::vector<int> aif_counts = {4, 6, 9};  // camera counts of the camera-count study (plain: 5×)
+  std::string data = "../shared/data";
+  bool quick = false;  // fewer eyes, no SSIM, no camera-count study (for tests)
+};
+
+// N cameras spread over the display's field of view from its observer line (as `lfd quality --counts`).
+Rig SpanningRig(const Display& d, int count) {
+  LinearRigOptions o;
+  o.count = count;
+  o.distance = d.observer().z() / 1000.0;
+  o.baseline = 2.0 * o.distance * std::tan(0.5 * d.fov_deg() * M_PI / 180.0);
+  o.width = 640;
+  o.height = 480;
+  o.fov_deg = d.fov_deg() + 5.0;
+  return MakeLinearRig(fmt::format("span{}", count), o);
+}
+
+std::vector<cv::Mat> Capture(const Scene& scene, const Rig& rig) {
+  const RayTracer tracer(scene, Sim3d());
+  std::vector<cv::Mat> images;
+  for (const Camera& c : rig.cameras) images.push_back(RenderCamera(tracer, c).colour);
+  return images;
+}
+
+struct AifRun {
+  ModuleImages images;
+  std::vector<cv::Mat> depth;
+  double seconds = 0;
+  double depth_min = 0, depth_max = 0, step = 0;
+};
+
+AifRun RunAllInFocus(const ConversionGeometry& g, const std::vector<cv::Mat>& cameras, int first, int last,
+                     const AllInFocusOptions& options) {
+  AifRun r;
+  // A node's few modules keep their plans (built before the clock starts, as a node does once);
+  // a whole display's are built per module, inside the time.
+  const bool node = last - first <= 8;
+  AllInFocusConverter converter(g, first, last, options,
+                                node ? AllInFocusConverter::Plans::kKeep : AllInFocusConverter::Plans::kPerCall);
+  if (node) converter.PlanAll();
+  r.depth_min = converter.depth_min_mm();
+  r.depth_max = converter.depth_max_mm();
+  r.step = (r.depth_max - r.depth_min) / (options.sweep.planes - 1);
+  r.images.images.resize(static_cast<size_t>(g.display->num_modules()));
+  Timer timer;
+  converter.Prepare(cameras);
+  DepthSweepResult result;
+  for (int m = first; m < last; ++m) {
+    converter.Convert(m, &result);
+    r.images.images[static_cast<size_t>(m)] = result.colour.clone();
+    r.depth.push_back(result.depth.clone());
+  }
+  r.seconds = timer.ElapsedSeconds();
+  return r;
+}
+
+ModuleImages RunPlain(const ConversionGeometry& g, const std::vector<cv::Mat>& cameras) {
+  const ConversionTable table = ConversionTable::Build(g, 0, g.display->num_modules());
+  const GatherPlan plan(table, *g.rig);
+  ModuleImages out;
+  out.images.resize(static_cast<size_t>(g.display->num_modules()));
+  for (int m = 0; m < g.display->num_modules(); ++m) plan.Convert(m, cameras, &out.images[static_cast<size_t>(m)]);
+  return out;
+}
+
+// Depth against the truth over rays with a finite true depth: bad rays (|Δz| > two plane
+// steps, the true depth clamped to the swept range) and mean |Δz|; `outside`: the share of
+// those rays whose true depth lies outside the range.
+struct DepthScore {
+  int64_t rays = 0;
+  double bad = 0, mae_mm = 0, outside = 0;
+};
+DepthScore ScoreDepth(const std::vector<cv::Mat>& estimate, const std::vector<cv::Mat>& truth, int first, double lo,
+                      double hi, double step) {
+  DepthScore s;
+  int64_t bad = 0, outside = 0;
+  double sum = 0;
+  for (size_t k = 0; k < estimate.size(); ++k) {
+    const cv::Mat& e = estimate[k];
+    const cv::Mat& t = truth[k + static_cast<size_t>(first)];
+    for (int y = 0; y < t.rows; ++y) {
+      for (int x = 0; x < t.cols; ++x) {
+        const float z = t.at<float>(y, x), ze = e.at<float>(y, x);
+        if (!std::isfinite(z) || !std::isfinite(ze)) continue;
+        ++s.rays;
+        if (z < lo || z > hi) ++outside;
+        const double d = std::abs(ze - std::clamp<double>(z, lo, hi));
+        sum += d;
+        if (d > 2 * step) ++bad;
+      }
+    }
+  }
+  if (s.rays) {
+    s.bad = static_cast<double>(bad) / s.rays;
+    s.mae_mm = sum / s.rays;
+    s.outside = static_cast<double>(outside) / s.rays;
+  }
+  return s;
+}
+
+nlohmann::json EyesJson(const ViewScores& v) {
+  nlohmann::json eyes = nlohmann::json::array();
+  for (const EyeQuality& e : v.eyes) {
+    eyes.push_back({{"eye_mm", {e.eye.x(), e.eye.y(), e.eye.z()}}, {"psnr", e.vs_truth.psnr_db}, {"ssim", e.vs_truth.ssim}});
+  }
+  return eyes;
+}
+
+std::string EyeRow(const std::string& name, const ViewScores& v) {
+  std::string row = "| " + name + " |";
+  for (const EyeQuality& e : v.eyes) row += fmt::format(" {:.2f} / {:.3f} |", e.vs_truth.psnr_db, e.vs_truth.ssim);
+  return row + fmt::format(" **{:.2f}** |\n", v.mean_vs_truth.psnr_db);
+}
+
+struct Study {
+  explicit Study(const StudyOptions& options) : o(options), staging(options.out), dir(staging.path()), d(LoadDisplay(o.display)) {}
+
+  void Run() {
+    md = kMethod;
+    md += "\n# Measured\n\nDisplay " + d.name() + ", rig " + o.rig + " (cameras on the observer line), frame 0.\n\n";
+    for (const std::string& s : o.scenes) SceneStudy(s);
+    if (!o.quick) CameraCount();
+    Hci();
+    Middlebury();
+    WriteJsonFile(dir / "study.json", json);
+    WriteFileAtomic(dir / "all-in-focus.md", md);
+    staging.Commit();
+    std::printf("%s", md.c_str());
+  }
+
+  void SceneStudy(const std::string& name) {
+    const Scene scene = LoadScene(name);
+    const Rig rig = PlaceRigOnObserverLine(LoadRig(o.rig), scene, d);
+    const ConversionGeometry g{&d, &rig, DisplayFromWorld(scene, d)};
+    const std::vector<cv::Mat> cameras = Capture(scene, rig);
+    // The truth: every module traced, with its depth.
+    ModuleImages truth;
+    std::vector<cv::Mat> truth_depth;
+    {
+      const RayTracer tracer(scene, g.display_from_world);
+      for (int m = 0; m < d.num_modules(); ++m) {
+        RenderedImage r = RenderModule(tracer, d, m);
+        truth.images.push_back(r.colour);
+        truth_depth.push_back(r.depth);
+      }
+    }
+    ConversionQualityOptions q;
+    q.eyes = o.quick ? 3 : 5;
+    q.ssim = !o.quick;
+    const QualityReference reference = MakeQualityReference(scene, d, q, &truth);
+    const AllInFocusOptions options;
+    const AifRun aif = RunAllInFocus(g, cameras, 0, d.num_modules(), options);
+    const ViewScores aif_scores = ScoreModuleImages(d, aif.images, reference, q);
+    const ViewScores plain_scores = ScoreModuleImages(d, RunPlain(g, cameras), reference, q);
+    // The colour rule at the ray tracer's depth (clamped to the range; no hit: the screen).
+    ModuleImages oracle;
+    {
+      AllInFocusConverter converter(g, 0, d.num_modules(), options, AllInFocusConverter::Plans::kPerCall);
+      converter.Prepare(cameras);
+      oracle.images.resize(truth.images.size());
+      for (int m = 0; m < d.num_modules(); ++m) {
+        cv::Mat z = truth_depth[static_cast<size_t>(m)].clone();
+        for (float& v : cv::Mat_<float>(z)) v = std::isfinite(v) ? std::clamp<float>(v, aif.depth_min, aif.depth_max) : 0.0f;
+        converter.ColourAtDepth(m, z, &oracle.images[static_cast<size_t>(m)]);
+      }
+    }
+    const ViewScores oracle_scores = ScoreModuleImages(d, oracle, reference, q);
+    const DepthScore depth = ScoreDepth(aif.depth, truth_depth, 0, aif.depth_min, aif.depth_max, aif.step);
+
+    nlohmann::json j = {{"scene", name},
+                        {"cameras", rig.cameras.size()},
+                        {"depth", {{"rays", depth.rays}, {"bad_ray_rate", depth.bad}, {"mean_abs_error_mm", depth.mae_mm},
+                                   {"outside_range", depth.outside}, {"plane_step_mm", aif.step}}},
+                        {"all_in_focus_s", aif.seconds},
+                        {"all_in_focus", {{"mean_psnr", aif_scores.mean_vs_truth.psnr_db}, {"eyes", EyesJson(aif_scores)}}},
+                        {"plain", {{"mean_psnr", plain_scores.mean_vs_truth.psnr_db}, {"eyes", EyesJson(plain_scores)}}},
+                        {"colour_at_true_depth",
+                         {{"mean_psnr", oracle_scores.mean_vs_truth.psnr_db}, {"eyes", EyesJson(oracle_scores)}}}};
+    md += fmt::format("## {}\n\nDepth along the display rays against the ray tracer ({} rays with a hit; plane step {:.1f} "
+                      "mm over {:.0f} … {:.0f} mm; {:.1f}% of them truly outside that range, scored against its end): "
+                      "**bad-ray rate {:.1f}%** (|Δz| > two plane steps), **mean |Δz| {:.1f} mm**. All 72 modules in "
+                      "{:.1f} s (each module's rays planned, one at a time).\n\nEmulated eyes on the observer line, PSNR (dB) / SSIM against the emulated ray-traced "
+                      "module images:\n\n| method |",
+                      name, depth.rays, aif.step, aif.depth_min, aif.depth_max, 100 * depth.outside, 100 * depth.bad,
+                      depth.mae_mm, aif.seconds);
+    for (const EyeQuality& e : aif_scores.eyes) md += fmt::format(" eye x = {:.0f} |", e.eye.x());
+    md += " mean PSNR |\n|---|";
+    for (size_t k = 0; k <= aif_scores.eyes.size(); ++k) md += "---|";
+    md += "\n" + EyeRow("plain", plain_scores) + EyeRow("all-in-focus", aif_scores) +
+          EyeRow("colour rule at the true depth", oracle_scores) + "\n";
+    // Pictures: the central module's depth (found | true) and the central eye (truth | plain | aif).
+    const int m = d.num_modules() / 2;
+    const size_t c = aif_scores.eyes.size() / 2;
+    WritePng(dir / fmt::format("{}_depth.png", name),
+             ImageGrid({DepthPicture(aif.depth[static_cast<size_t>(m)], aif.depth_max, aif.depth_min),
+                        DepthPicture(truth_depth[static_cast<size_t>(m)], aif.depth_max, aif.depth_min)}, 2, 0));
+    WritePng(dir / fmt::format("{}_eye.png", name),
+             ImageGrid({reference.emulated_truth[c], plain_scores.views[c], aif_scores.views[c]}, 3, 0));
+    md += fmt::format("![{0} depth](images/aif_{0}_depth.png)\n\n*Module {1}: depth found (left) and true (right), "
+                      "near red, far blue.*\n\n![{0} eye](images/aif_{0}_eye.png)\n\n*Central eye: truth, plain, "
+                      "all-in-focus.*\n\n",
+                      name, m);
+    if (name == o.scenes.front()) BruteForce(g, cameras, truth_depth, &j);
+    json["scenes"].push_back(j);
+  }
+
+  // (a) The brute-force reference with the same cost, on one node's four modules.
+  void BruteForce(const ConversionGeometry& g, const std::vector<cv::Mat>& cameras, const std::vector<cv::Mat>& truth,
+                  nlohmann::json* j) {
+    const auto [first, last] = d.ModulesOfNode(d.num_nodes() / 2);
+    AllInFocusOptions brute;
+    brute.sweep.levels = 1;
+    brute.sweep.finest_level = 0;
+    const AifRun fine = RunAllInFocus(g, cameras, first, last, AllInFocusOptions());
+    const AifRun full = RunAllInFocus(g, cameras, first, last, brute);
+    const DepthScore a = ScoreDepth(fine.depth, truth, first, fine.depth_min, fine.depth_max, fine.step);
+    const DepthScore b = ScoreDepth(full.depth, truth, first, full.depth_min, full.depth_max, full.step);
+    (*j)["brute_force"] = {{"modules", {first, last}}, {"coarse_to_fine_s", fine.seconds}, {"brute_force_s", full.seconds},
+                           {"coarse_to_fine_bad", a.bad}, {"brute_force_bad", b.bad}};
+    md += fmt::format("Brute force (every plane at full resolution, same cost) against coarse-to-fine on node {}'s "
+                      "modules {}–{}: **{:.1f}× faster** ({:.2f} s against {:.2f} s, pyramids included), bad-ray rate "
+                      "{:.1f}% against {:.1f}% (coarse-to-fine {:+.1f} points).\n\n",
+                      d.num_nodes() / 2, first, last - 1, full.seconds / fine.seconds, fine.seconds, full.seconds,
+                      100 * a.bad, 100 * b.bad, 100 * (a.bad - b.bad));
+  }
+
+  // All-in-focus from k cameras against plain from 5k on the same baseline (thesis 8.1.1).
+  void CameraCount() {
+    const Scene scene = LoadScene(o.scenes.front());
+    ConversionQualityOptions q;
+    q.ssim = false;
+    const QualityReference reference = MakeQualityReference(scene, d, q);
+    md += "## Camera count\n\nScene " + scene.name +
+          ", 640×480 cameras spread over the display's field of view on the observer line; mean PSNR (dB) of five "
+          "emulated eyes against the emulated truth.\n\n| cameras | all-in-focus | plain from 5× the cameras | plain |\n"
+          "|---|---|---|---|\n";
+    for (int k : o.aif_counts) {
+      auto measure = [&](int n, bool aif) {
+        const Rig rig = SpanningRig(d, n);
+        const Rig placed = PlaceRigOnObserverLine(rig, scene, d);
+        const ConversionGeometry g{&d, &placed, DisplayFromWorld(scene, d)};
+        const std::vector<cv::Mat> cameras = Capture(scene, placed);
+        const ModuleImages images = aif ? RunAllInFocus(g, cameras, 0, d.num_modules(), AllInFocusOptions()).images
+                                        : RunPlain(g, cameras);
+        return ScoreModuleImages(d, images, reference, q).mean_vs_truth.psnr_db;
+      };
+      const double a = measure(k, true), p5 = measure(5 * k, false), p = measure(k, false);
+      json["camera_count"].push_back({{"cameras", k}, {"all_in_focus", a}, {"plain_5x", p5}, {"plain", p}});
+      md += fmt::format("| {} | {:.2f} | {:.2f} ({} cameras) | {:.2f} |\n", k, a, p5, 5 * k, p);
+    }
+    md += "\n";
+  }
+
+  // Real data with ground truth: the HCI rows, our sweep on the centre view's rays beside
+  // StereoSGBM on the centre pair.
+  void Hci() {
+    const std::filesystem::path root = std::filesystem::path(o.data) / "hci";
+    if (!std::filesystem::exists(root)) {
+      spdlog::warn("no HCI data at {}: skipping", root.string());
+      return;
+    }
+    md += "## HCI 4D light field benchmark (centre row, 9 views)\n\nDisparity of the centre view Cam040 against "
+          "gt_disp_lowres.pfm; bad pixels at |Δd| > 0.07 and 0.3 px (the benchmark's thresholds), MSE × 100. Data: "
+          "Honauer, Johannsen, Kondermann, Goldluecke 2016 (CC BY-NC-SA 4.0).\n\n| scene | method | bad 0.07 | "
+          "bad 0.3 | MSE×100 | time (s) |\n|---|---|---|---|---|---|\n";
+    for (const char* scene : {"antinous", "backgammon"}) {
+      const HciRow row = LoadHciRow(root / scene);
+      DepthSweepOptions opt;
+      opt.levels = 3;
+      opt.planes = 256;
+      opt.cameras = DepthSweepPlan::kMaxCameras;
+      Timer timer;
+      const CameraPixelRays rays(row.rig.cameras[static_cast<size_t>(row.centre)]);
+      const DepthSweepPlan plan(rays, row.mapping, row.rig, -3.5, 3.5, opt);
+      CameraPyramids pyramids;
+      pyramids.Build(row.rig, row.images, opt);
+      DepthSweepResult r;
+      plan.Sweep(pyramids, &r);
+      const double ours_s = timer.ElapsedSeconds();
+      // StereoSGBM on (Cam040, Cam041): disparity d moves a point by −d into Cam041, so Cam040
+      // is SGBM's left image; 1/16-pixel fixed point, negative disparities from −4.
+      cv::Mat l, rr, sgbm16;
+      cv::cvtColor(row.images[4], l, cv::COLOR_BGR2GRAY);
+      cv::cvtColor(row.images[5], rr, cv::COLOR_BGR2GRAY);
+      timer.Restart();
+      auto sgbm = cv::StereoSGBM::create(-4, 16, 5, 8 * 25, 32 * 25, 1, 0, 5, 100, 1, cv::StereoSGBM::MODE_SGBM);
+      sgbm->compute(l, rr, sgbm16);
+      const double sgbm_s = timer.ElapsedSeconds();
+      cv::Mat sgbm_d(sgbm16.size(), CV_32F);
+      for (int y = 0; y < sgbm16.rows; ++y)
+        for (int x = 0; x < sgbm16.cols; ++x) {
+          const int16_t v = sgbm16.at<int16_t>(y, x);
+          sgbm_d.at<float>(y, x) = v <= (-4 - 1) * 16 ? std::numeric_limits<float>::quiet_NaN() : v / 16.0f;
+        }
+      for (const auto& [method, disparity, seconds] :
+           {std::tuple{"lfd sweep (8 cameras)", &r.depth, ours_s}, std::tuple{"StereoSGBM (centre pair)", &sgbm_d, sgbm_s}}) {
+        const ErrorRates a = CompareDisparity(*disparity, row.truth, 0.07), b = CompareDisparity(*disparity, row.truth, 0.3);
+        json["hci"].push_back({{"scene", scene}, {"method", method}, {"bad_0_07", a.bad_fraction},
+                               {"bad_0_3", b.bad_fraction}, {"mse_x100", 100 * a.mse}, {"seconds", seconds}});
+        md += fmt::format("| {} | {} | {:.1f}% | {:.1f}% | {:.2f} | {:.2f} |\n", scene, method, 100 * a.bad_fraction,
+                          100 * b.bad_fraction, 100 * a.mse, seconds);
+      }
+      WritePng(dir / fmt::format("hci_{}.png", scene),
+               ImageGrid({DepthPicture(r.depth, 3.0, -3.0), DepthPicture(sgbm_d, 3.0, -3.0), DepthPicture(row.truth, 3.0, -3.0)}, 3, 0));
+      md += "";
+    }
+    md += "\n![HCI](images/aif_hci_backgammon.png)\n\n*backgammon: lfd sweep, StereoSGBM, truth.*\n\n";
+  }
+
+  void Middlebury() {
+    const std::filesystem::path root = std::filesystem::path(o.data) / "middlebury";
+    if (!std::filesystem::exists(root)) return;
+    md += "## Middlebury metric check\n\nThe bad-pixel code reproduces the published figures of alg117 (PatchMatch "
+          "Stereo), nonocc / all / disc at t = 1 (lightfield_test StereoMetrics checks all of them):\n\n| scene | "
+          "nonocc | all | disc |\n|---|---|---|---|\n";
+    for (const auto& [scene, scale] : {std::pair{"tsukuba", 16}, {"venus", 8}, {"teddy", 4}, {"cones", 4}}) {
+      md += fmt::format("| {} |", scene);
+      for (const char* mask : {"nonocc.png", "all.png", "disc.png"})
+        md += fmt::format(" {:.2f} |", 100 * MiddleburyBadPixels(root / scene, root / scene / "alg117.png", scale, mask, 1.0));
+      md += "\n";
+    }
+  }
+
+  const StudyOptions o;
+  StagingFolder staging;
+  const std::filesystem::path& dir;
+  const Display d;
+  nlohmann::json json = {{"scenes", nlohmann::json::array()}};
+  std::string md;
+};
+
+}  // namespace
+
+void AddStudyCommands(CLI::App& app) {
+  CLI::App* study = app.add_subcommand("study", "Measured studies behind the docs");
+  study->require_subcommand(1);
+  auto o = std::make_shared<StudyOptions>();
+  CLI::App* aif = study->add_subcommand("all-in-focus", "All-in-focus conversion against truth, plain, brute force and peers");
+  aif->add_option("--out", o->out, "Output folder: study.json, all-in-focus.md, pictures")->required();
+  aif->add_option("--display", o->display, "Display preset or JSON file")->capture_default_str();
+  aif->add_option("--rig", o->rig, "Rig preset or JSON file")->capture_default_str();
+  aif->add_option("--scene", o->scenes, "Scenes (repeatable)")->capture_default_str();
+  aif->add_option("--counts", o->aif_counts, "Camera counts of the camera-count study")->capture_default_str();
+  aif->add_option("--data", o->data, "The shared data folder (hci/, middlebury/)")->capture_default_str();
+  aif->add_flag("--quick", o->quick, "Three eyes, no SSIM, no camera-count study");
+  aif->callback([o] {
+    RequireReplaceableOutputFolder(o->out);
+    Study(*o).Run();
+  });
+}
+
+}  // namespace lfd::cli
