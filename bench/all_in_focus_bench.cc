@@ -14,6 +14,7 @@
 #include "lfd/scene/placement.h"
 #include "lfd/scene/render_outputs.h"
 #include "lfd/scene/renderers.h"
+#include "lfd/util/timer.h"
 
 namespace lfd {
 namespace {
@@ -72,16 +73,26 @@ void BM_AllInFocusNode(benchmark::State& state) {
   AllInFocusConverter converter(f.geometry, kFirst, kLast, AllInFocusOptions());
   converter.PlanAll();
   DepthSweepResult result;
+  DepthSweepTimings timings;
+  double pyramids_s = 0;
   for (auto _ : state) {
+    Timer timer;
     converter.Prepare(f.cameras);
+    pyramids_s += timer.ElapsedSeconds();
     for (int m = kFirst; m < kLast; ++m) {
-      converter.Convert(m, &result);
+      converter.Convert(m, &result, &timings);
       benchmark::DoNotOptimize(result.colour.data);
     }
   }
   state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  // The per-stage split (ms per frame), like the thesis' GPU split (4.5.2).
+  const double n = static_cast<double>(state.iterations());
+  state.counters["pyramids_ms"] = 1e3 * pyramids_s / n;
+  for (int l = 0; l < converter.options().sweep.levels; ++l)
+    state.counters["level" + std::to_string(l) + "_ms"] = 1e3 * timings.level_s[l] / n;
+  state.counters["subplane_colour_ms"] = 1e3 * timings.final_s / n;
 }
-BENCHMARK(BM_AllInFocusNode)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_AllInFocusNode)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
 
 // Peer (b): OpenCV's semi-global matcher on the 17 adjacent camera pairs of the rig, set up as
 // its documentation suggests for speed (MODE_SGBM_3WAY, grey images, a matcher made once).

@@ -113,9 +113,9 @@ void AllInFocusConverter::ColourAtDepth(int module, const cv::Mat& depth, cv::Ma
   Release(module);
 }
 
-void AllInFocusConverter::Convert(int module, DepthSweepResult* result) {
+void AllInFocusConverter::Convert(int module, DepthSweepResult* result, DepthSweepTimings* timings) {
   LFD_REQUIRE(pyramids_.cameras() > 0, "all-in-focus: Prepare a frame before converting");
-  PlanOf(module).Sweep(pyramids_, result);
+  PlanOf(module).Sweep(pyramids_, result, timings);
   Release(module);
 }
 

@@ -59,7 +59,7 @@ class AllInFocusConverter {
   // type or size).
   void Prepare(const std::vector<cv::Mat>& cameras);
   // Module `module`'s image and per-ray display depth (after Prepare).
-  void Convert(int module, DepthSweepResult* result);
+  void Convert(int module, DepthSweepResult* result, DepthSweepTimings* timings = nullptr);
   // Module `module`'s colour at given depths (CV_32F display z per pixel): e.g. at the ray
   // tracer's true depth, the best the colour rule can do.
   void ColourAtDepth(int module, const cv::Mat& depth, cv::Mat* colour);

@@ -9,6 +9,7 @@
 #include "lfd/util/check.h"
 #include "lfd/util/error.h"
 #include "lfd/util/parallel.h"
+#include "lfd/util/timer.h"
 
 namespace lfd {
 
@@ -629,17 +630,20 @@ void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const
   }
 }
 
-void DepthSweepPlan::Sweep(const CameraPyramids& pyramids, DepthSweepResult* result) const {
+void DepthSweepPlan::Sweep(const CameraPyramids& pyramids, DepthSweepResult* result, DepthSweepTimings* timings) const {
   LFD_REQUIRE(pyramids.cameras() == static_cast<int>(rig_.cameras.size()),
               "all-in-focus: pyramids of {} cameras for a rig of {}", pyramids.cameras(), rig_.cameras.size());
   std::vector<int> coarse, fine;
   std::vector<float> costs;
   std::vector<std::array<float, 2>> neighbours;  // level 0's plane ±1 costs, when its search gave them
+  Timer timer;
   for (int l = options_.levels - 1; l >= 0; --l) {
     const Level* upper = l + 1 < options_.levels ? &levels_[static_cast<size_t>(l + 1)] : nullptr;
     SweepLevel(l, pyramids, upper ? &coarse : nullptr, upper ? upper->width : 0, upper ? upper->height : 0, &fine,
                &costs, l == 0 ? &neighbours : nullptr);
     coarse.swap(fine);
+    if (timings) timings->level_s[l] += timer.ElapsedSeconds();
+    timer.Restart();
   }
   result->depth.create(height_, width_, CV_32F);
   result->cost.create(height_, width_, CV_32F);
@@ -691,6 +695,7 @@ void DepthSweepPlan::Sweep(const CameraPyramids& pyramids, DepthSweepResult* res
       }
     }
   });
+  if (timings) timings->final_s += timer.ElapsedSeconds();
 }
 
 void DepthSweepPlan::ColourAtDepth(const CameraPyramids& pyramids, const cv::Mat& depth_map, cv::Mat* colour) const {

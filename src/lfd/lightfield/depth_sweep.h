@@ -135,6 +135,13 @@ class SweepRays {
   virtual bool RayAt(double x, double y, Ray* ray) const = 0;
 };
 
+// Where a sweep's time goes (seconds, summed over calls): each level's search (level 0 the
+// finest), and the last pass (sub-plane depth and colour).
+struct DepthSweepTimings {
+  double level_s[12] = {};
+  double final_s = 0.0;
+};
+
 struct DepthSweepResult {
   cv::Mat colour;  // CV_8UC3, width × height (black where there is no ray)
   cv::Mat depth;   // CV_32F depth value of every ray (+inf where there is no ray)
@@ -149,7 +156,7 @@ class DepthSweepPlan {
                  double depth_max, const DepthSweepOptions& options);
   // Sweeps one frame's pyramids (built with the same options' census window and enough levels):
   // the depth of every ray, then its colour there.
-  void Sweep(const CameraPyramids& pyramids, DepthSweepResult* result) const;
+  void Sweep(const CameraPyramids& pyramids, DepthSweepResult* result, DepthSweepTimings* timings = nullptr) const;
   // The colour step alone, at given depths (CV_32F, width × height; non-finite values and
   // rays without cameras give black): e.g. at the ray tracer's true depth, the best colour
   // the cameras can give.
