@@ -6,6 +6,11 @@
 
 #include <opencv2/imgproc.hpp>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#define LFD_SWEEP_SSE2 1
+#endif
+
 #include "lfd/util/check.h"
 #include "lfd/util/error.h"
 #include "lfd/util/parallel.h"
@@ -387,6 +392,12 @@ struct DepthSweepPlan::Worker {
 
   template <bool kPopcnt>
   float CostAt(const RayCamera* rc, int n, float t) const {
+#ifdef LFD_SWEEP_SSE2
+    if (n == 4) {
+      float cost;
+      if (CostAt4<kPopcnt>(rc, t, &cost)) return cost;
+    }
+#endif
     Sample s[kMaxCameras];
     int m = 0;
     for (int k = 0; k < n; ++k) {
@@ -400,6 +411,82 @@ struct DepthSweepPlan::Worker {
     }
     return PairCost<kPopcnt>(s, m, tables);
   }
+
+#ifdef LFD_SWEEP_SSE2
+  // CostAt for four cameras that all see the candidate, the four at once in SSE2 lanes — the
+  // same operations in the same order as SampleAt and PairCost, so the same cost to the bit.
+  // False (nothing computed) when one of them does not see it.
+  template <bool kPopcnt>
+  bool CostAt4(const RayCamera* rc, float t, float* cost) const {
+    alignas(16) float lanes[8][4];
+    for (int k = 0; k < 4; ++k) {
+      const LevelImages& im = images[static_cast<size_t>(rc[k].camera)];
+      lanes[0][k] = rc[k].a.x();
+      lanes[1][k] = rc[k].a.y();
+      lanes[2][k] = rc[k].a.z();
+      lanes[3][k] = rc[k].b.x();
+      lanes[4][k] = rc[k].b.y();
+      lanes[5][k] = rc[k].b.z();
+      lanes[6][k] = im.scale;
+      lanes[7][k] = static_cast<float>(im.width - 1);
+    }
+    const __m128 tt = _mm_set1_ps(t);
+    const __m128 px = _mm_add_ps(_mm_load_ps(lanes[0]), _mm_mul_ps(tt, _mm_load_ps(lanes[3])));
+    const __m128 py = _mm_add_ps(_mm_load_ps(lanes[1]), _mm_mul_ps(tt, _mm_load_ps(lanes[4])));
+    const __m128 pz = _mm_add_ps(_mm_load_ps(lanes[2]), _mm_mul_ps(tt, _mm_load_ps(lanes[5])));
+    const __m128 zero = _mm_setzero_ps(), half = _mm_set1_ps(0.5f);
+    if (_mm_movemask_ps(_mm_cmpgt_ps(pz, zero)) != 15) return false;
+    const __m128 inv = _mm_div_ps(_mm_set1_ps(1.0f), pz);
+    const __m128 scale = _mm_load_ps(lanes[6]);
+    const __m128 u = _mm_sub_ps(_mm_mul_ps(_mm_mul_ps(px, inv), scale), half);
+    const __m128 v = _mm_sub_ps(_mm_mul_ps(_mm_mul_ps(py, inv), scale), half);
+    alignas(16) float hm1[4];
+    for (int k = 0; k < 4; ++k) hm1[k] = static_cast<float>(images[static_cast<size_t>(rc[k].camera)].height - 1);
+    const __m128 inside = _mm_and_ps(_mm_and_ps(_mm_cmpge_ps(u, zero), _mm_cmpge_ps(v, zero)),
+                                     _mm_and_ps(_mm_cmple_ps(u, _mm_load_ps(lanes[7])), _mm_cmple_ps(v, _mm_load_ps(hm1))));
+    if (_mm_movemask_ps(inside) != 15) return false;
+    alignas(16) int xi[4], yi[4], cxi[4], cyi[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(xi), _mm_cvttps_epi32(u));
+    _mm_store_si128(reinterpret_cast<__m128i*>(yi), _mm_cvttps_epi32(v));
+    _mm_store_si128(reinterpret_cast<__m128i*>(cxi), _mm_cvttps_epi32(_mm_add_ps(u, half)));
+    _mm_store_si128(reinterpret_cast<__m128i*>(cyi), _mm_cvttps_epi32(_mm_add_ps(v, half)));
+    alignas(16) float x0f[4], y0f[4], t00[4], t01[4], t10[4], t11[4];
+    uint64_t code[4];
+    for (int k = 0; k < 4; ++k) {
+      const LevelImages& im = images[static_cast<size_t>(rc[k].camera)];
+      const int x0 = std::min(xi[k], im.width - 2 < 0 ? 0 : im.width - 2);
+      const int y0 = std::min(yi[k], im.height - 2 < 0 ? 0 : im.height - 2);
+      const int x1 = std::min(x0 + 1, im.width - 1), y1 = std::min(y0 + 1, im.height - 1);
+      const uint8_t* r0 = im.gray + im.gray_step * y0;
+      const uint8_t* r1 = im.gray + im.gray_step * y1;
+      x0f[k] = static_cast<float>(x0);
+      y0f[k] = static_cast<float>(y0);
+      t00[k] = r0[x0];
+      t01[k] = r0[x1];
+      t10[k] = r1[x0];
+      t11[k] = r1[x1];
+      code[k] = im.census[static_cast<size_t>(std::min(cyi[k], im.height - 1)) * im.width + std::min(cxi[k], im.width - 1)];
+    }
+    const __m128 fx = _mm_sub_ps(u, _mm_load_ps(x0f)), fy = _mm_sub_ps(v, _mm_load_ps(y0f));
+    const __m128 a00 = _mm_load_ps(t00), a10 = _mm_load_ps(t10);
+    const __m128 top = _mm_add_ps(a00, _mm_mul_ps(fx, _mm_sub_ps(_mm_load_ps(t01), a00)));
+    const __m128 bottom = _mm_add_ps(a10, _mm_mul_ps(fx, _mm_sub_ps(_mm_load_ps(t11), a10)));
+    alignas(16) float lum[4];
+    _mm_store_ps(lum, _mm_add_ps(top, _mm_mul_ps(fy, _mm_sub_ps(bottom, top))));
+    float sum = 0.0f, norm = 0.0f;
+    for (int i = 0; i < 4; ++i) {
+      for (int j = i + 1; j < 4; ++j) {
+        const float w = rc[i].weight * rc[j].weight;
+        const int dl = std::min(255, static_cast<int>(std::abs(lum[i] - lum[j]) + 0.5f));
+        const int dc = Popcount64<kPopcnt>(code[i] ^ code[j]);
+        sum += w * (tables.luminance[dl] + tables.census[dc]);
+        norm += w;
+      }
+    }
+    *cost = norm > 0.0f ? sum / norm : kNoCost;
+    return true;
+  }
+#endif
 
   // The cost of plane k of this level.
   template <bool kPopcnt>
@@ -593,32 +680,49 @@ void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const
       }
     }
   });
-  // Median filter of the plane indices over the valid rays of each window.
+  // Median filter of the plane indices over the valid rays of each window: cv::medianBlur
+  // (SIMD) where the window lies inside the level and holds only rays; the exact rule, by
+  // hand, at the borders and beside rays that miss the screen.
   if (options_.median_size > 1) {
     const int h = options_.median_size / 2;
     std::vector<int> filtered(planes->size());
+    cv::Mat fast, hand;
+    if (n_planes <= 256 && lv.width > 2 * h && lv.height > 2 * h) {
+      cv::Mat index(lv.height, lv.width, CV_8U), invalid(lv.height, lv.width, CV_8U);
+      for (size_t k = 0; k < planes->size(); ++k) {
+        index.data[k] = static_cast<uint8_t>(std::max(0, (*planes)[k]));
+        invalid.data[k] = (*planes)[k] < 0 ? 255 : 0;
+      }
+      cv::medianBlur(index, fast, options_.median_size);
+      cv::dilate(invalid, hand, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * h + 1, 2 * h + 1)));
+    }
     ParallelFor(lv.height, 8, [&](int64_t begin, int64_t end, int) {
       int window[49];
       for (int64_t j = begin; j < end; ++j) {
+        const bool row_inside = j >= h && j < lv.height - h;
         for (int i = 0; i < lv.width; ++i) {
           const size_t idx = static_cast<size_t>(j) * lv.width + i;
           if ((*planes)[idx] < 0) {
             filtered[idx] = -1;
             continue;
           }
-          int n = 0;
-          for (int dy = -h; dy <= h; ++dy) {
-            const int y = static_cast<int>(j) + dy;
-            if (y < 0 || y >= lv.height) continue;
-            for (int dx = -h; dx <= h; ++dx) {
-              const int x = i + dx;
-              if (x < 0 || x >= lv.width) continue;
-              const int k = (*planes)[static_cast<size_t>(y) * lv.width + x];
-              if (k >= 0) window[n++] = k;
+          if (!fast.empty() && row_inside && i >= h && i < lv.width - h && !hand.data[idx]) {
+            filtered[idx] = fast.data[idx];
+          } else {
+            int n = 0;
+            for (int dy = -h; dy <= h; ++dy) {
+              const int y = static_cast<int>(j) + dy;
+              if (y < 0 || y >= lv.height) continue;
+              for (int dx = -h; dx <= h; ++dx) {
+                const int x = i + dx;
+                if (x < 0 || x >= lv.width) continue;
+                const int k = (*planes)[static_cast<size_t>(y) * lv.width + x];
+                if (k >= 0) window[n++] = k;
+              }
             }
+            std::nth_element(window, window + n / 2, window + n);
+            filtered[idx] = window[n / 2];
           }
-          std::nth_element(window, window + n / 2, window + n);
-          filtered[idx] = window[n / 2];
           // The plane ±1 costs a select level found are for the plane before filtering.
           if (neighbours && !neighbours->empty() && filtered[idx] != (*planes)[idx]) {
             (*neighbours)[idx] = {std::numeric_limits<float>::quiet_NaN(), 0.0f};
