@@ -7,5 +7,5 @@ build=${1:-build}
 out=out/all-in-focus-study
 "$build/lfd" study all-in-focus --out "$out" --data ../shared/data
 cp "$out/all-in-focus.md" docs/all-in-focus.md
-for f in "$out"/*.png; do cp "$f" "docs/images/aif_$(basename "$f")"; done
+for f in "$out"/*.png "$out"/*.jpg; do cp "$f" "docs/images/aif_$(basename "$f")"; done
 echo "wrote docs/all-in-focus.md and docs/images/aif_*.png"

@@ -20,6 +20,7 @@
 #include "lfd/lightfield/conversion_table.h"
 #include "lfd/lightfield/plain_converter.h"
 #include "lfd/lightfield/stereo_metrics.h"
+#include "lfd/display/display_geometry.h"
 #include "lfd/scene/placement.h"
 #include "lfd/scene/render_outputs.h"
 #include "lfd/scene/renderers.h"
@@ -30,6 +31,7 @@
 #include "lfd/util/image_io.h"
 #include "lfd/util/json.h"
 #include "lfd/util/log.h"
+#include "lfd/util/parallel.h"
 #include "lfd/util/timer.h"
 
 namespace lfd::cli {
@@ -323,10 +325,10 @@ struct Study {
     WritePng(dir / fmt::format("{}_depth.png", name),
              ImageGrid({DepthPicture(aif.depth[static_cast<size_t>(m)], aif.depth_max, aif.depth_min),
                         DepthPicture(truth_depth[static_cast<size_t>(m)], aif.depth_max, aif.depth_min)}, 2, 0));
-    WritePng(dir / fmt::format("{}_eye.png", name),
+    WriteJpeg(dir / fmt::format("{}_eye.jpg", name),
              ImageGrid({reference.emulated_truth[c], plain_scores.views[c], aif_scores.views[c]}, 3, 0));
     md += fmt::format("![{0} depth](images/aif_{0}_depth.png)\n\n*Module {1}: depth found (left) and true (right), "
-                      "near red, far blue.*\n\n![{0} eye](images/aif_{0}_eye.png)\n\n*Central eye: truth, plain, "
+                      "near red, far blue.*\n\n![{0} eye](images/aif_{0}_eye.jpg)\n\n*Central eye: truth, plain, "
                       "all-in-focus.*\n\n",
                       name, m);
     if (name == o.scenes.front()) BruteForce(g, cameras, truth_depth, &j);
@@ -346,11 +348,105 @@ struct Study {
     const DepthScore b = ScoreDepth(full.depth, truth, first, full.depth_min, full.depth_max, full.step);
     (*j)["brute_force"] = {{"modules", {first, last}}, {"coarse_to_fine_s", fine.seconds}, {"brute_force_s", full.seconds},
                            {"coarse_to_fine_bad", a.bad}, {"brute_force_bad", b.bad}};
+    SgbmPeer(g, cameras, truth, fine, first, last, j);
     md += fmt::format("Brute force (every plane at full resolution, same cost) against coarse-to-fine on node {}'s "
                       "modules {}–{}: **{:.1f}× faster** ({:.2f} s against {:.2f} s, pyramids included), bad-ray rate "
                       "{:.1f}% against {:.1f}% (coarse-to-fine {:+.1f} points).\n\n",
                       d.num_nodes() / 2, first, last - 1, full.seconds / fine.seconds, fine.seconds, full.seconds,
                       100 * a.bad, 100 * b.bad, 100 * (a.bad - b.bad));
+  }
+
+  // (b) StereoSGBM on the rig's adjacent camera pairs (parallel cameras along x: already
+  // rectified), set up as its documentation suggests (MODE_SGBM_3WAY, a matcher made once),
+  // each left camera's disparity turned into camera depth Z = f·B/d, and each display ray's
+  // depth taken where the point on it at a plane agrees best with the depth map of the camera
+  // nearest to the ray (the same planes as ours). Quality and time on the same modules.
+  void SgbmPeer(const ConversionGeometry& g, const std::vector<cv::Mat>& cameras, const std::vector<cv::Mat>& truth,
+                const AifRun& ours, int first, int last, nlohmann::json* j) {
+    const Rig& rig = *g.rig;
+    std::vector<int> order(rig.cameras.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+    std::sort(order.begin(), order.end(), [&](int a, int b) {
+      return rig.cameras[static_cast<size_t>(a)].Centre().x() < rig.cameras[static_cast<size_t>(b)].Centre().x();
+    });
+    Timer timer;
+    cv::Ptr<cv::StereoSGBM> sgbm =
+        cv::StereoSGBM::create(0, 64, 5, 8 * 25, 32 * 25, 1, 0, 10, 100, 2, cv::StereoSGBM::MODE_SGBM_3WAY);
+    std::vector<cv::Mat> depth(rig.cameras.size());  // camera z (world unit) of the left camera of each pair
+    for (size_t k = 0; k + 1 < order.size(); ++k) {
+      const Camera& left = rig.cameras[static_cast<size_t>(order[k])];
+      const Camera& right = rig.cameras[static_cast<size_t>(order[k + 1])];
+      cv::Mat l, r, d16;
+      cv::cvtColor(cameras[static_cast<size_t>(order[k])], l, cv::COLOR_BGR2GRAY);
+      cv::cvtColor(cameras[static_cast<size_t>(order[k + 1])], r, cv::COLOR_BGR2GRAY);
+      sgbm->compute(l, r, d16);
+      const double fb = left.K(0, 0) * (right.Centre() - left.Centre()).norm();
+      cv::Mat z(d16.size(), CV_32F);
+      for (int y = 0; y < d16.rows; ++y)
+        for (int x = 0; x < d16.cols; ++x) {
+          const int16_t v = d16.at<int16_t>(y, x);
+          z.at<float>(y, x) = v > 0 ? static_cast<float>(fb * 16.0 / v) : std::numeric_limits<float>::quiet_NaN();
+        }
+      depth[static_cast<size_t>(order[k])] = z;
+    }
+    const double sgbm_s = timer.ElapsedSeconds();
+    timer.Restart();
+    const Sim3d world_from_display = g.display_from_world.Inverse();
+    const int planes = AllInFocusOptions().sweep.planes;
+    std::vector<cv::Mat> found;
+    for (int m = first; m < last; ++m) {
+      const ModuleProjection& p = d.module(m);
+      cv::Mat z(p.height(), p.width(), CV_32F, cv::Scalar(std::numeric_limits<float>::infinity()));
+      ParallelFor(p.height(), 8, [&](int64_t begin, int64_t end, int) {
+        for (int64_t y = begin; y < end; ++y) {
+          for (int x = 0; x < p.width(); ++x) {
+            const auto ray = RenderingRayOfPixel(d, m, Eigen::Vector2d(x + 0.5, y + 0.5));
+            if (!ray) continue;
+            // The camera nearest to the ray among those with a depth map.
+            const Eigen::Vector3d o = world_from_display * ray->origin;
+            const Eigen::Vector3d dir = (world_from_display * (ray->origin + ray->direction) - o).normalized();
+            int best_camera = -1;
+            double best_distance = 1e300;
+            for (size_t c = 0; c < rig.cameras.size(); ++c) {
+              if (depth[c].empty()) continue;
+              const double dist = (rig.cameras[c].Centre() - o).cross(dir).norm();
+              if (dist < best_distance) {
+                best_distance = dist;
+                best_camera = static_cast<int>(c);
+              }
+            }
+            const Camera& cam = rig.cameras[static_cast<size_t>(best_camera)];
+            const cv::Mat& dm = depth[static_cast<size_t>(best_camera)];
+            double best_error = 1e300, best_z = 0.0;
+            for (int k = 0; k < planes; ++k) {
+              const double zd = ours.depth_min + (ours.depth_max - ours.depth_min) * k / (planes - 1);
+              const Eigen::Vector3d pw = world_from_display * ray->At(RayParameterAtZ(*ray, zd));
+              const auto px = cam.Project(pw);
+              if (!px || px->x() < 0 || px->y() < 0 || px->x() >= cam.width || px->y() >= cam.height) continue;
+              const float zs = dm.at<float>(static_cast<int>(px->y()), static_cast<int>(px->x()));
+              if (!std::isfinite(zs)) continue;
+              const double err = std::abs((cam.camera_from_world.rotation * pw + cam.camera_from_world.translation).z() - zs);
+              if (err < best_error) {
+                best_error = err;
+                best_z = zd;
+              }
+            }
+            z.at<float>(static_cast<int>(y), x) = static_cast<float>(best_z);
+          }
+        }
+      });
+      found.push_back(z);
+    }
+    const double reproject_s = timer.ElapsedSeconds();
+    const DepthScore peer = ScoreDepth(found, truth, first, ours.depth_min, ours.depth_max, ours.step);
+    const DepthScore mine = ScoreDepth(ours.depth, truth, first, ours.depth_min, ours.depth_max, ours.step);
+    (*j)["stereo_sgbm_peer"] = {{"sgbm_s", sgbm_s}, {"reproject_s", reproject_s}, {"bad_ray_rate", peer.bad},
+                                {"mean_abs_error_mm", peer.mae_mm}, {"ours_bad_ray_rate", mine.bad}, {"ours_s", ours.seconds}};
+    md += fmt::format("StereoSGBM peer on the same modules (17 adjacent pairs, MODE_SGBM_3WAY, each display ray's depth "
+                      "where the nearest camera's depth map agrees): bad-ray rate **{:.1f}%** (mean |Δz| {:.1f} mm) "
+                      "against ours {:.1f}% ({:.1f} mm); time {:.2f} s for the 17 pairs + {:.2f} s reprojecting "
+                      "(straightforward, not optimised), against {:.2f} s for our whole node frame.\n\n",
+                      100 * peer.bad, peer.mae_mm, 100 * mine.bad, mine.mae_mm, sgbm_s, reproject_s, ours.seconds);
   }
 
   // All-in-focus from k cameras against plain from 5k on the same baseline (thesis 8.1.1).
