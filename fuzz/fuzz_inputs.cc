@@ -11,6 +11,7 @@
 #include "lfd/capture/rig_json.h"
 #include "lfd/display/display_geometry.h"
 #include "lfd/display/display_json.h"
+#include "lfd/lightfield/all_in_focus.h"
 #include "lfd/lightfield/capture_frames.h"
 #include "lfd/lightfield/conversion_table.h"
 #include "lfd/lightfield/plain_converter.h"
@@ -127,6 +128,12 @@ void FeedObj(std::string_view bytes) {
   scene.Check("model.obj");
 }
 
+// The all-in-focus options file (`lfd convert --options`), then the checks against a small module.
+void FeedAllInFocusOptions(std::string_view bytes) {
+  const AllInFocusOptions o = AllInFocusOptionsFromJson(JsonValue::Parse(bytes, "options.json"));
+  o.sweep.CheckFor(64, 36);
+}
+
 void FeedGltf(std::string_view bytes) {
   Scene scene;
   const bool binary = bytes.substr(0, 4) == "glTF";
@@ -149,6 +156,7 @@ const std::vector<FuzzTarget>& FuzzTargets() {
       {"pfm_image", "PFM depth and other images (DecodeImage)", FeedImage},
       {"obj_mtl", "OBJ + MTL model", FeedObj},
       {"gltf", "glTF 2.0 / GLB model", FeedGltf},
+      {"all_in_focus_options", "all-in-focus options JSON (lfd convert --options)", FeedAllInFocusOptions},
   };
   return targets;
 }

@@ -120,8 +120,9 @@ of view see the 1594 mm screen from 2.5 m at about 3.9 mm a pixel, against the m
 mm; the ground's texture has texels far finer than either, so both captures and truth are
 point samples of a texture no pixel resolves, which no blend of camera pixels predicts.
 Downsampling the emulated truth itself by 2.6 and back up scores 29.3 dB. With the same rig
-at 1280×960 all-in-focus reaches 30.2 / 30.4 dB at the central and lateral eyes (measured
-during development with `lfd convert` and `lfd compare`).
+at 1280×960 all-in-focus reaches 30.2 / 30.5 dB at the central and lateral (x = 184 mm) eyes,
+plain 26.3 / 28.2 dB (`lfd scene render-rig` with a copy of linear18 at 1280×960, then
+`lfd convert`, `lfd emulate` and `lfd compare` as ../shared/acceptance/all-in-focus.sh does).
 )md";
 
 struct StudyOptions {
