@@ -109,7 +109,9 @@ tracer's truth (emulated PSNR first, bad-ray rate second). Tried and measured wo
 occlusion handling by the cameras on one side of the ray alone (Kang, Szeliski & Chai 2001:
 −0.5 dB on default, −1 dB on layers, the two-camera halves match too weakly), a smoothness
 cost towards the coarse depth, sharper (Gaussian) and blurrier (pyramid level 1) colour
-sampling, and colour from 1–3 instead of 4 cameras (within 0.3 dB).
+sampling, and colour from 1–3 instead of 4 cameras (within 0.3 dB). On the HCI rows (sub-pixel
+disparities between neighbouring views) coarse levels lose the fine structure: there two levels
+or a full-resolution sweep do best (the HCI table below).
 
 ## What limits the picture
 
@@ -491,18 +493,29 @@ struct Study {
           "bad 0.3 | MSE×100 | time (s) |\n|---|---|---|---|---|---|\n";
     for (const char* scene : {"antinous", "backgammon"}) {
       const HciRow row = LoadHciRow(root / scene);
-      DepthSweepOptions opt;
-      opt.levels = 3;
-      opt.planes = 256;
-      opt.cameras = DepthSweepPlan::kMaxCameras;
+      // Two settings of the sweep on the centre view's rays against all eight other cameras:
+      // every plane at full resolution, and coarse-to-fine with two levels (on these sub-pixel
+      // disparities the coarser levels of the display's defaults lose the fine structure).
+      auto sweep = [&](int levels, double* seconds) {
+        DepthSweepOptions opt;
+        opt.levels = levels;
+        opt.finest_level = 0;
+        opt.median_size = 3;
+        opt.planes = 256;
+        opt.cameras = DepthSweepPlan::kMaxCameras;
+        Timer timer;
+        const CameraPixelRays rays(row.rig.cameras[static_cast<size_t>(row.centre)]);
+        const DepthSweepPlan plan(rays, row.mapping, row.rig, -3.5, 3.5, opt);
+        CameraPyramids pyramids;
+        pyramids.Build(row.rig, row.images, opt);
+        DepthSweepResult r;
+        plan.Sweep(pyramids, &r);
+        *seconds = timer.ElapsedSeconds();
+        return r.depth;
+      };
+      double full_s = 0, c2f_s = 0;
+      const cv::Mat full = sweep(1, &full_s), c2f = sweep(2, &c2f_s);
       Timer timer;
-      const CameraPixelRays rays(row.rig.cameras[static_cast<size_t>(row.centre)]);
-      const DepthSweepPlan plan(rays, row.mapping, row.rig, -3.5, 3.5, opt);
-      CameraPyramids pyramids;
-      pyramids.Build(row.rig, row.images, opt);
-      DepthSweepResult r;
-      plan.Sweep(pyramids, &r);
-      const double ours_s = timer.ElapsedSeconds();
       // StereoSGBM on (Cam040, Cam041): disparity d moves a point by −d into Cam041, so Cam040
       // is SGBM's left image; 1/16-pixel fixed point, negative disparities from −4.
       cv::Mat l, rr, sgbm16;
@@ -519,7 +532,9 @@ struct Study {
           sgbm_d.at<float>(y, x) = v <= (-4 - 1) * 16 ? std::numeric_limits<float>::quiet_NaN() : v / 16.0f;
         }
       for (const auto& [method, disparity, seconds] :
-           {std::tuple{"lfd sweep (8 cameras)", &r.depth, ours_s}, std::tuple{"StereoSGBM (centre pair)", &sgbm_d, sgbm_s}}) {
+           {std::tuple{"lfd sweep, 8 cameras, every plane at full resolution", &full, full_s},
+            std::tuple{"lfd sweep, 8 cameras, coarse-to-fine (2 levels)", &c2f, c2f_s},
+            std::tuple{"StereoSGBM (centre pair)", static_cast<const cv::Mat*>(&sgbm_d), sgbm_s}}) {
         const ErrorRates a = CompareDisparity(*disparity, row.truth, 0.07), b = CompareDisparity(*disparity, row.truth, 0.3);
         json["hci"].push_back({{"scene", scene}, {"method", method}, {"bad_0_07", a.bad_fraction},
                                {"bad_0_3", b.bad_fraction}, {"mse_x100", 100 * a.mse}, {"seconds", seconds}});
@@ -527,10 +542,10 @@ struct Study {
                           100 * b.bad_fraction, 100 * a.mse, seconds);
       }
       WritePng(dir / fmt::format("hci_{}.png", scene),
-               ImageGrid({DepthPicture(r.depth, 3.0, -3.0), DepthPicture(sgbm_d, 3.0, -3.0), DepthPicture(row.truth, 3.0, -3.0)}, 3, 0));
+               ImageGrid({DepthPicture(full, 3.0, -3.0), DepthPicture(sgbm_d, 3.0, -3.0), DepthPicture(row.truth, 3.0, -3.0)}, 3, 0));
       md += "";
     }
-    md += "\n![HCI](images/aif_hci_backgammon.png)\n\n*backgammon: lfd sweep, StereoSGBM, truth.*\n\n";
+    md += "\n![HCI](images/aif_hci_backgammon.png)\n\n*backgammon: lfd sweep (full resolution), StereoSGBM, truth.*\n\n";
   }
 
   void Middlebury() {

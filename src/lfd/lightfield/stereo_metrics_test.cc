@@ -83,8 +83,10 @@ TEST(StereoMetrics, SweepOnHciRowsBeatsChanceAndTheTruthIsTopDown) {
   const std::filesystem::path root = SharedData() / "hci";
   if (!std::filesystem::exists(root)) GTEST_SKIP() << "no HCI data at " << root;
   const HciRow row = LoadHciRow(root / "backgammon");
-  DepthSweepOptions o;
-  o.levels = 3;
+  DepthSweepOptions o;  // the study's coarse-to-fine setting for these sub-pixel disparities
+  o.levels = 2;
+  o.finest_level = 0;
+  o.median_size = 3;
   o.planes = 256;
   o.cameras = 8;
   const cv::Mat d = SweepHciCentre(row, o);
@@ -94,7 +96,8 @@ TEST(StereoMetrics, SweepOnHciRowsBeatsChanceAndTheTruthIsTopDown) {
   const ErrorRates wrong = CompareDisparity(d, flipped, 0.3);
   std::printf("backgammon: bad pixels at 0.3: %.1f%% (against the truth flipped: %.1f%%), at 0.07: %.1f%%\n",
               100 * r.bad_fraction, 100 * wrong.bad_fraction, 100 * CompareDisparity(d, row.truth, 0.07).bad_fraction);
-  EXPECT_LT(r.bad_fraction, 0.6 * wrong.bad_fraction);
+  EXPECT_LT(r.bad_fraction, 0.10);  // 3.2% when written; StereoSGBM on the centre pair: 33%
+  EXPECT_GT(wrong.bad_fraction, 0.5);
   EXPECT_THROW(LoadHciRow(root / "no-such-scene"), InputError);
 }
 
