@@ -391,6 +391,11 @@ TEST_F(Cli, ConvertWithAndWithoutTableAndReduceAnalyze) {
   EXPECT_THAT(typo.err, HasSubstr("typo.json"));
   EXPECT_THAT(typo.err, HasSubstr("plane"));
   EXPECT_FALSE(std::filesystem::exists(dir_ / "aif2"));
+  const Result same = Run("convert --method all-in-focus --display " + display + " --capture " + (dir_ / "cap").string() +
+                          " --out " + (dir_ / "aif").string() + " --depth-out " + (dir_ / "aif" / "depth").string());
+  EXPECT_EQ(same.code, 1);
+  EXPECT_THAT(same.err, HasSubstr("two separate folders"));
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "aif" / "module_007.png")) << "the earlier output is kept";
   const Result mixed = Run("convert --method plain --display " + display + " --capture " + (dir_ / "cap").string() +
                            " --out " + (dir_ / "aif3").string() + " --depth-out " + (dir_ / "aif3d").string());
   EXPECT_EQ(mixed.code, 1);

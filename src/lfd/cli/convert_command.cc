@@ -1,5 +1,6 @@
 // lfd convert: capture frames → module images, by plain conversion (thesis 2.7.3) or
 // all-in-focus conversion (depth along every display ray, thesis 4.5.2).
+#include <algorithm>
 #include <cstdio>
 #include <memory>
 #include <optional>
@@ -49,7 +50,19 @@ void AddConvertCommand(CLI::App& app) {
     LFD_REQUIRE(!aif || (!a->on_the_fly && a->table.empty()),
                 "--table and --on-the-fly are plain-conversion options (--method plain)");
     RequireReplaceableOutputFolder(a->out);  // refused before the table is built
-    if (!a->depth_out.empty()) RequireReplaceableOutputFolder(a->depth_out);
+    if (!a->depth_out.empty()) {
+      // Two staged folders at one place (or one inside the other) would replace each other.
+      const auto out = std::filesystem::weakly_canonical(std::filesystem::absolute(a->out));
+      const auto depth = std::filesystem::weakly_canonical(std::filesystem::absolute(a->depth_out));
+      auto inside = [](const std::filesystem::path& a, const std::filesystem::path& b) {
+        const auto [ia, ib] = std::mismatch(b.begin(), b.end(), a.begin(), a.end());
+        return ia == b.end();  // b is a prefix of a
+      };
+      LFD_REQUIRE(!inside(out, depth) && !inside(depth, out),
+                  "--depth-out {} and --out {}: expected two separate folders, neither inside the other",
+                  a->depth_out, a->out);
+      RequireReplaceableOutputFolder(a->depth_out);
+    }
     const AllInFocusOptions aif_options =
         a->options.empty() ? AllInFocusOptions() : AllInFocusOptionsFromJson(JsonValue::Load(a->options));
     const Display d = LoadDisplay(a->display);
