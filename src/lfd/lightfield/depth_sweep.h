@@ -8,7 +8,9 @@
 // a frame). Per batch: at the coarsest level every depth plane of that level is tried; each
 // finer level doubles the plane count, upsamples the depth and searches `refine_radius` planes
 // around it (and around the 3×3 neighbourhood's nearest and farthest depth), then a median
-// filter removes speckle. At each candidate depth the scene point comes from one function
+// filter removes speckle. Below `finest_level` a ray only chooses among its 2×2 coarser rays'
+// depths and the planes beside the choice; the final depth is refined below a plane step by
+// a parabola through the costs. At each candidate depth the scene point comes from one function
 // (DepthToScene, which the retargeting issue replaces by its non-linear mapping, thesis
 // Algorithm 1), is projected into the `cameras` cameras nearest to the scene ray, and costs
 //   Σ_{i<j} w_i·w_j·(α·ρ(|L_i − L_j|, λ_L) + β·ρ(H(c_i, c_j), λ_C)) / Σ_{i<j} w_i·w_j,
@@ -145,7 +147,7 @@ struct DepthSweepTimings {
 struct DepthSweepResult {
   cv::Mat colour;  // CV_8UC3, width × height (black where there is no ray)
   cv::Mat depth;   // CV_32F depth value of every ray (+inf where there is no ray)
-  cv::Mat cost;    // CV_32F matching cost at that depth (0…α+β; +inf where there is none)
+  cv::Mat cost;    // CV_32F matching cost of the chosen plane (0…α+β; +inf where no camera pair sees it)
 };
 
 // The static part of a sweep: the rays of every level and, for straight scene rays, their
