@@ -132,7 +132,7 @@ struct StudyOptions {
   std::string display = "lfd72";
   std::string rig = "linear18";
   std::vector<std::string> scenes = {"default", "towers", "layers"};
-  std::vector<int> aif_counts = {4, 6, 9};  // camera counts of the camera-count study (plain: 5×)
+  std::vector<int> aif_counts = {4, 6, 9, 12};  // camera counts of the camera-count study (plain: 5×)
   std::string data = "../shared/data";
   bool quick = false;  // fewer eyes, no SSIM, no camera-count study (for tests)
 };
@@ -462,6 +462,11 @@ struct Study {
           ", 640×480 cameras spread over the display's field of view on the observer line; mean PSNR (dB) of five "
           "emulated eyes against the emulated truth.\n\n| cameras | all-in-focus | plain from 5× the cameras | plain |\n"
           "|---|---|---|---|\n";
+    struct CountRow {
+      int cameras;
+      double aif, plain5;
+    };
+    std::vector<CountRow> rows;
     for (int k : o.aif_counts) {
       auto measure = [&](int n, bool aif) {
         const Rig rig = SpanningRig(d, n);
@@ -475,6 +480,22 @@ struct Study {
       const double a = measure(k, true), p5 = measure(5 * k, false), p = measure(k, false);
       json["camera_count"].push_back({{"cameras", k}, {"all_in_focus", a}, {"plain_5x", p5}, {"plain", p}});
       md += fmt::format("| {} | {:.2f} | {:.2f} ({} cameras) | {:.2f} |\n", k, a, p5, 5 * k, p);
+      rows.push_back({k, a, p5});
+    }
+    // Where all-in-focus from fewer cameras matches plain: for each plain rig, the fewest
+    // cameras of this table with which all-in-focus scores at least as well.
+    md += "\n";
+    for (const auto& plain_row : rows) {
+      const int n = 5 * plain_row.cameras;
+      int match = 0;
+      for (const auto& r : rows) {
+        if (r.aif >= plain_row.plain5 && (match == 0 || r.cameras < match)) match = r.cameras;
+      }
+      md += match ? fmt::format("Plain from {} cameras ({:.2f} dB) is matched by all-in-focus from {} ({:.0f}% of the "
+                                "data).\n",
+                                n, plain_row.plain5, match, 100.0 * match / n)
+                  : fmt::format("Plain from {} cameras ({:.2f} dB) is matched by none of these all-in-focus counts.\n",
+                                n, plain_row.plain5);
     }
     md += "\n";
   }
