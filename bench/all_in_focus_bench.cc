@@ -67,6 +67,22 @@ void BM_AllInFocusModule(benchmark::State& state) {
 }
 BENCHMARK(BM_AllInFocusModule)->ArgName("brute_force")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The colour step alone (four cameras' bilinear samples at a given depth per ray), one module.
+void BM_AllInFocusColour(benchmark::State& state) {
+  Fixture& f = Get();
+  AllInFocusConverter converter(f.geometry, kFirst, kFirst + 1, AllInFocusOptions());
+  converter.PlanAll();
+  converter.Prepare(f.cameras);
+  DepthSweepResult result;
+  converter.Convert(kFirst, &result);
+  cv::Mat colour;
+  for (auto _ : state) {
+    converter.ColourAtDepth(kFirst, result.depth, &colour);
+    benchmark::DoNotOptimize(colour.data);
+  }
+}
+BENCHMARK(BM_AllInFocusColour)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 // A node's frame: pyramids once, then its four modules (the 5 frames/s target: ≤ 200 ms).
 void BM_AllInFocusNode(benchmark::State& state) {
   Fixture& f = Get();
