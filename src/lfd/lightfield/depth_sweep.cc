@@ -724,8 +724,23 @@ void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const
             filtered[idx] = window[n / 2];
           }
           // The plane ±1 costs a select level found are for the plane before filtering.
+          // The plane ±1 costs a select level found are for the plane before filtering: moved by
+          // one plane, two of the new plane's three costs are known; NaN marks the ones to find.
           if (neighbours && !neighbours->empty() && filtered[idx] != (*planes)[idx]) {
-            (*neighbours)[idx] = {std::numeric_limits<float>::quiet_NaN(), 0.0f};
+            constexpr float kUnknown = std::numeric_limits<float>::quiet_NaN();
+            auto& nb = (*neighbours)[idx];
+            const int moved = filtered[idx] - (*planes)[idx];
+            const float below = nb[0], centre = (*costs)[idx], above = nb[1];
+            if (moved == 1) {
+              nb = {centre, kUnknown};
+              (*costs)[idx] = above;
+            } else if (moved == -1) {
+              nb = {kUnknown, centre};
+              (*costs)[idx] = below;
+            } else {
+              nb = {kUnknown, kUnknown};
+              (*costs)[idx] = kUnknown;
+            }
           }
         }
       }
@@ -776,16 +791,19 @@ void DepthSweepPlan::Sweep(const CameraPyramids& pyramids, DepthSweepResult* res
         }
         RayCamera rc[kMaxCameras];
         const int n = affine ? worker.Setup(ray, rc) : 0;
-        float c[3];
-        if (!neighbours.empty() && !std::isnan(neighbours[idx][0])) {
+        constexpr float kUnknown = std::numeric_limits<float>::quiet_NaN();
+        float c[3] = {kUnknown, kUnknown, kUnknown};
+        if (!neighbours.empty()) {
           c[0] = neighbours[idx][0];
           c[1] = costs[idx];
           c[2] = neighbours[idx][1];
-        } else {
-          for (int d = -1; d <= 1; ++d) {
-            const int kk = std::clamp(k + d, 0, planes - 1);
-            c[d + 1] = popcnt ? worker.CostOf<true>(ray, rc, n, kk) : worker.CostOf<false>(ray, rc, n, kk);
-          }
+        }
+        for (int d = -1; d <= 1; ++d) {
+          if (!std::isnan(c[d + 1])) continue;  // known from the search
+          const int kk = k + d;
+          c[d + 1] = kk < 0 || kk >= planes ? kNoCost
+                     : popcnt              ? worker.CostOf<true>(ray, rc, n, kk)
+                                           : worker.CostOf<false>(ray, rc, n, kk);
         }
         double offset = 0.0;
         const float curvature = c[0] - 2 * c[1] + c[2];
