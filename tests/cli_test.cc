@@ -10,6 +10,8 @@
 #include <fstream>
 
 #include <nlohmann/json.hpp>
+
+#include "lfd/util/file_io.h"
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
@@ -351,6 +353,26 @@ TEST_F(Cli, QualityScoresPlainConversionPerRig) {
   const Result gif = Run("quality --display " + display + " --scene screen --rig " + rig + " --picture q.gif");
   EXPECT_EQ(gif.code, 2);
   EXPECT_THAT(gif.err, HasSubstr(".png, .jpg or .jpeg"));
+}
+
+TEST_F(Cli, StudyAllInFocusWritesItsReport) {
+  // The tiny display and rig, no shared data: every part that needs only the ray tracer.
+  const std::string display = WriteFile("tiny.json", kTinyDisplay);
+  const std::string rig = WriteFile("rig.json", kTinyRig);
+  const Result r = Run("study all-in-focus --display " + display + " --rig " + rig +
+                       " --scene screen --quick --data " + (dir_ / "no-data").string() + " --out " + (dir_ / "s").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(std::ifstream(dir_ / "s" / "study.json"));
+  ASSERT_EQ(j["scenes"].size(), 1u);
+  const auto& scene = j["scenes"][0];
+  for (const char* key : {"depth", "all_in_focus", "plain", "colour_at_true_depth", "brute_force", "stereo_sgbm_peer"}) {
+    EXPECT_TRUE(scene.contains(key)) << key;
+  }
+  EXPECT_GT(scene["all_in_focus"]["mean_psnr"].get<double>(), 20.0);
+  for (const char* f : {"all-in-focus.md", "screen_depth.png", "screen_eye.jpg"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir_ / "s" / f)) << f;
+  }
+  EXPECT_THAT(lfd::ReadTextFile(dir_ / "s" / "all-in-focus.md"), HasSubstr("# All-in-focus conversion"));
 }
 
 TEST_F(Cli, ConvertWithAndWithoutTableAndReduceAnalyze) {

@@ -373,8 +373,10 @@ struct Study {
       return rig.cameras[static_cast<size_t>(a)].Centre().x() < rig.cameras[static_cast<size_t>(b)].Centre().x();
     });
     Timer timer;
+    // 64 disparities (linear18 on lfd72 needs about 60), fewer for cameras under 128 px wide.
+    const int disparities = std::clamp(rig.cameras[0].width / 2 / 16 * 16, 16, 64);
     cv::Ptr<cv::StereoSGBM> sgbm =
-        cv::StereoSGBM::create(0, 64, 5, 8 * 25, 32 * 25, 1, 0, 10, 100, 2, cv::StereoSGBM::MODE_SGBM_3WAY);
+        cv::StereoSGBM::create(0, disparities, 5, 8 * 25, 32 * 25, 1, 0, 10, 100, 2, cv::StereoSGBM::MODE_SGBM_3WAY);
     std::vector<cv::Mat> depth(rig.cameras.size());  // camera z (world unit) of the left camera of each pair
     for (size_t k = 0; k + 1 < order.size(); ++k) {
       const Camera& left = rig.cameras[static_cast<size_t>(order[k])];
