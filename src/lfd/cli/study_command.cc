@@ -113,6 +113,11 @@ sampling, and colour from 1–3 instead of 4 cameras (within 0.3 dB). On the HCI
 disparities between neighbouring views) coarse levels lose the fine structure: there two levels
 or a full-resolution sweep do best (the HCI table below).
 
+Speed (docs/performance.md, `bench/all_in_focus_bench`): one render node's frame — four lfd72
+modules from linear18 — takes about 0.65 s on this machine's two cores (1.55 frames/s; the
+issue's target is 5), 47% of it in the finest level's choice among coarse depths; the
+brute-force sweep with the same cost is 11× slower per module.
+
 ## What limits the picture
 
 The colour rule at the ray tracer's *true* depth is the ceiling of any depth estimate: its row
