@@ -7,31 +7,16 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "lfd/capture/rig_json.h"
-#include "lfd/display/display_json.h"
+#include "bench/node_capture.h"
 #include "lfd/lightfield/all_in_focus.h"
-#include "lfd/scene/builtin_scenes.h"
-#include "lfd/scene/placement.h"
-#include "lfd/scene/render_outputs.h"
-#include "lfd/scene/renderers.h"
 #include "lfd/util/timer.h"
 
 namespace lfd {
 namespace {
 
-constexpr int kFirst = 34, kLast = 38;  // node 8 of lfd72
-
-struct Fixture {
-  Display display = LoadDisplayPreset("lfd72");
-  Scene scene = MakeBuiltinScene("default");
-  Rig rig = PlaceRigOnObserverLine(LoadRigPreset("linear18"), scene, display);
-  ConversionGeometry geometry{&display, &rig, DisplayFromWorld(scene, display)};
-  std::vector<cv::Mat> cameras;
-  Fixture() {
-    const RayTracer tracer(scene, Sim3d());
-    for (const Camera& c : rig.cameras) cameras.push_back(RenderCamera(tracer, c).colour);
-  }
-};
+using bench::kFirst;
+using bench::kLast;
+using Fixture = bench::NodeCapture;
 
 Fixture& Get() {
   static Fixture f;

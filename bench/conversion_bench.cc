@@ -9,6 +9,7 @@
 
 #include "lfd/capture/rig_json.h"
 #include "lfd/display/display_json.h"
+#include "bench/node_capture.h"
 #include "lfd/lightfield/conversion_table.h"
 #include "lfd/lightfield/plain_converter.h"
 #include "lfd/scene/builtin_scenes.h"
@@ -20,14 +21,10 @@
 namespace lfd {
 namespace {
 
-constexpr int kFirst = 34, kLast = 38;  // node 8 of lfd72
+using bench::kFirst;
+using bench::kLast;
 
-struct Fixture {
-  Display display = LoadDisplayPreset("lfd72");
-  Scene scene = MakeBuiltinScene("default");
-  Rig rig = PlaceRigOnObserverLine(LoadRigPreset("linear18"), scene, display);  // where plain conversion wants it
-  ConversionGeometry geometry{&display, &rig, DisplayFromWorld(scene, display)};
-  std::vector<cv::Mat> cameras;
+struct Fixture : bench::NodeCapture {
   ConversionTable table = ConversionTable::Build(geometry, kFirst, kLast);
   // The OpenCV baseline's inputs: per module, two maps into the cameras stacked vertically and
   // the two weight images.
@@ -36,8 +33,6 @@ struct Fixture {
   };
   std::vector<RemapModule> remap;
   Fixture() {
-    const RayTracer tracer(scene, Sim3d());
-    for (const Camera& c : rig.cameras) cameras.push_back(RenderCamera(tracer, c).colour);
     const int h = rig.cameras[0].height;
     for (int m = kFirst; m < kLast; ++m) {
       RemapModule r;

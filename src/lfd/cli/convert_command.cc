@@ -129,26 +129,18 @@ void AddConvertCommand(CLI::App& app) {
         WritePng(folder / fmt::format("module_{:03d}.png", m), image);
         progress.Advance();
       }
-      WriteJsonFile(folder / "render.json", {{"format", "lfd-display-render"},
-                                             {"version", 1},
-                                             {"method", a->method},
-                                             {"capture", a->capture},
-                                             {"frame", f},
-                                             {"display", d.name()},
-                                             {"modules", {first, last}},
-                                             {"colour", "module_{module:03d}.png"}});
+      const nlohmann::json render = {{"format", "lfd-display-render"}, {"version", 1},       {"method", a->method},
+                                     {"capture", a->capture},           {"frame", f},          {"display", d.name()},
+                                     {"modules", {first, last}}};
+      nlohmann::json colour_render = render;
+      colour_render["colour"] = "module_{module:03d}.png";
+      WriteJsonFile(folder / "render.json", colour_render);
       if (depth_staging) {
-        WriteJsonFile(depth_staging->path() / frame_folder / "render.json",
-                      {{"format", "lfd-display-render"},
-                       {"version", 1},
-                       {"method", a->method},
-                       {"capture", a->capture},
-                       {"frame", f},
-                       {"display", d.name()},
-                       {"modules", {first, last}},
-                       {"depth", "module_{module:03d}.depth.pfm"},
-                       {"depth_unit", "display-space z (mm) of the depth found along each rendering ray; +inf: no ray"},
-                       {"options", AllInFocusOptionsToJson(aif_options, d)}});
+        nlohmann::json depth_render = render;
+        depth_render["depth"] = "module_{module:03d}.depth.pfm";
+        depth_render["depth_unit"] = "display-space z (mm) of the depth found along each rendering ray; +inf: no ray";
+        depth_render["options"] = AllInFocusOptionsToJson(aif_options, d);
+        WriteJsonFile(depth_staging->path() / frame_folder / "render.json", depth_render);
       }
     }
     progress.Done();

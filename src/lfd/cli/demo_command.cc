@@ -134,7 +134,7 @@ struct DemoRun {
     table_s = timer.ElapsedSeconds();
     const GatherPlan plan(*table, capture->rig);
     table_total_s = timer.ElapsedSeconds();
-    const std::vector<cv::Mat> frame0 = ReadCaptureFrame(*capture, 0);
+    frame0 = ReadCaptureFrame(*capture, 0);
     timer.Restart();
     ModuleImages converted;
     converted.images.resize(static_cast<size_t>(d.num_modules()));
@@ -148,8 +148,7 @@ struct DemoRun {
       staging.Commit();
   }
   const ViewScores plain = ScoreModuleImages(d, converted, reference, ConversionQualityOptions());
-  plain_views = plain.views;
-  plain_eyes_quality = plain.eyes;
+  plain_scores = plain;
   nlohmann::json plain_eyes = nlohmann::json::array();
   std::printf("\nplain conversion of the %s capture (%zu cameras), emulated\n%-24s %12s %8s %14s %8s\n",
               rig.name.c_str(), rig.cameras.size(), "eye (mm)", "vs truth dB", "SSIM", "vs pinhole dB", "SSIM");
@@ -178,7 +177,6 @@ struct DemoRun {
   // scored like plain by the same eyes; the central module's depth beside the ray tracer's.
   void AllInFocusConversion() {
     const QualityReference& reference = *this->reference;
-    const std::vector<cv::Mat> frame0 = ReadCaptureFrame(*capture, 0);
     Timer timer;
     // One frame of all 72 modules: each module's plan is built, used and dropped.
     AllInFocusConverter converter({&d, &capture->rig, display_from_world}, 0, d.num_modules(), AllInFocusOptions(),
@@ -214,12 +212,12 @@ struct DemoRun {
     for (size_t k = 0; k < reference.eyes.size(); ++k) {
       const EyeQuality& e = aif.eyes[k];
       WritePng(dir / "eyes" / fmt::format("eye_{}_truth_vs_plain_vs_all_in_focus.png", k),
-               ImageGrid({reference.emulated_truth[k], plain_views[k], aif.views[k]}, 3, 0));
+               ImageGrid({reference.emulated_truth[k], plain_scores.views[k], aif.views[k]}, 3, 0));
       eyes.push_back({{"eye_mm", {e.eye.x(), e.eye.y(), e.eye.z()}},
                       {"vs_truth", {{"psnr", e.vs_truth.psnr_db}, {"ssim", e.vs_truth.ssim}}},
                       {"vs_pinhole", {{"psnr", e.vs_pinhole.psnr_db}, {"ssim", e.vs_pinhole.ssim}}}});
       std::printf("%-24s %12.2f %8.4f %14.2f %8.4f\n", EyeLabel(e.eye).c_str(), e.vs_truth.psnr_db, e.vs_truth.ssim,
-                  plain_eyes_quality[k].vs_truth.psnr_db, plain_eyes_quality[k].vs_truth.ssim);
+                  plain_scores.eyes[k].vs_truth.psnr_db, plain_scores.eyes[k].vs_truth.ssim);
     }
     summary["all_in_focus_conversion"] = {
         {"convert_s_including_plans", aif_convert_s},
@@ -294,8 +292,8 @@ struct DemoRun {
   Sim3d display_from_world;
   std::optional<ConversionTable> table;
   double table_s = 0, table_total_s = 0, convert_s = 0;
-  std::vector<cv::Mat> plain_views;
-  std::vector<EyeQuality> plain_eyes_quality;
+  std::vector<cv::Mat> frame0;  // the capture's first frame, converted both ways
+  ViewScores plain_scores;
   double aif_convert_s = 0;
 };
 

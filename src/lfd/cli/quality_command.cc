@@ -22,18 +22,6 @@
 namespace lfd::cli {
 namespace {
 
-// N cameras spread over the display's field of view from its observer line (linear18's
-// layout for lfd72), with the given resolution and a horizontal FOV 5° wider than the display's.
-Rig SpanningLinearRig(const Display& d, int count, int width, int height) {
-  LinearRigOptions o;
-  o.count = count;
-  o.distance = d.observer().z() / 1000.0;
-  o.baseline = 2.0 * o.distance * std::tan(0.5 * d.fov_deg() * M_PI / 180.0);
-  o.width = width;
-  o.height = height;
-  o.fov_deg = d.fov_deg() + 5.0;
-  return MakeLinearRig(fmt::format("span{}", count), o);
-}
 
 nlohmann::json MetricsJson(const ImageMetrics& m) { return {{"psnr_db", m.psnr_db}, {"ssim", m.ssim}}; }
 

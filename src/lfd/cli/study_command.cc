@@ -142,17 +142,6 @@ struct StudyOptions {
   bool quick = false;  // fewer eyes, no SSIM, no camera-count study (for tests)
 };
 
-// N cameras spread over the display's field of view from its observer line (as `lfd quality --counts`).
-Rig SpanningRig(const Display& d, int count) {
-  LinearRigOptions o;
-  o.count = count;
-  o.distance = d.observer().z() / 1000.0;
-  o.baseline = 2.0 * o.distance * std::tan(0.5 * d.fov_deg() * M_PI / 180.0);
-  o.width = 640;
-  o.height = 480;
-  o.fov_deg = d.fov_deg() + 5.0;
-  return MakeLinearRig(fmt::format("span{}", count), o);
-}
 
 std::vector<cv::Mat> Capture(const Scene& scene, const Rig& rig) {
   const RayTracer tracer(scene, Sim3d());
@@ -476,7 +465,7 @@ struct Study {
     std::vector<CountRow> rows;
     for (int k : o.aif_counts) {
       auto measure = [&](int n, bool aif) {
-        const Rig rig = SpanningRig(d, n);
+        const Rig rig = SpanningLinearRig(d, n, 640, 480);
         const Rig placed = PlaceRigOnObserverLine(rig, scene, d);
         const ConversionGeometry g{&d, &placed, DisplayFromWorld(scene, d)};
         const std::vector<cv::Mat> cameras = Capture(scene, placed);
@@ -525,21 +514,10 @@ struct Study {
       // every plane at full resolution, and coarse-to-fine with two levels (on these sub-pixel
       // disparities the coarser levels of the display's defaults lose the fine structure).
       auto sweep = [&](int levels, double* seconds) {
-        DepthSweepOptions opt;
-        opt.levels = levels;
-        opt.finest_level = 0;
-        opt.median_size = 3;
-        opt.planes = 256;
-        opt.cameras = DepthSweepPlan::kMaxCameras;
         Timer timer;
-        const CameraPixelRays rays(row.rig.cameras[static_cast<size_t>(row.centre)]);
-        const DepthSweepPlan plan(rays, row.mapping, row.rig, -3.5, 3.5, opt);
-        CameraPyramids pyramids;
-        pyramids.Build(row.rig, row.images, opt);
-        DepthSweepResult r;
-        plan.Sweep(pyramids, &r);
+        cv::Mat disparity = SweepHciCentre(row, HciSweepOptions(levels));
         *seconds = timer.ElapsedSeconds();
-        return r.depth;
+        return disparity;
       };
       double full_s = 0, c2f_s = 0;
       const cv::Mat full = sweep(1, &full_s), c2f = sweep(2, &c2f_s);
@@ -571,7 +549,6 @@ struct Study {
       }
       WritePng(dir / fmt::format("hci_{}.png", scene),
                ImageGrid({DepthPicture(full, 3.0, -3.0), DepthPicture(sgbm_d, 3.0, -3.0), DepthPicture(row.truth, 3.0, -3.0)}, 3, 0));
-      md += "";
     }
     md += "\n![HCI](images/aif_hci_backgammon.png)\n\n*backgammon: lfd sweep (full resolution), StereoSGBM, truth.*\n\n";
   }

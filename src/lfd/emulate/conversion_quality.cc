@@ -48,6 +48,17 @@ void ConversionQualityOptions::Check() const {
   LFD_REQUIRE(eyes >= 1 && eyes <= 1000, "eyes: expected 1…1000, got {}", eyes);
 }
 
+Rig SpanningLinearRig(const Display& display, int count, int width, int height) {
+  LinearRigOptions o;
+  o.count = count;
+  o.distance = display.observer().z() / 1000.0;
+  o.baseline = 2.0 * o.distance * std::tan(0.5 * display.fov_deg() * M_PI / 180.0);
+  o.width = width;
+  o.height = height;
+  o.fov_deg = display.fov_deg() + 5.0;
+  return MakeLinearRig(fmt::format("span{}", count), o);
+}
+
 double CamerasNeeded(const Display& display) { return display.fov_deg() / display.angular_resolution_deg(); }
 
 QualityReference MakeQualityReference(const Scene& scene, const Display& display,

@@ -72,6 +72,10 @@ struct RigQuality {
 RigQuality MeasurePlainConversion(const Scene& scene, const Display& display, const Rig& rig,
                                   const QualityReference& reference, const ConversionQualityOptions& options);
 
+// N cameras spread over the display's field of view from its observer line (linear18's layout
+// for lfd72), width × height pixels, a horizontal field of view 5° wider than the display's.
+Rig SpanningLinearRig(const Display& display, int count, int width, int height);
+
 // N_cc of thesis eq. 2.13: field of view over angular resolution.
 double CamerasNeeded(const Display& display);
 

@@ -22,13 +22,9 @@ void AllInFocusOptions::Check() const {
 AllInFocusOptions AllInFocusOptionsFromJson(const JsonValue& json) {
   if (!json.IsObject()) json.Fail("an object of all-in-focus options");
   AllInFocusOptions o;
-  nlohmann::json sweep = nlohmann::json::object();
-  for (const auto& [key, value] : json.raw().items()) {
-    if (key != "depth_min_mm" && key != "depth_max_mm") sweep[key] = value;
-  }
+  o.sweep = DepthSweepOptionsFromJson(json, DepthSweepOptions(), {"depth_min_mm", "depth_max_mm"});
   if (auto j = json.Find("depth_min_mm")) o.depth_min_mm = j->AsDouble();
   if (auto j = json.Find("depth_max_mm")) o.depth_max_mm = j->AsDouble();
-  o.sweep = DepthSweepOptionsFromJson(JsonValue::Parse(sweep.dump(), json.source()), DepthSweepOptions());
   try {
     o.Check();
   } catch (const InputError& e) {

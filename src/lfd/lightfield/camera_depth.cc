@@ -51,4 +51,24 @@ HciRow LoadHciRow(const std::filesystem::path& folder) {
   return row;
 }
 
+DepthSweepOptions HciSweepOptions(int levels) {
+  DepthSweepOptions o;
+  o.levels = levels;
+  o.finest_level = 0;
+  o.median_size = 3;
+  o.planes = 256;
+  o.cameras = DepthSweepPlan::kMaxCameras;
+  return o;
+}
+
+cv::Mat SweepHciCentre(const HciRow& row, const DepthSweepOptions& options) {
+  const CameraPixelRays rays(row.rig.cameras[static_cast<size_t>(row.centre)]);
+  const DepthSweepPlan plan(rays, row.mapping, row.rig, kHciDisparityMin, kHciDisparityMax, options);
+  CameraPyramids pyramids;
+  pyramids.Build(row.rig, row.images, options);
+  DepthSweepResult r;
+  plan.Sweep(pyramids, &r);
+  return r.depth;
+}
+
 }  // namespace lfd

@@ -55,4 +55,12 @@ struct HciRow {
 // InputError naming the file when one is missing or of the wrong size.
 HciRow LoadHciRow(const std::filesystem::path& folder);
 
+// The HCI rows' disparity range swept (the benchmark's scenes lie within −3.2 … 2.7 px).
+constexpr double kHciDisparityMin = -3.5, kHciDisparityMax = 3.5;
+// Sweep options for these rows' sub-pixel disparities: `levels` levels (coarser ones lose the
+// fine structure here), searched down to full resolution, 256 planes, eight cameras, 3×3 median.
+DepthSweepOptions HciSweepOptions(int levels);
+// The disparity of every pixel of the centre view, matched against the other cameras.
+cv::Mat SweepHciCentre(const HciRow& row, const DepthSweepOptions& options);
+
 }  // namespace lfd

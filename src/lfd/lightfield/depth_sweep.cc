@@ -64,11 +64,15 @@ void DepthSweepOptions::CheckFor(int width, int height) const {
               coarse_w, coarse_h);
 }
 
-DepthSweepOptions DepthSweepOptionsFromJson(const JsonValue& json, DepthSweepOptions o) {
+DepthSweepOptions DepthSweepOptionsFromJson(const JsonValue& json, DepthSweepOptions o,
+                                            const std::vector<std::string_view>& also_allowed) {
   if (!json.IsObject()) json.Fail("an object of all-in-focus options");
-  json.ExpectOnlyKeys({"levels", "planes", "refine_radius", "census_width", "census_height", "luminance_weight",
-                       "census_weight", "luminance_lambda", "census_lambda", "median_size", "edge_candidates", "finest_level",
-                       "cameras"});
+  std::vector<std::string_view> keys = {"levels",        "planes",           "refine_radius",   "census_width",
+                                        "census_height", "luminance_weight", "census_weight",   "luminance_lambda",
+                                        "census_lambda", "median_size",      "edge_candidates", "finest_level",
+                                        "cameras"};
+  keys.insert(keys.end(), also_allowed.begin(), also_allowed.end());
+  json.ExpectOnlyKeys(keys);
   auto get_int = [&](const char* key, int* v) {
     if (auto j = json.Find(key)) *v = j->AsInt();
   };
@@ -655,10 +659,7 @@ void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const
           // to a neighbour while it is better; its neighbours' costs give the sub-plane depth.
           auto cost_of = [&](int k) {
             if (k < 0 || k >= n_planes) return kNoCost;
-            int b;
-            float c;
-            search(&k, &k, 1, &b, &c);
-            return c;
+            return popcnt ? worker.CostOf<true>(ray, rc, cameras, k) : worker.CostOf<false>(ray, rc, cameras, k);
           };
           float below = cost_of(best - 1), above = cost_of(best + 1);
           for (int moves = 0; moves < 2 && (below < cost || above < cost); ++moves) {

@@ -25,6 +25,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -74,8 +75,10 @@ struct DepthSweepOptions {
   void CheckFor(int width, int height) const;
 };
 
-// Options from JSON (keys as the field names; unknown keys refused), naming `source`.
-DepthSweepOptions DepthSweepOptionsFromJson(const JsonValue& json, DepthSweepOptions defaults);
+// Options from JSON (keys as the field names; keys neither those nor in `also_allowed`, which
+// the caller reads, are refused), errors naming the JSON's source.
+DepthSweepOptions DepthSweepOptionsFromJson(const JsonValue& json, DepthSweepOptions defaults,
+                                            const std::vector<std::string_view>& also_allowed = {});
 nlohmann::json DepthSweepOptionsToJson(const DepthSweepOptions& options);
 
 // One camera's pyramids for one frame.

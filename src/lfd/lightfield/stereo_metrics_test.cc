@@ -68,28 +68,11 @@ TEST(StereoMetrics, BadRatesCountMaskedFinitePixels) {
 namespace lfd {
 namespace {
 
-// The sweep on the HCI centre view's pixel rays against the other eight cameras.
-cv::Mat SweepHciCentre(const HciRow& row, const DepthSweepOptions& options) {
-  const CameraPixelRays rays(row.rig.cameras[static_cast<size_t>(row.centre)]);
-  const DepthSweepPlan plan(rays, row.mapping, row.rig, -3.5, 3.5, options);
-  CameraPyramids pyramids;
-  pyramids.Build(row.rig, row.images, options);
-  DepthSweepResult r;
-  plan.Sweep(pyramids, &r);
-  return r.depth;
-}
-
 TEST(StereoMetrics, SweepOnHciRowsBeatsChanceAndTheTruthIsTopDown) {
   const std::filesystem::path root = SharedData() / "hci";
   if (!std::filesystem::exists(root)) GTEST_SKIP() << "no HCI data at " << root;
   const HciRow row = LoadHciRow(root / "backgammon");
-  DepthSweepOptions o;  // the study's coarse-to-fine setting for these sub-pixel disparities
-  o.levels = 2;
-  o.finest_level = 0;
-  o.median_size = 3;
-  o.planes = 256;
-  o.cameras = 8;
-  const cv::Mat d = SweepHciCentre(row, o);
+  const cv::Mat d = SweepHciCentre(row, HciSweepOptions(2));  // the study's coarse-to-fine setting
   cv::Mat flipped;
   cv::flip(row.truth, flipped, 0);
   const ErrorRates r = CompareDisparity(d, row.truth, 0.3);

@@ -101,6 +101,10 @@ std::optional<JsonValue> JsonValue::Find(std::string_view key) const {
 }
 
 void JsonValue::ExpectOnlyKeys(std::initializer_list<std::string_view> allowed) const {
+  ExpectOnlyKeys(std::vector<std::string_view>(allowed));
+}
+
+void JsonValue::ExpectOnlyKeys(const std::vector<std::string_view>& allowed) const {
   if (!value_->is_object()) Fail("an object");
   for (auto it = value_->begin(); it != value_->end(); ++it) {
     bool known = false;

@@ -38,6 +38,7 @@ class JsonValue {
   std::optional<JsonValue> Find(std::string_view key) const;
   // Fails naming the first key of this object that is not in `allowed`.
   void ExpectOnlyKeys(std::initializer_list<std::string_view> allowed) const;
+  void ExpectOnlyKeys(const std::vector<std::string_view>& allowed) const;
 
   // Array access.
   size_t Size() const;  // fails unless an array
