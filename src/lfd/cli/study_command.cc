@@ -157,8 +157,11 @@ struct AifRun {
   double depth_min = 0, depth_max = 0, step = 0;
 };
 
+// `true_depth` (all modules' ray-traced depth): also the colour rule at that depth, clamped to
+// the range (no hit: the screen), into `at_true_depth` — from the same pyramids, after the clock.
 AifRun RunAllInFocus(const ConversionGeometry& g, const std::vector<cv::Mat>& cameras, int first, int last,
-                     const AllInFocusOptions& options) {
+                     const AllInFocusOptions& options, const std::vector<cv::Mat>* true_depth = nullptr,
+                     ModuleImages* at_true_depth = nullptr) {
   AifRun r;
   // A node's few modules keep their plans (built before the clock starts, as a node does once);
   // a whole display's are built per module, inside the time.
@@ -179,6 +182,14 @@ AifRun RunAllInFocus(const ConversionGeometry& g, const std::vector<cv::Mat>& ca
     r.depth.push_back(result.depth.clone());
   }
   r.seconds = timer.ElapsedSeconds();
+  if (true_depth) {
+    at_true_depth->images.resize(r.images.images.size());
+    for (int m = first; m < last; ++m) {
+      cv::Mat z = (*true_depth)[static_cast<size_t>(m)].clone();
+      for (float& v : cv::Mat_<float>(z)) v = std::isfinite(v) ? std::clamp<float>(v, r.depth_min, r.depth_max) : 0.0f;
+      converter.ColourAtDepth(m, z, &at_true_depth->images[static_cast<size_t>(m)]);
+    }
+  }
   return r;
 }
 
@@ -277,21 +288,10 @@ struct Study {
     q.ssim = !o.quick;
     const QualityReference reference = MakeQualityReference(scene, d, q, &truth);
     const AllInFocusOptions options;
-    const AifRun aif = RunAllInFocus(g, cameras, 0, d.num_modules(), options);
+    ModuleImages oracle;  // the colour rule at the ray tracer's depth
+    const AifRun aif = RunAllInFocus(g, cameras, 0, d.num_modules(), options, &truth_depth, &oracle);
     const ViewScores aif_scores = ScoreModuleImages(d, aif.images, reference, q);
     const ViewScores plain_scores = ScoreModuleImages(d, RunPlain(g, cameras), reference, q);
-    // The colour rule at the ray tracer's depth (clamped to the range; no hit: the screen).
-    ModuleImages oracle;
-    {
-      AllInFocusConverter converter(g, 0, d.num_modules(), options, AllInFocusConverter::Plans::kPerCall);
-      converter.Prepare(cameras);
-      oracle.images.resize(truth.images.size());
-      for (int m = 0; m < d.num_modules(); ++m) {
-        cv::Mat z = truth_depth[static_cast<size_t>(m)].clone();
-        for (float& v : cv::Mat_<float>(z)) v = std::isfinite(v) ? std::clamp<float>(v, aif.depth_min, aif.depth_max) : 0.0f;
-        converter.ColourAtDepth(m, z, &oracle.images[static_cast<size_t>(m)]);
-      }
-    }
     const ViewScores oracle_scores = ScoreModuleImages(d, oracle, reference, q);
     const DepthScore depth = ScoreDepth(aif.depth, truth_depth, 0, aif.depth_min, aif.depth_max, aif.step);
 
