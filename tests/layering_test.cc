@@ -14,8 +14,8 @@ namespace {
 namespace fs = std::filesystem;
 
 // What each subsystem may include (besides itself): everything below it, per
-// docs/architecture.md. util → geometry → display, capture → scene, lightfield → emulate,
-// transmit → cli.
+// docs/architecture.md. util → geometry → display, capture → scene, lightfield → retarget →
+// emulate, transmit → cli.
 const std::map<std::string, std::set<std::string>> kMayInclude = {
     {"util", {}},
     {"geometry", {"util"}},
@@ -23,9 +23,10 @@ const std::map<std::string, std::set<std::string>> kMayInclude = {
     {"capture", {"geometry", "util"}},
     {"scene", {"display", "capture", "geometry", "util"}},
     {"lightfield", {"display", "capture", "geometry", "util"}},
-    {"emulate", {"scene", "lightfield", "display", "capture", "geometry", "util"}},
+    {"retarget", {"lightfield", "display", "capture", "geometry", "util"}},
+    {"emulate", {"retarget", "scene", "lightfield", "display", "capture", "geometry", "util"}},
     {"transmit", {"lightfield", "display", "capture", "geometry", "util"}},
-    {"cli", {"emulate", "transmit", "scene", "lightfield", "display", "capture", "geometry", "util"}},
+    {"cli", {"emulate", "retarget", "transmit", "scene", "lightfield", "display", "capture", "geometry", "util"}},
 };
 
 TEST(Layering, NoLibraryIncludesALayerAboveItsOwn) {

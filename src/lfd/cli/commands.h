@@ -29,6 +29,7 @@ void AddReduceCommands(CLI::App& app);
 void AddQualityCommand(CLI::App& app);
 void AddStudyCommands(CLI::App& app);
 void AddDemoCommand(CLI::App& app);
+void AddRetargetCommands(CLI::App& app);
 
 // Runs the whole command line; returns the process exit code (0 ok, 1 failure, 2 bad usage).
 int Run(int argc, char** argv);

@@ -6,11 +6,13 @@
 #include <optional>
 
 #include "lfd/cli/commands.h"
+#include "lfd/cli/retarget_setup.h"
 #include "lfd/display/display_json.h"
 #include "lfd/lightfield/all_in_focus.h"
 #include "lfd/lightfield/capture_frames.h"
 #include "lfd/lightfield/conversion_table.h"
 #include "lfd/lightfield/plain_converter.h"
+#include "lfd/retarget/capture_retarget.h"
 #include "lfd/util/error.h"
 #include "lfd/util/file_io.h"
 #include "lfd/util/image_io.h"
@@ -24,6 +26,7 @@ namespace lfd::cli {
 void AddConvertCommand(CLI::App& app) {
   struct Args {
     std::string method = "plain", display, capture, frames, modules, table, out, depth_out, options;
+    std::string retarget = "none", retarget_options;
     int frame = -1;
     bool on_the_fly = false;
   };
@@ -42,6 +45,7 @@ void AddConvertCommand(CLI::App& app) {
                       "all-in-focus: also write each ray's display depth (module_NNN.depth.pfm, mm) to this folder");
   convert->add_option("--options", a->options, "all-in-focus: options file (JSON, docs/all-in-focus.md)");
   convert->add_option("--out", a->out, "Output folder (module_NNN.png; frames/NNNNNN/ for a range)")->required();
+  AddRetargetOptions(convert, &a->retarget, &a->retarget_options);
   convert->callback([a] {
     ScopedTimer timer("convert");
     const bool aif = a->method == "all-in-focus";
@@ -49,6 +53,9 @@ void AddConvertCommand(CLI::App& app) {
                 "--depth-out and --options are all-in-focus options (--method all-in-focus)");
     LFD_REQUIRE(!aif || (!a->on_the_fly && a->table.empty()),
                 "--table and --on-the-fly are plain-conversion options (--method plain)");
+    const RetargetChoice retarget_choice = ParseRetargetChoice(a->retarget, a->retarget_options);
+    LFD_REQUIRE(aif || !retarget_choice.active(),
+                "--retarget needs depth along the rays: use it with --method all-in-focus");
     RequireReplaceableOutputFolder(a->out);  // refused before the table is built
     if (!a->depth_out.empty()) {
       // Two staged folders at one place (or one inside the other) would replace each other.
@@ -76,7 +83,20 @@ void AddConvertCommand(CLI::App& app) {
     if (range) std::tie(f0, f1) = ParseRange("--frames", a->frames);
     LFD_REQUIRE(f0 >= 0 && f1 <= capture.frames && f0 < f1, "frames {}:{}: the capture has {} frames", f0, f1,
                 capture.frames);
-    const ConversionGeometry geometry{&d, &capture.rig, CaptureDisplayFromWorld(capture, d)};
+    // With retargeting the capture is placed at the screen-filling scale and each frame's
+    // function is measured from it (the front end, thesis 4.5.1), smoothed over a video.
+    std::optional<CaptureRetargetGeometry> retarget_geometry;
+    if (retarget_choice.active()) {
+      LFD_REQUIRE(!capture.display_from_world && capture.rig.roi.has_value(),
+                  "{}: retargeting needs the capture's region of interest (the rig's \"roi\") and no explicit "
+                  "display_from_world", a->capture);
+      retarget_geometry = MakeCaptureRetargetGeometry(d, capture.rig, *capture.rig.roi, capture.behind_screen_fraction,
+                                                      capture.pitch_deg);
+    }
+    RetargetSmoother smoother(retarget_choice.options.max_change_mm_per_frame);
+    const ConversionGeometry geometry{&d, &capture.rig,
+                                      retarget_geometry ? retarget_geometry->placed_from_world
+                                                        : CaptureDisplayFromWorld(capture, d)};
     std::optional<ConversionTable> table;
     std::optional<EntryComputer> computer;
     std::optional<AllInFocusConverter> all_in_focus;
@@ -115,6 +135,15 @@ void AddConvertCommand(CLI::App& app) {
       const std::filesystem::path frame_folder = range ? std::filesystem::path("frames") / fmt::format("{:06d}", f) : "";
       const std::filesystem::path folder = staging.path() / frame_folder;
       if (all_in_focus) all_in_focus->Prepare(cameras);
+      if (retarget_geometry) {
+        const DepthRetarget r =
+            retarget_choice.given ? *retarget_choice.given
+                                  : smoother.Next(RetargetFromCapture(retarget_choice.mode, *retarget_geometry, cameras,
+                                                                      aif_options.sweep, retarget_choice.options)
+                                                      .retarget);
+        all_in_focus->SetRetarget(r);
+        WriteJsonFile(folder / "retarget.json", r.ToJson());
+      }
       for (int m = first; m < last; ++m) {
         cv::Mat image;
         if (all_in_focus) {

@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "lfd/cli/commands.h"
+#include "lfd/cli/retarget_setup.h"
 #include "lfd/display/display_json.h"
 #include "lfd/emulate/blur_model.h"
 #include "lfd/emulate/emulator.h"
@@ -35,6 +36,7 @@ struct EmulateOptions {
   std::string scene;           // for the blur model
   std::string kernel = "gaussian";
   std::string blur_axes = "both";
+  std::string retarget = "none", retarget_options;  // blur model: the scene as retargeted
   int width = 0, height = 0;   // 0: the 2D-equivalent size
   int sweep_eyes = 0;          // > 0: that many eyes along the observer line
   double kernel_width = 0.0;   // in angular resolutions; 0: the display's
@@ -63,13 +65,16 @@ void RunEmulate(const EmulateOptions& o) {
   if (optical) images = LoadModuleImages(o.modules_folder, d);
   std::optional<Scene> scene;
   std::optional<RayTracer> tracer;
+  std::optional<SceneRetarget> retarget;
   if (!optical) {
     scene = LoadScene(o.scene);
-    tracer.emplace(*scene, DisplayFromWorld(*scene, d));
+    retarget = RetargetScene(*scene, d, ParseRetargetChoice(o.retarget, o.retarget_options));
+    tracer.emplace(*scene, retarget->retarget() ? PlacedFromWorld(*scene, d) : DisplayFromWorld(*scene, d));
   }
   auto render = [&](const Eigen::Vector3d& eye) {
     if (optical) return emulator.Render(images, eye).image;
-    const RenderedImage view = RenderView(*tracer, d, eye, emulator.width(), emulator.height());
+    const RenderedImage view =
+        RenderView(*tracer, d, eye, emulator.width(), emulator.height(), RetargetedTracing{retarget->retarget()});
     BlurModelOptions blur;
     blur.horizontal_only = o.blur_axes == "horizontal";
     return ApplyDepthBlur(view.colour, view.depth, d, blur);
@@ -142,6 +147,7 @@ void AddEmulateCommands(CLI::App& app) {
       ->check(CLI::IsMember({"optical", "blur"}))
       ->capture_default_str();
   emulate->add_option("--scene", o->scene, "Scene for --model blur");
+  AddRetargetOptions(emulate, &o->retarget, &o->retarget_options);
   emulate->add_option("--blur-axes", o->blur_axes, "Blur model: both axes (the thesis) or horizontal only (HPO)")
       ->check(CLI::IsMember({"both", "horizontal"}))
       ->capture_default_str();

@@ -45,6 +45,7 @@ int Run(int argc, char** argv) {
   AddEmulateCommands(app);
   AddStudyCommands(app);
   AddDemoCommand(app);
+  AddRetargetCommands(app);
 
   try {
     app.parse(argc, argv);

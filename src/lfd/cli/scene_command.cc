@@ -5,6 +5,7 @@
 
 #include "lfd/capture/rig_json.h"
 #include "lfd/cli/commands.h"
+#include "lfd/cli/retarget_setup.h"
 #include "lfd/display/display_json.h"
 #include "lfd/scene/builtin_scenes.h"
 #include "lfd/scene/render_outputs.h"
@@ -89,7 +90,7 @@ void AddSceneCommands(CLI::App& app) {
   });
 
   struct DisplayArgs {
-    std::string scene, display, out, modules;
+    std::string scene, display, out, modules, retarget = "none", retarget_options;
     int node = -1;
   };
   auto display_args = std::make_shared<DisplayArgs>();
@@ -102,18 +103,22 @@ void AddSceneCommands(CLI::App& app) {
   render_display->add_option("--node", display_args->node, "Render node N's modules only")
       ->check(CLI::NonNegativeNumber)
       ->excludes(modules);
+  AddRetargetOptions(render_display, &display_args->retarget, &display_args->retarget_options);
   render_display->callback([display_args] {
     ScopedTimer timer("scene render-display");
     const Display d = LoadDisplay(display_args->display);
     auto [first, last] = std::pair<int, int>(0, d.num_modules());
     if (!display_args->modules.empty()) std::tie(first, last) = ParseRange("--modules", display_args->modules);
     if (display_args->node >= 0) std::tie(first, last) = d.ModulesOfNode(display_args->node);
-    WriteDisplayRender(LoadScene(display_args->scene), d, first, last, display_args->out);
+    const Scene scene = LoadScene(display_args->scene);
+    const SceneRetarget r =
+        RetargetScene(scene, d, ParseRetargetChoice(display_args->retarget, display_args->retarget_options));
+    WriteDisplayRender(scene, d, first, last, display_args->out, r.retarget());
     spdlog::info("wrote {} (modules {}:{})", display_args->out, first, last);
   });
 
   struct ViewArgs {
-    std::string scene, display, eye, out, depth_out;
+    std::string scene, display, eye, out, depth_out, retarget = "none", retarget_options;
     int width = 0, height = 0;
   };
   auto view_args = std::make_shared<ViewArgs>();
@@ -127,6 +132,7 @@ void AddSceneCommands(CLI::App& app) {
       ->check(CLI::Range(1, 16384));
   view->add_option("--height", view_args->height, "Height in pixels (default: the 2D-equivalent height)")
       ->check(CLI::Range(1, 16384));
+  AddRetargetOptions(view, &view_args->retarget, &view_args->retarget_options);
   view->callback([view_args] {
     RequireExtension("--out", view_args->out, ".png");
     if (!view_args->depth_out.empty()) RequireExtension("--depth-out", view_args->depth_out, ".pfm");
@@ -134,7 +140,9 @@ void AddSceneCommands(CLI::App& app) {
     const Display d = LoadDisplay(view_args->display);
     const int w = view_args->width > 0 ? view_args->width : d.equivalent_width();
     const int h = view_args->height > 0 ? view_args->height : d.equivalent_height();
-    WriteEyeView(LoadScene(view_args->scene), d, eye, w, h, view_args->out, view_args->depth_out);
+    const Scene scene = LoadScene(view_args->scene);
+    const SceneRetarget r = RetargetScene(scene, d, ParseRetargetChoice(view_args->retarget, view_args->retarget_options));
+    WriteEyeView(scene, d, eye, w, h, view_args->out, view_args->depth_out, r.retarget());
     spdlog::info("wrote {} ({}×{})", view_args->out, w, h);
   });
 }

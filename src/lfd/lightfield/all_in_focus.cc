@@ -50,7 +50,7 @@ bool ModuleRays::RayAt(double x, double y, Ray* ray) const {
 AllInFocusConverter::AllInFocusConverter(const ConversionGeometry& geometry, int first, int last,
                                          const AllInFocusOptions& options, Plans plans)
     : geometry_(geometry), options_(options), keep_(plans), first_(first),
-      mapping_(geometry.display_from_world.Inverse()) {
+      mapping_(std::make_unique<DisplayDepthToScene>(geometry.display_from_world.Inverse())) {
   LFD_REQUIRE(geometry.display && geometry.rig, "all-in-focus: a display and a rig are needed");
   const Display& d = *geometry.display;
   LFD_REQUIRE(first >= 0 && last <= d.num_modules() && first < last, "all-in-focus: modules {}:{} out of range 0:{}",
@@ -85,10 +85,20 @@ const DepthSweepPlan& AllInFocusConverter::PlanOf(int module) {
               module, first_, first_ + static_cast<int>(plans_.size()));
   auto& plan = plans_[static_cast<size_t>(k)];
   if (!plan) {
-    plan = std::make_unique<DepthSweepPlan>(*rays_[static_cast<size_t>(k)], mapping_, *geometry_.rig, depth_min_,
+    plan = std::make_unique<DepthSweepPlan>(*rays_[static_cast<size_t>(k)], *mapping_, *geometry_.rig, depth_min_,
                                             depth_max_, options_.sweep);
   }
   return *plan;
+}
+
+void AllInFocusConverter::SetRetarget(const std::optional<DepthRetarget>& retarget) {
+  for (auto& plan : plans_) plan.reset();
+  const Sim3d world_from_frame = geometry_.display_from_world.Inverse();
+  if (retarget) {
+    mapping_ = std::make_unique<RetargetedDepthToScene>(world_from_frame, *retarget);
+  } else {
+    mapping_ = std::make_unique<DisplayDepthToScene>(world_from_frame);
+  }
 }
 
 void AllInFocusConverter::PlanAll() {

@@ -53,6 +53,12 @@ class AllInFocusConverter {
   AllInFocusConverter(const ConversionGeometry& geometry, int first, int last, const AllInFocusOptions& options,
                       Plans plans = Plans::kKeep);
 
+  // Depth retargeting from now on (thesis Algorithm 1): geometry.display_from_world is then
+  // the placed frame's (PlacedFromWorld), depths are retargeted display z and every candidate
+  // goes back through `retarget`; nullopt: none. Drops the plans (a video's function changes
+  // per frame).
+  void SetRetarget(const std::optional<DepthRetarget>& retarget);
+
   // Builds every module's plan now (kKeep), so that the first frame costs what later ones do.
   void PlanAll();
   // The frame's pyramids, shared by every module (InputError on images of the wrong count,
@@ -79,7 +85,7 @@ class AllInFocusConverter {
   Plans keep_;
   double depth_min_ = 0, depth_max_ = 0;
   int first_ = 0;
-  DisplayDepthToScene mapping_;
+  std::unique_ptr<DepthToScene> mapping_;
   std::vector<std::unique_ptr<ModuleRays>> rays_;
   std::vector<std::unique_ptr<DepthSweepPlan>> plans_;
   CameraPyramids pyramids_;

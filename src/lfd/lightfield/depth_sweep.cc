@@ -161,6 +161,11 @@ Eigen::Vector4d DisplayDepthToScene::ScenePoint(const Ray& ray, double depth) co
   return {p.x(), p.y(), p.z(), 1.0};
 }
 
+Eigen::Vector4d RetargetedDepthToScene::ScenePoint(const Ray& ray, double depth) const {
+  const Eigen::Vector3d p = world_from_placed_ * retarget_.PlacedFromDisplay(ray.At(RayParameterAtZ(ray, depth)));
+  return {p.x(), p.y(), p.z(), 1.0};
+}
+
 int NearestCamerasToRay(const std::vector<Eigen::Vector3d>& centres, const Eigen::Vector3d& point,
                         const Eigen::Vector3d& direction, int count, int16_t* cameras, float* weights) {
   const Eigen::Vector3d u = direction.normalized();

@@ -33,6 +33,7 @@
 #include <opencv2/core.hpp>
 
 #include "lfd/capture/rig.h"
+#include "lfd/display/depth_retarget.h"
 #include "lfd/geometry/ray.h"
 #include "lfd/geometry/rigid3.h"
 #include "lfd/lightfield/census.h"
@@ -125,6 +126,20 @@ class DisplayDepthToScene : public DepthToScene {
 
  private:
   Sim3d world_from_display_;
+};
+
+// Depth retargeting (thesis Algorithm 1): the depth is display z after retargeting; the
+// candidate's display point goes back to the placed frame through the inverse retargeting
+// (display/depth_retarget.h) and on to the world. Curved: cameras are chosen per candidate.
+class RetargetedDepthToScene : public DepthToScene {
+ public:
+  RetargetedDepthToScene(const Sim3d& world_from_placed, const DepthRetarget& retarget)
+      : world_from_placed_(world_from_placed), retarget_(retarget) {}
+  Eigen::Vector4d ScenePoint(const Ray& ray, double depth) const override;
+
+ private:
+  Sim3d world_from_placed_;
+  DepthRetarget retarget_;
 };
 
 // A batch of rays on a grid: level 0 has width × height rays; level l has

@@ -11,4 +11,8 @@ namespace lfd {
 // behind-screen fraction and pitch.
 Sim3d DisplayFromWorld(const Scene& scene, const Display& display);
 
+// The placed frame of depth retargeting (display/placement.h PlacedFromWorld) for the scene;
+// a scene with an explicit display_from_world keeps it.
+Sim3d PlacedFromWorld(const Scene& scene, const Display& display);
+
 }  // namespace lfd

@@ -144,7 +144,9 @@ void RayTracer::Impl::Shade(const Ray& ray, unsigned geom_id, unsigned prim_id, 
   hit.colour = (colour * shade).cwiseMin(1.0f);
 }
 
-void RayTracer::Trace(const Ray* rays, int n, Hit* hits) const {
+void RayTracer::Trace(const Ray* rays, int n, Hit* hits) const { Trace(rays, nullptr, n, hits); }
+
+void RayTracer::Trace(const Ray* rays, const double* t_max, int n, Hit* hits) const {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
@@ -164,7 +166,7 @@ void RayTracer::Trace(const Ray* rays, int n, Hit* hits) const {
       packet.ray.dir_y[i] = static_cast<float>(r.direction.y());
       packet.ray.dir_z[i] = static_cast<float>(r.direction.z());
       packet.ray.tnear[i] = 0.0f;
-      packet.ray.tfar[i] = std::numeric_limits<float>::infinity();
+      packet.ray.tfar[i] = t_max && on ? static_cast<float>(t_max[base + i]) : std::numeric_limits<float>::infinity();
       packet.ray.time[i] = 0.0f;
       packet.ray.mask[i] = 0xffffffffu;
       packet.ray.id[i] = static_cast<unsigned>(i);

@@ -40,6 +40,8 @@ class RayTracer {
 
   // Traces n rays (unit directions, in the tracer's frame) in packets of 8. Thread-safe.
   void Trace(const Ray* rays, int n, Hit* hits) const;
+  // The same for segments: ray i ends at t_max[i] (a miss beyond it).
+  void Trace(const Ray* rays, const double* t_max, int n, Hit* hits) const;
   Hit Trace(const Ray& ray) const;
 
   const Sim3d& frame_from_world() const { return frame_from_world_; }

@@ -101,12 +101,14 @@ void WriteRigCapture(const Scene& scene, const Rig& placed_rig, int frames, cons
 }
 
 void WriteDisplayRender(const Scene& scene, const Display& display, int first, int last,
-                        const std::filesystem::path& out) {
+                        const std::filesystem::path& out, const DepthRetarget* retarget) {
   LFD_REQUIRE(first >= 0 && last <= display.num_modules() && first < last,
               "--modules {}:{}: expected a range within 0:{} (display {} has {} modules)", first, last,
               display.num_modules(), display.name(), display.num_modules());
-  const Sim3d display_from_world = DisplayFromWorld(scene, display);
-  const RayTracer tracer(scene, display_from_world, 0);
+  // The tracer's frame: the display's, or the placed frame that the retargeting maps.
+  const Sim3d frame_from_world = retarget ? PlacedFromWorld(scene, display) : DisplayFromWorld(scene, display);
+  const RayTracer tracer(scene, frame_from_world, 0);
+  const RetargetedTracing tracing{retarget};
   StagingFolder staging(out);
   ProgressReporter progress("render-display", last - first);
   // Modules in parallel as well as pixels (encoding overlaps tracing); at most one module
@@ -114,31 +116,38 @@ void WriteDisplayRender(const Scene& scene, const Display& display, int first, i
   ParallelFor(last - first, 1, [&](int64_t begin, int64_t end, int) {
     for (int64_t i = begin; i < end; ++i) {
       const int m = first + static_cast<int>(i);
-      const RenderedImage image = RenderModule(tracer, display, m);
+      const RenderedImage image = RenderModule(tracer, display, m, tracing);
       WritePng(staging.path() / fmt::format("module_{:03d}.png", m), image.colour);
       WritePfm(staging.path() / fmt::format("module_{:03d}.depth.pfm", m), image.depth);
       progress.Advance();
     }
   });
-  WriteJsonFile(staging.path() / "render.json",
-                {{"format", "lfd-display-render"},
-                 {"version", 1},
-                 {"scene", scene.name},
-                 {"display", display.name()},
-                 {"modules", {first, last}},
-                 {"display_from_world", Sim3ToJson(display_from_world)},
-                 {"colour", "module_{module:03d}.png"},
-                 {"depth", "module_{module:03d}.depth.pfm"},
-                 {"depth_unit", "display-space z in mm; +inf where nothing was hit; NaN where the "
-                                "module pixel's light misses the screen"}});
+  nlohmann::json render = {{"format", "lfd-display-render"},
+                           {"version", 1},
+                           {"scene", scene.name},
+                           {"display", display.name()},
+                           {"modules", {first, last}},
+                           {"colour", "module_{module:03d}.png"},
+                           {"depth", "module_{module:03d}.depth.pfm"},
+                           {"depth_unit", "display-space z in mm; +inf where nothing was hit; NaN where the "
+                                          "module pixel's light misses the screen"}};
+  if (retarget) {
+    render["placed_from_world"] = Sim3ToJson(frame_from_world);
+    render["retarget"] = "retarget.json";
+    WriteJsonFile(staging.path() / "retarget.json", retarget->ToJson());
+  } else {
+    render["display_from_world"] = Sim3ToJson(frame_from_world);
+  }
+  WriteJsonFile(staging.path() / "render.json", render);
   progress.Done();
   staging.Commit();
 }
 
 void WriteEyeView(const Scene& scene, const Display& display, const Eigen::Vector3d& eye, int width,
-                  int height, const std::filesystem::path& png, const std::filesystem::path& depth_out) {
-  const RayTracer tracer(scene, DisplayFromWorld(scene, display), 0);
-  const RenderedImage image = RenderView(tracer, display, eye, width, height);
+                  int height, const std::filesystem::path& png, const std::filesystem::path& depth_out,
+                  const DepthRetarget* retarget) {
+  const RayTracer tracer(scene, retarget ? PlacedFromWorld(scene, display) : DisplayFromWorld(scene, display), 0);
+  const RenderedImage image = RenderView(tracer, display, eye, width, height, RetargetedTracing{retarget});
   WritePng(png, image.colour);
   if (!depth_out.empty()) WritePfm(depth_out, image.depth);
 }

@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 
 #include "lfd/capture/rig.h"
+#include "lfd/display/depth_retarget.h"
 #include "lfd/display/display.h"
 #include "lfd/scene/scene.h"
 
@@ -32,12 +33,16 @@ void WriteRigCapture(const Scene& scene, const Rig& placed_rig, int frames, cons
 
 // Renders modules [first, last) of `display` along their rendering rays into `out`:
 // render.json, module_NNN.png and module_NNN.depth.pfm. One module is held in memory at a time.
+// With `retarget`, the scene is placed at the screen-filling scale (PlacedFromWorld) and
+// every ray followed through the retargeting (renderers.h RetargetedTracing): exact ground
+// truth of the retargeted light field, depth in display z; retarget.json holds the function.
 void WriteDisplayRender(const Scene& scene, const Display& display, int first, int last,
-                        const std::filesystem::path& out);
+                        const std::filesystem::path& out, const DepthRetarget* retarget = nullptr);
 
 // A pinhole view from `eye` (display mm) through the screen, written as PNG (and the depth
-// as PFM when depth_out is not empty).
+// as PFM when depth_out is not empty); through `retarget` as above.
 void WriteEyeView(const Scene& scene, const Display& display, const Eigen::Vector3d& eye, int width,
-                  int height, const std::filesystem::path& png, const std::filesystem::path& depth_out);
+                  int height, const std::filesystem::path& png, const std::filesystem::path& depth_out,
+                  const DepthRetarget* retarget = nullptr);
 
 }  // namespace lfd

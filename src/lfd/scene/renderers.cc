@@ -17,8 +17,49 @@ uint8_t ToByte(float c) { return static_cast<uint8_t>(std::clamp(c, 0.0f, 1.0f) 
 
 }  // namespace
 
+void TraceRetargeted(const RayTracer& tracer, const RetargetedTracing& rt, const Ray* display_rays, int n,
+                     Hit* hits) {
+  // Rounds: each traces the next piece of every ray still unresolved, in packets; pieces are
+  // made only as far as a ray gets.
+  std::vector<DepthRetarget::Preimage> walks;
+  walks.reserve(static_cast<size_t>(n));
+  std::vector<int> open, still;
+  std::vector<Ray> rays(static_cast<size_t>(n));
+  std::vector<double> t_max(static_cast<size_t>(n));
+  std::vector<Hit> round(static_cast<size_t>(n));
+  DepthRetarget::Segment seg;
+  for (int i = 0; i < n; ++i) {
+    walks.emplace_back(*rt.retarget, display_rays[i], rt.tolerance_mm);
+    hits[i] = Hit{};
+    if (walks.back().Next(&seg)) {
+      rays[open.size()] = seg.ray;
+      t_max[open.size()] = seg.t_max;
+      open.push_back(i);
+    }
+  }
+  while (!open.empty()) {
+    tracer.Trace(rays.data(), t_max.data(), static_cast<int>(open.size()), round.data());
+    still.clear();
+    for (size_t k = 0; k < open.size(); ++k) {
+      const int i = open[k];
+      Hit& h = round[k];
+      if (h.hit()) {
+        h.point = rt.retarget->DisplayFromPlaced(h.point);
+        hits[i] = h;
+      } else if (walks[static_cast<size_t>(i)].Next(&seg)) {
+        rays[still.size()] = seg.ray;  // k ≥ still.size(): this slot is already consumed
+        t_max[still.size()] = seg.t_max;
+        still.push_back(i);
+      } else {
+        hits[i] = h;  // a miss: the background
+      }
+    }
+    open.swap(still);
+  }
+}
+
 RenderedImage RenderPixels(const RayTracer& tracer, int width, int height, const RowRays& row_rays,
-                           const std::function<float(const Hit&)>& depth_of) {
+                           const std::function<float(const Hit&)>& depth_of, const RetargetedTracing& retargeting) {
   RenderedImage out;
   out.colour = cv::Mat(height, width, CV_8UC3, cv::Scalar(0, 0, 0));
   out.depth = cv::Mat(height, width, CV_32F, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
@@ -29,7 +70,11 @@ RenderedImage RenderPixels(const RayTracer& tracer, int width, int height, const
     Hit hits[kTile];
     for (int y = tile.y0; y < tile.y1; ++y) {
       const int n = row_rays(y, tile.x0, tile.x1, rays, columns);
-      tracer.Trace(rays, n, hits);
+      if (retargeting.retarget) {
+        TraceRetargeted(tracer, retargeting, rays, n, hits);
+      } else {
+        tracer.Trace(rays, n, hits);
+      }
       auto* colour = out.colour.ptr<cv::Vec3b>(y);
       auto* depth = out.depth.ptr<float>(y);
       for (int i = 0; i < n; ++i) {
@@ -54,14 +99,15 @@ RowRays EveryPixel(F ray_of_pixel) {
   };
 }
 
-RenderedImage RenderModule(const RayTracer& tracer, const Display& display, int module) {
+RenderedImage RenderModule(const RayTracer& tracer, const Display& display, int module,
+                           const RetargetedTracing& retargeting) {
   const ModuleProjection& m = display.module(module);
   return RenderPixels(
       tracer, m.width(), m.height(),
       [&](int v, int u_begin, int u_end, Ray* rays, int* columns) {
         return RenderingRaysOfRow(display, module, v, u_begin, u_end, rays, columns);
       },
-      [](const Hit& h) { return static_cast<float>(h.point.z()); });
+      [](const Hit& h) { return static_cast<float>(h.point.z()); }, retargeting);
 }
 
 RenderedImage RenderCamera(const RayTracer& tracer, const Camera& camera) {
@@ -73,7 +119,7 @@ RenderedImage RenderCamera(const RayTracer& tracer, const Camera& camera) {
 }
 
 RenderedImage RenderView(const RayTracer& tracer, const Display& display, const Eigen::Vector3d& eye,
-                         int width, int height) {
+                         int width, int height, const RetargetedTracing& retargeting) {
   LFD_REQUIRE(eye.allFinite() && eye.z() > 0.0,
               "eye ({}, {}, {}): expected a point in front of the screen (z > 0, display mm)",
               eye.x(), eye.y(), eye.z());
@@ -85,7 +131,7 @@ RenderedImage RenderView(const RayTracer& tracer, const Display& display, const 
         const Eigen::Vector3d s(-0.5 * w + pixel.x() * w / width, 0.5 * h - pixel.y() * h / height, 0.0);
         return Ray{eye, (s - eye).normalized()};
       }),
-      [](const Hit& hit) { return static_cast<float>(hit.point.z()); });
+      [](const Hit& hit) { return static_cast<float>(hit.point.z()); }, retargeting);
 }
 
 }  // namespace lfd

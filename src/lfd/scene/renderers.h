@@ -10,6 +10,7 @@
 #include <opencv2/core.hpp>
 
 #include "lfd/capture/camera.h"
+#include "lfd/display/depth_retarget.h"
 #include "lfd/display/display.h"
 #include "lfd/scene/ray_tracer.h"
 
@@ -22,9 +23,18 @@ struct RenderedImage {
   cv::Mat depth;
 };
 
+// Depth retargeting for display renders: the tracer is baked in the placed frame and every
+// display ray is followed along its preimage (DepthRetarget::PlacedSegments); hits are
+// reported in the display frame. Null: the tracer is baked in the display frame itself.
+struct RetargetedTracing {
+  const DepthRetarget* retarget = nullptr;
+  double tolerance_mm = 0.1;  // chord distance from the curved preimage, a twentieth of a lfd72 pixel
+};
+
 // Module `module`'s image traced along its rendering rays; depth = display-space z (mm) of
-// the hit. `tracer` must be baked in the display frame.
-RenderedImage RenderModule(const RayTracer& tracer, const Display& display, int module);
+// the hit. `tracer` must be baked in the display frame (the placed frame when retargeting).
+RenderedImage RenderModule(const RayTracer& tracer, const Display& display, int module,
+                           const RetargetedTracing& retargeting = {});
 
 // A rig camera's image; depth = camera-frame z of the hit, in the rig's world unit. `tracer`
 // must be baked in the world frame.
@@ -34,7 +44,7 @@ RenderedImage RenderCamera(const RayTracer& tracer, const Camera& camera);
 // pixels over the screen (pixel (i, j) looks through screen point
 // (−W/2 + (i + ½)·W/width, H/2 − (j + ½)·H/height, 0)); depth = display z (mm).
 RenderedImage RenderView(const RayTracer& tracer, const Display& display, const Eigen::Vector3d& eye,
-                         int width, int height);
+                         int width, int height, const RetargetedTracing& retargeting = {});
 
 // Writes the rays of pixels u in [u_begin, u_end) of row v to rays[], their u to columns[],
 // and returns how many (pixels without a ray are left out).
@@ -43,6 +53,12 @@ using RowRays = std::function<int(int v, int u_begin, int u_end, Ray* rays, int*
 // The shared loop: traces every row's rays (tiles over all cores, packets of 8 along rows)
 // and stores depth_of(hit).
 RenderedImage RenderPixels(const RayTracer& tracer, int width, int height, const RowRays& row_rays,
-                           const std::function<float(const Hit&)>& depth_of);
+                           const std::function<float(const Hit&)>& depth_of,
+                           const RetargetedTracing& retargeting = {});
+
+// Traces display rays through a retargeting (see RetargetedTracing): hit points in the display
+// frame, colours from the placed scene.
+void TraceRetargeted(const RayTracer& placed_tracer, const RetargetedTracing& retargeting, const Ray* display_rays,
+                     int n, Hit* hits);
 
 }  // namespace lfd
