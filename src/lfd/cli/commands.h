@@ -30,6 +30,7 @@ void AddQualityCommand(CLI::App& app);
 void AddStudyCommands(CLI::App& app);
 void AddDemoCommand(CLI::App& app);
 void AddRetargetCommands(CLI::App& app);
+void AddRetargetStudyCommand(CLI::App& study);  // `lfd study retargeting`
 
 // Runs the whole command line; returns the process exit code (0 ok, 1 failure, 2 bad usage).
 int Run(int argc, char** argv);

@@ -593,6 +593,7 @@ void AddStudyCommands(CLI::App& app) {
     RequireReplaceableOutputFolder(o->out);
     Study(*o).Run();
   });
+  AddRetargetStudyCommand(*study);
 }
 
 }  // namespace lfd::cli

@@ -39,7 +39,7 @@ void RetargetOptions::Check() const {
 }
 
 RetargetOptions RetargetOptionsFromJson(const JsonValue& json) {
-  json.ExpectOnlyKeys({"clusters", "histogram_bins", "colour_weight", "dilate_radius", "nearness_weight",
+  json.ExpectOnlyKeys({"clusters", "histogram_bins", "colour_weight", "dilate_radius", "peak_window", "nearness_weight",
                        "min_cluster_fraction", "log_knots", "max_change_mm_per_frame",
                        "screen_at_saliency_median", "keep_empty_ends"});
   RetargetOptions o;
@@ -47,6 +47,7 @@ RetargetOptions RetargetOptionsFromJson(const JsonValue& json) {
   if (auto j = json.Find("histogram_bins")) o.saliency.histogram_bins = j->AsPositiveInt();
   if (auto j = json.Find("colour_weight")) o.saliency.colour_weight = j->AsNonNegative();
   if (auto j = json.Find("dilate_radius")) o.saliency.dilate_radius = j->AsInt();
+  if (auto j = json.Find("peak_window")) o.saliency.peak_window = j->AsInt();
   if (auto j = json.Find("nearness_weight")) o.saliency.nearness_weight = j->AsBool();
   if (auto j = json.Find("min_cluster_fraction")) o.min_cluster_fraction = j->AsPositive();
   if (auto j = json.Find("log_knots")) o.log_knots = j->AsPositiveInt();
@@ -90,8 +91,8 @@ DepthRetarget AdaptiveRetarget(const Display& display, const RetargetRanges& r, 
   // The occupied clusters [first, last]: empty ones at either end keep the linear share.
   size_t first = 0, last = n - 1;
   if (options.keep_empty_ends) {
-    while (first < last && s.occupancy[first] < kEmptyOccupancy) ++first;
-    while (last > first && s.occupancy[last] < kEmptyOccupancy) --last;
+    while (first < last && s.surface[first] < kEmptyOccupancy) ++first;
+    while (last > first && s.surface[last] < kEmptyOccupancy) --last;
   }
   // The screen goes to the cluster bound nearest the saliency-weighted median depth of the
   // occupied clusters (saliency spread evenly within each), when that bound is inside them.

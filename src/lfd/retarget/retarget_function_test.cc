@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <numeric>
+
 #include <opencv2/imgproc.hpp>
 
 #include "lfd/display/display_json.h"
@@ -73,6 +75,34 @@ TEST_F(RetargetFunctionTest, AdaptiveGivesTheSalientClustersTheirDepthBack) {
   for (size_t i = 1; i < 16; ++i) {
     EXPECT_NEAR(j["clusters"][i]["display_from"].get<double>(), j["clusters"][i - 1]["display_to"].get<double>(), 1e-9);
   }
+}
+
+TEST_F(RetargetFunctionTest, PeaksStandOutOfAGroundSeenAtASlant) {
+  // A textured ground whose depth runs evenly over the range with the image row, and one
+  // textured object facing the viewer at −200 mm.
+  SaliencyView view;
+  view.colour = cv::Mat(240, 320, CV_8UC3);
+  cv::randu(view.colour, 0, 255);
+  view.depth = cv::Mat(240, 320, CV_32F);
+  for (int y = 0; y < 240; ++y) view.depth.row(y).setTo(-1000 + 1800.0 * (y + 0.5) / 240);
+  view.depth(cv::Rect(100, 20, 80, 60)).setTo(-200);
+  SaliencyOptions plain = options.saliency;
+  plain.peak_window = 0;
+  plain.nearness_weight = false;
+  SaliencyOptions peaks = plain;
+  peaks.peak_window = 65;
+  const DepthSaliency a = MeasureSaliency({view}, -1000, 800, display.observer().z(), plain);
+  const DepthSaliency b = MeasureSaliency({view}, -1000, 800, display.observer().z(), peaks);
+  const size_t object = static_cast<size_t>((-200 + 1000) / 1800.0 * 16);
+  // Every pixel counts: the ground makes every cluster salient, the object's a little more.
+  for (double k : a.saliency) EXPECT_GT(k, 0.0);
+  // Above the running median: the object's cluster holds most of the saliency (the rest: ground
+  // rows the object hides, which dip below their neighbours).
+  const double share_a = a.saliency[object] / std::accumulate(a.saliency.begin(), a.saliency.end(), 0.0);
+  const double share_b = b.saliency[object] / std::accumulate(b.saliency.begin(), b.saliency.end(), 0.0);
+  EXPECT_LT(share_a, 0.3);
+  EXPECT_GT(share_b, 0.8) << ::testing::PrintToString(b.saliency);
+  EXPECT_NEAR(std::accumulate(b.surface.begin(), b.surface.end(), 0.0), 1.0, 1e-9);  // surface stays raw
 }
 
 TEST_F(RetargetFunctionTest, ASceneThatFitsIsOnlyMovedInside) {

@@ -26,6 +26,12 @@ struct SaliencyOptions {
   // Colour saliency weight: a pixel counts 1 + colour_weight · |∇I| / mean |∇I| (so 1 gives
   // depth occupancy and texture equal say).
   double colour_weight = 1.0;
+  // Steps of the running median that a histogram step must rise above to count (0 or 1:
+  // every pixel counts, as the thesis): objects facing the viewer stand out, a ground seen at a
+  // slant spreads thinly over every depth and does not. 65 (a quarter of the range): the
+  // study (docs/retargeting.md) finds that without it the ground's texture at every depth
+  // makes every cluster salient, and adaptive keeps objects no deeper than linear.
+  int peak_window = 65;
   // Radius (pixels) of the square dilation of the gradient magnitude, which fills the
   // inside of textured regions (Graf et al.).
   int dilate_radius = 2;
@@ -47,7 +53,8 @@ struct SaliencyView {
 struct DepthSaliency {
   double z_far = 0.0, z_near = 0.0;  // the scene's placed depth range, split evenly into clusters
   std::vector<double> histogram;      // histogram_bins shares of the views' surface pixels, far first
-  std::vector<double> occupancy;      // per cluster: share of surface pixels
+  std::vector<double> surface;        // per cluster: share of surface pixels
+  std::vector<double> occupancy;      // per cluster: share of surface pixels that count (peak_window)
   std::vector<double> texture;        // per cluster: share of the gradient weight
   std::vector<double> saliency;       // per cluster: the spring stiffness K_i
 };
