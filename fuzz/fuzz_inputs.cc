@@ -12,6 +12,7 @@
 #include "lfd/display/display_geometry.h"
 #include "lfd/display/display_json.h"
 #include "lfd/lightfield/all_in_focus.h"
+#include "lfd/retarget/retarget_function.h"
 #include "lfd/lightfield/capture_frames.h"
 #include "lfd/lightfield/conversion_table.h"
 #include "lfd/lightfield/plain_converter.h"
@@ -134,6 +135,23 @@ void FeedAllInFocusOptions(std::string_view bytes) {
   o.sweep.CheckFor(64, 36);
 }
 
+// The retargeting options file (`--retarget-options`).
+void FeedRetargetOptions(std::string_view bytes) { RetargetOptionsFromJson(JsonValue::Parse(bytes, "options.json")); }
+
+// A retarget.json (`--retarget FILE.json`), then the function used: a display ray's preimage
+// and a point mapped both ways.
+void FeedRetargetJson(std::string_view bytes) {
+  const DepthRetarget r = DepthRetarget::FromJson(JsonValue::Parse(bytes, "retarget.json"));
+  Ray ray;
+  ray.origin = r.centre() + Eigen::Vector3d(100, 0, 0);
+  ray.direction = Eigen::Vector3d(-0.1, 0.02, -1).normalized();
+  DepthRetarget::Preimage walk(r, ray, 0.1);
+  DepthRetarget::Segment s;
+  for (int i = 0; i < 10000 && walk.Next(&s); ++i) {
+  }
+  r.PlacedFromDisplay(r.DisplayFromPlaced(Eigen::Vector3d(10, 20, r.map().xs().front())));
+}
+
 void FeedGltf(std::string_view bytes) {
   Scene scene;
   const bool binary = bytes.substr(0, 4) == "glTF";
@@ -157,6 +175,8 @@ const std::vector<FuzzTarget>& FuzzTargets() {
       {"obj_mtl", "OBJ + MTL model", FeedObj},
       {"gltf", "glTF 2.0 / GLB model", FeedGltf},
       {"all_in_focus_options", "all-in-focus options JSON (lfd convert --options)", FeedAllInFocusOptions},
+      {"retarget_options", "retargeting options JSON (--retarget-options)", FeedRetargetOptions},
+      {"retarget_json", "retargeting function (--retarget FILE.json, retarget.json)", FeedRetargetJson},
   };
   return targets;
 }

@@ -12,6 +12,8 @@ namespace {
 
 // Points this close to C's plane (mm) are not mapped: the perspective factor blows up there.
 constexpr double kNearObserverMm = 1.0;
+// Knots beyond this (mm, 100 km) are refused: no display or scene is that deep.
+constexpr double kMaxKnotMm = 1e8;
 
 }  // namespace
 
@@ -20,6 +22,10 @@ DepthRetarget::DepthRetarget(PiecewiseLinearMap display_z_from_placed_z, const E
   LFD_REQUIRE(centre_.allFinite() && centre_.z() > 0.0,
               "depth retargeting: the central observer ({}, {}, {}) must be in front of the screen (z > 0)",
               centre_.x(), centre_.y(), centre_.z());
+  for (size_t i = 0; i < map_.xs().size(); ++i) {
+    LFD_REQUIRE(std::abs(map_.xs()[i]) <= kMaxKnotMm && std::abs(map_.ys()[i]) <= kMaxKnotMm,
+                "depth retargeting: knot {} ({}, {}) is beyond ±{} mm", i, map_.xs()[i], map_.ys()[i], kMaxKnotMm);
+  }
   LFD_REQUIRE(map_.xs().back() < centre_.z() && map_.ys().back() < centre_.z(),
               "depth retargeting: the nearest knot (placed z {} → display z {}) must lie in front of the "
               "central observer's plane z = {}",
@@ -69,6 +75,16 @@ Eigen::Vector3d DepthRetarget::Preimage::PlacedAt(double z) const {
 
 bool DepthRetarget::Preimage::Next(Segment* segment) {
   while (!done_) {
+    // A bound on the work per ray whatever the function (a broken one must not hang a render):
+    // after it, or once the arithmetic has left the finite numbers, the straight tail.
+    if (++pieces_ > kMaxPieces || !std::isfinite(z_) || !from_.allFinite()) {
+      done_ = true;
+      if (!from_.allFinite()) return false;
+      segment->ray.origin = from_;
+      segment->ray.direction = ray_.direction;
+      segment->t_max = std::numeric_limits<double>::infinity();
+      return true;
+    }
     const double cz = r_->centre_.z();
     const std::vector<double>& xs = r_->map_.xs();
     const std::vector<double>& ys = r_->map_.ys();
@@ -131,11 +147,18 @@ DepthRetarget DepthRetarget::FromJson(const JsonValue& json) {
     return out;
   };
   std::vector<double> xs = list("placed_z"), ys = list("display_z");
+  for (const char* key : {"placed_z", "display_z"}) {
+    const std::vector<double>& v = key[0] == 'p' ? xs : ys;
+    for (size_t i = 0; i < v.size(); ++i) {
+      if (std::abs(v[i]) > kMaxKnotMm) json.Get(key).At(i).Fail(fmt::format("a depth within ±{:g} mm", kMaxKnotMm));
+    }
+  }
   if (xs.size() != ys.size()) {
     json.Get("display_z").Fail(fmt::format("as many depths as placed_z ({})", xs.size()));
   }
   const auto c = json.Get("centre").AsDoubleArray<3>();
   const Eigen::Vector3d centre(c[0], c[1], c[2]);
+  if (!(centre.cwiseAbs().maxCoeff() <= kMaxKnotMm)) json.Get("centre").Fail(fmt::format("a point within ±{:g} mm", kMaxKnotMm));
   if (!(centre.z() > xs.back() && centre.z() > ys.back())) {
     json.Get("centre").Fail("a central observer in front of every knot (z above the largest placed_z and display_z)");
   }

@@ -57,7 +57,9 @@ class DepthRetarget {
 
    private:
     Eigen::Vector3d PlacedAt(double display_z) const;
+    static constexpr int kMaxPieces = 4096;
     const DepthRetarget* r_;
+    int pieces_ = 0;
     Ray ray_;
     double tolerance_, z_, z_tail_, offset_;
     Eigen::Vector3d from_;
