@@ -181,6 +181,12 @@ TEST_F(Cli, DemoWritesSummaryAndPlot) {
     EXPECT_GT(aif["eyes"][k]["vs_truth"]["psnr"].get<double>(), plain["eyes"][k]["vs_truth"]["psnr"].get<double>())
         << "eye " << k;
   }
+  // Retargeting: Table 4.1's row, every retargeting sharper than none at all (fill).
+  const auto& rt = summary["retargeting"]["table_4_1_blur_model"];
+  for (const char* m : {"linear", "log", "adaptive"}) {
+    EXPECT_GT(rt[m]["ssim"].get<double>(), rt["fill"]["ssim"].get<double>()) << m;
+  }
+  EXPECT_GT(summary["retargeting"]["adaptive_optical"]["ssim"].get<double>(), 0.9);
   const auto& reduction = summary["data_reduction"];
   EXPECT_EQ(reduction["frames"].get<int>(), 25);
   EXPECT_GT(reduction["used_fraction"].get<double>(), 0.1);
@@ -197,7 +203,9 @@ TEST_F(Cli, DemoWritesSummaryAndPlot) {
                         "summary.json", "capture/capture.json", "capture/rig.json",
                         "capture/frames/000000/cam017.png", "modules/render.json", "modules/module_071.png",
                         "modules/module_071.depth.pfm", "parallax.mp4",
-                        "eyes/eye_4_pinhole_vs_emulated.png"}) {
+                        "eyes/eye_4_pinhole_vs_emulated.png", "retarget/curves.png", "retarget/histograms.png",
+                        "retarget/analysis.json", "retarget/adaptive_modules/retarget.json",
+                        "retarget/adaptive_central_truth_vs_emulated.png"}) {
     EXPECT_TRUE(std::filesystem::exists(dir_ / "demo" / f)) << f;
   }
 }

@@ -25,6 +25,9 @@
 #include "lfd/emulate/observer_eyes.h"
 #include "lfd/emulate/video_writer.h"
 #include "lfd/lightfield/all_in_focus.h"
+#include "lfd/cli/retarget_setup.h"
+#include "lfd/emulate/retarget_quality.h"
+#include "lfd/retarget/retarget_plots.h"
 #include "lfd/lightfield/capture_frames.h"
 #include "lfd/lightfield/conversion_table.h"
 #include "lfd/lightfield/plain_converter.h"
@@ -66,6 +69,7 @@ struct DemoRun {
     EmulatedEyes();
     PlainConversion();
     AllInFocusConversion();
+    Retargeting();
     DataReduction();
     ParallaxAndSummary();
   }
@@ -227,6 +231,51 @@ struct DemoRun {
         {"eyes", eyes}};
   }
 
+  // Depth retargeting (docs/retargeting.md): the adaptive function of the scene at the
+  // screen-filling scale, its curve, Table 4.1's row (central view, s(z) blur model), and the
+  // adaptive light field ray traced through it with its emulated central view.
+  void Retargeting() {
+    Timer timer;
+    const RetargetRanges ranges = SceneRetargetRanges(scene, d);
+    const RetargetOptions options;
+    const DepthSaliency saliency = SceneSaliency(scene, d, ranges, options.saliency);
+    RetargetQualityOptions qo;
+    qo.optical = false;
+    qo.eyes = 1;
+    const RetargetReference ref = MakeRetargetReference(scene, d, qo);
+    std::vector<NamedRetarget> curves;
+    nlohmann::json row;
+    std::printf("\ndepth retargeting of %s (placed depth %.0f … %.0f mm into %.0f … %.0f mm): central view SSIM / RMSE, "
+                "s(z) blur model (thesis Table 4.1)\n",
+                scene.name.c_str(), ranges.scene_far, ranges.scene_near, ranges.display_far, ranges.display_near);
+    std::optional<DepthRetarget> adaptive;
+    for (RetargetMode m : {RetargetMode::kFill, RetargetMode::kLinear, RetargetMode::kLog, RetargetMode::kAdaptive}) {
+      const RetargetResult r = MakeRetarget(m, d, ranges, saliency, options);
+      const RetargetQuality q = ScoreRetarget(scene, d, &r.retarget, ref, qo);
+      std::printf("  %-9s %.4f / %.2f\n", RetargetModeName(m), q.blur_central.ssim, q.blur_central.rmse);
+      row[RetargetModeName(m)] = {{"ssim", q.blur_central.ssim}, {"rmse", q.blur_central.rmse}};
+      if (m != RetargetMode::kFill) curves.push_back({RetargetModeName(m), r.retarget});
+      if (m == RetargetMode::kAdaptive) {
+        adaptive = r.retarget;
+        WriteJsonFile(dir / "retarget" / "analysis.json",
+                      RetargetAnalysisJson(m, ranges, r, options.saliency.clusters));
+      }
+    }
+    WritePng(dir / "retarget" / "curves.png", PlotRetargetCurves(ranges, curves, &saliency));
+    WritePng(dir / "retarget" / "histograms.png", PlotDepthHistograms(ranges, saliency, curves));
+    WriteDisplayRender(scene, d, 0, d.num_modules(), dir / "retarget" / "adaptive_modules", &*adaptive);
+    const cv::Mat view = Emulator(d).Render(LoadModuleImages(dir / "retarget" / "adaptive_modules", d), d.observer()).image;
+    const ImageMetrics optical = CompareImages(ref.placed[0], view);
+    WritePng(dir / "retarget" / "adaptive_central_truth_vs_emulated.png", ImageGrid({ref.placed[0], view}, 2, 0));
+    std::printf("  adaptive, optical emulator: %.4f / %.2f (%d modules traced through the function)\n", optical.ssim,
+                optical.rmse, d.num_modules());
+    summary["retargeting"] = {{"scene_depth_range", {ranges.scene_far, ranges.scene_near}},
+                              {"table_4_1_blur_model", row},
+                              {"adaptive_optical", {{"ssim", optical.ssim}, {"rmse", optical.rmse}}},
+                              {"folder", "retarget"},
+                              {"seconds", timer.ElapsedSeconds()}};
+  }
+
   void DataReduction() {
     // What of the capture has to travel (thesis 3.6): usage masks, the packed raw 3D frames,
     // H.264 coded.
@@ -272,7 +321,8 @@ struct DemoRun {
                 aif_convert_s, 1e3 * aif_convert_s / d.num_modules());
     std::printf("wrote %s: display.txt, display.json, display_geometry.png, view_centre.png, converted/, "
                 "all_in_focus/ (with the central module's depth found | true), eyes/ (pinhole | emulated, truth | plain, "
-                "truth | plain | all-in-focus), reduction/masks.png, parallax.mp4, summary.json\n",
+                "truth | plain | all-in-focus), retarget/ (curves, histograms, analysis, the adaptive modules), "
+                "reduction/masks.png, parallax.mp4, summary.json\n",
                 shown.c_str());
   }
 
