@@ -76,8 +76,13 @@ options below.
   `render-display --retarget` is the retargeted light field's ground truth to that tolerance.
 - **Saliency** (`retarget/saliency.h`, thesis 4.4): the depth histogram of the central and two
   lateral module views (modules N/2 and N/2 ± N/3) of the placed scene, each pixel weighted
-  1 + |∇I|/mean|∇I| (the dilated gradient magnitude of its colour, 5×5), accumulated per depth
-  cluster and weighted by (d_near/d)² (the disparity of a depth interval falls as 1/d²). For a
+  1 + |∇I|/mean|∇I| (the dilated gradient magnitude |∂x| + |∂y| of its grey level, 5×5), accumulated per depth
+  cluster and weighted by nearness, (d_near/d)^p. A histogram step counts only what rises above
+  the running median of the 65 steps around it (`peak_window`): objects facing the viewer stand
+  out, a ground seen at a slant spreads thinly over every depth and does not (without it the
+  ground's texture makes every cluster salient and adaptive keeps objects no deeper than
+  linear). p = 1: p = 2 (the disparity of a depth interval falls as 1/d²) over-deepens near
+  clusters, and the optical emulator's central view of towers falls below linear's. For a
   capture the views' depth and colour come from the all-in-focus sweep over the placed range
   (the front end, thesis 4.5.1).
 - **Springs** (`retarget/spring_solver.h`, thesis 4.4.1): minimise Σ ½·K_i·(S_i − X_i)² with
@@ -108,7 +113,8 @@ options below.
 | `histogram_bins` | 256 | depth histogram steps (a multiple of clusters) |
 | `colour_weight` | 1 | colour saliency beside depth occupancy |
 | `dilate_radius` | 2 | gradient dilation radius (pixels) |
-| `nearness_weight` | true | weight clusters by (d_near/d)² |
+| `peak_window` | 65 | histogram steps of the running median a step must rise above (0: every pixel counts, the thesis) |
+| `nearness_exponent` | 1 | weight clusters by (d_near/d)^p (0: none) |
 | `min_cluster_fraction` | 0.25 | S_min as a share of a cluster's even split |
 | `keep_empty_ends` | true | empty end clusters keep the linear share |
 | `screen_at_saliency_median` | true | the saliency median on the screen, one problem per side |

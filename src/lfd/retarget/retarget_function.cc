@@ -39,7 +39,7 @@ void RetargetOptions::Check() const {
 }
 
 RetargetOptions RetargetOptionsFromJson(const JsonValue& json) {
-  json.ExpectOnlyKeys({"clusters", "histogram_bins", "colour_weight", "dilate_radius", "peak_window", "nearness_weight",
+  json.ExpectOnlyKeys({"clusters", "histogram_bins", "colour_weight", "dilate_radius", "peak_window", "nearness_exponent",
                        "min_cluster_fraction", "log_knots", "max_change_mm_per_frame",
                        "screen_at_saliency_median", "keep_empty_ends"});
   RetargetOptions o;
@@ -48,7 +48,7 @@ RetargetOptions RetargetOptionsFromJson(const JsonValue& json) {
   if (auto j = json.Find("colour_weight")) o.saliency.colour_weight = j->AsNonNegative();
   if (auto j = json.Find("dilate_radius")) o.saliency.dilate_radius = j->AsInt();
   if (auto j = json.Find("peak_window")) o.saliency.peak_window = j->AsInt();
-  if (auto j = json.Find("nearness_weight")) o.saliency.nearness_weight = j->AsBool();
+  if (auto j = json.Find("nearness_exponent")) o.saliency.nearness_exponent = j->AsNonNegative();
   if (auto j = json.Find("min_cluster_fraction")) o.min_cluster_fraction = j->AsPositive();
   if (auto j = json.Find("log_knots")) o.log_knots = j->AsPositiveInt();
   if (auto j = json.Find("max_change_mm_per_frame")) o.max_change_mm_per_frame = j->AsNonNegative();

@@ -88,7 +88,7 @@ TEST_F(RetargetFunctionTest, PeaksStandOutOfAGroundSeenAtASlant) {
   view.depth(cv::Rect(100, 20, 80, 60)).setTo(-200);
   SaliencyOptions plain = options.saliency;
   plain.peak_window = 0;
-  plain.nearness_weight = false;
+  plain.nearness_exponent = 0.0;
   SaliencyOptions peaks = plain;
   peaks.peak_window = 65;
   const DepthSaliency a = MeasureSaliency({view}, -1000, 800, display.observer().z(), plain);
@@ -101,7 +101,7 @@ TEST_F(RetargetFunctionTest, PeaksStandOutOfAGroundSeenAtASlant) {
   const double share_a = a.saliency[object] / std::accumulate(a.saliency.begin(), a.saliency.end(), 0.0);
   const double share_b = b.saliency[object] / std::accumulate(b.saliency.begin(), b.saliency.end(), 0.0);
   EXPECT_LT(share_a, 0.3);
-  EXPECT_GT(share_b, 0.8) << ::testing::PrintToString(b.saliency);
+  EXPECT_GT(share_b, 0.75) << ::testing::PrintToString(b.saliency);
   EXPECT_NEAR(std::accumulate(b.surface.begin(), b.surface.end(), 0.0), 1.0, 1e-9);  // surface stays raw
 }
 

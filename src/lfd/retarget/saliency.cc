@@ -19,6 +19,8 @@ void SaliencyOptions::Check() const {
               "retarget option colour_weight = {}: expected a finite value ≥ 0", colour_weight);
   LFD_REQUIRE(peak_window >= 0 && peak_window <= histogram_bins,
               "retarget option peak_window = {}: expected 0 … histogram_bins ({})", peak_window, histogram_bins);
+  LFD_REQUIRE(std::isfinite(nearness_exponent) && nearness_exponent >= 0.0 && nearness_exponent <= 8.0,
+              "retarget option nearness_exponent = {}: expected 0 … 8", nearness_exponent);
   LFD_REQUIRE(dilate_radius >= 0 && dilate_radius <= 64, "retarget option dilate_radius = {}: expected 0…64",
               dilate_radius);
 }
@@ -133,9 +135,9 @@ DepthSaliency MeasureSaliency(const std::vector<SaliencyView>& views, double z_f
   const double step = (z_near - z_far) / static_cast<double>(n);
   for (size_t c = 0; c < n; ++c) {
     double w = 1.0;
-    if (o.nearness_weight) {
+    if (o.nearness_exponent > 0.0) {
       const double d = observer_z - (z_far + (static_cast<double>(c) + 0.5) * step);
-      w = std::pow((observer_z - z_near) / d, 2.0);
+      w = std::pow((observer_z - z_near) / d, o.nearness_exponent);
     }
     s.saliency[c] = w * (s.occupancy[c] + o.colour_weight * s.texture[c]);
   }

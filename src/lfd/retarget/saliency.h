@@ -35,9 +35,12 @@ struct SaliencyOptions {
   // Radius (pixels) of the square dilation of the gradient magnitude, which fills the
   // inside of textured regions (Graf et al.).
   int dilate_radius = 2;
-  // Weight each cluster by (d_near / d_i)², d the distance from the observer: the disparity of
-  // a depth interval falls as 1/d², so squeezing near clusters shows more.
-  bool nearness_weight = true;
+  // Weight each cluster by (d_near / d_i)^p, d the distance from the observer (thesis 4.4: far
+  // objects look flatter anyway, so squeezing near clusters shows more). 1: measured on the
+  // study's scenes with both display models (docs/retargeting.md): p = 2 (the disparity of a
+  // depth interval falls as 1/d²) gives near clusters so much depth that the optical
+  // emulator's central view on towers falls below linear's; p = 0 does so on default.
+  double nearness_exponent = 1.0;
 
   // InputError naming the option.
   void Check() const;
