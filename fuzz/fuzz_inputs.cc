@@ -12,6 +12,7 @@
 #include "lfd/display/display_geometry.h"
 #include "lfd/display/display_json.h"
 #include "lfd/lightfield/all_in_focus.h"
+#include "lfd/cluster/frame_message.h"
 #include "lfd/retarget/retarget_function.h"
 #include "lfd/lightfield/capture_frames.h"
 #include "lfd/lightfield/conversion_table.h"
@@ -152,6 +153,9 @@ void FeedRetargetJson(std::string_view bytes) {
   r.PlacedFromDisplay(r.DisplayFromPlaced(Eigen::Vector3d(10, 20, r.map().xs().front())));
 }
 
+// A frame message as a render node receives it (cluster/frame_message.h).
+void FeedFrameMessage(std::string_view bytes) { DecodeFrameMessage(bytes); }
+
 void FeedGltf(std::string_view bytes) {
   Scene scene;
   const bool binary = bytes.substr(0, 4) == "glTF";
@@ -177,6 +181,7 @@ const std::vector<FuzzTarget>& FuzzTargets() {
       {"all_in_focus_options", "all-in-focus options JSON (lfd convert --options)", FeedAllInFocusOptions},
       {"retarget_options", "retargeting options JSON (--retarget-options)", FeedRetargetOptions},
       {"retarget_json", "retargeting function (--retarget FILE.json, retarget.json)", FeedRetargetJson},
+      {"frame_message", "front end → render node frame message", FeedFrameMessage},
   };
   return targets;
 }

@@ -12,7 +12,7 @@ packages=(
   libtinygltf-dev libtinyobjloader-dev nlohmann-json3-dev
   libcli11-dev libspdlog-dev libfmt-dev
   libavcodec-dev libavformat-dev libavutil-dev libswscale-dev libx264-dev
-  libzmq3-dev cppzmq-dev
+  libzmq3-dev cppzmq-dev zlib1g-dev
   libcpp-httplib-dev
   clang-14 libclang-rt-14-dev libfuzzer-14-dev
 )

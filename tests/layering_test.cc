@@ -15,7 +15,7 @@ namespace fs = std::filesystem;
 
 // What each subsystem may include (besides itself): everything below it, per
 // docs/architecture.md. util → geometry → display, capture → scene, lightfield → retarget →
-// emulate, transmit → cli.
+// emulate, transmit → cluster → cli.
 const std::map<std::string, std::set<std::string>> kMayInclude = {
     {"util", {}},
     {"geometry", {"util"}},
@@ -26,7 +26,8 @@ const std::map<std::string, std::set<std::string>> kMayInclude = {
     {"retarget", {"lightfield", "display", "capture", "geometry", "util"}},
     {"emulate", {"retarget", "scene", "lightfield", "display", "capture", "geometry", "util"}},
     {"transmit", {"lightfield", "display", "capture", "geometry", "util"}},
-    {"cli", {"emulate", "retarget", "transmit", "scene", "lightfield", "display", "capture", "geometry", "util"}},
+    {"cluster", {"retarget", "transmit", "lightfield", "display", "capture", "geometry", "util"}},
+    {"cli", {"cluster", "emulate", "retarget", "transmit", "scene", "lightfield", "display", "capture", "geometry", "util"}},
 };
 
 TEST(Layering, NoLibraryIncludesALayerAboveItsOwn) {
