@@ -1,9 +1,17 @@
 find_package(ZLIB REQUIRED)
+find_package(cppzmq REQUIRED)
 
 lfd_add_library(cluster
-  SOURCES frame_message.cc
-  DEPS lfd_retarget lfd_transmit lfd_lightfield lfd_display lfd_util ZLIB::ZLIB)
+  SOURCES frame_message.cc frame_transport.cc
+  DEPS lfd_retarget lfd_transmit lfd_lightfield lfd_display lfd_util ZLIB::ZLIB cppzmq)
 
 lfd_add_test(cluster cluster_test
-  SOURCES frame_message_test.cc
+  SOURCES frame_message_test.cc frame_transport_test.cc
   DEPS lfd_cluster)
+
+# norm:// multicast for real: the same binary's norm tests inside a network namespace.
+if(LFD_BUILD_TESTS)
+  add_test(NAME cluster/NormMulticastInANetworkNamespace
+           COMMAND ${CMAKE_SOURCE_DIR}/tests/netns_multicast.sh $<TARGET_FILE:cluster_test> "FrameTransportNorm.*")
+  set_tests_properties(cluster/NormMulticastInANetworkNamespace PROPERTIES TIMEOUT 180)
+endif()

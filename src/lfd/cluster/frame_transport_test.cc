@@ -1,0 +1,187 @@
+#include "lfd/cluster/frame_transport.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <thread>
+
+#include "lfd/util/error.h"
+
+namespace lfd {
+namespace {
+
+using std::chrono::milliseconds;
+
+FrameMessage Frame(uint64_t id, const std::string& stream = "display") {
+  FrameMessage m;
+  m.frame_id = id;
+  m.stream = stream;
+  m.parts = {{0, FrameCodec::kJpeg, std::string(1000 + id % 7, static_cast<char>(id))}};
+  return m;
+}
+
+// PUB/SUB joins take a moment (the slow-joiner): publish probes until the subscriber has one.
+void Join(FramePublisher& pub, FrameSubscriber& sub, const std::string& stream = "display") {
+  for (int i = 0; i < 200; ++i) {
+    pub.Publish(Frame(~uint64_t{0}, stream));
+    if (sub.Receive(milliseconds(20))) return;
+  }
+  FAIL() << "the subscriber never joined";
+}
+
+// The next frame that is not a join probe.
+std::optional<FrameMessage> ReceiveFrame(FrameSubscriber& sub, milliseconds timeout) {
+  while (true) {
+    auto m = sub.Receive(timeout);
+    if (!m || m->frame_id != ~uint64_t{0}) return m;
+  }
+}
+
+std::string IpcEndpoint(const std::string& name) {
+  return "ipc://" + (std::filesystem::temp_directory_path() / ("lfd-test-" + name + "-" + std::to_string(::getpid()))).string();
+}
+
+TEST(FrameTransport, EveryFrameArrivesInOrderOverTcpAndIpc) {
+  for (const std::string& endpoint : {std::string("tcp://127.0.0.1:47311"), IpcEndpoint("order")}) {
+    FramePublisherOptions o;
+    o.send_high_water_mark = 1000;
+    FramePublisher pub(endpoint, o);
+    FrameSubscriber sub(endpoint, "display");
+    Join(pub, sub);
+    while (sub.Receive(milliseconds(50))) {
+    }  // probes
+    for (uint64_t i = 0; i < 300; ++i) ASSERT_TRUE(pub.Publish(Frame(i)));
+    for (uint64_t i = 0; i < 300; ++i) {
+      const auto m = ReceiveFrame(sub, milliseconds(2000));
+      ASSERT_TRUE(m.has_value()) << endpoint << ": frame " << i << " lost";
+      EXPECT_EQ(m->frame_id, i);
+    }
+    EXPECT_EQ(sub.rejected(), 0u);
+  }
+}
+
+TEST(FrameTransport, StreamsAreSeparateAndNode1IsNotNode10) {
+  const std::string endpoint = IpcEndpoint("streams");
+  FramePublisher pub(endpoint);
+  FrameSubscriber one(endpoint, "node/1");
+  Join(pub, one, "node/1");
+  while (one.Receive(milliseconds(50))) {
+  }
+  pub.Publish(Frame(10, "node/10"));
+  pub.Publish(Frame(1, "node/1"));
+  const auto m = one.Receive(milliseconds(2000));
+  ASSERT_TRUE(m.has_value());
+  EXPECT_EQ(m->frame_id, 1u);
+  EXPECT_EQ(m->stream, "node/1");
+  EXPECT_FALSE(one.Receive(milliseconds(100)).has_value());
+}
+
+TEST(FrameTransport, MalformedMessagesAreRejectedAndReceivingGoesOn) {
+  const std::string endpoint = IpcEndpoint("bad");
+  FramePublisherOptions o;
+  o.send_high_water_mark = 100;
+  FramePublisher pub(endpoint, o);
+  FrameSubscriber sub(endpoint, "display");
+  Join(pub, sub);
+  while (sub.Receive(milliseconds(50))) {
+  }
+  std::string corrupt = EncodeFrameMessage(Frame(5));
+  corrupt[corrupt.size() / 2] ^= 0x10;
+  std::string wrong_version = EncodeFrameMessage(Frame(6));
+  wrong_version[4] = 2;
+  pub.PublishRaw("display", "garbage");
+  pub.PublishRaw("display", corrupt);
+  pub.PublishRaw("display", wrong_version);
+  pub.PublishRaw("display", EncodeFrameMessage(Frame(7)).substr(0, 30));  // truncated
+  pub.Publish(Frame(8));
+  const auto m = sub.Receive(milliseconds(2000));
+  ASSERT_TRUE(m.has_value());
+  EXPECT_EQ(m->frame_id, 8u);
+  EXPECT_EQ(sub.rejected(), 4u);
+  EXPECT_NE(sub.last_error().find("truncated"), std::string::npos) << sub.last_error();
+}
+
+TEST(FrameTransport, APublisherNeverBlocksOnASlowSubscriber) {
+  const std::string endpoint = IpcEndpoint("slow");
+  FramePublisherOptions o;
+  o.send_high_water_mark = 2;
+  FramePublisher pub(endpoint, o);
+  FrameSubscriber sub(endpoint, "display");  // joins, then does not read while 200 frames go
+  Join(pub, sub);
+  const auto start = std::chrono::steady_clock::now();
+  FrameMessage big = Frame(1);
+  big.parts[0].bytes.assign(size_t{4} << 20, 'x');  // 4 MB frames fill the pipe at once
+  for (uint64_t i = 0; i < 200; ++i) {
+    big.frame_id = i;
+    pub.Publish(big);
+  }
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(20));
+  // ZeroMQ dropped what the slow subscriber had no room for; it sees gaps, not a stall.
+  uint64_t got = 0, last = 0;
+  while (const auto m = sub.Receive(milliseconds(300))) {
+    if (m->frame_id == ~uint64_t{0}) continue;
+    ++got;
+    last = m->frame_id;
+  }
+  EXPECT_GT(got, 0u);
+  EXPECT_LT(got, 200u);
+  EXPECT_GT(last, 0u);
+}
+
+TEST(FrameTransport, ANodeBehindSkipsToTheNewestFrameAndCountsWhatItSkipped) {
+  const std::string endpoint = IpcEndpoint("newest");
+  FramePublisherOptions o;
+  o.send_high_water_mark = 100;
+  FramePublisher pub(endpoint, o);
+  FrameSubscriber sub(endpoint, "display");
+  Join(pub, sub);
+  while (sub.Receive(milliseconds(50))) {
+  }
+  for (uint64_t i = 0; i < 20; ++i) pub.Publish(Frame(i));
+  std::this_thread::sleep_for(milliseconds(200));  // all queued at the subscriber
+  const auto m = sub.ReceiveNewest(milliseconds(1000));
+  ASSERT_TRUE(m.has_value());
+  EXPECT_EQ(m->frame_id, 19u);
+  EXPECT_EQ(sub.skipped(), 19u);
+}
+
+TEST(FrameTransport, BadEndpointsAreNamed) {
+  try {
+    FramePublisher pub("carrier-pigeon://roof");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("carrier-pigeon://roof"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace lfd
+
+namespace lfd {
+namespace {
+
+// NORM reliable multicast (norm://): run by tests/netns_multicast.sh inside a network namespace
+// with multicast on its loopback; LFD_NORM_ENDPOINT names the group. Skipped elsewhere.
+TEST(FrameTransportNorm, EveryFrameArrivesOverReliableMulticast) {
+  const char* endpoint = std::getenv("LFD_NORM_ENDPOINT");
+  if (!endpoint) GTEST_SKIP() << "run through tests/netns_multicast.sh (needs a network namespace)";
+  FramePublisherOptions o;
+  o.send_high_water_mark = 1000;
+  FramePublisher pub(endpoint, o);
+  FrameSubscriber sub(endpoint, "display");
+  Join(pub, sub);
+  while (sub.Receive(milliseconds(200))) {
+  }
+  for (uint64_t i = 0; i < 50; ++i) {
+    ASSERT_TRUE(pub.Publish(Frame(i)));
+    std::this_thread::sleep_for(milliseconds(5));
+  }
+  for (uint64_t i = 0; i < 50; ++i) {
+    const auto m = ReceiveFrame(sub, milliseconds(5000));
+    ASSERT_TRUE(m.has_value()) << endpoint << ": frame " << i << " lost";
+    EXPECT_EQ(m->frame_id, i);
+  }
+}
+
+}  // namespace
+}  // namespace lfd
