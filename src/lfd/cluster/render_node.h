@@ -1,0 +1,45 @@
+#pragma once
+// A render node's work per frame (thesis 2.5, 4.5.2): decode the multiview frame of a frame
+// message and convert the node's own modules. Plain conversion here (the conversion table is
+// built once, at start); the node process around it (lfd node) subscribes, presents and counts.
+
+#include <chrono>
+#include <optional>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "lfd/capture/rig.h"
+#include "lfd/cluster/frame_codec.h"
+#include "lfd/display/display.h"
+#include "lfd/lightfield/conversion_table.h"
+#include "lfd/lightfield/plain_converter.h"
+
+namespace lfd {
+
+// Where one frame's time went (seconds).
+struct NodeFrameTimings {
+  double decode_s = 0.0, convert_s = 0.0;
+};
+
+class RenderNode {
+ public:
+  // Node `node` of `display` (Display::ModulesOfNode); the rig and its placement in the display.
+  RenderNode(const Display& display, int node, const Rig& rig, const Sim3d& display_from_world);
+
+  // The node's module images for one frame, in module order; InputError naming the frame when
+  // the message does not hold the rig's cameras.
+  std::vector<cv::Mat> Render(const FrameMessage& message, NodeFrameTimings* timings = nullptr) const;
+
+  int first_module() const { return first_; }
+  int last_module() const { return last_; }
+
+ private:
+  const Display& display_;
+  const Rig& rig_;
+  int first_ = 0, last_ = 0;
+  std::optional<ConversionTable> table_;
+  std::optional<GatherPlan> plan_;
+};
+
+}  // namespace lfd

@@ -1,0 +1,104 @@
+#include "lfd/cluster/render_node.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <opencv2/imgproc.hpp>
+
+#include "lfd/capture/rig_json.h"
+#include "lfd/cluster/frame_transport.h"
+#include "lfd/display/display_json.h"
+#include "lfd/util/error.h"
+
+namespace lfd {
+namespace {
+
+using std::chrono::milliseconds;
+
+// A display and rig small enough to convert in milliseconds (tests/cli_fixture.h's tiny ones),
+// the rig on the observer line: its 1 m scene distance scaled to the 400 mm observer distance.
+struct Tiny {
+  Display display = DisplayFromJson(JsonValue::Parse(
+      R"({"name": "tiny", "screen": {"width_mm": 160, "height_mm": 90},
+          "modules": {"generate": {"count": 8, "resolution": [64, 36], "fov_deg": 40, "angular_resolution_deg": 2}},
+          "observer": {"distance_mm": 400}, "nodes": {"modules_per_node": 2}})",
+      "tiny.json"));
+  Rig rig = RigFromJson(JsonValue::Parse(R"({"name": "tiny", "generate": {"layout": "linear", "count": 3,
+      "baseline": 0.3, "distance": 1.0, "resolution": [64, 48], "fov_deg": 50}})", "rig.json"));
+  Sim3d display_from_world{400.0, Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero()};
+};
+
+std::vector<cv::Mat> Cameras(const Rig& rig, uint64_t frame) {
+  cv::RNG rng(frame + 1);
+  std::vector<cv::Mat> out;
+  for (const Camera& c : rig.cameras) {
+    cv::Mat im(c.height, c.width, CV_8UC3);
+    rng.fill(im, cv::RNG::UNIFORM, 0, 255);
+    cv::GaussianBlur(im, im, {3, 3}, 1.0);
+    out.push_back(im);
+  }
+  return out;
+}
+
+TEST(RenderNode, EveryFrameOverIpcRendersExactlyWhatDirectConversionGives) {
+  const Tiny t;
+  const int node = 1;
+  const RenderNode render_node(t.display, node, t.rig, t.display_from_world);
+  // The reference: the same conversion without any transport.
+  const ConversionTable table = ConversionTable::Build({&t.display, &t.rig, t.display_from_world},
+                                                       render_node.first_module(), render_node.last_module());
+  const GatherPlan direct(table, t.rig);
+  const std::string endpoint =
+      "ipc://" + (std::filesystem::temp_directory_path() / ("lfd-node-" + std::to_string(::getpid()))).string();
+  FramePublisherOptions po;
+  po.send_high_water_mark = 100;
+  FramePublisher pub(endpoint, po);
+  FrameSubscriber sub(endpoint, "display");
+  FrameCodingOptions lossless;
+  lossless.codec = FrameCodec::kPng;
+  // Join: probe until one arrives, then drain.
+  bool joined = false;
+  for (int i = 0; i < 200 && !joined; ++i) {
+    pub.Publish(EncodeMultiviewFrame(t.rig, Cameras(t.rig, 0), ~uint64_t{0}, 0, lossless));
+    joined = sub.Receive(milliseconds(20)).has_value();
+  }
+  ASSERT_TRUE(joined);
+  while (sub.Receive(milliseconds(50))) {
+  }
+  const int frames = 20;
+  for (int f = 0; f < frames; ++f) pub.Publish(EncodeMultiviewFrame(t.rig, Cameras(t.rig, f), f, f, lossless));
+  int rendered = 0;
+  for (int f = 0; f < frames; ++f) {
+    const auto m = sub.Receive(milliseconds(2000));
+    ASSERT_TRUE(m.has_value()) << "frame " << f << " lost";
+    ASSERT_EQ(m->frame_id, static_cast<uint64_t>(f));
+    NodeFrameTimings timings;
+    const std::vector<cv::Mat> modules = render_node.Render(*m, &timings);
+    const std::vector<cv::Mat> cams = Cameras(t.rig, f);
+    ASSERT_EQ(modules.size(), 2u);
+    double lit = 0;
+    for (int k = 0; k < 2; ++k) {
+      cv::Mat expected;
+      direct.Convert(render_node.first_module() + k, cams, &expected);
+      EXPECT_EQ(cv::norm(modules[static_cast<size_t>(k)], expected, cv::NORM_INF), 0.0) << "frame " << f << " module " << k;
+      lit += cv::countNonZero(expected.reshape(1)) / static_cast<double>(expected.total() * 3);
+    }
+    EXPECT_GT(lit / 2, 0.3) << "the modules should read the cameras, not be black";
+    EXPECT_GE(timings.decode_s, 0.0);
+    ++rendered;
+  }
+  EXPECT_EQ(rendered, frames);
+  EXPECT_EQ(sub.rejected(), 0u);
+}
+
+TEST(RenderNode, AFrameWithoutTheRigsCamerasIsRefusedByName) {
+  const Tiny t;
+  const RenderNode node(t.display, 0, t.rig, t.display_from_world);
+  FrameMessage m = EncodeMultiviewFrame(t.rig, Cameras(t.rig, 3), 3, 0, FrameCodingOptions());
+  m.parts.pop_back();
+  EXPECT_THROW(node.Render(m), InputError);
+  EXPECT_THROW(RenderNode(t.display, 9, t.rig, t.display_from_world), InputError);
+}
+
+}  // namespace
+}  // namespace lfd
