@@ -1,5 +1,5 @@
 # End-to-end tests over the `lfd` command line.
-foreach(t cli_test cli_output_test cli_retarget_test)
+foreach(t cli_test cli_output_test cli_retarget_test cli_cluster_test)
   lfd_add_test(cli ${t} SOURCES ${t}.cc DEPS lfd_util nlohmann_json::nlohmann_json opencv_videoio opencv_imgcodecs)
   target_compile_definitions(${t} PRIVATE LFD_BINARY="$<TARGET_FILE:lfd>")
   target_include_directories(${t} PRIVATE ${CMAKE_SOURCE_DIR})

@@ -31,6 +31,7 @@ void AddStudyCommands(CLI::App& app);
 void AddDemoCommand(CLI::App& app);
 void AddRetargetCommands(CLI::App& app);
 void AddRetargetStudyCommand(CLI::App& study);  // `lfd study retargeting`
+void AddClusterCommands(CLI::App& app);         // `lfd frontend`, `lfd node`, `lfd cluster run`
 
 // Runs the whole command line; returns the process exit code (0 ok, 1 failure, 2 bad usage).
 int Run(int argc, char** argv);

@@ -46,6 +46,7 @@ int Run(int argc, char** argv) {
   AddStudyCommands(app);
   AddDemoCommand(app);
   AddRetargetCommands(app);
+  AddClusterCommands(app);
 
   try {
     app.parse(argc, argv);

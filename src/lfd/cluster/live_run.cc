@@ -1,0 +1,115 @@
+#include "lfd/cluster/live_run.h"
+
+#include <algorithm>
+#include <thread>
+
+#include <fmt/format.h>
+
+#include "lfd/util/error.h"
+#include "lfd/util/image_io.h"
+#include "lfd/util/log.h"
+#include "lfd/util/timer.h"
+
+namespace lfd {
+namespace {
+
+int64_t SteadyNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+nlohmann::json Stage(std::vector<double> v) {
+  if (v.empty()) return {{"median_ms", nullptr}, {"p99_ms", nullptr}};
+  std::sort(v.begin(), v.end());
+  auto at = [&](double q) { return v[std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())))]; };
+  return {{"median_ms", at(0.5)}, {"p99_ms", at(0.99)}};
+}
+
+}  // namespace
+
+void FrontEndOptions::Check() const {
+  coding.Check();
+  LFD_REQUIRE(count >= 0, "front end: count {} must be ≥ 0", count);
+  LFD_REQUIRE(std::isfinite(fps) && fps >= 0.0 && fps <= 1000.0, "front end: fps {} must be 0 … 1000", fps);
+}
+
+nlohmann::json FrontEndReport::ToJson() const {
+  return {{"sent", sent}, {"dropped", dropped}, {"seconds", seconds}, {"fps", seconds > 0 ? sent / seconds : 0.0}};
+}
+
+FrontEndReport RunFrontEnd(const CaptureFolder& capture, FramePublisher& publisher, const FrontEndOptions& o,
+                           const std::atomic<bool>* stop) {
+  o.Check();
+  FrontEndReport r;
+  CaptureFrameReader reader(capture);
+  const int total = o.count > 0 ? o.count : capture.frames;
+  const auto period = o.fps > 0 ? std::chrono::nanoseconds(static_cast<int64_t>(1e9 / o.fps)) : std::chrono::nanoseconds(0);
+  Timer timer;
+  auto next = std::chrono::steady_clock::now();
+  for (int i = 0; i < total && !(stop && stop->load()); ++i) {
+    const int64_t t = SteadyNs();
+    const std::vector<cv::Mat> cameras = reader.Read(i % capture.frames);
+    if (publisher.Publish(EncodeMultiviewFrame(capture.rig, cameras, static_cast<uint64_t>(i), t, o.coding))) {
+      ++r.sent;
+    } else {
+      ++r.dropped;
+    }
+    next += period;
+    std::this_thread::sleep_until(next);
+  }
+  r.seconds = timer.ElapsedSeconds();
+  return r;
+}
+
+nlohmann::json NodeReport::ToJson() const {
+  return {{"received", received},
+          {"rendered", rendered},
+          {"skipped", skipped},
+          {"rejected", rejected},
+          {"failed", failed},
+          {"frames", {first_frame, last_frame}},
+          {"seconds", seconds},
+          {"fps", seconds > 0 ? rendered / seconds : 0.0},
+          {"latency", Stage(latency_ms)},
+          {"decode", Stage(decode_ms)},
+          {"convert", Stage(convert_ms)},
+          {"present", Stage(present_ms)}};
+}
+
+NodeReport RunNode(const RenderNode& node, FrameSubscriber& sub, const NodeRunOptions& o, const std::atomic<bool>* stop) {
+  NodeReport r;
+  Timer timer;
+  bool first = true;
+  while (!(stop && stop->load()) && (o.frames == 0 || r.rendered < static_cast<uint64_t>(o.frames))) {
+    const std::optional<FrameMessage> m = o.newest ? sub.ReceiveNewest(o.idle_timeout) : sub.Receive(o.idle_timeout);
+    if (!m) break;  // idle: the stream ended
+    if (first) {
+      r.first_frame = m->frame_id;
+      first = false;
+    }
+    r.last_frame = m->frame_id;
+    try {
+      NodeFrameTimings t;
+      const std::vector<cv::Mat> modules = node.Render(*m, &t);
+      Timer present;
+      for (size_t k = 0; k < modules.size() && !o.out.empty(); ++k) {
+        WritePng(o.out / fmt::format("module_{:03d}.png", node.first_module() + static_cast<int>(k)), modules[k]);
+      }
+      r.decode_ms.push_back(1e3 * t.decode_s);
+      r.convert_ms.push_back(1e3 * t.convert_s);
+      r.present_ms.push_back(1e3 * present.ElapsedSeconds());
+      r.latency_ms.push_back(1e-6 * static_cast<double>(SteadyNs() - m->capture_time_ns));
+      ++r.rendered;
+    } catch (const InputError& e) {
+      ++r.failed;  // a frame that decodes but does not fit: logged, the node goes on
+      spdlog::error("node frames {}…: frame {} not rendered: {}", node.first_module(), m->frame_id, e.what());
+    }
+  }
+  r.received = sub.received();
+  r.skipped = sub.skipped();
+  r.rejected = sub.rejected();
+  r.seconds = timer.ElapsedSeconds();
+  return r;
+}
+
+}  // namespace lfd

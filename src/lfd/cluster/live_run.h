@@ -1,0 +1,56 @@
+#pragma once
+// The live loops (docs/cluster.md): a front end that reads a capture's frames, codes them and
+// publishes them at a rate, and a node that receives, renders its modules, presents them and
+// accounts for every frame. `lfd frontend`, `lfd node` and `lfd cluster run` are these loops.
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "lfd/cluster/frame_transport.h"
+#include "lfd/cluster/render_node.h"
+#include "lfd/lightfield/capture_frames.h"
+
+namespace lfd {
+
+struct FrontEndOptions {
+  int count = 0;       // frames to send (the capture looped); 0: every frame once
+  double fps = 15.0;   // the send rate (the thesis' cameras: 15 Hz); 0: as fast as it goes
+  FrameCodingOptions coding;
+  void Check() const;
+};
+
+struct FrontEndReport {
+  uint64_t sent = 0, dropped = 0;
+  double seconds = 0.0;
+  nlohmann::json ToJson() const;
+};
+
+// Sends frames until `count` (or the capture) is done or `stop` is set. Frame ids count up from
+// 0; capture_time_ns is the steady clock when the frame was read.
+FrontEndReport RunFrontEnd(const CaptureFolder& capture, FramePublisher& publisher, const FrontEndOptions& options,
+                           const std::atomic<bool>* stop = nullptr);
+
+struct NodeRunOptions {
+  int frames = 0;                                  // stop after rendering this many; 0: until idle
+  std::chrono::milliseconds idle_timeout{3000};    // stop when nothing arrives for this long
+  std::filesystem::path out;                       // present: module_NNN.png of the newest frame; empty: none
+  bool newest = true;                              // behind: skip to the newest frame
+};
+
+struct NodeReport {
+  uint64_t received = 0, rendered = 0, skipped = 0, rejected = 0, failed = 0;
+  uint64_t first_frame = 0, last_frame = 0;
+  std::vector<double> latency_ms, decode_ms, convert_ms, present_ms;  // per rendered frame
+  double seconds = 0.0;
+  // Counts, rate and the median and 99th percentile of each stage.
+  nlohmann::json ToJson() const;
+};
+
+NodeReport RunNode(const RenderNode& node, FrameSubscriber& subscriber, const NodeRunOptions& options,
+                   const std::atomic<bool>* stop = nullptr);
+
+}  // namespace lfd
