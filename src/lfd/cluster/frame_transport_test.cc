@@ -145,6 +145,60 @@ TEST(FrameTransport, ANodeBehindSkipsToTheNewestFrameAndCountsWhatItSkipped) {
   EXPECT_EQ(sub.skipped(), 19u);
 }
 
+// A node killed mid-stream and started again: the new subscriber hears the stream from where
+// it joins, without the front end doing anything.
+TEST(FrameTransport, ARestartedSubscriberRejoinsTheStream) {
+  const std::string endpoint = IpcEndpoint("node-restart");
+  FramePublisherOptions o;
+  o.send_high_water_mark = 100;
+  FramePublisher pub(endpoint, o);
+  uint64_t id = 0;
+  {
+    FrameSubscriber first(endpoint, "display");
+    Join(pub, first);
+    for (int i = 0; i < 5; ++i) pub.Publish(Frame(id++));
+    EXPECT_TRUE(ReceiveFrame(first, milliseconds(2000)).has_value());
+  }  // killed, with frames still queued for it
+  for (int i = 0; i < 5; ++i) pub.Publish(Frame(id++));  // sent to nobody
+  FrameSubscriber second(endpoint, "display");
+  Join(pub, second);
+  while (second.Receive(milliseconds(50))) {
+  }
+  const uint64_t from = id;
+  for (int i = 0; i < 10; ++i) pub.Publish(Frame(id++));
+  for (uint64_t k = from; k < id; ++k) {
+    const auto m = ReceiveFrame(second, milliseconds(2000));
+    ASSERT_TRUE(m.has_value()) << "frame " << k;
+    EXPECT_EQ(m->frame_id, k);
+  }
+}
+
+// The front end restarted on the same endpoint: a subscriber that stayed up reconnects by itself
+// (ZeroMQ reconnects connect-side sockets) and hears the new stream, frame ids starting again.
+TEST(FrameTransport, ASubscriberResumesOnARestartedPublisher) {
+  const std::string endpoint = IpcEndpoint("frontend-restart");
+  FramePublisherOptions o;
+  o.send_high_water_mark = 100;
+  FrameSubscriber sub(endpoint, "display");
+  {
+    FramePublisher pub(endpoint, o);
+    Join(pub, sub);
+    pub.Publish(Frame(1));
+    EXPECT_TRUE(ReceiveFrame(sub, milliseconds(2000)).has_value());
+  }  // the front end is gone
+  EXPECT_FALSE(sub.Receive(milliseconds(100)).has_value());
+  FramePublisher again(endpoint, o);
+  Join(again, sub);  // the subscriber reconnects on its own
+  while (sub.Receive(milliseconds(50))) {
+  }
+  for (uint64_t i = 0; i < 10; ++i) again.Publish(Frame(i));
+  for (uint64_t i = 0; i < 10; ++i) {
+    const auto m = ReceiveFrame(sub, milliseconds(2000));
+    ASSERT_TRUE(m.has_value()) << "frame " << i;
+    EXPECT_EQ(m->frame_id, i);
+  }
+}
+
 TEST(FrameTransport, BadEndpointsAreNamed) {
   try {
     FramePublisher pub("carrier-pigeon://roof");
