@@ -32,7 +32,7 @@ struct FrontEndArgs {
 
 struct NodeArgs {
   std::string display, capture, endpoint, out;
-  int node = 0, frames = 0, idle_ms = 3000;
+  int node = 0, frames = 0, idle_ms = 3000, deadline_ms = 0;
   bool all_frames = false, json = false;
 };
 
@@ -83,6 +83,8 @@ void AddClusterCommands(CLI::App& app) {
   nd->add_option("--frames", n->frames, "Stop after rendering N frames (default: when idle)")->check(CLI::NonNegativeNumber);
   nd->add_option("--idle-ms", n->idle_ms, "Stop when nothing arrives for this long")->check(CLI::Range(1, 3600000))->capture_default_str();
   nd->add_option("--out", n->out, "Present to this folder: the newest frame's module_NNN.png");
+  nd->add_option("--deadline-ms", n->deadline_ms, "Never show frames older than this at receipt (0: no deadline)")
+      ->check(CLI::NonNegativeNumber);
   nd->add_flag("--all-frames", n->all_frames, "Render every frame instead of skipping to the newest when behind");
   nd->add_flag("--json", n->json, "Print the report as JSON");
   nd->callback([n] {
@@ -95,6 +97,7 @@ void AddClusterCommands(CLI::App& app) {
     o.frames = n->frames;
     o.idle_timeout = std::chrono::milliseconds(n->idle_ms);
     o.newest = !n->all_frames;
+    o.deadline = std::chrono::milliseconds(n->deadline_ms);
     if (!n->out.empty()) {
       staging.emplace(n->out);
       o.out = staging->path();

@@ -67,6 +67,7 @@ nlohmann::json NodeReport::ToJson() const {
           {"skipped", skipped},
           {"rejected", rejected},
           {"failed", failed},
+          {"late", late},
           {"frames", {first_frame, last_frame}},
           {"seconds", seconds},
           {"fps", seconds > 0 ? rendered / seconds : 0.0},
@@ -88,6 +89,11 @@ NodeReport RunNode(const RenderNode& node, FrameSubscriber& sub, const NodeRunOp
       first = false;
     }
     r.last_frame = m->frame_id;
+    if (o.deadline.count() > 0 &&
+        SteadyNs() - m->capture_time_ns > std::chrono::duration_cast<std::chrono::nanoseconds>(o.deadline).count()) {
+      ++r.late;
+      continue;
+    }
     try {
       NodeFrameTimings t;
       const std::vector<cv::Mat> modules = node.Render(*m, &t);

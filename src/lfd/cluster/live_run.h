@@ -39,10 +39,13 @@ struct NodeRunOptions {
   std::chrono::milliseconds idle_timeout{3000};    // stop when nothing arrives for this long
   std::filesystem::path out;                       // present: module_NNN.png of the newest frame; empty: none
   bool newest = true;                              // behind: skip to the newest frame
+  // Frames older than this at receipt (capture → now) are never shown, only counted in
+  // `late`; 0: no deadline.
+  std::chrono::milliseconds deadline{0};
 };
 
 struct NodeReport {
-  uint64_t received = 0, rendered = 0, skipped = 0, rejected = 0, failed = 0;
+  uint64_t received = 0, rendered = 0, skipped = 0, rejected = 0, failed = 0, late = 0;
   uint64_t first_frame = 0, last_frame = 0;
   std::vector<double> latency_ms, decode_ms, convert_ms, present_ms;  // per rendered frame
   double seconds = 0.0;

@@ -7,6 +7,7 @@
 
 #include "lfd/capture/rig_json.h"
 #include "lfd/cluster/frame_transport.h"
+#include "lfd/cluster/live_run.h"
 #include "lfd/display/display_json.h"
 #include "lfd/util/error.h"
 
@@ -89,6 +90,39 @@ TEST(RenderNode, EveryFrameOverIpcRendersExactlyWhatDirectConversionGives) {
   }
   EXPECT_EQ(rendered, frames);
   EXPECT_EQ(sub.rejected(), 0u);
+}
+
+TEST(RenderNode, FramesPastTheDeadlineAreNeverShown) {
+  const Tiny t;
+  const RenderNode node(t.display, 0, t.rig, t.display_from_world);
+  const std::string endpoint =
+      "ipc://" + (std::filesystem::temp_directory_path() / ("lfd-late-" + std::to_string(::getpid()))).string();
+  FramePublisherOptions po;
+  po.send_high_water_mark = 100;
+  FramePublisher pub(endpoint, po);
+  FrameSubscriber sub(endpoint, "display");
+  const int64_t now = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                          std::chrono::steady_clock::now().time_since_epoch()).count();
+  bool joined = false;
+  for (int i = 0; i < 200 && !joined; ++i) {
+    pub.Publish(EncodeMultiviewFrame(t.rig, Cameras(t.rig, 0), 1000, now, FrameCodingOptions()));
+    joined = sub.Receive(milliseconds(20)).has_value();
+  }
+  ASSERT_TRUE(joined);
+  while (sub.Receive(milliseconds(50))) {
+  }
+  // Three frames captured a second ago, then two fresh ones.
+  for (int f = 0; f < 3; ++f) pub.Publish(EncodeMultiviewFrame(t.rig, Cameras(t.rig, f), f, now - 1'000'000'000, FrameCodingOptions()));
+  const int64_t fresh = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                            std::chrono::steady_clock::now().time_since_epoch()).count();
+  for (int f = 3; f < 5; ++f) pub.Publish(EncodeMultiviewFrame(t.rig, Cameras(t.rig, f), f, fresh, FrameCodingOptions()));
+  NodeRunOptions o;
+  o.newest = false;
+  o.idle_timeout = milliseconds(500);
+  o.deadline = milliseconds(400);
+  const NodeReport r = RunNode(node, sub, o);
+  EXPECT_EQ(r.late, 3u);
+  EXPECT_EQ(r.rendered, 2u);
 }
 
 TEST(RenderNode, AFrameWithoutTheRigsCamerasIsRefusedByName) {
