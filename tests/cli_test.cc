@@ -187,6 +187,9 @@ TEST_F(Cli, DemoWritesSummaryAndPlot) {
     EXPECT_GT(rt[m]["ssim"].get<double>(), rt["fill"]["ssim"].get<double>()) << m;
   }
   EXPECT_GT(summary["retargeting"]["adaptive_optical"]["ssim"].get<double>(), 0.9);
+  // The live run: every frame on both nodes.
+  EXPECT_EQ(summary["live_cluster"]["front_end"]["sent"], 25);
+  EXPECT_EQ(summary["live_cluster"]["lost"], 0);
   const auto& reduction = summary["data_reduction"];
   EXPECT_EQ(reduction["frames"].get<int>(), 25);
   EXPECT_GT(reduction["used_fraction"].get<double>(), 0.1);

@@ -125,55 +125,21 @@ void AddClusterCommands(CLI::App& app) {
   run->add_flag("--json", c->json, "Print the report as JSON");
   run->callback([c] {
     const Display d = LoadDisplay(c->display);
-    LFD_REQUIRE(c->nodes <= d.num_nodes(), "--nodes {}: display {} has {} nodes", c->nodes, d.name(), d.num_nodes());
     const CaptureFolder capture = OpenCapture(c->capture);
-    const Sim3d placement = CaptureDisplayFromWorld(capture, d);
-    const std::string endpoint =
-        c->endpoint.empty() ? fmt::format("ipc:///tmp/lfd-cluster-{}", ::getpid()) : c->endpoint;
     std::optional<StagingFolder> staging;
     if (!c->out.empty()) staging.emplace(c->out);
-    FramePublisherOptions po;
-    po.send_high_water_mark = 16;
-    FramePublisher pub(endpoint, po);
-    std::vector<std::unique_ptr<RenderNode>> nodes;
-    std::vector<std::unique_ptr<FrameSubscriber>> subs;
-    for (int k = 0; k < c->nodes; ++k) {
-      nodes.push_back(std::make_unique<RenderNode>(d, k, capture.rig, placement));
-      subs.push_back(std::make_unique<FrameSubscriber>(endpoint, "display"));
-    }
-    std::vector<NodeReport> reports(static_cast<size_t>(c->nodes));
-    std::vector<std::thread> threads;
-    for (int k = 0; k < c->nodes; ++k) {
-      NodeRunOptions o;
-      o.idle_timeout = std::chrono::milliseconds(c->idle_ms);
-      o.newest = false;
-      if (staging) {
-        o.out = staging->path() / fmt::format("node_{}", k);
-        std::filesystem::create_directories(o.out);
-      }
-      threads.emplace_back([&, k, o] { reports[static_cast<size_t>(k)] = RunNode(*nodes[k], *subs[k], o); });
-    }
-    // PUB/SUB subscriptions take a moment to reach the publisher (ZeroMQ's slow joiner).
-    std::this_thread::sleep_for(std::chrono::milliseconds(500));
-    FrontEndOptions fo;
-    fo.count = c->count;
-    fo.fps = c->fps;
-    fo.coding.codec = ParseCodec(c->codec);
-    fo.coding.jpeg_quality = c->quality;
-    const FrontEndReport front = RunFrontEnd(capture, pub, fo);
-    for (std::thread& t : threads) t.join();
+    ClusterRunOptions o;
+    o.nodes = c->nodes;
+    o.endpoint = c->endpoint;
+    o.front_end.count = c->count;
+    o.front_end.fps = c->fps;
+    o.front_end.coding.codec = ParseCodec(c->codec);
+    o.front_end.coding.jpeg_quality = c->quality;
+    o.idle_timeout = std::chrono::milliseconds(c->idle_ms);
+    if (staging) o.out = staging->path();
+    const nlohmann::json j = RunCluster(d, capture, CaptureDisplayFromWorld(capture, d), o);
     if (staging) staging->Commit();
-    nlohmann::json j = {{"endpoint", endpoint}, {"front_end", front.ToJson()}, {"nodes", nlohmann::json::array()}};
-    uint64_t lost = 0;
-    for (int k = 0; k < c->nodes; ++k) {
-      nlohmann::json r = reports[static_cast<size_t>(k)].ToJson();
-      const uint64_t seen = reports[static_cast<size_t>(k)].rendered + reports[static_cast<size_t>(k)].failed;
-      r["node"] = k;
-      r["lost"] = front.sent > seen ? front.sent - seen : 0;
-      lost += r["lost"].get<uint64_t>();
-      j["nodes"].push_back(r);
-    }
-    j["lost"] = lost;
+    const FrontEndReport front{j["front_end"]["sent"].get<uint64_t>(), 0, j["front_end"]["seconds"].get<double>()};
     if (c->json) {
       std::printf("%s\n", j.dump(2).c_str());
       return;

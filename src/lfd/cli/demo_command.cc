@@ -26,6 +26,7 @@
 #include "lfd/emulate/video_writer.h"
 #include "lfd/lightfield/all_in_focus.h"
 #include "lfd/cli/retarget_setup.h"
+#include "lfd/cluster/live_run.h"
 #include "lfd/emulate/retarget_quality.h"
 #include "lfd/retarget/retarget_plots.h"
 #include "lfd/lightfield/capture_frames.h"
@@ -71,6 +72,7 @@ struct DemoRun {
     AllInFocusConversion();
     Retargeting();
     DataReduction();
+    LiveCluster();
     ParallaxAndSummary();
   }
 
@@ -299,6 +301,26 @@ struct DemoRun {
               "the used pixels)\n",
               coding.coding.coded_bytes_per_frame / 1e3, coding.coding.bitrate_mbps, coding.end_to_end_psnr_db,
               coding.psnr_used_pixels_db);
+  }
+
+  // A short live run (docs/cluster.md): a front end and two render nodes over ipc, the demo
+  // capture's 25 frames at 25 frames/s, every frame accounted for.
+  void LiveCluster() {
+    ClusterRunOptions o;
+    o.nodes = 2;
+    o.front_end.fps = 25.0;
+    const nlohmann::json j = RunCluster(d, *capture, display_from_world, o);
+    summary["live_cluster"] = j;
+    std::printf("\nlive cluster: front end + %d nodes over %s, %llu frames sent\n", o.nodes,
+                j["endpoint"].get<std::string>().c_str(),
+                static_cast<unsigned long long>(j["front_end"]["sent"].get<uint64_t>()));
+    for (const auto& n : j["nodes"]) {
+      std::printf("  node %d: rendered %llu, lost %llu, latency median %.0f ms, p99 %.0f ms\n", n["node"].get<int>(),
+                  static_cast<unsigned long long>(n["rendered"].get<uint64_t>()),
+                  static_cast<unsigned long long>(n["lost"].get<uint64_t>()),
+                  n["latency"]["median_ms"].is_null() ? 0.0 : n["latency"]["median_ms"].get<double>(),
+                  n["latency"]["p99_ms"].is_null() ? 0.0 : n["latency"]["p99_ms"].get<double>());
+    }
   }
 
   void ParallaxAndSummary() {

@@ -1,7 +1,10 @@
 #include "lfd/cluster/live_run.h"
 
 #include <algorithm>
+#include <memory>
 #include <thread>
+
+#include <unistd.h>
 
 #include <fmt/format.h>
 
@@ -116,6 +119,51 @@ NodeReport RunNode(const RenderNode& node, FrameSubscriber& sub, const NodeRunOp
   r.rejected = sub.rejected();
   r.seconds = timer.ElapsedSeconds();
   return r;
+}
+
+nlohmann::json RunCluster(const Display& d, const CaptureFolder& capture, const Sim3d& display_from_world,
+                          const ClusterRunOptions& o) {
+  LFD_REQUIRE(o.nodes >= 1 && o.nodes <= d.num_nodes(), "cluster run: {} nodes, display {} has {}", o.nodes, d.name(),
+              d.num_nodes());
+  const std::string endpoint = o.endpoint.empty() ? fmt::format("ipc:///tmp/lfd-cluster-{}", ::getpid()) : o.endpoint;
+  FramePublisherOptions po;
+  po.send_high_water_mark = 16;
+  FramePublisher pub(endpoint, po);
+  std::vector<std::unique_ptr<RenderNode>> nodes;
+  std::vector<std::unique_ptr<FrameSubscriber>> subs;
+  for (int k = 0; k < o.nodes; ++k) {
+    nodes.push_back(std::make_unique<RenderNode>(d, k, capture.rig, display_from_world));
+    subs.push_back(std::make_unique<FrameSubscriber>(endpoint, "display"));
+  }
+  std::vector<NodeReport> reports(static_cast<size_t>(o.nodes));
+  std::vector<std::thread> threads;
+  for (int k = 0; k < o.nodes; ++k) {
+    NodeRunOptions no;
+    no.idle_timeout = o.idle_timeout;
+    no.newest = false;
+    if (!o.out.empty()) {
+      no.out = o.out / fmt::format("node_{}", k);
+      std::filesystem::create_directories(no.out);
+    }
+    threads.emplace_back([&, k, no] { reports[static_cast<size_t>(k)] = RunNode(*nodes[k], *subs[k], no); });
+  }
+  // PUB/SUB subscriptions take a moment to reach the publisher (ZeroMQ's slow joiner).
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  const FrontEndReport front = RunFrontEnd(capture, pub, o.front_end);
+  for (std::thread& t : threads) t.join();
+  nlohmann::json j = {{"endpoint", endpoint}, {"front_end", front.ToJson()}, {"nodes", nlohmann::json::array()}};
+  uint64_t lost = 0;
+  for (int k = 0; k < o.nodes; ++k) {
+    const NodeReport& r = reports[static_cast<size_t>(k)];
+    nlohmann::json rj = r.ToJson();
+    const uint64_t seen = r.rendered + r.failed;
+    rj["node"] = k;
+    rj["lost"] = front.sent > seen ? front.sent - seen : 0;
+    lost += rj["lost"].get<uint64_t>();
+    j["nodes"].push_back(rj);
+  }
+  j["lost"] = lost;
+  return j;
 }
 
 }  // namespace lfd

@@ -56,4 +56,17 @@ struct NodeReport {
 NodeReport RunNode(const RenderNode& node, FrameSubscriber& subscriber, const NodeRunOptions& options,
                    const std::atomic<bool>* stop = nullptr);
 
+struct ClusterRunOptions {
+  int nodes = 4;                                // nodes 0 … nodes − 1
+  std::string endpoint;                         // empty: an ipc:// path of this process's own
+  FrontEndOptions front_end;
+  std::chrono::milliseconds idle_timeout{2000};
+  std::filesystem::path out;                    // node_K/module_NNN.png of each node's newest frame; empty: none
+};
+
+// A front end and nodes (threads, one subscriber each) over one endpoint: the JSON of
+// `lfd cluster run` (front_end, nodes[] with lost = sent − rendered − failed, lost).
+nlohmann::json RunCluster(const Display& display, const CaptureFolder& capture, const Sim3d& display_from_world,
+                          const ClusterRunOptions& options);
+
 }  // namespace lfd
