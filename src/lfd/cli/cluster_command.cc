@@ -24,14 +24,14 @@ FrameCodec ParseCodec(const std::string& s) {
 }
 
 struct FrontEndArgs {
-  std::string capture, endpoint, codec = "jpeg";
+  std::string capture, endpoint, codec = "jpeg", display, control;
   int count = 0, quality = 90;
   double fps = 15.0;
   bool json = false;
 };
 
 struct NodeArgs {
-  std::string display, capture, endpoint, out;
+  std::string display, capture, endpoint, out, control;
   int node = 0, frames = 0, idle_ms = 3000, deadline_ms = 0;
   bool all_frames = false, json = false;
 };
@@ -58,16 +58,25 @@ void AddClusterCommands(CLI::App& app) {
   fe->add_option("--count", f->count, "Frames to send, the capture looped (default: each frame once)")->check(CLI::NonNegativeNumber);
   fe->add_option("--fps", f->fps, "Send rate (0: as fast as possible)")->check(CLI::Range(0.0, 1000.0))->capture_default_str();
   AddCodingOptions(fe, &f->codec, &f->quality);
+  auto* control = fe->add_option("--control", f->control,
+                                 "Serve the nodes' configuration (display, rig, placement) here: tcp:// or ipc://");
+  fe->add_option("--display", f->display, "Display preset or JSON file (with --control)")->needs(control);
   fe->add_flag("--json", f->json, "Print the report as JSON");
   fe->callback([f] {
     const CaptureFolder capture = OpenCapture(f->capture);
     FramePublisher pub(f->endpoint);
+    std::optional<ControlServer> server;
+    if (!f->control.empty()) {
+      if (f->display.empty()) throw UsageError("frontend --control needs --display");
+      server.emplace(f->control, NodeConfiguration(LoadDisplayJson(f->display), capture.rig,
+                                                   CaptureDisplayFromWorld(capture, LoadDisplay(f->display))));
+    }
     FrontEndOptions o;
     o.count = f->count;
     o.fps = f->fps;
     o.coding.codec = ParseCodec(f->codec);
     o.coding.jpeg_quality = f->quality;
-    const FrontEndReport r = RunFrontEnd(capture, pub, o);
+    const FrontEndReport r = RunFrontEnd(capture, pub, o, nullptr, server ? &*server : nullptr);
     std::printf("%s\n", f->json ? r.ToJson().dump(2).c_str()
                                 : fmt::format("sent {} frames in {:.1f} s ({:.1f} fps), {} refused", r.sent, r.seconds,
                                               r.seconds > 0 ? r.sent / r.seconds : 0.0, r.dropped)
@@ -76,9 +85,10 @@ void AddClusterCommands(CLI::App& app) {
 
   auto n = std::make_shared<NodeArgs>();
   CLI::App* nd = app.add_subcommand("node", "Receive frames and render one node's modules (live)");
-  nd->add_option("--display", n->display, "Display preset or JSON file")->required();
+  nd->add_option("--display", n->display, "Display preset or JSON file (without --control)");
   nd->add_option("--node", n->node, "Render node index")->check(CLI::NonNegativeNumber)->required();
-  nd->add_option("--capture", n->capture, "Capture folder for the rig and its placement")->required();
+  nd->add_option("--capture", n->capture, "Capture folder for the rig and its placement (without --control)");
+  nd->add_option("--control", n->control, "Fetch display, rig and placement from the front end's control channel");
   nd->add_option("--endpoint", n->endpoint, "ZeroMQ endpoint of the front end")->required();
   nd->add_option("--frames", n->frames, "Stop after rendering N frames (default: when idle)")->check(CLI::NonNegativeNumber);
   nd->add_option("--idle-ms", n->idle_ms, "Stop when nothing arrives for this long")->check(CLI::Range(1, 3600000))->capture_default_str();
@@ -88,9 +98,19 @@ void AddClusterCommands(CLI::App& app) {
   nd->add_flag("--all-frames", n->all_frames, "Render every frame instead of skipping to the newest when behind");
   nd->add_flag("--json", n->json, "Print the report as JSON");
   nd->callback([n] {
-    const Display d = LoadDisplay(n->display);
-    const CaptureFolder capture = OpenCapture(n->capture);
-    const RenderNode node(d, n->node, capture.rig, CaptureDisplayFromWorld(capture, d));
+    if (n->control.empty() == (n->display.empty() || n->capture.empty())) {
+      throw UsageError("node: give --control, or --display and --capture");
+    }
+    std::optional<NodeSetup> setup;
+    if (!n->control.empty()) {
+      setup = NodeSetupFromConfiguration(
+          ControlRequest(n->control, {{"type", "config"}, {"node", n->node}}, std::chrono::seconds(10))["configuration"]);
+    } else {
+      const Display d = LoadDisplay(n->display);
+      const CaptureFolder capture = OpenCapture(n->capture);
+      setup = NodeSetup{d, capture.rig, CaptureDisplayFromWorld(capture, d)};
+    }
+    const RenderNode node(setup->display, n->node, setup->rig, setup->display_from_world);
     FrameSubscriber sub(n->endpoint, "display");
     std::optional<StagingFolder> staging;
     NodeRunOptions o;

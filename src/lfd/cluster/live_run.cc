@@ -8,6 +8,9 @@
 
 #include <fmt/format.h>
 
+#include "lfd/capture/rig_json.h"
+#include "lfd/display/display_json.h"
+#include "lfd/geometry/transform_json.h"
 #include "lfd/util/error.h"
 #include "lfd/util/image_io.h"
 #include "lfd/util/log.h"
@@ -41,7 +44,7 @@ nlohmann::json FrontEndReport::ToJson() const {
 }
 
 FrontEndReport RunFrontEnd(const CaptureFolder& capture, FramePublisher& publisher, const FrontEndOptions& o,
-                           const std::atomic<bool>* stop) {
+                           const std::atomic<bool>* stop, ControlServer* control) {
   o.Check();
   FrontEndReport r;
   CaptureFrameReader reader(capture);
@@ -58,10 +61,25 @@ FrontEndReport RunFrontEnd(const CaptureFolder& capture, FramePublisher& publish
       ++r.dropped;
     }
     next += period;
-    std::this_thread::sleep_until(next);
+    if (control) {
+      do {
+        control->Serve(std::chrono::duration_cast<std::chrono::milliseconds>(next - std::chrono::steady_clock::now()));
+      } while (std::chrono::steady_clock::now() < next);
+    } else {
+      std::this_thread::sleep_until(next);
+    }
   }
   r.seconds = timer.ElapsedSeconds();
   return r;
+}
+
+nlohmann::json NodeConfiguration(const JsonValue& display_json, const Rig& rig, const Sim3d& display_from_world) {
+  return {{"display", display_json.raw()}, {"rig", RigToJson(rig)}, {"display_from_world", Sim3ToJson(display_from_world)}};
+}
+
+NodeSetup NodeSetupFromConfiguration(const nlohmann::json& c) {
+  const JsonValue j = JsonValue::Parse(c.dump(), "control channel configuration");
+  return {DisplayFromJson(j.Get("display")), RigFromJson(j.Get("rig")), Sim3FromJson(j.Get("display_from_world"))};
 }
 
 nlohmann::json NodeReport::ToJson() const {

@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "lfd/cluster/control_channel.h"
 #include "lfd/cluster/frame_transport.h"
 #include "lfd/cluster/render_node.h"
 #include "lfd/lightfield/capture_frames.h"
@@ -30,9 +31,21 @@ struct FrontEndReport {
 };
 
 // Sends frames until `count` (or the capture) is done or `stop` is set. Frame ids count up from
-// 0; capture_time_ns is the steady clock when the frame was read.
+// 0; capture_time_ns is the steady clock when the frame was read. Between frames it answers
+// `control`'s requests when given.
 FrontEndReport RunFrontEnd(const CaptureFolder& capture, FramePublisher& publisher, const FrontEndOptions& options,
-                           const std::atomic<bool>* stop = nullptr);
+                           const std::atomic<bool>* stop = nullptr, ControlServer* control = nullptr);
+
+// What the control channel hands a node: {"display": display JSON, "rig": rig JSON,
+// "display_from_world": the placement}.
+nlohmann::json NodeConfiguration(const JsonValue& display_json, const Rig& rig, const Sim3d& display_from_world);
+struct NodeSetup {
+  Display display;
+  Rig rig;
+  Sim3d display_from_world;
+};
+// InputError naming the field when the configuration is broken.
+NodeSetup NodeSetupFromConfiguration(const nlohmann::json& configuration);
 
 struct NodeRunOptions {
   int frames = 0;                                  // stop after rendering this many; 0: until idle

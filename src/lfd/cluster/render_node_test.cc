@@ -19,11 +19,12 @@ using std::chrono::milliseconds;
 // A display and rig small enough to convert in milliseconds (tests/cli_fixture.h's tiny ones),
 // the rig on the observer line: its 1 m scene distance scaled to the 400 mm observer distance.
 struct Tiny {
-  Display display = DisplayFromJson(JsonValue::Parse(
+  JsonValue display_json = JsonValue::Parse(
       R"({"name": "tiny", "screen": {"width_mm": 160, "height_mm": 90},
           "modules": {"generate": {"count": 8, "resolution": [64, 36], "fov_deg": 40, "angular_resolution_deg": 2}},
           "observer": {"distance_mm": 400}, "nodes": {"modules_per_node": 2}})",
-      "tiny.json"));
+      "tiny.json");
+  Display display = DisplayFromJson(display_json);
   Rig rig = RigFromJson(JsonValue::Parse(R"({"name": "tiny", "generate": {"layout": "linear", "count": 3,
       "baseline": 0.3, "distance": 1.0, "resolution": [64, 48], "fov_deg": 50}})", "rig.json"));
   Sim3d display_from_world{400.0, Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero()};
@@ -123,6 +124,20 @@ TEST(RenderNode, FramesPastTheDeadlineAreNeverShown) {
   const NodeReport r = RunNode(node, sub, o);
   EXPECT_EQ(r.late, 3u);
   EXPECT_EQ(r.rendered, 2u);
+}
+
+// A node set up from the control channel's configuration alone renders what one set up from
+// the files does.
+TEST(RenderNode, TheControlChannelsConfigurationIsEnough) {
+  const Tiny t;
+  const NodeSetup setup = NodeSetupFromConfiguration(NodeConfiguration(t.display_json, t.rig, t.display_from_world));
+  const RenderNode from_files(t.display, 2, t.rig, t.display_from_world);
+  const RenderNode from_control(setup.display, 2, setup.rig, setup.display_from_world);
+  const FrameMessage m = EncodeMultiviewFrame(t.rig, Cameras(t.rig, 5), 5, 0, FrameCodingOptions());
+  const auto a = from_files.Render(m), b = from_control.Render(m);
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t k = 0; k < a.size(); ++k) EXPECT_EQ(cv::norm(a[k], b[k], cv::NORM_INF), 0.0);
+  EXPECT_THROW(NodeSetupFromConfiguration({{"display", 3}}), InputError);
 }
 
 TEST(RenderNode, AFrameWithoutTheRigsCamerasIsRefusedByName) {

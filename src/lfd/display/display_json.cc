@@ -156,6 +156,11 @@ Display LoadDisplayPreset(const std::string& name) {
   return DisplayFromJson(ParsePreset(kDisplayPresets, name, "display"));
 }
 
+JsonValue LoadDisplayJson(const std::string& name_or_file) {
+  return LooksLikeFilePath(name_or_file) ? JsonValue::Load(name_or_file)
+                                         : ParsePreset(kDisplayPresets, name_or_file, "display");
+}
+
 Display LoadDisplay(const std::string& name_or_file) {
   return LooksLikeFilePath(name_or_file) ? LoadDisplayFile(name_or_file) : LoadDisplayPreset(name_or_file);
 }

@@ -19,5 +19,7 @@ std::vector<std::string> DisplayPresetNames();
 Display LoadDisplayPreset(const std::string& name);
 // A preset name, or else a path to a display JSON file.
 Display LoadDisplay(const std::string& name_or_file);
+// The same display's JSON, unparsed into a Display (e.g. to hand to render nodes).
+JsonValue LoadDisplayJson(const std::string& name_or_file);
 
 }  // namespace lfd

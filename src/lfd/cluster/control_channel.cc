@@ -1,0 +1,109 @@
+#include "lfd/cluster/control_channel.h"
+
+#include <memory>
+
+#include <zmq.hpp>
+
+#include "lfd/util/error.h"
+#include "lfd/util/log.h"
+
+namespace lfd {
+namespace {
+
+zmq::context_t& Context() {
+  static zmq::context_t context(1);
+  return context;
+}
+
+}  // namespace
+
+struct ControlServer::Impl {
+  zmq::socket_t socket{Context(), zmq::socket_type::rep};
+};
+
+ControlServer::ControlServer(const std::string& endpoint, nlohmann::json configuration)
+    : impl_(std::make_unique<Impl>()), configuration_(std::move(configuration)) {
+  try {
+    impl_->socket.set(zmq::sockopt::linger, 0);
+    impl_->socket.bind(endpoint);
+  } catch (const zmq::error_t& e) {
+    ThrowInputError("control server {}: {}", endpoint, e.what());
+  }
+}
+
+ControlServer::~ControlServer() = default;
+
+int ControlServer::Serve(std::chrono::milliseconds timeout, int max_requests) {
+  int answered = 0;
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (answered < max_requests) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    zmq::pollitem_t item{impl_->socket.handle(), 0, ZMQ_POLLIN, 0};
+    if (zmq::poll(&item, 1, std::max(left, std::chrono::milliseconds(0))) == 0) break;
+    zmq::message_t request;
+    if (!impl_->socket.recv(request, zmq::recv_flags::dontwait)) break;
+    while (request.more()) {  // a REP must read the whole request before it may reply
+      zmq::message_t rest;
+      if (!impl_->socket.recv(rest, zmq::recv_flags::none)) break;
+      request.rebuild(0);
+      if (!rest.more()) break;
+    }
+    nlohmann::json reply;
+    try {
+      const nlohmann::json r = nlohmann::json::parse(request.to_string_view());
+      if (!r.is_object() || !r.contains("type") || !r["type"].is_string()) {
+        ThrowInputError("control request: expected an object with a string \"type\"");
+      }
+      const std::string type = r["type"];
+      if (type == "config") {
+        reply = {{"ok", true}, {"configuration", configuration_}};
+      } else if (type == "health") {
+        if (!r.contains("node") || !r["node"].is_number_integer()) {
+          ThrowInputError("control request health: expected an integer \"node\"");
+        }
+        health_[r["node"].get<int>()] = r;
+        reply = {{"ok", true}};
+      } else {
+        ThrowInputError("control request: unknown type \"{}\", expected config or health", type);
+      }
+    } catch (const std::exception& e) {  // a parse error or a refused request: answered, counted
+      ++refused_;
+      reply = {{"ok", false}, {"error", e.what()}};
+      spdlog::error("{} (still serving)", e.what());
+    }
+    impl_->socket.send(zmq::buffer(reply.dump()), zmq::send_flags::none);
+    ++answered;
+  }
+  return answered;
+}
+
+nlohmann::json ControlRequest(const std::string& endpoint, const nlohmann::json& request,
+                              std::chrono::milliseconds timeout) {
+  zmq::socket_t socket(Context(), zmq::socket_type::req);
+  socket.set(zmq::sockopt::linger, 0);
+  try {
+    socket.connect(endpoint);
+  } catch (const zmq::error_t& e) {
+    ThrowInputError("control channel {}: {}", endpoint, e.what());
+  }
+  socket.send(zmq::buffer(request.dump()), zmq::send_flags::none);
+  zmq::pollitem_t item{socket.handle(), 0, ZMQ_POLLIN, 0};
+  if (zmq::poll(&item, 1, timeout) == 0) {
+    ThrowInputError("control channel {}: no reply within {} ms", endpoint, timeout.count());
+  }
+  zmq::message_t reply;
+  (void)socket.recv(reply, zmq::recv_flags::none);
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(reply.to_string_view());
+  } catch (const nlohmann::json::exception&) {
+    ThrowInputError("control channel {}: the reply is not JSON", endpoint);
+  }
+  if (!j.is_object() || !j.value("ok", false)) {
+    ThrowInputError("control channel {}: {}", endpoint,
+                    j.is_object() && j.contains("error") ? j["error"].dump() : std::string("malformed reply"));
+  }
+  return j;
+}
+
+}  // namespace lfd
