@@ -159,12 +159,13 @@ void AddClusterCommands(CLI::App& app) {
     if (staging) o.out = staging->path();
     const nlohmann::json j = RunCluster(d, capture, CaptureDisplayFromWorld(capture, d), o);
     if (staging) staging->Commit();
-    const FrontEndReport front{j["front_end"]["sent"].get<uint64_t>(), 0, j["front_end"]["seconds"].get<double>()};
     if (c->json) {
       std::printf("%s\n", j.dump(2).c_str());
       return;
     }
-    std::printf("front end: sent %llu frames in %.1f s\n", static_cast<unsigned long long>(front.sent), front.seconds);
+    std::printf("front end: sent %llu frames in %.1f s\n",
+                static_cast<unsigned long long>(j["front_end"]["sent"].get<uint64_t>()),
+                j["front_end"]["seconds"].get<double>());
     for (const auto& r : j["nodes"]) {
       std::printf("node %d: rendered %llu, lost %llu, latency median %.1f ms, p99 %.1f ms\n", r["node"].get<int>(),
                   static_cast<unsigned long long>(r["rendered"].get<uint64_t>()),

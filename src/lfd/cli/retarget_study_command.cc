@@ -25,7 +25,6 @@
 #include "lfd/util/image_grid.h"
 #include "lfd/util/image_io.h"
 #include "lfd/util/json.h"
-#include "lfd/util/timer.h"
 
 namespace lfd::cli {
 namespace {
@@ -166,7 +165,6 @@ struct RetargetStudy {
       ModeRow row;
       row.name = RetargetModeName(m);
       if (m != RetargetMode::kNone) row.retarget = MakeRetarget(m, d, ranges, saliency, options).retarget;
-      Timer t;
       row.q = ScoreRetarget(scene, d, row.retarget ? &*row.retarget : nullptr, ref, qo);
       rows.push_back(std::move(row));
     }

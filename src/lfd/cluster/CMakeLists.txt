@@ -2,7 +2,7 @@ find_package(ZLIB REQUIRED)
 find_package(cppzmq REQUIRED)
 
 lfd_add_library(cluster
-  SOURCES frame_message.cc frame_transport.cc frame_codec.cc render_node.cc live_run.cc control_channel.cc
+  SOURCES frame_message.cc frame_transport.cc frame_codec.cc render_node.cc live_run.cc control_channel.cc zmq_context.cc
   DEPS lfd_retarget lfd_transmit lfd_lightfield lfd_display lfd_util ZLIB::ZLIB cppzmq opencv_imgcodecs)
 
 lfd_add_test(cluster cluster_test

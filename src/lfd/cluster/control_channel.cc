@@ -2,23 +2,14 @@
 
 #include <memory>
 
-#include <zmq.hpp>
-
+#include "lfd/cluster/zmq_context.h"
 #include "lfd/util/error.h"
 #include "lfd/util/log.h"
 
 namespace lfd {
-namespace {
-
-zmq::context_t& Context() {
-  static zmq::context_t context(1);
-  return context;
-}
-
-}  // namespace
 
 struct ControlServer::Impl {
-  zmq::socket_t socket{Context(), zmq::socket_type::rep};
+  zmq::socket_t socket{ZmqContext(), zmq::socket_type::rep};
 };
 
 ControlServer::ControlServer(const std::string& endpoint, nlohmann::json configuration)
@@ -79,7 +70,7 @@ int ControlServer::Serve(std::chrono::milliseconds timeout, int max_requests) {
 
 nlohmann::json ControlRequest(const std::string& endpoint, const nlohmann::json& request,
                               std::chrono::milliseconds timeout) {
-  zmq::socket_t socket(Context(), zmq::socket_type::req);
+  zmq::socket_t socket(ZmqContext(), zmq::socket_type::req);
   socket.set(zmq::sockopt::linger, 0);
   try {
     socket.connect(endpoint);

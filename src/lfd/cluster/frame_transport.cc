@@ -1,7 +1,6 @@
 #include "lfd/cluster/frame_transport.h"
 
-#include <zmq.hpp>
-
+#include "lfd/cluster/zmq_context.h"
 #include "lfd/util/error.h"
 #include "lfd/util/log.h"
 
@@ -10,19 +9,12 @@ namespace {
 
 bool IsMulticast(const std::string& endpoint) { return endpoint.rfind("norm://", 0) == 0; }
 
-// One context per process: sockets of any number of publishers and subscribers share its I/O
-// thread.
-zmq::context_t& Context() {
-  static zmq::context_t context(1);
-  return context;
-}
-
 }  // namespace
 
 std::string StreamTopic(const std::string& stream) { return stream + "\n"; }
 
 struct FramePublisher::Impl {
-  zmq::socket_t socket{Context(), zmq::socket_type::pub};
+  zmq::socket_t socket{ZmqContext(), zmq::socket_type::pub};
 };
 
 FramePublisher::FramePublisher(const std::string& endpoint, const FramePublisherOptions& o)
@@ -61,7 +53,7 @@ bool FramePublisher::PublishRaw(const std::string& stream, const std::string& by
 bool FramePublisher::Publish(const FrameMessage& m) { return PublishRaw(m.stream, EncodeFrameMessage(m)); }
 
 struct FrameSubscriber::Impl {
-  zmq::socket_t socket{Context(), zmq::socket_type::sub};
+  zmq::socket_t socket{ZmqContext(), zmq::socket_type::sub};
   std::string endpoint;
 };
 

@@ -1,4 +1,5 @@
 #include "lfd/cluster/frame_transport.h"
+#include "lfd/cluster/transport_testing.h"
 
 #include <gtest/gtest.h>
 
@@ -21,13 +22,10 @@ FrameMessage Frame(uint64_t id, const std::string& stream = "display") {
   return m;
 }
 
-// PUB/SUB joins take a moment (the slow-joiner): publish probes until the subscriber has one.
+using lfd::testing::IpcEndpoint;
+
 void Join(FramePublisher& pub, FrameSubscriber& sub, const std::string& stream = "display") {
-  for (int i = 0; i < 200; ++i) {
-    pub.Publish(Frame(~uint64_t{0}, stream));
-    if (sub.Receive(milliseconds(20))) return;
-  }
-  FAIL() << "the subscriber never joined";
+  lfd::testing::JoinStream(pub, sub, Frame(~uint64_t{0}, stream));
 }
 
 // The next frame that is not a join probe.
@@ -38,10 +36,6 @@ std::optional<FrameMessage> ReceiveFrame(FrameSubscriber& sub, milliseconds time
   }
 }
 
-std::string IpcEndpoint(const std::string& name) {
-  return "ipc://" + (std::filesystem::temp_directory_path() / ("lfd-test-" + name + "-" + std::to_string(::getpid()))).string();
-}
-
 TEST(FrameTransport, EveryFrameArrivesInOrderOverTcpAndIpc) {
   for (const std::string& endpoint : {std::string("tcp://127.0.0.1:47311"), IpcEndpoint("order")}) {
     FramePublisherOptions o;
@@ -49,8 +43,6 @@ TEST(FrameTransport, EveryFrameArrivesInOrderOverTcpAndIpc) {
     FramePublisher pub(endpoint, o);
     FrameSubscriber sub(endpoint, "display");
     Join(pub, sub);
-    while (sub.Receive(milliseconds(50))) {
-    }  // probes
     for (uint64_t i = 0; i < 300; ++i) ASSERT_TRUE(pub.Publish(Frame(i)));
     for (uint64_t i = 0; i < 300; ++i) {
       const auto m = ReceiveFrame(sub, milliseconds(2000));
@@ -66,8 +58,6 @@ TEST(FrameTransport, StreamsAreSeparateAndNode1IsNotNode10) {
   FramePublisher pub(endpoint);
   FrameSubscriber one(endpoint, "node/1");
   Join(pub, one, "node/1");
-  while (one.Receive(milliseconds(50))) {
-  }
   pub.Publish(Frame(10, "node/10"));
   pub.Publish(Frame(1, "node/1"));
   const auto m = one.Receive(milliseconds(2000));
@@ -84,8 +74,6 @@ TEST(FrameTransport, MalformedMessagesAreRejectedAndReceivingGoesOn) {
   FramePublisher pub(endpoint, o);
   FrameSubscriber sub(endpoint, "display");
   Join(pub, sub);
-  while (sub.Receive(milliseconds(50))) {
-  }
   std::string corrupt = EncodeFrameMessage(Frame(5));
   corrupt[corrupt.size() / 2] ^= 0x10;
   std::string wrong_version = EncodeFrameMessage(Frame(6));
@@ -139,8 +127,6 @@ TEST(FrameTransport, ANodeBehindSkipsToTheNewestFrameAndCountsWhatItSkipped) {
   FramePublisher pub(endpoint, o);
   FrameSubscriber sub(endpoint, "display");
   Join(pub, sub);
-  while (sub.Receive(milliseconds(50))) {
-  }
   for (uint64_t i = 0; i < 20; ++i) pub.Publish(Frame(i));
   std::this_thread::sleep_for(milliseconds(200));  // all queued at the subscriber
   const auto m = sub.ReceiveNewest(milliseconds(1000));
@@ -166,8 +152,6 @@ TEST(FrameTransport, ARestartedSubscriberRejoinsTheStream) {
   for (int i = 0; i < 5; ++i) pub.Publish(Frame(id++));  // sent to nobody
   FrameSubscriber second(endpoint, "display");
   Join(pub, second);
-  while (second.Receive(milliseconds(50))) {
-  }
   const uint64_t from = id;
   for (int i = 0; i < 10; ++i) pub.Publish(Frame(id++));
   for (uint64_t k = from; k < id; ++k) {
@@ -193,8 +177,6 @@ TEST(FrameTransport, ASubscriberResumesOnARestartedPublisher) {
   EXPECT_FALSE(sub.Receive(milliseconds(100)).has_value());
   FramePublisher again(endpoint, o);
   Join(again, sub);  // the subscriber reconnects on its own
-  while (sub.Receive(milliseconds(50))) {
-  }
   for (uint64_t i = 0; i < 10; ++i) again.Publish(Frame(i));
   for (uint64_t i = 0; i < 10; ++i) {
     const auto m = ReceiveFrame(sub, milliseconds(2000));
@@ -228,8 +210,6 @@ TEST(FrameTransportNorm, EveryFrameArrivesOverReliableMulticast) {
   FramePublisher pub(endpoint, o);
   FrameSubscriber sub(endpoint, "display");
   Join(pub, sub);
-  while (sub.Receive(milliseconds(200))) {
-  }
   for (uint64_t i = 0; i < 50; ++i) {
     ASSERT_TRUE(pub.Publish(Frame(i)));
     std::this_thread::sleep_for(milliseconds(5));

@@ -8,6 +8,7 @@
 #include "lfd/capture/rig_json.h"
 #include "lfd/cluster/frame_transport.h"
 #include "lfd/cluster/live_run.h"
+#include "lfd/cluster/transport_testing.h"
 #include "lfd/display/display_json.h"
 #include "lfd/util/error.h"
 
@@ -50,23 +51,14 @@ TEST(RenderNode, EveryFrameOverIpcRendersExactlyWhatDirectConversionGives) {
   const ConversionTable table = ConversionTable::Build({&t.display, &t.rig, t.display_from_world},
                                                        render_node.first_module(), render_node.last_module());
   const GatherPlan direct(table, t.rig);
-  const std::string endpoint =
-      "ipc://" + (std::filesystem::temp_directory_path() / ("lfd-node-" + std::to_string(::getpid()))).string();
+  const std::string endpoint = lfd::testing::IpcEndpoint("node");
   FramePublisherOptions po;
   po.send_high_water_mark = 100;
   FramePublisher pub(endpoint, po);
   FrameSubscriber sub(endpoint, "display");
   FrameCodingOptions lossless;
   lossless.codec = FrameCodec::kPng;
-  // Join: probe until one arrives, then drain.
-  bool joined = false;
-  for (int i = 0; i < 200 && !joined; ++i) {
-    pub.Publish(EncodeMultiviewFrame(t.rig, Cameras(t.rig, 0), ~uint64_t{0}, 0, lossless));
-    joined = sub.Receive(milliseconds(20)).has_value();
-  }
-  ASSERT_TRUE(joined);
-  while (sub.Receive(milliseconds(50))) {
-  }
+  lfd::testing::JoinStream(pub, sub, EncodeMultiviewFrame(t.rig, Cameras(t.rig, 0), ~uint64_t{0}, 0, lossless));
   const int frames = 20;
   for (int f = 0; f < frames; ++f) pub.Publish(EncodeMultiviewFrame(t.rig, Cameras(t.rig, f), f, f, lossless));
   int rendered = 0;
@@ -96,22 +88,14 @@ TEST(RenderNode, EveryFrameOverIpcRendersExactlyWhatDirectConversionGives) {
 TEST(RenderNode, FramesPastTheDeadlineAreNeverShown) {
   const Tiny t;
   const RenderNode node(t.display, 0, t.rig, t.display_from_world);
-  const std::string endpoint =
-      "ipc://" + (std::filesystem::temp_directory_path() / ("lfd-late-" + std::to_string(::getpid()))).string();
+  const std::string endpoint = lfd::testing::IpcEndpoint("late");
   FramePublisherOptions po;
   po.send_high_water_mark = 100;
   FramePublisher pub(endpoint, po);
   FrameSubscriber sub(endpoint, "display");
   const int64_t now = std::chrono::duration_cast<std::chrono::nanoseconds>(
                           std::chrono::steady_clock::now().time_since_epoch()).count();
-  bool joined = false;
-  for (int i = 0; i < 200 && !joined; ++i) {
-    pub.Publish(EncodeMultiviewFrame(t.rig, Cameras(t.rig, 0), 1000, now, FrameCodingOptions()));
-    joined = sub.Receive(milliseconds(20)).has_value();
-  }
-  ASSERT_TRUE(joined);
-  while (sub.Receive(milliseconds(50))) {
-  }
+  lfd::testing::JoinStream(pub, sub, EncodeMultiviewFrame(t.rig, Cameras(t.rig, 0), 1000, now, FrameCodingOptions()));
   // Three frames captured a second ago, then two fresh ones.
   for (int f = 0; f < 3; ++f) pub.Publish(EncodeMultiviewFrame(t.rig, Cameras(t.rig, f), f, now - 1'000'000'000, FrameCodingOptions()));
   const int64_t fresh = std::chrono::duration_cast<std::chrono::nanoseconds>(

@@ -42,11 +42,15 @@ TEST(DepthRetarget, SegmentsFollowThePreimageOfADisplayRayWithinTheTolerance) {
     ray.direction = Eigen::Vector3d(-0.3 - x / 2500, -0.05, -1).normalized();
     r.PlacedSegments(ray, tolerance, &segments);
     ASSERT_GE(segments.size(), x == 0.0 ? 1u : 2u);
-    if (x == 0.0) EXPECT_EQ(segments.size(), 1u);  // a line through C maps onto itself
+    if (x == 0.0) {
+      EXPECT_EQ(segments.size(), 1u);  // a line through C maps onto itself
+    }
     EXPECT_TRUE(std::isinf(segments.back().t_max));
     for (size_t s = 0; s < segments.size(); ++s) {
       const auto& seg = segments[s];
-      if (s + 1 < segments.size()) EXPECT_LT((seg.ray.At(seg.t_max) - segments[s + 1].ray.origin).norm(), 1e-6);
+      if (s + 1 < segments.size()) {
+        EXPECT_LT((seg.ray.At(seg.t_max) - segments[s + 1].ray.origin).norm(), 1e-6);
+      }
       // A chord point against the curve's point at the same placed depth.
       for (double f : {0.0, 0.25, 0.5, 0.75, 1.0}) {
         const Eigen::Vector3d c = seg.ray.At(std::isinf(seg.t_max) ? 300.0 * f : seg.t_max * f);
