@@ -6,10 +6,13 @@
 
 #include <fmt/format.h>
 
+#include "lfd/capture/rig_json.h"
 #include "lfd/cli/commands.h"
 #include "lfd/cluster/live_run.h"
 #include "lfd/display/display_json.h"
 #include "lfd/lightfield/capture_frames.h"
+#include "lfd/transmit/usage_masks.h"
+#include "lfd/transmit/video_coding.h"
 #include "lfd/util/error.h"
 #include "lfd/util/file_io.h"
 #include "lfd/util/log.h"
@@ -20,66 +23,129 @@ namespace {
 FrameCodec ParseCodec(const std::string& s) {
   if (s == "jpeg") return FrameCodec::kJpeg;
   if (s == "png") return FrameCodec::kPng;
+  if (s == "h264") return FrameCodec::kH264;
   return FrameCodec::kRaw;
 }
 
+// How the front end reduces and codes its streams (lfd frontend, lfd cluster run).
+struct CodingArgs {
+  std::string reduce = "none", codec = "jpeg", preset = "veryfast";
+  int quality = 90, gop = 15, crf = 23;
+
+  StreamCodingOptions Options(double fps) const {
+    StreamCodingOptions o;
+    o.reduction = ParseStreamReduction(reduce);
+    o.codec = ParseCodec(codec);
+    o.jpeg_quality = quality;
+    o.h264.gop = gop;
+    o.h264.crf = crf;
+    o.h264.preset = preset;
+    o.h264.fps = fps > 0 ? fps : 25.0;
+    return o;
+  }
+};
+
+void AddCodingOptions(CLI::App* c, CodingArgs* a) {
+  c->add_option("--reduce", a->reduce, "Send whole cameras (none), the display's used pixels (display) or per-node streams (node)")
+      ->check(CLI::IsMember({"none", "display", "node"}))
+      ->capture_default_str();
+  c->add_option("--codec", a->codec, "Per-camera coding, or h264 for the packed frame (with --reduce display|node)")
+      ->check(CLI::IsMember({"jpeg", "png", "raw", "h264"}))
+      ->capture_default_str();
+  c->add_option("--jpeg-quality", a->quality, "JPEG quality")->check(CLI::Range(1, 100))->capture_default_str();
+  c->add_option("--gop", a->gop, "H.264 keyframe period in frames")->check(CLI::Range(1, 10000))->capture_default_str();
+  c->add_option("--crf", a->crf, "H.264 constant rate factor")->check(CLI::Range(0, 51))->capture_default_str();
+  c->add_option("--preset", a->preset, "x264 speed preset")->check(CLI::IsMember(X264Presets()))->capture_default_str();
+}
+
 struct FrontEndArgs {
-  std::string capture, endpoint, codec = "jpeg", display, control;
-  int count = 0, quality = 90;
+  std::string capture, rig, endpoint, display, control;
+  std::vector<std::string> cameras;
+  CodingArgs coding;
+  int count = 0, nodes = 0, wait_nodes = 0, wait_ms = 30000;
   double fps = 15.0;
   bool json = false;
 };
 
 struct NodeArgs {
   std::string display, capture, endpoint, out, control;
-  int node = 0, frames = 0, idle_ms = 3000, deadline_ms = 0;
+  int node = 0, frames = 0, idle_ms = 3000, deadline_ms = 0, heartbeat_ms = 1000;
   bool all_frames = false, json = false;
 };
 
 struct ClusterArgs {
-  std::string display, capture, endpoint, codec = "jpeg", out;
-  int nodes = 4, count = 0, quality = 90, idle_ms = 2000;
+  std::string display, capture, endpoint, out;
+  CodingArgs coding;
+  int nodes = 4, count = 0, idle_ms = 2000;
   double fps = 15.0;
   bool json = false;
 };
-
-void AddCodingOptions(CLI::App* c, std::string* codec, int* quality) {
-  c->add_option("--codec", *codec, "Per-camera coding")->check(CLI::IsMember({"jpeg", "png", "raw"}))->capture_default_str();
-  c->add_option("--jpeg-quality", *quality, "JPEG quality")->check(CLI::Range(1, 100))->capture_default_str();
-}
 
 }  // namespace
 
 void AddClusterCommands(CLI::App& app) {
   auto f = std::make_shared<FrontEndArgs>();
-  CLI::App* fe = app.add_subcommand("frontend", "Publish a capture's frames to render nodes (live)");
-  fe->add_option("--capture", f->capture, "Capture folder")->required();
+  CLI::App* fe = app.add_subcommand("frontend", "Publish multiview frames to render nodes (live)");
+  auto* cap = fe->add_option("--capture", f->capture, "Capture folder (image frames or videos; looped to --count)");
+  auto* cams = fe->add_option("--cameras", f->cameras, "Live cameras instead: one device per rig camera (e.g. /dev/video0), in rig order")
+                   ->delimiter(',')
+                   ->excludes(cap);
+  fe->add_option("--rig", f->rig, "Rig preset or JSON file of the live cameras")->needs(cams);
   fe->add_option("--endpoint", f->endpoint, "ZeroMQ endpoint: tcp://HOST:PORT, ipc://PATH or norm://GROUP:PORT")->required();
-  fe->add_option("--count", f->count, "Frames to send, the capture looped (default: each frame once)")->check(CLI::NonNegativeNumber);
+  fe->add_option("--count", f->count, "Frames to send, a capture looped (default: each frame once; live: until stopped)")
+      ->check(CLI::NonNegativeNumber);
   fe->add_option("--fps", f->fps, "Send rate (0: as fast as possible)")->check(CLI::Range(0.0, 1000.0))->capture_default_str();
-  AddCodingOptions(fe, &f->codec, &f->quality);
+  AddCodingOptions(fe, &f->coding);
+  fe->add_option("--display", f->display, "Display preset or JSON file (for --reduce display|node and --control)");
+  fe->add_option("--nodes", f->nodes, "Per-node streams for nodes 0 … N−1 (default: every node of the display)")
+      ->check(CLI::NonNegativeNumber);
   auto* control = fe->add_option("--control", f->control,
-                                 "Serve the nodes' configuration (display, rig, placement) here: tcp:// or ipc://");
-  fe->add_option("--display", f->display, "Display preset or JSON file (with --control)")->needs(control);
+                                 "Serve the nodes' joins, configuration (display, rig, placement) and heartbeats here: tcp:// or ipc://");
+  fe->add_option("--wait-nodes", f->wait_nodes, "Before the first frame, wait for this many nodes to join")
+      ->check(CLI::NonNegativeNumber)
+      ->needs(control);
+  fe->add_option("--wait-ms", f->wait_ms, "How long to wait for them")->check(CLI::Range(1, 3600000))->capture_default_str();
   fe->add_flag("--json", f->json, "Print the report as JSON");
   fe->callback([f] {
-    const CaptureFolder capture = OpenCapture(f->capture);
+    if (f->capture.empty() == f->cameras.empty()) throw UsageError("frontend: give --capture, or --cameras with --rig");
+    if (!f->cameras.empty() && f->rig.empty()) throw UsageError("frontend --cameras needs --rig");
+    const StreamCodingOptions coding = f->coding.Options(f->fps);
+    const bool needs_display = coding.reduction != StreamReduction::kNone || !f->control.empty();
+    if (needs_display && f->display.empty()) throw UsageError("frontend: --reduce display|node and --control need --display");
+    std::optional<CaptureFolder> capture;
+    std::optional<Rig> rig;
+    std::unique_ptr<FrameSource> source;
+    if (!f->capture.empty()) {
+      capture = OpenCapture(f->capture);
+      source = std::make_unique<CaptureFrameSource>(*capture);
+    } else {
+      rig = LoadRig(f->rig);
+      source = std::make_unique<LiveCameraSource>(*rig, f->cameras);
+    }
+    std::optional<Display> display;
+    Sim3d display_from_world;
+    if (!f->display.empty()) {
+      display = LoadDisplay(f->display);
+      display_from_world = capture ? CaptureDisplayFromWorld(*capture, *display) : RigMatchedDisplayFromWorld(*rig, *display);
+    }
     FramePublisher pub(f->endpoint);
     std::optional<ControlServer> server;
     if (!f->control.empty()) {
-      if (f->display.empty()) throw UsageError("frontend --control needs --display");
-      server.emplace(f->control, NodeConfiguration(LoadDisplayJson(f->display), capture.rig,
-                                                   CaptureDisplayFromWorld(capture, LoadDisplay(f->display))));
+      server.emplace(f->control, NodeConfiguration(LoadDisplayJson(f->display), source->rig(), display_from_world));
     }
     FrontEndOptions o;
     o.count = f->count;
     o.fps = f->fps;
-    o.coding.codec = ParseCodec(f->codec);
-    o.coding.jpeg_quality = f->quality;
-    const FrontEndReport r = RunFrontEnd(capture, pub, o, nullptr, server ? &*server : nullptr);
+    o.coding = coding;
+    o.nodes = f->nodes;
+    o.wait_for_nodes = f->wait_nodes;
+    o.wait_timeout = std::chrono::milliseconds(f->wait_ms);
+    const FrontEndReport r =
+        RunFrontEnd(*source, display ? &*display : nullptr, display_from_world, pub, o, nullptr, server ? &*server : nullptr);
     std::printf("%s\n", f->json ? r.ToJson().dump(2).c_str()
-                                : fmt::format("sent {} frames in {:.1f} s ({:.1f} fps), {} refused", r.sent, r.seconds,
-                                              r.seconds > 0 ? r.sent / r.seconds : 0.0, r.dropped)
+                                : fmt::format("sent {} frames in {:.1f} s ({:.1f} fps), {} refused, {:.1f} KB a frame on {} streams",
+                                              r.sent, r.seconds, r.seconds > 0 ? r.sent / r.seconds : 0.0, r.dropped,
+                                              r.ToJson()["bytes_per_frame_total"].get<double>() / 1e3, r.bytes.size())
                                       .c_str());
   });
 
@@ -95,23 +161,30 @@ void AddClusterCommands(CLI::App& app) {
   nd->add_option("--out", n->out, "Present to this folder: the newest frame's module_NNN.png");
   nd->add_option("--deadline-ms", n->deadline_ms, "Never show frames older than this at receipt (0: no deadline)")
       ->check(CLI::NonNegativeNumber);
+  nd->add_option("--heartbeat-ms", n->heartbeat_ms, "With --control: a heartbeat with the node's counts this often")
+      ->check(CLI::Range(10, 600000))
+      ->capture_default_str();
   nd->add_flag("--all-frames", n->all_frames, "Render every frame instead of skipping to the newest when behind");
   nd->add_flag("--json", n->json, "Print the report as JSON");
   nd->callback([n] {
     if (n->control.empty() == (n->display.empty() || n->capture.empty())) {
       throw UsageError("node: give --control, or --display and --capture");
     }
+    // The subscriber first, so that the stream is being heard when the front end hears the join
+    // and sends this node a keyframe.
+    FrameSubscriber sub(n->endpoint, NodeStreams(n->node));
     std::optional<NodeSetup> setup;
+    std::unique_ptr<Heartbeat> heartbeat;
     if (!n->control.empty()) {
       setup = NodeSetupFromConfiguration(
-          ControlRequest(n->control, {{"type", "config"}, {"node", n->node}}, std::chrono::seconds(10))["configuration"]);
+          ControlRequest(n->control, {{"type", "join"}, {"node", n->node}}, std::chrono::seconds(10))["configuration"]);
+      heartbeat = std::make_unique<Heartbeat>(n->control, n->node, std::chrono::milliseconds(n->heartbeat_ms));
     } else {
       const Display d = LoadDisplay(n->display);
       const CaptureFolder capture = OpenCapture(n->capture);
       setup = NodeSetup{d, capture.rig, CaptureDisplayFromWorld(capture, d)};
     }
-    const RenderNode node(setup->display, n->node, setup->rig, setup->display_from_world);
-    FrameSubscriber sub(n->endpoint, "display");
+    RenderNode node(setup->display, n->node, setup->rig, setup->display_from_world);
     std::optional<StagingFolder> staging;
     NodeRunOptions o;
     o.frames = n->frames;
@@ -122,7 +195,7 @@ void AddClusterCommands(CLI::App& app) {
       staging.emplace(n->out);
       o.out = staging->path();
     }
-    const NodeReport r = RunNode(node, sub, o);
+    const NodeReport r = RunNode(node, sub, o, nullptr, heartbeat.get());
     if (staging) staging->Commit();
     std::printf("%s\n", n->json ? r.ToJson().dump(2).c_str()
                                 : fmt::format("node {}: received {}, rendered {}, skipped {}, rejected {}, failed {}",
@@ -141,11 +214,12 @@ void AddClusterCommands(CLI::App& app) {
   run->add_option("--fps", c->fps, "Send rate")->check(CLI::Range(0.0, 1000.0))->capture_default_str();
   run->add_option("--endpoint", c->endpoint, "ZeroMQ endpoint (default: an ipc:// path of this run's own)");
   run->add_option("--out", c->out, "Folder: node_K/module_NNN.png of the newest frame each node rendered");
-  AddCodingOptions(run, &c->codec, &c->quality);
+  AddCodingOptions(run, &c->coding);
   run->add_flag("--json", c->json, "Print the report as JSON");
   run->callback([c] {
     const Display d = LoadDisplay(c->display);
     const CaptureFolder capture = OpenCapture(c->capture);
+    CaptureFrameSource source(capture);
     std::optional<StagingFolder> staging;
     if (!c->out.empty()) staging.emplace(c->out);
     ClusterRunOptions o;
@@ -153,11 +227,10 @@ void AddClusterCommands(CLI::App& app) {
     o.endpoint = c->endpoint;
     o.front_end.count = c->count;
     o.front_end.fps = c->fps;
-    o.front_end.coding.codec = ParseCodec(c->codec);
-    o.front_end.coding.jpeg_quality = c->quality;
+    o.front_end.coding = c->coding.Options(c->fps);
     o.idle_timeout = std::chrono::milliseconds(c->idle_ms);
     if (staging) o.out = staging->path();
-    const nlohmann::json j = RunCluster(d, capture, CaptureDisplayFromWorld(capture, d), o);
+    const nlohmann::json j = RunCluster(d, source, CaptureDisplayFromWorld(capture, d), o);
     if (staging) staging->Commit();
     if (c->json) {
       std::printf("%s\n", j.dump(2).c_str());

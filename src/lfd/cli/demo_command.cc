@@ -304,16 +304,21 @@ struct DemoRun {
   }
 
   // A short live run (docs/cluster.md): a front end and two render nodes over ipc, the demo
-  // capture's 25 frames at 25 frames/s, every frame accounted for.
+  // capture's 25 frames at 25 frames/s on per-node H.264 streams, every frame accounted for.
   void LiveCluster() {
     ClusterRunOptions o;
     o.nodes = 2;
     o.front_end.fps = 25.0;
-    const nlohmann::json j = RunCluster(d, *capture, display_from_world, o);
+    o.front_end.coding.reduction = StreamReduction::kNode;
+    o.front_end.coding.codec = FrameCodec::kH264;
+    CaptureFrameSource source(*capture);
+    const nlohmann::json j = RunCluster(d, source, display_from_world, o);
     summary["live_cluster"] = j;
-    std::printf("\nlive cluster: front end + %d nodes over %s, %llu frames sent\n", o.nodes,
-                j["endpoint"].get<std::string>().c_str(),
-                static_cast<unsigned long long>(j["front_end"]["sent"].get<uint64_t>()));
+    std::printf("\nlive cluster: front end + %d nodes over %s, %llu frames sent on per-node H.264 streams "
+                "(%.1f KB a frame for both)\n",
+                o.nodes, j["endpoint"].get<std::string>().c_str(),
+                static_cast<unsigned long long>(j["front_end"]["sent"].get<uint64_t>()),
+                j["front_end"]["bytes_per_frame_total"].get<double>() / 1e3);
     for (const auto& n : j["nodes"]) {
       std::printf("  node %d: rendered %llu, lost %llu, latency median %.0f ms, p99 %.0f ms\n", n["node"].get<int>(),
                   static_cast<unsigned long long>(n["rendered"].get<uint64_t>()),

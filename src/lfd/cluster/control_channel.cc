@@ -1,6 +1,8 @@
 #include "lfd/cluster/control_channel.h"
 
+#include <condition_variable>
 #include <memory>
+#include <mutex>
 
 #include "lfd/cluster/zmq_context.h"
 #include "lfd/util/error.h"
@@ -46,16 +48,31 @@ int ControlServer::Serve(std::chrono::milliseconds timeout, int max_requests) {
         ThrowInputError("control request: expected an object with a string \"type\"");
       }
       const std::string type = r["type"];
+      auto node_of = [&] {
+        if (!r.contains("node") || !r["node"].is_number_integer() || r["node"].get<int64_t>() < 0 ||
+            r["node"].get<int64_t>() > 65535) {
+          ThrowInputError("control request {}: expected an integer \"node\" within 0…65535", type);
+        }
+        return r["node"].get<int>();
+      };
       if (type == "config") {
         reply = {{"ok", true}, {"configuration", configuration_}};
+      } else if (type == "join") {
+        const int node = node_of();
+        Heard& h = joined_[node];
+        ++h.joins;
+        h.last = std::chrono::steady_clock::now();
+        pending_joins_.push_back(node);
+        reply = {{"ok", true}, {"configuration", configuration_}};
       } else if (type == "health") {
-        if (!r.contains("node") || !r["node"].is_number_integer()) {
-          ThrowInputError("control request health: expected an integer \"node\"");
-        }
-        health_[r["node"].get<int>()] = r;
+        const int node = node_of();
+        health_[node] = r;
+        Heard& h = joined_[node];
+        ++h.heartbeats;
+        h.last = std::chrono::steady_clock::now();
         reply = {{"ok", true}};
       } else {
-        ThrowInputError("control request: unknown type \"{}\", expected config or health", type);
+        ThrowInputError("control request: unknown type \"{}\", expected config, join or health", type);
       }
     } catch (const std::exception& e) {  // a parse error or a refused request: answered, counted
       ++refused_;
@@ -66,6 +83,71 @@ int ControlServer::Serve(std::chrono::milliseconds timeout, int max_requests) {
     ++answered;
   }
   return answered;
+}
+
+std::vector<int> ControlServer::TakeJoins() {
+  std::vector<int> out;
+  out.swap(pending_joins_);
+  return out;
+}
+
+nlohmann::json ControlServer::NodesJson(std::chrono::milliseconds alive_within) const {
+  const auto now = std::chrono::steady_clock::now();
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& [node, h] : joined_) {
+    const double age_ms = std::chrono::duration<double, std::milli>(now - h.last).count();
+    nlohmann::json j = {{"node", node},
+                        {"joins", h.joins},
+                        {"heartbeats", h.heartbeats},
+                        {"last_heard_ms_ago", age_ms},
+                        {"alive", age_ms <= static_cast<double>(alive_within.count())}};
+    if (const auto it = health_.find(node); it != health_.end()) j["health"] = it->second;
+    out.push_back(j);
+  }
+  return out;
+}
+
+struct Heartbeat::State {
+  std::mutex mutex;
+  std::condition_variable wake;
+  bool stop = false;
+  nlohmann::json status = nlohmann::json::object();
+};
+
+Heartbeat::Heartbeat(std::string endpoint, int node, std::chrono::milliseconds period)
+    : state_(std::make_unique<State>()) {
+  LFD_REQUIRE(period.count() >= 1, "heartbeat: period {} ms must be ≥ 1", period.count());
+  thread_ = std::thread([this, endpoint = std::move(endpoint), node, period] {
+    std::unique_lock<std::mutex> lock(state_->mutex);
+    while (!state_->stop) {
+      nlohmann::json request = state_->status;
+      request["type"] = "health";
+      request["node"] = node;
+      lock.unlock();
+      try {
+        ControlRequest(endpoint, request, period);
+        ++sent_;
+      } catch (const InputError&) {
+        ++unanswered_;  // the front end is away (restarting); the next beat tries again
+      }
+      lock.lock();
+      state_->wake.wait_for(lock, period, [&] { return state_->stop; });
+    }
+  });
+}
+
+Heartbeat::~Heartbeat() {
+  {
+    std::lock_guard<std::mutex> lock(state_->mutex);
+    state_->stop = true;
+  }
+  state_->wake.notify_all();
+  thread_.join();
+}
+
+void Heartbeat::Update(nlohmann::json status) {
+  std::lock_guard<std::mutex> lock(state_->mutex);
+  state_->status = std::move(status);
 }
 
 nlohmann::json ControlRequest(const std::string& endpoint, const nlohmann::json& request,

@@ -58,11 +58,14 @@ struct FrameSubscriber::Impl {
 };
 
 FrameSubscriber::FrameSubscriber(const std::string& endpoint, const std::string& stream)
+    : FrameSubscriber(endpoint, std::vector<std::string>{stream}) {}
+
+FrameSubscriber::FrameSubscriber(const std::string& endpoint, const std::vector<std::string>& streams)
     : impl_(std::make_unique<Impl>()) {
   impl_->endpoint = endpoint;
   try {
     impl_->socket.set(zmq::sockopt::linger, 0);
-    impl_->socket.set(zmq::sockopt::subscribe, StreamTopic(stream));
+    for (const std::string& stream : streams) impl_->socket.set(zmq::sockopt::subscribe, StreamTopic(stream));
     impl_->socket.connect(endpoint);
   } catch (const zmq::error_t& e) {
     ThrowInputError("frame subscriber {}: {}", endpoint, e.what());
@@ -109,11 +112,13 @@ std::optional<FrameMessage> FrameSubscriber::Receive(std::chrono::milliseconds t
   }
 }
 
-std::optional<FrameMessage> FrameSubscriber::ReceiveNewest(std::chrono::milliseconds timeout) {
+std::optional<FrameMessage> FrameSubscriber::ReceiveNewest(
+    std::chrono::milliseconds timeout, const std::function<void(const FrameMessage&)>& passed_over) {
   std::optional<FrameMessage> newest = Receive(timeout);
   if (!newest) return newest;
   while (std::optional<FrameMessage> next = Receive(std::chrono::milliseconds(0))) {
     ++skipped_;
+    if (passed_over) passed_over(*newest);
     newest = std::move(next);
   }
   return newest;

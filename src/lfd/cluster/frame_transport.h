@@ -8,9 +8,11 @@
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "lfd/cluster/frame_message.h"
 
@@ -45,14 +47,19 @@ class FrameSubscriber {
  public:
   // Connects (tcp://, ipc://) or joins (norm://) `endpoint` and subscribes to `stream`.
   FrameSubscriber(const std::string& endpoint, const std::string& stream);
+  // The same for several streams (a node hears "display" and its own "node/K", whichever the
+  // front end sends).
+  FrameSubscriber(const std::string& endpoint, const std::vector<std::string>& streams);
   ~FrameSubscriber();
   // The next valid message within `timeout`; nullopt on timeout. A malformed message is
   // logged, counted in rejected() and skipped.
   std::optional<FrameMessage> Receive(std::chrono::milliseconds timeout);
   // Waits for a message as Receive does, then takes every one already queued and returns the
   // newest: a node that fell behind drops to the newest frame. The ones passed over are
-  // counted in skipped().
-  std::optional<FrameMessage> ReceiveNewest(std::chrono::milliseconds timeout);
+  // counted in skipped() and, when given, handed to `passed_over` in order (an H.264 stream's
+  // decoder must see every frame).
+  std::optional<FrameMessage> ReceiveNewest(std::chrono::milliseconds timeout,
+                                            const std::function<void(const FrameMessage&)>& passed_over = {});
   uint64_t received() const { return received_; }
   uint64_t skipped() const { return skipped_; }
   uint64_t rejected() const { return rejected_; }

@@ -37,39 +37,111 @@ void FrontEndOptions::Check() const {
   coding.Check();
   LFD_REQUIRE(count >= 0, "front end: count {} must be ≥ 0", count);
   LFD_REQUIRE(std::isfinite(fps) && fps >= 0.0 && fps <= 1000.0, "front end: fps {} must be 0 … 1000", fps);
+  LFD_REQUIRE(nodes >= 0, "front end: nodes {} must be ≥ 0", nodes);
+  LFD_REQUIRE(wait_for_nodes >= 0, "front end: wait_for_nodes {} must be ≥ 0", wait_for_nodes);
 }
 
 nlohmann::json FrontEndReport::ToJson() const {
-  return {{"sent", sent}, {"dropped", dropped}, {"seconds", seconds}, {"fps", seconds > 0 ? sent / seconds : 0.0}};
+  nlohmann::json per_stream = nlohmann::json::object();
+  double total = 0;
+  for (const auto& [stream, b] : bytes) {
+    per_stream[stream] = sent > 0 ? b / static_cast<double>(sent) : 0.0;
+    total += b;
+  }
+  const double per_frame = sent > 0 ? total / static_cast<double>(sent) : 0.0;
+  nlohmann::json j = {{"sent", sent},
+                      {"dropped", dropped},
+                      {"seconds", seconds},
+                      {"fps", seconds > 0 ? sent / seconds : 0.0},
+                      {"session", fmt::format("{:016x}", session)},
+                      {"joins", joins},
+                      {"keyframes_forced", keyframes_forced},
+                      {"streams", bytes.size()},
+                      {"bytes_per_frame", per_stream},
+                      {"bytes_per_frame_total", per_frame},
+                      {"mbps", seconds > 0 ? total * 8.0 / seconds / 1e6 : 0.0},
+                      {"read", Stage(read_ms)},
+                      {"code", Stage(code_ms)}};
+  if (!nodes.is_null()) j["nodes"] = nodes;
+  return j;
 }
 
-FrontEndReport RunFrontEnd(const CaptureFolder& capture, FramePublisher& publisher, const FrontEndOptions& o,
-                           const std::atomic<bool>* stop, ControlServer* control) {
+FrontEndReport RunFrontEnd(FrameSource& source, const Display* display, const Sim3d& display_from_world,
+                           FramePublisher& publisher, const FrontEndOptions& o, const std::atomic<bool>* stop,
+                           ControlServer* control) {
   o.Check();
+  LFD_REQUIRE(o.wait_for_nodes == 0 || control != nullptr, "front end: waiting for nodes needs the control channel");
+  LFD_REQUIRE(display != nullptr || o.coding.reduction == StreamReduction::kNone,
+              "front end: reduction {} needs the display", StreamReductionName(o.coding.reduction));
   FrontEndReport r;
-  CaptureFrameReader reader(capture);
-  const int total = o.count > 0 ? o.count : capture.frames;
+  r.session = NewStreamSession();
+  std::vector<std::unique_ptr<StreamEncoder>> encoders;
+  const std::vector<StreamPlan> plans =
+      display ? PlanStreams(*display, source.rig(), display_from_world, o.coding.reduction, o.nodes)
+              : std::vector<StreamPlan>{StreamPlan{"display", std::nullopt, std::nullopt}};
+  for (const StreamPlan& plan : plans) {
+    r.bytes[plan.stream] = 0.0;
+    encoders.push_back(std::make_unique<StreamEncoder>(source.rig(), plan, o.coding, r.session));
+  }
+  auto stopped = [&] { return stop && stop->load(); };
+  if (o.wait_for_nodes > 0) {
+    const auto until = std::chrono::steady_clock::now() + o.wait_timeout;
+    while (control->joined() < o.wait_for_nodes && std::chrono::steady_clock::now() < until && !stopped()) {
+      control->Serve(std::chrono::milliseconds(50));
+    }
+    LFD_REQUIRE(control->joined() >= o.wait_for_nodes, "front end: {} of {} nodes joined within {} ms",
+                control->joined(), o.wait_for_nodes, o.wait_timeout.count());
+    // A node joins once its subscriber is connecting; its subscription reaches the publisher a
+    // moment later (ZeroMQ's slow joiner). The first frame is a keyframe anyway.
+    const auto settle = std::chrono::steady_clock::now() + std::chrono::milliseconds(300);
+    while (std::chrono::steady_clock::now() < settle) control->Serve(std::chrono::milliseconds(20));
+    r.joins += control->TakeJoins().size();
+  }
+  const int total = o.count > 0 ? o.count : source.frames();  // 0: a live source, until stopped
   const auto period = o.fps > 0 ? std::chrono::nanoseconds(static_cast<int64_t>(1e9 / o.fps)) : std::chrono::nanoseconds(0);
   Timer timer;
   auto next = std::chrono::steady_clock::now();
-  for (int i = 0; i < total && !(stop && stop->load()); ++i) {
+  for (int i = 0; (total == 0 || i < total) && !stopped(); ++i) {
     const int64_t t = SteadyNs();
-    const std::vector<cv::Mat> cameras = reader.Read(i % capture.frames);
-    if (publisher.Publish(EncodeMultiviewFrame(capture.rig, cameras, static_cast<uint64_t>(i), t, o.coding))) {
-      ++r.sent;
-    } else {
-      ++r.dropped;
+    Timer stage;
+    const std::vector<cv::Mat> cameras = source.Read(i);
+    r.read_ms.push_back(1e3 * stage.ElapsedSeconds());
+    stage.Restart();
+    std::vector<FrameMessage> messages;
+    for (auto& e : encoders) messages.push_back(e->Encode(cameras, static_cast<uint64_t>(i), t));
+    r.code_ms.push_back(1e3 * stage.ElapsedSeconds());
+    bool all = true;
+    for (const FrameMessage& m : messages) {
+      const std::string bytes = EncodeFrameMessage(m);
+      if (publisher.PublishRaw(m.stream, bytes)) {
+        r.bytes[m.stream] += static_cast<double>(bytes.size());
+      } else {
+        all = false;
+      }
     }
+    ++(all ? r.sent : r.dropped);
     next += period;
     if (control) {
       do {
         control->Serve(std::chrono::duration_cast<std::chrono::milliseconds>(next - std::chrono::steady_clock::now()));
       } while (std::chrono::steady_clock::now() < next);
+      // A node that joined starts at the next frame: a keyframe on its stream.
+      for (const int node : control->TakeJoins()) {
+        ++r.joins;
+        const std::string stream = NodeStreamName(o.coding.reduction, node);
+        for (auto& e : encoders) {
+          if (e->stream() == stream) {
+            e->ForceKeyframe();
+            ++r.keyframes_forced;
+          }
+        }
+      }
     } else {
       std::this_thread::sleep_until(next);
     }
   }
   r.seconds = timer.ElapsedSeconds();
+  if (control) r.nodes = control->NodesJson(std::chrono::milliseconds(3000));
   return r;
 }
 
@@ -89,6 +161,8 @@ nlohmann::json NodeReport::ToJson() const {
           {"rejected", rejected},
           {"failed", failed},
           {"late", late},
+          {"waiting_for_keyframe", waiting},
+          {"sessions", sessions},
           {"frames", {first_frame, last_frame}},
           {"seconds", seconds},
           {"fps", seconds > 0 ? rendered / seconds : 0.0},
@@ -98,12 +172,28 @@ nlohmann::json NodeReport::ToJson() const {
           {"present", Stage(present_ms)}};
 }
 
-NodeReport RunNode(const RenderNode& node, FrameSubscriber& sub, const NodeRunOptions& o, const std::atomic<bool>* stop) {
+std::vector<std::string> NodeStreams(int node) { return {"display", NodeStreamName(StreamReduction::kNode, node)}; }
+
+NodeReport RunNode(RenderNode& node, FrameSubscriber& sub, const NodeRunOptions& o, const std::atomic<bool>* stop,
+                   Heartbeat* heartbeat) {
   NodeReport r;
   Timer timer;
   bool first = true;
+  auto refused = [&](const FrameMessage& m, const InputError& e) {
+    ++r.failed;  // a frame that decodes but does not fit: logged, the node goes on
+    spdlog::error("node (modules {}…{}): frame {} not rendered: {}", node.first_module(), node.last_module() - 1,
+                  m.frame_id, e.what());
+  };
+  // Frames passed over (behind, or late) still go through an H.264 stream's decoder.
+  auto absorb = [&](const FrameMessage& m) {
+    try {
+      node.Absorb(m);
+    } catch (const InputError& e) {
+      refused(m, e);
+    }
+  };
   while (!(stop && stop->load()) && (o.frames == 0 || r.rendered < static_cast<uint64_t>(o.frames))) {
-    const std::optional<FrameMessage> m = o.newest ? sub.ReceiveNewest(o.idle_timeout) : sub.Receive(o.idle_timeout);
+    const std::optional<FrameMessage> m = o.newest ? sub.ReceiveNewest(o.idle_timeout, absorb) : sub.Receive(o.idle_timeout);
     if (!m) break;  // idle: the stream ended
     if (first) {
       r.first_frame = m->frame_id;
@@ -113,14 +203,16 @@ NodeReport RunNode(const RenderNode& node, FrameSubscriber& sub, const NodeRunOp
     if (o.deadline.count() > 0 &&
         SteadyNs() - m->capture_time_ns > std::chrono::duration_cast<std::chrono::nanoseconds>(o.deadline).count()) {
       ++r.late;
+      absorb(*m);
       continue;
     }
     try {
       NodeFrameTimings t;
-      const std::vector<cv::Mat> modules = node.Render(*m, &t);
+      const std::optional<std::vector<cv::Mat>> modules = node.Render(*m, &t);
+      if (!modules) continue;  // an H.264 stream before its keyframe
       Timer present;
-      for (size_t k = 0; k < modules.size() && !o.out.empty(); ++k) {
-        WritePng(o.out / fmt::format("module_{:03d}.png", node.first_module() + static_cast<int>(k)), modules[k]);
+      for (size_t k = 0; k < modules->size() && !o.out.empty(); ++k) {
+        WritePng(o.out / fmt::format("module_{:03d}.png", node.first_module() + static_cast<int>(k)), (*modules)[k]);
       }
       r.decode_ms.push_back(1e3 * t.decode_s);
       r.convert_ms.push_back(1e3 * t.convert_s);
@@ -128,18 +220,24 @@ NodeReport RunNode(const RenderNode& node, FrameSubscriber& sub, const NodeRunOp
       r.latency_ms.push_back(1e-6 * static_cast<double>(SteadyNs() - m->capture_time_ns));
       ++r.rendered;
     } catch (const InputError& e) {
-      ++r.failed;  // a frame that decodes but does not fit: logged, the node goes on
-      spdlog::error("node frames {}…: frame {} not rendered: {}", node.first_module(), m->frame_id, e.what());
+      refused(*m, e);
+    }
+    if (heartbeat) {
+      heartbeat->Update({{"received", sub.received()}, {"rendered", r.rendered}, {"skipped", sub.skipped()},
+                         {"rejected", sub.rejected()}, {"failed", r.failed}, {"late", r.late},
+                         {"last_frame", r.last_frame}});
     }
   }
   r.received = sub.received();
   r.skipped = sub.skipped();
   r.rejected = sub.rejected();
+  r.waiting = node.decoder().waiting();
+  r.sessions = node.decoder().sessions();
   r.seconds = timer.ElapsedSeconds();
   return r;
 }
 
-nlohmann::json RunCluster(const Display& d, const CaptureFolder& capture, const Sim3d& display_from_world,
+nlohmann::json RunCluster(const Display& d, FrameSource& source, const Sim3d& display_from_world,
                           const ClusterRunOptions& o) {
   LFD_REQUIRE(o.nodes >= 1 && o.nodes <= d.num_nodes(), "cluster run: {} nodes, display {} has {}", o.nodes, d.name(),
               d.num_nodes());
@@ -150,8 +248,8 @@ nlohmann::json RunCluster(const Display& d, const CaptureFolder& capture, const 
   std::vector<std::unique_ptr<RenderNode>> nodes;
   std::vector<std::unique_ptr<FrameSubscriber>> subs;
   for (int k = 0; k < o.nodes; ++k) {
-    nodes.push_back(std::make_unique<RenderNode>(d, k, capture.rig, display_from_world));
-    subs.push_back(std::make_unique<FrameSubscriber>(endpoint, "display"));
+    nodes.push_back(std::make_unique<RenderNode>(d, k, source.rig(), display_from_world));
+    subs.push_back(std::make_unique<FrameSubscriber>(endpoint, NodeStreams(k)));
   }
   std::vector<NodeReport> reports(static_cast<size_t>(o.nodes));
   std::vector<std::thread> threads;
@@ -167,7 +265,9 @@ nlohmann::json RunCluster(const Display& d, const CaptureFolder& capture, const 
   }
   // PUB/SUB subscriptions take a moment to reach the publisher (ZeroMQ's slow joiner).
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  const FrontEndReport front = RunFrontEnd(capture, pub, o.front_end);
+  FrontEndOptions fo = o.front_end;
+  fo.nodes = o.nodes;  // per-node streams for the nodes that run
+  const FrontEndReport front = RunFrontEnd(source, &d, display_from_world, pub, fo);
   for (std::thread& t : threads) t.join();
   nlohmann::json j = {{"endpoint", endpoint}, {"front_end", front.ToJson()}, {"nodes", nlohmann::json::array()}};
   uint64_t lost = 0;

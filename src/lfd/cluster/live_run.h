@@ -6,34 +6,49 @@
 #include <atomic>
 #include <chrono>
 #include <filesystem>
+#include <map>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "lfd/cluster/control_channel.h"
+#include "lfd/cluster/frame_source.h"
 #include "lfd/cluster/frame_transport.h"
 #include "lfd/cluster/render_node.h"
+#include "lfd/cluster/stream_coding.h"
 #include "lfd/lightfield/capture_frames.h"
 
 namespace lfd {
 
 struct FrontEndOptions {
-  int count = 0;       // frames to send (the capture looped); 0: every frame once
+  int count = 0;       // frames to send (a finite source looped); 0: every frame once (live: until stopped)
   double fps = 15.0;   // the send rate (the thesis' cameras: 15 Hz); 0: as fast as it goes
-  FrameCodingOptions coding;
+  StreamCodingOptions coding;
+  int nodes = 0;       // per-node streams for nodes 0 … nodes − 1 (0: every node of the display)
+  // Before the first frame, wait until this many nodes have joined over the control channel
+  // (then a settling pause for their subscriptions to reach the publisher); 0: start at once.
+  int wait_for_nodes = 0;
+  std::chrono::milliseconds wait_timeout{30000};
   void Check() const;
 };
 
 struct FrontEndReport {
-  uint64_t sent = 0, dropped = 0;
+  uint64_t sent = 0, dropped = 0, keyframes_forced = 0, joins = 0;
   double seconds = 0.0;
+  uint64_t session = 0;
+  std::map<std::string, double> bytes;  // coded bytes sent per stream, all frames
+  std::vector<double> read_ms, code_ms;  // per frame: source read, coding of every stream
+  nlohmann::json nodes;                  // ControlServer::NodesJson at the end (with control)
+  // sent, rates, the mean coded bytes per frame of each stream and their sum, stage medians.
   nlohmann::json ToJson() const;
 };
 
-// Sends frames until `count` (or the capture) is done or `stop` is set. Frame ids count up from
-// 0; capture_time_ns is the steady clock when the frame was read. Between frames it answers
-// `control`'s requests when given.
-FrontEndReport RunFrontEnd(const CaptureFolder& capture, FramePublisher& publisher, const FrontEndOptions& options,
+// Sends frames until `count` (or the source) is done or `stop` is set, on the streams of
+// `coding.reduction` for `display` (PlanStreams; may be null for whole cameras). Frame ids count up from 0 within a session;
+// capture_time_ns is the steady clock when the frame was read. Between frames it answers
+// `control`'s requests when given, and a node's join forces a keyframe on its stream.
+FrontEndReport RunFrontEnd(FrameSource& source, const Display* display, const Sim3d& display_from_world,
+                           FramePublisher& publisher, const FrontEndOptions& options,
                            const std::atomic<bool>* stop = nullptr, ControlServer* control = nullptr);
 
 // What the control channel hands a node: {"display": display JSON, "rig": rig JSON,
@@ -58,7 +73,8 @@ struct NodeRunOptions {
 };
 
 struct NodeReport {
-  uint64_t received = 0, rendered = 0, skipped = 0, rejected = 0, failed = 0, late = 0;
+  // waiting: frames of an H.264 stream before its keyframe; sessions: front-end sessions heard
+  uint64_t received = 0, rendered = 0, skipped = 0, rejected = 0, failed = 0, late = 0, waiting = 0, sessions = 0;
   uint64_t first_frame = 0, last_frame = 0;
   std::vector<double> latency_ms, decode_ms, convert_ms, present_ms;  // per rendered frame
   double seconds = 0.0;
@@ -66,8 +82,12 @@ struct NodeReport {
   nlohmann::json ToJson() const;
 };
 
-NodeReport RunNode(const RenderNode& node, FrameSubscriber& subscriber, const NodeRunOptions& options,
-                   const std::atomic<bool>* stop = nullptr);
+// Receives and renders until done; `heartbeat`, when given, gets the node's counts after every
+// frame for its next beat.
+NodeReport RunNode(RenderNode& node, FrameSubscriber& subscriber, const NodeRunOptions& options,
+                   const std::atomic<bool>* stop = nullptr, Heartbeat* heartbeat = nullptr);
+// The streams node `node` subscribes to: "display" and "node/K" (whichever the front end sends).
+std::vector<std::string> NodeStreams(int node);
 
 struct ClusterRunOptions {
   int nodes = 4;                                // nodes 0 … nodes − 1
@@ -79,7 +99,7 @@ struct ClusterRunOptions {
 
 // A front end and nodes (threads, one subscriber each) over one endpoint: the JSON of
 // `lfd cluster run` (front_end, nodes[] with lost = sent − rendered − failed, lost).
-nlohmann::json RunCluster(const Display& display, const CaptureFolder& capture, const Sim3d& display_from_world,
+nlohmann::json RunCluster(const Display& display, FrameSource& source, const Sim3d& display_from_world,
                           const ClusterRunOptions& options);
 
 }  // namespace lfd

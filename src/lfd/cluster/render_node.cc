@@ -6,7 +6,7 @@
 namespace lfd {
 
 RenderNode::RenderNode(const Display& display, int node, const Rig& rig, const Sim3d& display_from_world)
-    : display_(display), rig_(rig) {
+    : display_(display), rig_(rig), decoder_(rig) {
   LFD_REQUIRE(node >= 0 && node < display.num_nodes(), "--node {}: display {} has nodes 0…{}", node, display.name(),
               display.num_nodes() - 1);
   std::tie(first_, last_) = display.ModulesOfNode(node);
@@ -14,9 +14,11 @@ RenderNode::RenderNode(const Display& display, int node, const Rig& rig, const S
   plan_.emplace(*table_, rig);
 }
 
-std::vector<cv::Mat> RenderNode::Render(const FrameMessage& message, NodeFrameTimings* timings) const {
+std::optional<std::vector<cv::Mat>> RenderNode::Render(const FrameMessage& message, NodeFrameTimings* timings) {
   Timer t;
-  const std::vector<cv::Mat> cameras = DecodeMultiviewFrame(rig_, message);
+  const std::optional<std::vector<cv::Mat>> decoded = decoder_.Decode(message);
+  if (!decoded) return std::nullopt;
+  const std::vector<cv::Mat>& cameras = *decoded;
   const double decode = t.ElapsedSeconds();
   t.Restart();
   std::vector<cv::Mat> modules(static_cast<size_t>(last_ - first_));

@@ -10,7 +10,7 @@
 #include <opencv2/core.hpp>
 
 #include "lfd/capture/rig.h"
-#include "lfd/cluster/frame_codec.h"
+#include "lfd/cluster/stream_coding.h"
 #include "lfd/display/display.h"
 #include "lfd/lightfield/conversion_table.h"
 #include "lfd/lightfield/plain_converter.h"
@@ -27,9 +27,14 @@ class RenderNode {
   // Node `node` of `display` (Display::ModulesOfNode); the rig and its placement in the display.
   RenderNode(const Display& display, int node, const Rig& rig, const Sim3d& display_from_world);
 
-  // The node's module images for one frame, in module order; InputError naming the frame when
-  // the message does not hold the rig's cameras.
-  std::vector<cv::Mat> Render(const FrameMessage& message, NodeFrameTimings* timings = nullptr) const;
+  // The node's module images for one frame, in module order; nullopt while an H.264 stream
+  // waits for its keyframe (StreamDecoder). InputError naming the frame when the message does
+  // not hold the rig's cameras.
+  std::optional<std::vector<cv::Mat>> Render(const FrameMessage& message, NodeFrameTimings* timings = nullptr);
+  // A frame the node passes over (it fell behind): decoded only where the stream needs every
+  // frame (H.264).
+  void Absorb(const FrameMessage& message) { decoder_.Absorb(message); }
+  const StreamDecoder& decoder() const { return decoder_; }
 
   int first_module() const { return first_; }
   int last_module() const { return last_; }
@@ -40,6 +45,7 @@ class RenderNode {
   int first_ = 0, last_ = 0;
   std::optional<ConversionTable> table_;
   std::optional<GatherPlan> plan_;
+  StreamDecoder decoder_;
 };
 
 }  // namespace lfd

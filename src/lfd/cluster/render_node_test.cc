@@ -46,7 +46,7 @@ std::vector<cv::Mat> Cameras(const Rig& rig, uint64_t frame) {
 TEST(RenderNode, EveryFrameOverIpcRendersExactlyWhatDirectConversionGives) {
   const Tiny t;
   const int node = 1;
-  const RenderNode render_node(t.display, node, t.rig, t.display_from_world);
+  RenderNode render_node(t.display, node, t.rig, t.display_from_world);
   // The reference: the same conversion without any transport.
   const ConversionTable table = ConversionTable::Build({&t.display, &t.rig, t.display_from_world},
                                                        render_node.first_module(), render_node.last_module());
@@ -67,7 +67,7 @@ TEST(RenderNode, EveryFrameOverIpcRendersExactlyWhatDirectConversionGives) {
     ASSERT_TRUE(m.has_value()) << "frame " << f << " lost";
     ASSERT_EQ(m->frame_id, static_cast<uint64_t>(f));
     NodeFrameTimings timings;
-    const std::vector<cv::Mat> modules = render_node.Render(*m, &timings);
+    const std::vector<cv::Mat> modules = *render_node.Render(*m, &timings);
     const std::vector<cv::Mat> cams = Cameras(t.rig, f);
     ASSERT_EQ(modules.size(), 2u);
     double lit = 0;
@@ -87,7 +87,7 @@ TEST(RenderNode, EveryFrameOverIpcRendersExactlyWhatDirectConversionGives) {
 
 TEST(RenderNode, FramesPastTheDeadlineAreNeverShown) {
   const Tiny t;
-  const RenderNode node(t.display, 0, t.rig, t.display_from_world);
+  RenderNode node(t.display, 0, t.rig, t.display_from_world);
   const std::string endpoint = lfd::testing::IpcEndpoint("late");
   FramePublisherOptions po;
   po.send_high_water_mark = 100;
@@ -115,10 +115,10 @@ TEST(RenderNode, FramesPastTheDeadlineAreNeverShown) {
 TEST(RenderNode, TheControlChannelsConfigurationIsEnough) {
   const Tiny t;
   const NodeSetup setup = NodeSetupFromConfiguration(NodeConfiguration(t.display_json, t.rig, t.display_from_world));
-  const RenderNode from_files(t.display, 2, t.rig, t.display_from_world);
-  const RenderNode from_control(setup.display, 2, setup.rig, setup.display_from_world);
+  RenderNode from_files(t.display, 2, t.rig, t.display_from_world);
+  RenderNode from_control(setup.display, 2, setup.rig, setup.display_from_world);
   const FrameMessage m = EncodeMultiviewFrame(t.rig, Cameras(t.rig, 5), 5, 0, FrameCodingOptions());
-  const auto a = from_files.Render(m), b = from_control.Render(m);
+  const auto a = *from_files.Render(m), b = *from_control.Render(m);
   ASSERT_EQ(a.size(), b.size());
   for (size_t k = 0; k < a.size(); ++k) EXPECT_EQ(cv::norm(a[k], b[k], cv::NORM_INF), 0.0);
   EXPECT_THROW(NodeSetupFromConfiguration({{"display", 3}}), InputError);
@@ -126,7 +126,7 @@ TEST(RenderNode, TheControlChannelsConfigurationIsEnough) {
 
 TEST(RenderNode, AFrameWithoutTheRigsCamerasIsRefusedByName) {
   const Tiny t;
-  const RenderNode node(t.display, 0, t.rig, t.display_from_world);
+  RenderNode node(t.display, 0, t.rig, t.display_from_world);
   FrameMessage m = EncodeMultiviewFrame(t.rig, Cameras(t.rig, 3), 3, 0, FrameCodingOptions());
   m.parts.pop_back();
   EXPECT_THROW(node.Render(m), InputError);

@@ -1,6 +1,8 @@
 #include "lfd/util/image_io.h"
 
 #include <cctype>
+#include <cmath>
+#include <cstring>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -9,6 +11,7 @@
 #include <vector>
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "lfd/util/error.h"
 #include "lfd/util/file_io.h"
@@ -114,6 +117,61 @@ std::pair<int64_t, int64_t> DeclaredSize(std::string_view b) {
 // Declared sizes above this are refused (16384², the largest side lfd accepts anywhere).
 constexpr int64_t kMaxImagePixels = int64_t{16384} * 16384;
 
+// PFM read here, from memory: OpenCV's PFM decoder cannot read a buffer, so cv::imdecode
+// writes it to a /tmp/__opencv_temp.* file first and, when the decoder then throws on a
+// malformed file, never removes it (fuzzing left tens of thousands). "PF" (RGB) or "Pf"
+// (grey), width, height, scale (negative: little-endian), one white-space byte, then the
+// floats, rows bottom to top. Colour comes back BGR, as OpenCV gives it.
+cv::Mat DecodePfm(std::string_view b, const std::string& source, int64_t w, int64_t h) {
+  const int channels = b[1] == 'F' ? 3 : 1;
+  size_t i = 2;
+  for (int field = 0; field < 3; ++field) {  // width, height, scale: skip to the end of each
+    while (i < b.size() && std::isspace(static_cast<unsigned char>(b[i]))) ++i;
+    while (i < b.size() && !std::isspace(static_cast<unsigned char>(b[i]))) ++i;
+  }
+  const size_t scale_end = i;
+  size_t scale_start = scale_end;
+  while (scale_start > 0 && !std::isspace(static_cast<unsigned char>(b[scale_start - 1]))) --scale_start;
+  const std::string scale_text(b.substr(scale_start, scale_end - scale_start));
+  char* end = nullptr;
+  const double scale = std::strtod(scale_text.c_str(), &end);
+  if (scale_text.empty() || end != scale_text.c_str() + scale_text.size() || !std::isfinite(scale) || scale == 0.0) {
+    ThrowInputError("{}: PFM scale \"{}\": expected a non-zero number", source, scale_text);
+  }
+  if (i >= b.size()) ThrowInputError("{}: PFM header ends without its data", source);
+  ++i;  // the single white-space byte before the data
+  const size_t bytes = static_cast<size_t>(w) * static_cast<size_t>(h) * static_cast<size_t>(channels) * 4;
+  if (w <= 0 || h <= 0) ThrowInputError("{}: PFM size {}×{}: expected positive", source, w, h);
+  if (b.size() - i < bytes) {
+    ThrowInputError("{}: PFM data truncated: {}×{}×{} floats need {} bytes, the file has {}", source, w, h, channels,
+                    bytes, b.size() - i);
+  }
+  const bool little = scale < 0;
+  cv::Mat image(static_cast<int>(h), static_cast<int>(w), CV_32FC(channels));
+  const auto* src = reinterpret_cast<const uint8_t*>(b.data() + i);
+  for (int y = 0; y < image.rows; ++y) {
+    float* row = image.ptr<float>(image.rows - 1 - y);
+    for (int k = 0; k < image.cols * channels; ++k, src += 4) {
+      const uint32_t u = little ? uint32_t(src[0]) | uint32_t(src[1]) << 8 | uint32_t(src[2]) << 16 | uint32_t(src[3]) << 24
+                                : uint32_t(src[3]) | uint32_t(src[2]) << 8 | uint32_t(src[1]) << 16 | uint32_t(src[0]) << 24;
+      std::memcpy(&row[k], &u, 4);
+    }
+    if (channels == 3) {
+      for (int x = 0; x < image.cols; ++x) std::swap(row[3 * x], row[3 * x + 2]);
+    }
+  }
+  return image;
+}
+
+// What the flags ask of a float image (as cv::imdecode would give it).
+cv::Mat ApplyReadFlags(cv::Mat image, int flags) {
+  if (flags == cv::IMREAD_UNCHANGED) return image;
+  if ((flags & cv::IMREAD_COLOR) && image.channels() == 1) cv::cvtColor(image, image, cv::COLOR_GRAY2BGR);
+  if (!(flags & cv::IMREAD_COLOR) && image.channels() == 3) cv::cvtColor(image, image, cv::COLOR_BGR2GRAY);
+  if (!(flags & cv::IMREAD_ANYDEPTH)) image.convertTo(image, CV_8U, 255.0);
+  return image;
+}
+
 }  // namespace
 
 cv::Mat DecodeImage(std::string_view bytes, const std::string& source, int flags) {
@@ -125,6 +183,7 @@ cv::Mat DecodeImage(std::string_view bytes, const std::string& source, int flags
     ThrowInputError("{}: the header declares a {}×{} image; expected at most {} pixels", source, w, h, kMaxImagePixels);
   }
   if (bytes.size() > static_cast<size_t>(INT32_MAX)) ThrowInputError("{}: larger than 2 GB", source);
+  if (bytes[0] == 'P' && (bytes[1] == 'F' || bytes[1] == 'f')) return ApplyReadFlags(DecodePfm(bytes, source, w, h), flags);
   cv::Mat image;
   try {
     image = cv::imdecode(cv::Mat(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<char*>(bytes.data())), flags);

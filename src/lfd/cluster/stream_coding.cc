@@ -1,0 +1,267 @@
+#include "lfd/cluster/stream_coding.h"
+
+#include <random>
+
+#include <fmt/format.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "lfd/lightfield/conversion_table.h"
+#include "lfd/transmit/usage_masks.h"
+#include "lfd/util/error.h"
+#include "lfd/util/json.h"
+
+namespace lfd {
+
+StreamReduction ParseStreamReduction(const std::string& name) {
+  if (name == "none") return StreamReduction::kNone;
+  if (name == "display") return StreamReduction::kDisplay;
+  if (name == "node") return StreamReduction::kNode;
+  ThrowInputError("stream reduction \"{}\": expected none, display or node", name);
+}
+
+const char* StreamReductionName(StreamReduction r) {
+  switch (r) {
+    case StreamReduction::kNone: return "none";
+    case StreamReduction::kDisplay: return "display";
+    case StreamReduction::kNode: return "node";
+  }
+  return "?";
+}
+
+void StreamCodingOptions::Check() const {
+  if (codec == FrameCodec::kH264) {
+    LFD_REQUIRE(reduction != StreamReduction::kNone,
+                "stream coding: h264 codes packed frames; choose reduction display or node, not none");
+    h264.Check();
+  } else {
+    FrameCodingOptions{codec, jpeg_quality}.Check();
+  }
+}
+
+std::vector<StreamPlan> PlanStreams(const Display& display, const Rig& rig, const Sim3d& display_from_world,
+                                    StreamReduction reduction, int nodes) {
+  if (reduction == StreamReduction::kNone) return {StreamPlan{"display", std::nullopt, std::nullopt}};
+  const int n = nodes <= 0 ? display.num_nodes() : std::min(nodes, display.num_nodes());
+  const ConversionGeometry geometry{&display, &rig, display_from_world};
+  const EntryComputer computer(geometry);
+  std::vector<UsageMasks> masks;
+  for (int k = 0; k < n; ++k) {
+    const auto [first, last] = display.ModulesOfNode(k);
+    masks.push_back(ComputeUsageMasks(computer, display, rig, first, last));
+  }
+  if (reduction == StreamReduction::kDisplay) {
+    for (size_t k = 1; k < masks.size(); ++k) masks[0].Merge(masks[k]);
+    masks.resize(1);
+  }
+  std::vector<StreamPlan> plans;
+  for (size_t k = 0; k < masks.size(); ++k) {
+    const std::string name = reduction == StreamReduction::kDisplay ? "display" : NodeStreamName(reduction, static_cast<int>(k));
+    LFD_REQUIRE(masks[k].ViewsUsed() > 0, "stream {}: display {} reads none of rig {}'s pixels", name, display.name(),
+                rig.name);
+    PackLayout layout = MakePackLayout(masks[k], PackMode::kMask);
+    for (const Camera& c : rig.cameras) layout.camera_names.push_back(c.name);
+    plans.push_back({name, std::move(layout), std::move(masks[k])});
+  }
+  return plans;
+}
+
+std::string NodeStreamName(StreamReduction reduction, int node) {
+  return reduction == StreamReduction::kNode ? fmt::format("node/{}", node) : "display";
+}
+
+uint64_t NewStreamSession() {
+  std::random_device rd;
+  std::mt19937_64 g((static_cast<uint64_t>(rd()) << 32) ^ rd() ^
+                    static_cast<uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count()));
+  uint64_t s = 0;
+  while (s == 0) s = g();
+  return s;
+}
+
+StreamEncoder::StreamEncoder(const Rig& rig, StreamPlan plan, const StreamCodingOptions& o, uint64_t session)
+    : rig_(rig), plan_(std::move(plan)), options_(o), session_(session) {
+  o.Check();
+  LFD_REQUIRE(o.codec != FrameCodec::kH264 || plan_.layout, "stream {}: h264 needs a reduced (packed) stream",
+              plan_.stream);
+  if (o.codec == FrameCodec::kH264) h264_ = std::make_unique<H264Encoder>(plan_.layout->width, plan_.layout->height, o.h264);
+}
+
+StreamEncoder::~StreamEncoder() = default;
+
+void StreamEncoder::ForceKeyframe() {
+  if (h264_) h264_->ForceKeyframe();
+}
+
+FrameMessage StreamEncoder::Encode(const std::vector<cv::Mat>& cameras, uint64_t frame_id, int64_t capture_time_ns) {
+  const std::string session = fmt::format("{:016x}", session_);
+  if (!plan_.layout) {
+    FrameMessage m = EncodeMultiviewFrame(rig_, cameras, frame_id, capture_time_ns, {options_.codec, options_.jpeg_quality});
+    nlohmann::json layout = nlohmann::json::parse(m.layout_json);
+    layout["session"] = session;
+    m.layout_json = layout.dump();
+    return m;
+  }
+  LFD_REQUIRE(cameras.size() == rig_.cameras.size(), "frame {}: {} images for rig {}'s {} cameras", frame_id,
+              cameras.size(), rig_.name, rig_.cameras.size());
+  const PackLayout& layout = *plan_.layout;
+  const cv::Mat packed = PackFrame(layout, *plan_.masks, cameras);
+  FrameMessage m;
+  m.frame_id = frame_id;
+  m.capture_time_ns = capture_time_ns;
+  m.stream = plan_.stream;
+  bool keyframe = true;
+  if (h264_) {
+    H264Packet p = h264_->Encode(packed);
+    keyframe = p.keyframe;
+    m.parts.push_back({0, FrameCodec::kH264, std::move(p.bytes)});
+  } else {
+    for (const PackLayout::Region& r : layout.regions) {
+      const cv::Mat band = packed(cv::Rect(r.packed_x, r.packed_y, r.box.height, r.box.width));
+      FramePart part;
+      part.camera = static_cast<uint16_t>(r.camera);
+      part.codec = options_.codec;
+      if (options_.codec == FrameCodec::kRaw) {
+        const cv::Mat cont = band.clone();
+        part.bytes.assign(reinterpret_cast<const char*>(cont.data), cont.total() * cont.elemSize());
+      } else {
+        std::vector<uint8_t> buf;
+        const bool jpeg = options_.codec == FrameCodec::kJpeg;
+        LFD_REQUIRE(cv::imencode(jpeg ? ".jpg" : ".png", band, buf,
+                                 jpeg ? std::vector<int>{cv::IMWRITE_JPEG_QUALITY, options_.jpeg_quality} : std::vector<int>{}),
+                    "frame {}: camera {} region could not be encoded", frame_id, rig_.cameras[r.camera].name);
+        part.bytes.assign(buf.begin(), buf.end());
+      }
+      m.parts.push_back(std::move(part));
+    }
+  }
+  m.layout_json = nlohmann::json{{"kind", "packed"},
+                                 {"session", session},
+                                 {"codec", FrameCodecName(options_.codec)},
+                                 {"keyframe", keyframe},
+                                 {"pack", layout.ToJson()}}
+                      .dump();
+  return m;
+}
+
+struct StreamDecoder::Header {
+  std::string kind;
+  bool keyframe = true;
+  bool h264 = false;
+};
+
+StreamDecoder::~StreamDecoder() = default;
+
+StreamDecoder::Header StreamDecoder::ReadHeader(const FrameMessage& m) {
+  const JsonValue j = JsonValue::Parse(m.layout_json, fmt::format("frame {} layout", m.frame_id));
+  Header h;
+  h.kind = j.Get("kind").AsString();
+  if (h.kind != "cameras" && h.kind != "packed") j.Get("kind").Fail("\"cameras\" or \"packed\"");
+  // A message without a session (a version-1 sender before sessions) counts as session 0.
+  const uint64_t session = j.Has("session") ? std::strtoull(j.Get("session").AsString().c_str(), nullptr, 16) : 0;
+  if (session != session_ || sessions_ == 0) {
+    session_ = session;
+    ++sessions_;
+    h264_in_step_ = false;
+  }
+  if (h.kind == "packed") {
+    j.ExpectOnlyKeys({"kind", "session", "codec", "keyframe", "pack"});
+    h.keyframe = j.Get("keyframe").AsBool();
+    h.h264 = j.Get("codec").AsString() == FrameCodecName(FrameCodec::kH264);
+    const std::string key = j.Get("pack").raw().dump();
+    if (key != layout_key_) {
+      PackLayout l = PackLayout::FromJson(j.Get("pack"));
+      LFD_REQUIRE(l.cameras.size() == rig_.cameras.size(), "frame {}: the packed layout has {} cameras, rig {} has {}",
+                  m.frame_id, l.cameras.size(), rig_.name, rig_.cameras.size());
+      for (size_t c = 0; c < l.cameras.size(); ++c) {
+        LFD_REQUIRE(l.cameras[c].width == rig_.cameras[c].width && l.cameras[c].height == rig_.cameras[c].height,
+                    "frame {}: the packed layout's camera {} is {}×{}, rig {} says {}×{}", m.frame_id,
+                    rig_.cameras[c].name, l.cameras[c].width, l.cameras[c].height, rig_.name, rig_.cameras[c].width,
+                    rig_.cameras[c].height);
+      }
+      layout_.emplace(std::move(l));
+      layout_key_ = key;
+      h264_in_step_ = false;  // a new packing is a new picture size
+    }
+  }
+  return h;
+}
+
+std::optional<cv::Mat> StreamDecoder::DecodeH264(const FrameMessage& m, const Header& h) {
+  LFD_REQUIRE(m.parts.size() == 1 && m.parts[0].codec == FrameCodec::kH264,
+              "frame {}: an h264 stream's message must hold one h264 part, it holds {}", m.frame_id, m.parts.size());
+  const bool in_order = h264_in_step_ && m.frame_id == last_frame_ + 1;
+  if (!in_order) {
+    h264_in_step_ = false;
+    if (!h.keyframe) {
+      ++waiting_;
+      return std::nullopt;
+    }
+    h264_ = std::make_unique<H264Decoder>();
+  }
+  last_frame_ = m.frame_id;
+  std::optional<cv::Mat> packed;
+  try {
+    packed = h264_->Decode(m.parts[0].bytes);
+  } catch (const InputError& e) {
+    ThrowInputError("frame {}: {}", m.frame_id, e.what());
+  }
+  LFD_REQUIRE(packed.has_value(), "frame {}: the h264 packet completed no picture", m.frame_id);
+  LFD_REQUIRE(packed->cols == layout_->width && packed->rows == layout_->height,
+              "frame {}: the h264 picture is {}×{}, the layout's packed frame {}×{}", m.frame_id, packed->cols,
+              packed->rows, layout_->width, layout_->height);
+  h264_in_step_ = true;
+  return packed;
+}
+
+void StreamDecoder::Absorb(const FrameMessage& m) {
+  const Header h = ReadHeader(m);
+  if (h.kind == "packed" && h.h264) DecodeH264(m, h);
+}
+
+std::optional<std::vector<cv::Mat>> StreamDecoder::Decode(const FrameMessage& m) {
+  const Header h = ReadHeader(m);
+  if (h.kind == "cameras") return DecodeMultiviewFrame(rig_, m);
+  const PackLayout& l = *layout_;
+  if (h.h264) {
+    const std::optional<cv::Mat> packed = DecodeH264(m, h);
+    if (!packed) return std::nullopt;
+    return UnpackFrame(l, *packed);
+  }
+  cv::Mat packed(l.height, l.width, CV_8UC3, cv::Scalar(0, 0, 0));
+  std::vector<bool> seen(l.regions.size(), false);
+  for (size_t k = 0; k < m.parts.size(); ++k) {
+    const FramePart& p = m.parts[k];
+    size_t r = 0;
+    while (r < l.regions.size() && l.regions[r].camera != p.camera) ++r;
+    LFD_REQUIRE(r < l.regions.size(), "frame {}: part {} is for camera {}, which the packed layout sends nothing of",
+                m.frame_id, k, p.camera);
+    LFD_REQUIRE(!seen[r], "frame {}: camera {} sent twice (part {})", m.frame_id, rig_.cameras[p.camera].name, k);
+    seen[r] = true;
+    const PackLayout::Region& region = l.regions[r];
+    const cv::Rect band(region.packed_x, region.packed_y, region.box.height, region.box.width);
+    cv::Mat im;
+    if (p.codec == FrameCodec::kRaw) {
+      const size_t expected = band.area() * size_t{3};
+      LFD_REQUIRE(p.bytes.size() == expected, "frame {}: camera {} raw region is {} bytes, expected {} ({}×{} BGR)",
+                  m.frame_id, rig_.cameras[p.camera].name, p.bytes.size(), expected, band.width, band.height);
+      im = cv::Mat(band.height, band.width, CV_8UC3, const_cast<char*>(p.bytes.data()));
+    } else if (p.codec == FrameCodec::kJpeg || p.codec == FrameCodec::kPng) {
+      const cv::Mat buf(1, static_cast<int>(p.bytes.size()), CV_8U, const_cast<char*>(p.bytes.data()));
+      im = p.bytes.empty() ? cv::Mat() : cv::imdecode(buf, cv::IMREAD_COLOR);
+      LFD_REQUIRE(!im.empty(), "frame {}: camera {} {} region does not decode", m.frame_id, rig_.cameras[p.camera].name,
+                  FrameCodecName(p.codec));
+    } else {
+      ThrowInputError("frame {}: camera {} region is {}, which a per-region stream does not carry", m.frame_id,
+                      rig_.cameras[p.camera].name, FrameCodecName(p.codec));
+    }
+    LFD_REQUIRE(im.cols == band.width && im.rows == band.height, "frame {}: camera {} region decoded to {}×{}, expected {}×{}",
+                m.frame_id, rig_.cameras[p.camera].name, im.cols, im.rows, band.width, band.height);
+    im.copyTo(packed(band));
+  }
+  for (size_t r = 0; r < seen.size(); ++r) {
+    LFD_REQUIRE(seen[r], "frame {}: no region for camera {}", m.frame_id, rig_.cameras[l.regions[r].camera].name);
+  }
+  return UnpackFrame(l, packed);
+}
+
+}  // namespace lfd
