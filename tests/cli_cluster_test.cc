@@ -1,12 +1,27 @@
 // `lfd frontend`, `lfd node` and `lfd cluster run` over the real binary (docs/cluster.md).
 #include <gmock/gmock.h>
+#include <spawn.h>
 #include <gtest/gtest.h>
 
+#include <csignal>
 #include <filesystem>
+#include <fstream>
+#include <thread>
+#include <sstream>
+#include <vector>
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <opencv2/imgcodecs.hpp>
 
 #include <nlohmann/json.hpp>
 
 #include "tests/cli_fixture.h"
+
+extern char** environ;
 
 namespace {
 
@@ -15,6 +30,145 @@ using lfd::testing::Cli;
 using lfd::testing::Result;
 using lfd::testing::kTinyDisplay;
 using lfd::testing::kTinyRig;
+
+// An `lfd` process in the background, its stdout to a file: what a cluster's front end and
+// nodes are, so that one can be killed (SIGKILL, no clean-up) and started again.
+class Process {
+ public:
+  Process(const std::string& args, const std::filesystem::path& out) : out_(out) {
+    std::vector<std::string> argv = {LFD_BINARY};
+    std::istringstream in(args);
+    for (std::string a; in >> a;) argv.push_back(a);
+    std::vector<char*> c;
+    for (std::string& a : argv) c.push_back(a.data());
+    c.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&actions, 2, (out.string() + ".err").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    EXPECT_EQ(posix_spawn(&pid_, LFD_BINARY, &actions, nullptr, c.data(), environ), 0);
+    posix_spawn_file_actions_destroy(&actions);
+  }
+  ~Process() {
+    if (pid_ > 0) Kill();
+  }
+  void Kill() {
+    ::kill(pid_, SIGKILL);
+    Wait();
+  }
+  int Wait() {
+    int status = 0;
+    if (pid_ > 0) waitpid(pid_, &status, 0);
+    pid_ = -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  nlohmann::json Json() const {
+    std::ifstream in(out_);
+    const std::string text((std::istreambuf_iterator<char>(in)), {});
+    try {
+      return nlohmann::json::parse(text);
+    } catch (const std::exception&) {
+      std::ifstream err(out_.string() + ".err");
+      ADD_FAILURE() << "not JSON: " << text << "\nstderr: " << std::string((std::istreambuf_iterator<char>(err)), {});
+      return {};
+    }
+  }
+
+ private:
+  pid_t pid_ = -1;
+  std::filesystem::path out_;
+};
+
+void Sleep(int ms) { std::this_thread::sleep_for(std::chrono::milliseconds(ms)); }
+
+double Psnr(const cv::Mat& a, const cv::Mat& b) {
+  const double mse = cv::norm(a, b, cv::NORM_L2SQR) / static_cast<double>(a.total() * a.channels());
+  return mse == 0 ? 99.0 : 10 * std::log10(255.0 * 255.0 / mse);
+}
+
+// A node killed mid-stream (SIGKILL) and started again joins, gets a keyframe on its own H.264
+// stream at once, and renders what direct conversion of those frames gives; the front end
+// never waits for it, dead or alive.
+TEST_F(Cli, ANodeKilledMidStreamRejoinsAtAKeyframeAndRendersCorrectly) {
+  const std::string display = WriteFile("tiny.json", kTinyDisplay);
+  const std::string rig = WriteFile("rig.json", kTinyRig);
+  const std::string cap = (dir_ / "cap").string();
+  ASSERT_EQ(Run("scene render-rig --scene default --rig " + rig + " --frames 4 --on-observer-line " + display +
+                " --out " + cap).code, 0);
+  const std::string data = "ipc://" + (dir_ / "data").string(), control = "ipc://" + (dir_ / "control").string();
+  const int count = 150, fps = 30, gop = 60;
+  Process front("frontend --capture " + cap + " --display " + display + " --endpoint " + data + " --control " + control +
+                    " --reduce node --codec h264 --crf 12 --gop " + std::to_string(gop) + " --count " +
+                    std::to_string(count) + " --fps " + std::to_string(fps) + " --wait-nodes 1 --json",
+                dir_ / "front.json");
+  {
+    Process first("node --node 1 --control " + control + " --endpoint " + data + " --idle-ms 3000 --json",
+                  dir_ / "first.json");
+    Sleep(1500);  // the front end is streaming; the node dies without a word
+  }
+  const std::string out = (dir_ / "modules").string();
+  Process second("node --node 1 --control " + control + " --endpoint " + data + " --idle-ms 1500 --all-frames --json --out " + out,
+                 dir_ / "second.json");
+  EXPECT_EQ(second.Wait(), 0);
+  EXPECT_EQ(front.Wait(), 0);
+  const nlohmann::json f = front.Json(), n = second.Json();
+  EXPECT_EQ(f["sent"], count);
+  EXPECT_LT(f["seconds"].get<double>(), count / static_cast<double>(fps) + 1.5) << "the front end waited for a node";
+  EXPECT_EQ(f["joins"], 2);
+  EXPECT_GE(f["keyframes_forced"], 1);
+  // The rejoined node started within one keyframe period — at once, thanks to the forced keyframe.
+  EXPECT_LT(n["waiting_for_keyframe"].get<int>(), gop) << n.dump();
+  EXPECT_LE(n["waiting_for_keyframe"].get<int>(), 2) << n.dump();
+  EXPECT_GT(n["rendered"].get<int>(), 20);
+  EXPECT_EQ(n["rejected"], 0);
+  EXPECT_EQ(n["failed"], 0);
+  const int last = n["frames"][1].get<int>();
+  EXPECT_EQ(last, count - 1);
+  // What it presented (the last frame) against direct conversion of that capture frame: H.264's
+  // 4:2:0 chroma on these 64 × 48 cameras' fine strips costs the rest (about 30 dB even at
+  // --crf 0; lossless streams are exact, StreamCoding.ReducedStreamsConvertExactlyAndCarryLess).
+  ASSERT_EQ(Run("convert --display " + display + " --capture " + cap + " --frame " + std::to_string(last % 4) +
+                " --modules 2:4 --out " + (dir_ / "direct").string()).code, 0);
+  for (const char* module : {"module_002.png", "module_003.png"}) {
+    const cv::Mat a = cv::imread((dir_ / "modules" / module).string()), b = cv::imread((dir_ / "direct" / module).string());
+    ASSERT_FALSE(a.empty() || b.empty()) << module;
+    EXPECT_GT(Psnr(a, b), 27.0) << module;
+  }
+  // The front end heard the node's heartbeats.
+  ASSERT_TRUE(f.contains("nodes"));
+  EXPECT_GE(f["nodes"][0]["heartbeats"].get<int>(), 1);
+}
+
+// The front end restarted on the same endpoint: the node, never restarted, hears the new
+// stream (a new session, frame ids from 0 again) and renders it.
+TEST_F(Cli, ANodeResumesOnARestartedFrontEndsStream) {
+  const std::string display = WriteFile("tiny.json", kTinyDisplay);
+  const std::string rig = WriteFile("rig.json", kTinyRig);
+  const std::string cap = (dir_ / "cap").string();
+  ASSERT_EQ(Run("scene render-rig --scene default --rig " + rig + " --frames 2 --on-observer-line " + display +
+                " --out " + cap).code, 0);
+  const std::string data = "ipc://" + (dir_ / "data").string();
+  Process node("node --node 0 --display " + display + " --capture " + cap + " --endpoint " + data +
+                   " --idle-ms 2500 --all-frames --json",
+               dir_ / "node.json");
+  const std::string front = "frontend --capture " + cap + " --endpoint " + data + " --reduce display --display " + display +
+                            " --codec h264 --gop 5 --fps 40 --json --count ";
+  {
+    Process a(front + "200", dir_ / "a.json");
+    Sleep(1500);  // killed in mid-stream
+  }
+  Sleep(500);
+  Process b(front + "40", dir_ / "b.json");
+  EXPECT_EQ(b.Wait(), 0);
+  EXPECT_EQ(node.Wait(), 0);
+  const nlohmann::json n = node.Json(), fb = b.Json();
+  EXPECT_EQ(fb["sent"], 40);
+  EXPECT_EQ(n["sessions"], 2) << n.dump();
+  EXPECT_EQ(n["frames"][1], 39);  // the new stream's last frame
+  EXPECT_GE(n["rendered"].get<int>(), 40 - 5) << n.dump();  // all but the frames before it heard the new stream
+  EXPECT_EQ(n["rejected"], 0);
+  EXPECT_EQ(n["failed"], 0);
+}
 
 // The live system in one process: a front end and two nodes over ipc, every frame rendered.
 TEST_F(Cli, ClusterRunRendersEveryFrameOnEveryNode) {
