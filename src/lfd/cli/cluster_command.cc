@@ -64,7 +64,7 @@ struct FrontEndArgs {
   CodingArgs coding;
   int count = 0, nodes = 0, wait_nodes = 0, wait_ms = 30000;
   double fps = 15.0;
-  bool json = false;
+  bool json = false, preload = false;
 };
 
 struct NodeArgs {
@@ -78,7 +78,7 @@ struct ClusterArgs {
   CodingArgs coding;
   int nodes = 4, count = 0, idle_ms = 2000;
   double fps = 15.0;
-  bool json = false;
+  bool json = false, preload = false;
 };
 
 }  // namespace
@@ -105,6 +105,7 @@ void AddClusterCommands(CLI::App& app) {
       ->check(CLI::NonNegativeNumber)
       ->needs(control);
   fe->add_option("--wait-ms", f->wait_ms, "How long to wait for them")->check(CLI::Range(1, 3600000))->capture_default_str();
+  fe->add_flag("--preload", f->preload, "Read the capture's frames into memory first (as cameras deliver them)")->needs(cap);
   fe->add_flag("--json", f->json, "Print the report as JSON");
   fe->callback([f] {
     if (f->capture.empty() == f->cameras.empty()) throw UsageError("frontend: give --capture, or --cameras with --rig");
@@ -117,7 +118,7 @@ void AddClusterCommands(CLI::App& app) {
     std::unique_ptr<FrameSource> source;
     if (!f->capture.empty()) {
       capture = OpenCapture(f->capture);
-      source = std::make_unique<CaptureFrameSource>(*capture);
+      source = std::make_unique<CaptureFrameSource>(*capture, f->preload);
     } else {
       rig = LoadRig(f->rig);
       source = std::make_unique<LiveCameraSource>(*rig, f->cameras);
@@ -215,11 +216,12 @@ void AddClusterCommands(CLI::App& app) {
   run->add_option("--endpoint", c->endpoint, "ZeroMQ endpoint (default: an ipc:// path of this run's own)");
   run->add_option("--out", c->out, "Folder: node_K/module_NNN.png of the newest frame each node rendered");
   AddCodingOptions(run, &c->coding);
+  run->add_flag("--preload", c->preload, "Read the capture's frames into memory first (as cameras deliver them)");
   run->add_flag("--json", c->json, "Print the report as JSON");
   run->callback([c] {
     const Display d = LoadDisplay(c->display);
     const CaptureFolder capture = OpenCapture(c->capture);
-    CaptureFrameSource source(capture);
+    CaptureFrameSource source(capture, c->preload);
     std::optional<StagingFolder> staging;
     if (!c->out.empty()) staging.emplace(c->out);
     ClusterRunOptions o;

@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "lfd/util/error.h"
+#include "lfd/util/parallel.h"
 
 namespace lfd {
 
@@ -51,33 +52,50 @@ FrameMessage EncodeMultiviewFrame(const Rig& rig, const std::vector<cv::Mat>& ca
 
 std::vector<cv::Mat> DecodeMultiviewFrame(const Rig& rig, const FrameMessage& m) {
   std::vector<cv::Mat> out(rig.cameras.size());
+  std::vector<bool> sent(rig.cameras.size(), false);
   for (size_t k = 0; k < m.parts.size(); ++k) {
     const FramePart& p = m.parts[k];
     LFD_REQUIRE(p.camera < out.size(), "frame {}: part {} is for camera {}, rig {} has {}", m.frame_id, k, p.camera,
                 rig.name, out.size());
-    LFD_REQUIRE(out[p.camera].empty(), "frame {}: camera {} sent twice (part {})", m.frame_id, p.camera, k);
-    const Camera& cam = rig.cameras[p.camera];
-    cv::Mat im;
-    if (p.codec == FrameCodec::kRaw) {
-      const size_t expected = static_cast<size_t>(cam.width) * static_cast<size_t>(cam.height) * 3;
-      LFD_REQUIRE(p.bytes.size() == expected, "frame {}: camera {} raw part is {} bytes, expected {} ({}×{} BGR)",
-                  m.frame_id, cam.name, p.bytes.size(), expected, cam.width, cam.height);
-      im = cv::Mat(cam.height, cam.width, CV_8UC3);
-      std::memcpy(im.data, p.bytes.data(), expected);
-    } else if (p.codec == FrameCodec::kJpeg || p.codec == FrameCodec::kPng) {
-      const cv::Mat buf(1, static_cast<int>(p.bytes.size()), CV_8U, const_cast<char*>(p.bytes.data()));
-      im = p.bytes.empty() ? cv::Mat() : cv::imdecode(buf, cv::IMREAD_COLOR);
-      LFD_REQUIRE(!im.empty(), "frame {}: camera {} {} part does not decode", m.frame_id, cam.name, FrameCodecName(p.codec));
-    } else {
-      ThrowInputError("frame {}: camera {} part is {}, which the camera path does not read", m.frame_id, cam.name,
-                      FrameCodecName(p.codec));
-    }
-    LFD_REQUIRE(im.cols == cam.width && im.rows == cam.height, "frame {}: camera {} decoded to {}×{}, expected {}×{}",
-                m.frame_id, cam.name, im.cols, im.rows, cam.width, cam.height);
-    out[p.camera] = im;
+    LFD_REQUIRE(!sent[p.camera], "frame {}: camera {} sent twice (part {})", m.frame_id, p.camera, k);
+    sent[p.camera] = true;
   }
   for (size_t c = 0; c < out.size(); ++c) {
-    LFD_REQUIRE(!out[c].empty(), "frame {}: no image for camera {}", m.frame_id, rig.cameras[c].name);
+    LFD_REQUIRE(sent[c], "frame {}: no image for camera {}", m.frame_id, rig.cameras[c].name);
+  }
+  // One camera per task; the first failure is reported.
+  std::vector<std::string> errors(m.parts.size());
+  ParallelFor(static_cast<int64_t>(m.parts.size()), 1, [&](int64_t begin, int64_t end, int) {
+    for (int64_t k = begin; k < end; ++k) {
+      const FramePart& p = m.parts[static_cast<size_t>(k)];
+      const Camera& cam = rig.cameras[p.camera];
+      try {
+        cv::Mat im;
+        if (p.codec == FrameCodec::kRaw) {
+          const size_t expected = static_cast<size_t>(cam.width) * static_cast<size_t>(cam.height) * 3;
+          LFD_REQUIRE(p.bytes.size() == expected, "frame {}: camera {} raw part is {} bytes, expected {} ({}×{} BGR)",
+                      m.frame_id, cam.name, p.bytes.size(), expected, cam.width, cam.height);
+          im = cv::Mat(cam.height, cam.width, CV_8UC3);
+          std::memcpy(im.data, p.bytes.data(), expected);
+        } else if (p.codec == FrameCodec::kJpeg || p.codec == FrameCodec::kPng) {
+          const cv::Mat buf(1, static_cast<int>(p.bytes.size()), CV_8U, const_cast<char*>(p.bytes.data()));
+          im = p.bytes.empty() ? cv::Mat() : cv::imdecode(buf, cv::IMREAD_COLOR);
+          LFD_REQUIRE(!im.empty(), "frame {}: camera {} {} part does not decode", m.frame_id, cam.name,
+                      FrameCodecName(p.codec));
+        } else {
+          ThrowInputError("frame {}: camera {} part is {}, which the camera path does not read", m.frame_id, cam.name,
+                          FrameCodecName(p.codec));
+        }
+        LFD_REQUIRE(im.cols == cam.width && im.rows == cam.height, "frame {}: camera {} decoded to {}×{}, expected {}×{}",
+                    m.frame_id, cam.name, im.cols, im.rows, cam.width, cam.height);
+        out[p.camera] = im;
+      } catch (const std::exception& e) {
+        errors[static_cast<size_t>(k)] = e.what();
+      }
+    }
+  });
+  for (const std::string& e : errors) {
+    if (!e.empty()) throw InputError(e);
   }
   return out;
 }

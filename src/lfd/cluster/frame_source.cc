@@ -7,6 +7,22 @@
 
 namespace lfd {
 
+CaptureFrameSource::CaptureFrameSource(const CaptureFolder& capture, bool preload, size_t max_preload_bytes)
+    : capture_(capture), reader_(capture) {
+  if (!preload) return;
+  size_t per_frame = 0;
+  for (const Camera& c : capture.rig.cameras) per_frame += static_cast<size_t>(c.width) * static_cast<size_t>(c.height) * 3;
+  LFD_REQUIRE(per_frame * static_cast<size_t>(capture.frames) <= max_preload_bytes,
+              "{}: preloading {} frames takes {:.1f} GB, more than the {:.1f} GB allowed", capture.folder.string(),
+              capture.frames, per_frame * static_cast<double>(capture.frames) / 1e9, max_preload_bytes / 1e9);
+  for (int f = 0; f < capture.frames; ++f) preloaded_.push_back(reader_.Read(f));
+}
+
+std::vector<cv::Mat> CaptureFrameSource::Read(int index) {
+  const int f = index % capture_.frames;
+  return preloaded_.empty() ? reader_.Read(f) : preloaded_[static_cast<size_t>(f)];
+}
+
 struct LiveCameraSource::Devices {
   std::vector<cv::VideoCapture> captures;
 };

@@ -29,14 +29,19 @@ class FrameSource {
 
 class CaptureFrameSource : public FrameSource {
  public:
-  explicit CaptureFrameSource(const CaptureFolder& capture) : capture_(capture), reader_(capture) {}
+  // preload: read every frame once, at start, and serve them from memory (as cameras deliver
+  // frames: no file decoding in the loop); InputError when they would take more than
+  // `max_preload_bytes`.
+  explicit CaptureFrameSource(const CaptureFolder& capture, bool preload = false,
+                              size_t max_preload_bytes = size_t{4} << 30);
   const Rig& rig() const override { return capture_.rig; }
   int frames() const override { return capture_.frames; }
-  std::vector<cv::Mat> Read(int index) override { return reader_.Read(index % capture_.frames); }
+  std::vector<cv::Mat> Read(int index) override;
 
  private:
   const CaptureFolder& capture_;
   CaptureFrameReader reader_;
+  std::vector<std::vector<cv::Mat>> preloaded_;
 };
 
 class LiveCameraSource : public FrameSource {

@@ -102,10 +102,12 @@ FrontEndReport RunFrontEnd(FrameSource& source, const Display* display, const Si
   Timer timer;
   auto next = std::chrono::steady_clock::now();
   for (int i = 0; (total == 0 || i < total) && !stopped(); ++i) {
-    const int64_t t = SteadyNs();
     Timer stage;
     const std::vector<cv::Mat> cameras = source.Read(i);
     r.read_ms.push_back(1e3 * stage.ElapsedSeconds());
+    // The capture time: when the frame is in the front end's memory, as a camera delivers it
+    // (reading a capture folder's files stands in for the cameras; its time is read_ms).
+    const int64_t t = SteadyNs();
     stage.Restart();
     std::vector<FrameMessage> messages;
     for (auto& e : encoders) messages.push_back(e->Encode(cameras, static_cast<uint64_t>(i), t));
@@ -167,6 +169,7 @@ nlohmann::json NodeReport::ToJson() const {
           {"seconds", seconds},
           {"fps", seconds > 0 ? rendered / seconds : 0.0},
           {"latency", Stage(latency_ms)},
+          {"receive", Stage(receive_ms)},
           {"decode", Stage(decode_ms)},
           {"convert", Stage(convert_ms)},
           {"present", Stage(present_ms)}};
@@ -195,6 +198,7 @@ NodeReport RunNode(RenderNode& node, FrameSubscriber& sub, const NodeRunOptions&
   while (!(stop && stop->load()) && (o.frames == 0 || r.rendered < static_cast<uint64_t>(o.frames))) {
     const std::optional<FrameMessage> m = o.newest ? sub.ReceiveNewest(o.idle_timeout, absorb) : sub.Receive(o.idle_timeout);
     if (!m) break;  // idle: the stream ended
+    const int64_t received_ns = SteadyNs();
     if (first) {
       r.first_frame = m->frame_id;
       first = false;
@@ -214,6 +218,7 @@ NodeReport RunNode(RenderNode& node, FrameSubscriber& sub, const NodeRunOptions&
       for (size_t k = 0; k < modules->size() && !o.out.empty(); ++k) {
         WritePng(o.out / fmt::format("module_{:03d}.png", node.first_module() + static_cast<int>(k)), (*modules)[k]);
       }
+      r.receive_ms.push_back(1e-6 * static_cast<double>(received_ns - m->capture_time_ns));
       r.decode_ms.push_back(1e3 * t.decode_s);
       r.convert_ms.push_back(1e3 * t.convert_s);
       r.present_ms.push_back(1e3 * present.ElapsedSeconds());

@@ -76,7 +76,9 @@ struct NodeReport {
   // waiting: frames of an H.264 stream before its keyframe; sessions: front-end sessions heard
   uint64_t received = 0, rendered = 0, skipped = 0, rejected = 0, failed = 0, late = 0, waiting = 0, sessions = 0;
   uint64_t first_frame = 0, last_frame = 0;
-  std::vector<double> latency_ms, decode_ms, convert_ms, present_ms;  // per rendered frame
+  // Per rendered frame: capture → presented, and its stages: capture → received (coding,
+  // sending, queueing), decode, convert, present.
+  std::vector<double> latency_ms, receive_ms, decode_ms, convert_ms, present_ms;
   double seconds = 0.0;
   // Counts, rate and the median and 99th percentile of each stage.
   nlohmann::json ToJson() const;

@@ -9,6 +9,7 @@
 #include "lfd/transmit/usage_masks.h"
 #include "lfd/util/error.h"
 #include "lfd/util/json.h"
+#include "lfd/util/parallel.h"
 
 namespace lfd {
 
@@ -222,46 +223,75 @@ std::optional<std::vector<cv::Mat>> StreamDecoder::Decode(const FrameMessage& m)
   const Header h = ReadHeader(m);
   if (h.kind == "cameras") return DecodeMultiviewFrame(rig_, m);
   const PackLayout& l = *layout_;
+  // The camera images are kept from frame to frame: only the sent regions change, the rest
+  // stays zero (a node's stream sends 3–4% of the cameras' pixels; clearing and allocating
+  // whole images each frame cost more than decoding).
+  if (cameras_.size() != l.cameras.size() || cameras_layout_ != layout_key_) {
+    cameras_.clear();
+    for (const cv::Size& s : l.cameras) cameras_.emplace_back(s, CV_8UC3, cv::Scalar(0, 0, 0));
+    cameras_layout_ = layout_key_;
+  }
+  auto place = [&](const PackLayout::Region& r, const cv::Mat& band) {
+    cv::transpose(band, cameras_[static_cast<size_t>(r.camera)](r.box));
+  };
   if (h.h264) {
     const std::optional<cv::Mat> packed = DecodeH264(m, h);
     if (!packed) return std::nullopt;
-    return UnpackFrame(l, *packed);
+    for (const PackLayout::Region& r : l.regions) place(r, (*packed)(cv::Rect(r.packed_x, r.packed_y, r.box.height, r.box.width)));
+    return Shallow();
   }
-  cv::Mat packed(l.height, l.width, CV_8UC3, cv::Scalar(0, 0, 0));
-  std::vector<bool> seen(l.regions.size(), false);
+  // Which region each part fills, checked before any decoding.
+  std::vector<int> region_of(m.parts.size(), -1), part_of(l.regions.size(), -1);
   for (size_t k = 0; k < m.parts.size(); ++k) {
     const FramePart& p = m.parts[k];
     size_t r = 0;
     while (r < l.regions.size() && l.regions[r].camera != p.camera) ++r;
     LFD_REQUIRE(r < l.regions.size(), "frame {}: part {} is for camera {}, which the packed layout sends nothing of",
                 m.frame_id, k, p.camera);
-    LFD_REQUIRE(!seen[r], "frame {}: camera {} sent twice (part {})", m.frame_id, rig_.cameras[p.camera].name, k);
-    seen[r] = true;
-    const PackLayout::Region& region = l.regions[r];
-    const cv::Rect band(region.packed_x, region.packed_y, region.box.height, region.box.width);
-    cv::Mat im;
-    if (p.codec == FrameCodec::kRaw) {
-      const size_t expected = band.area() * size_t{3};
-      LFD_REQUIRE(p.bytes.size() == expected, "frame {}: camera {} raw region is {} bytes, expected {} ({}×{} BGR)",
-                  m.frame_id, rig_.cameras[p.camera].name, p.bytes.size(), expected, band.width, band.height);
-      im = cv::Mat(band.height, band.width, CV_8UC3, const_cast<char*>(p.bytes.data()));
-    } else if (p.codec == FrameCodec::kJpeg || p.codec == FrameCodec::kPng) {
-      const cv::Mat buf(1, static_cast<int>(p.bytes.size()), CV_8U, const_cast<char*>(p.bytes.data()));
-      im = p.bytes.empty() ? cv::Mat() : cv::imdecode(buf, cv::IMREAD_COLOR);
-      LFD_REQUIRE(!im.empty(), "frame {}: camera {} {} region does not decode", m.frame_id, rig_.cameras[p.camera].name,
-                  FrameCodecName(p.codec));
-    } else {
-      ThrowInputError("frame {}: camera {} region is {}, which a per-region stream does not carry", m.frame_id,
-                      rig_.cameras[p.camera].name, FrameCodecName(p.codec));
+    LFD_REQUIRE(part_of[r] < 0, "frame {}: camera {} sent twice (part {})", m.frame_id, rig_.cameras[p.camera].name, k);
+    part_of[r] = static_cast<int>(k);
+    region_of[k] = static_cast<int>(r);
+  }
+  for (size_t r = 0; r < part_of.size(); ++r) {
+    LFD_REQUIRE(part_of[r] >= 0, "frame {}: no region for camera {}", m.frame_id, rig_.cameras[l.regions[r].camera].name);
+  }
+  // Parts decode in parallel; the first failure is reported.
+  std::vector<std::string> errors(m.parts.size());
+  ParallelFor(static_cast<int64_t>(m.parts.size()), 1, [&](int64_t begin, int64_t end, int) {
+    for (int64_t k = begin; k < end; ++k) {
+      const FramePart& p = m.parts[static_cast<size_t>(k)];
+      const PackLayout::Region& region = l.regions[static_cast<size_t>(region_of[static_cast<size_t>(k)])];
+      const std::string& camera = rig_.cameras[p.camera].name;
+      const cv::Size band(region.box.height, region.box.width);
+      try {
+        cv::Mat im;
+        if (p.codec == FrameCodec::kRaw) {
+          const size_t expected = band.area() * size_t{3};
+          LFD_REQUIRE(p.bytes.size() == expected, "frame {}: camera {} raw region is {} bytes, expected {} ({}×{} BGR)",
+                      m.frame_id, camera, p.bytes.size(), expected, band.width, band.height);
+          im = cv::Mat(band, CV_8UC3, const_cast<char*>(p.bytes.data()));
+        } else if (p.codec == FrameCodec::kJpeg || p.codec == FrameCodec::kPng) {
+          const cv::Mat buf(1, static_cast<int>(p.bytes.size()), CV_8U, const_cast<char*>(p.bytes.data()));
+          im = p.bytes.empty() ? cv::Mat() : cv::imdecode(buf, cv::IMREAD_COLOR);
+          LFD_REQUIRE(!im.empty(), "frame {}: camera {} {} region does not decode", m.frame_id, camera, FrameCodecName(p.codec));
+        } else {
+          ThrowInputError("frame {}: camera {} region is {}, which a per-region stream does not carry", m.frame_id, camera,
+                          FrameCodecName(p.codec));
+        }
+        LFD_REQUIRE(im.size() == band, "frame {}: camera {} region decoded to {}×{}, expected {}×{}", m.frame_id, camera,
+                    im.cols, im.rows, band.width, band.height);
+        place(region, im);
+      } catch (const std::exception& e) {
+        errors[static_cast<size_t>(k)] = e.what();
+      }
     }
-    LFD_REQUIRE(im.cols == band.width && im.rows == band.height, "frame {}: camera {} region decoded to {}×{}, expected {}×{}",
-                m.frame_id, rig_.cameras[p.camera].name, im.cols, im.rows, band.width, band.height);
-    im.copyTo(packed(band));
+  });
+  for (const std::string& e : errors) {
+    if (!e.empty()) throw InputError(e);
   }
-  for (size_t r = 0; r < seen.size(); ++r) {
-    LFD_REQUIRE(seen[r], "frame {}: no region for camera {}", m.frame_id, rig_.cameras[l.regions[r].camera].name);
-  }
-  return UnpackFrame(l, packed);
+  return Shallow();
 }
+
+std::vector<cv::Mat> StreamDecoder::Shallow() const { return cameras_; }
 
 }  // namespace lfd

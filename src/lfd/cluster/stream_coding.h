@@ -89,7 +89,8 @@ class StreamDecoder {
   ~StreamDecoder();
   // The cameras of one message; nullopt when it cannot be decoded yet: an H.264 stream joined
   // (or broken by a gap in the frame ids) before its next keyframe — counted in waiting().
-  // InputError naming the frame when the message is not a stream of this rig.
+  // InputError naming the frame when the message is not a stream of this rig. The images of a
+  // packed stream share the decoder's buffers: valid until the next Decode.
   std::optional<std::vector<cv::Mat>> Decode(const FrameMessage& message);
   // Keeps an H.264 stream's decoder in step with a message that will not be shown (a node
   // that fell behind skips to the newest frame but must decode every one); no-op otherwise.
@@ -101,10 +102,12 @@ class StreamDecoder {
   struct Header;
   Header ReadHeader(const FrameMessage& message);
   std::optional<cv::Mat> DecodeH264(const FrameMessage& message, const Header& header);
+  std::vector<cv::Mat> Shallow() const;
 
   const Rig& rig_;
   uint64_t session_ = 0, last_frame_ = 0, waiting_ = 0, sessions_ = 0;
-  std::string layout_key_;
+  std::string layout_key_, cameras_layout_;
+  std::vector<cv::Mat> cameras_;
   std::optional<PackLayout> layout_;
   std::unique_ptr<H264Decoder> h264_;
   bool h264_in_step_ = false;
