@@ -190,6 +190,15 @@ TEST_F(Cli, ClusterRunRendersEveryFrameOnEveryNode) {
     EXPECT_FALSE(n["latency"]["median_ms"].is_null());
   }
   EXPECT_TRUE(std::filesystem::exists(dir_ / "live" / "node_1" / "module_002.png"));
+  // Per-node H.264 streams behind a swap barrier: every frame released with every node ready.
+  const Result b = Run("cluster run --display " + display + " --capture " + cap +
+                       " --nodes 3 --count 12 --fps 40 --reduce node --codec h264 --swap-barrier --preload --json");
+  ASSERT_EQ(b.code, 0) << b.err;
+  const auto jb = nlohmann::json::parse(b.out);
+  EXPECT_EQ(jb["lost"], 0);
+  EXPECT_EQ(jb["front_end"]["streams"], 3);
+  EXPECT_EQ(jb["swap_barrier"]["released"], 12);
+  EXPECT_EQ(jb["swap_barrier"]["timed_out"], 0);
   // A bad endpoint is named, exit 1.
   const Result bad = Run("frontend --capture " + cap + " --endpoint carrier-pigeon://roof");
   EXPECT_EQ(bad.code, 1);

@@ -59,7 +59,7 @@ void AddCodingOptions(CLI::App* c, CodingArgs* a) {
 }
 
 struct FrontEndArgs {
-  std::string capture, rig, endpoint, display, control;
+  std::string capture, rig, endpoint, display, control, barrier;
   std::vector<std::string> cameras;
   CodingArgs coding;
   int count = 0, nodes = 0, wait_nodes = 0, wait_ms = 30000;
@@ -68,7 +68,7 @@ struct FrontEndArgs {
 };
 
 struct NodeArgs {
-  std::string display, capture, endpoint, out, control;
+  std::string display, capture, endpoint, out, control, barrier;
   int node = 0, frames = 0, idle_ms = 3000, deadline_ms = 0, heartbeat_ms = 1000;
   bool all_frames = false, json = false;
 };
@@ -78,7 +78,7 @@ struct ClusterArgs {
   CodingArgs coding;
   int nodes = 4, count = 0, idle_ms = 2000;
   double fps = 15.0;
-  bool json = false, preload = false;
+  bool json = false, preload = false, swap_barrier = false;
 };
 
 }  // namespace
@@ -105,6 +105,7 @@ void AddClusterCommands(CLI::App& app) {
       ->check(CLI::NonNegativeNumber)
       ->needs(control);
   fe->add_option("--wait-ms", f->wait_ms, "How long to wait for them")->check(CLI::Range(1, 3600000))->capture_default_str();
+  fe->add_option("--barrier", f->barrier, "Coordinate the nodes' swap barrier here (tcp:// or ipc://; --nodes of them)");
   fe->add_flag("--preload", f->preload, "Read the capture's frames into memory first (as cameras deliver them)")->needs(cap);
   fe->add_flag("--json", f->json, "Print the report as JSON");
   fe->callback([f] {
@@ -130,6 +131,11 @@ void AddClusterCommands(CLI::App& app) {
       display_from_world = capture ? CaptureDisplayFromWorld(*capture, *display) : RigMatchedDisplayFromWorld(*rig, *display);
     }
     FramePublisher pub(f->endpoint);
+    std::optional<SwapBarrierCoordinator> coordinator;
+    if (!f->barrier.empty()) {
+      if (f->nodes <= 0) throw UsageError("frontend --barrier needs --nodes (how many nodes present together)");
+      coordinator.emplace(f->barrier, f->nodes, std::chrono::milliseconds(200));
+    }
     std::optional<ControlServer> server;
     if (!f->control.empty()) {
       server.emplace(f->control, NodeConfiguration(LoadDisplayJson(f->display), source->rig(), display_from_world));
@@ -165,6 +171,7 @@ void AddClusterCommands(CLI::App& app) {
   nd->add_option("--heartbeat-ms", n->heartbeat_ms, "With --control: a heartbeat with the node's counts this often")
       ->check(CLI::Range(10, 600000))
       ->capture_default_str();
+  nd->add_option("--barrier", n->barrier, "Present each frame together with the other nodes: the front end's --barrier endpoint");
   nd->add_flag("--all-frames", n->all_frames, "Render every frame instead of skipping to the newest when behind");
   nd->add_flag("--json", n->json, "Print the report as JSON");
   nd->callback([n] {
@@ -196,6 +203,11 @@ void AddClusterCommands(CLI::App& app) {
       staging.emplace(n->out);
       o.out = staging->path();
     }
+    std::optional<SwapBarrier> barrier;
+    if (!n->barrier.empty()) {
+      barrier.emplace(n->barrier, n->node);
+      o.barrier = &*barrier;
+    }
     const NodeReport r = RunNode(node, sub, o, nullptr, heartbeat.get());
     if (staging) staging->Commit();
     std::printf("%s\n", n->json ? r.ToJson().dump(2).c_str()
@@ -216,6 +228,7 @@ void AddClusterCommands(CLI::App& app) {
   run->add_option("--endpoint", c->endpoint, "ZeroMQ endpoint (default: an ipc:// path of this run's own)");
   run->add_option("--out", c->out, "Folder: node_K/module_NNN.png of the newest frame each node rendered");
   AddCodingOptions(run, &c->coding);
+  run->add_flag("--swap-barrier", c->swap_barrier, "All nodes present each frame together");
   run->add_flag("--preload", c->preload, "Read the capture's frames into memory first (as cameras deliver them)");
   run->add_flag("--json", c->json, "Print the report as JSON");
   run->callback([c] {
@@ -230,6 +243,7 @@ void AddClusterCommands(CLI::App& app) {
     o.front_end.count = c->count;
     o.front_end.fps = c->fps;
     o.front_end.coding = c->coding.Options(c->fps);
+    o.swap_barrier = c->swap_barrier;
     o.idle_timeout = std::chrono::milliseconds(c->idle_ms);
     if (staging) o.out = staging->path();
     const nlohmann::json j = RunCluster(d, source, CaptureDisplayFromWorld(capture, d), o);

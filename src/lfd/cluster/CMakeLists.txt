@@ -2,11 +2,11 @@ find_package(ZLIB REQUIRED)
 find_package(cppzmq REQUIRED)
 
 lfd_add_library(cluster
-  SOURCES frame_message.cc frame_transport.cc frame_codec.cc stream_coding.cc frame_source.cc render_node.cc live_run.cc control_channel.cc zmq_context.cc
+  SOURCES frame_message.cc frame_transport.cc frame_codec.cc stream_coding.cc frame_source.cc swap_barrier.cc render_node.cc live_run.cc control_channel.cc zmq_context.cc
   DEPS lfd_retarget lfd_transmit lfd_lightfield lfd_display lfd_util ZLIB::ZLIB cppzmq opencv_imgcodecs opencv_videoio)
 
 lfd_add_test(cluster cluster_test
-  SOURCES frame_message_test.cc frame_transport_test.cc frame_codec_test.cc stream_coding_test.cc render_node_test.cc control_channel_test.cc
+  SOURCES frame_message_test.cc frame_transport_test.cc frame_codec_test.cc stream_coding_test.cc swap_barrier_test.cc render_node_test.cc control_channel_test.cc
   DEPS lfd_cluster)
 
 # norm:// multicast for real: the same binary's norm tests inside a network namespace.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <memory>
+#include <optional>
 #include <thread>
 
 #include <unistd.h>
@@ -172,6 +173,8 @@ nlohmann::json NodeReport::ToJson() const {
           {"receive", Stage(receive_ms)},
           {"decode", Stage(decode_ms)},
           {"convert", Stage(convert_ms)},
+          {"barrier", Stage(barrier_ms)},
+          {"barrier_timeouts", barrier_timeouts},
           {"present", Stage(present_ms)}};
 }
 
@@ -215,6 +218,11 @@ NodeReport RunNode(RenderNode& node, FrameSubscriber& sub, const NodeRunOptions&
       const std::optional<std::vector<cv::Mat>> modules = node.Render(*m, &t);
       if (!modules) continue;  // an H.264 stream before its keyframe
       Timer present;
+      if (o.barrier) {
+        if (!o.barrier->Wait(m->frame_id, o.barrier_timeout)) ++r.barrier_timeouts;
+        r.barrier_ms.push_back(1e3 * present.ElapsedSeconds());
+        present.Restart();
+      }
       for (size_t k = 0; k < modules->size() && !o.out.empty(); ++k) {
         WritePng(o.out / fmt::format("module_{:03d}.png", node.first_module() + static_cast<int>(k)), (*modules)[k]);
       }
@@ -256,12 +264,20 @@ nlohmann::json RunCluster(const Display& d, FrameSource& source, const Sim3d& di
     nodes.push_back(std::make_unique<RenderNode>(d, k, source.rig(), display_from_world));
     subs.push_back(std::make_unique<FrameSubscriber>(endpoint, NodeStreams(k)));
   }
+  const std::string barrier_endpoint = fmt::format("ipc:///tmp/lfd-cluster-{}-barrier", ::getpid());
+  std::optional<SwapBarrierCoordinator> coordinator;
+  std::vector<std::unique_ptr<SwapBarrier>> barriers;
+  if (o.swap_barrier) {
+    coordinator.emplace(barrier_endpoint, o.nodes, std::chrono::milliseconds(200));
+    for (int k = 0; k < o.nodes; ++k) barriers.push_back(std::make_unique<SwapBarrier>(barrier_endpoint, k));
+  }
   std::vector<NodeReport> reports(static_cast<size_t>(o.nodes));
   std::vector<std::thread> threads;
   for (int k = 0; k < o.nodes; ++k) {
     NodeRunOptions no;
     no.idle_timeout = o.idle_timeout;
     no.newest = false;
+    if (o.swap_barrier) no.barrier = barriers[static_cast<size_t>(k)].get();
     if (!o.out.empty()) {
       no.out = o.out / fmt::format("node_{}", k);
       std::filesystem::create_directories(no.out);
@@ -286,6 +302,7 @@ nlohmann::json RunCluster(const Display& d, FrameSource& source, const Sim3d& di
     j["nodes"].push_back(rj);
   }
   j["lost"] = lost;
+  if (coordinator) j["swap_barrier"] = {{"released", coordinator->released()}, {"timed_out", coordinator->timed_out()}};
   return j;
 }
 

@@ -16,6 +16,7 @@
 #include "lfd/cluster/frame_transport.h"
 #include "lfd/cluster/render_node.h"
 #include "lfd/cluster/stream_coding.h"
+#include "lfd/cluster/swap_barrier.h"
 #include "lfd/lightfield/capture_frames.h"
 
 namespace lfd {
@@ -70,6 +71,9 @@ struct NodeRunOptions {
   // Frames older than this at receipt (capture → now) are never shown, only counted in
   // `late`; 0: no deadline.
   std::chrono::milliseconds deadline{0};
+  // When given, every frame waits at the swap barrier before it is presented.
+  SwapBarrier* barrier = nullptr;
+  std::chrono::milliseconds barrier_timeout{1000};
 };
 
 struct NodeReport {
@@ -78,7 +82,8 @@ struct NodeReport {
   uint64_t first_frame = 0, last_frame = 0;
   // Per rendered frame: capture → presented, and its stages: capture → received (coding,
   // sending, queueing), decode, convert, present.
-  std::vector<double> latency_ms, receive_ms, decode_ms, convert_ms, present_ms;
+  std::vector<double> latency_ms, receive_ms, decode_ms, convert_ms, barrier_ms, present_ms;
+  uint64_t barrier_timeouts = 0;
   double seconds = 0.0;
   // Counts, rate and the median and 99th percentile of each stage.
   nlohmann::json ToJson() const;
@@ -97,6 +102,7 @@ struct ClusterRunOptions {
   FrontEndOptions front_end;
   std::chrono::milliseconds idle_timeout{2000};
   std::filesystem::path out;                    // node_K/module_NNN.png of each node's newest frame; empty: none
+  bool swap_barrier = false;                    // all nodes present each frame together
 };
 
 // A front end and nodes (threads, one subscriber each) over one endpoint: the JSON of

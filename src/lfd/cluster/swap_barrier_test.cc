@@ -1,0 +1,81 @@
+#include "lfd/cluster/swap_barrier.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <thread>
+#include <vector>
+
+#include <zmq.hpp>
+
+#include "lfd/cluster/transport_testing.h"
+
+namespace lfd {
+namespace {
+
+using std::chrono::milliseconds;
+using Clock = std::chrono::steady_clock;
+
+// Three nodes that take 0, 15 and 30 ms to render each frame present every frame within a
+// few milliseconds of each other.
+TEST(SwapBarrier, NodesPresentEachFrameTogether) {
+  const std::string endpoint = lfd::testing::IpcEndpoint("barrier");
+  SwapBarrierCoordinator coordinator(endpoint, 3, milliseconds(500));
+  const int frames = 12;
+  std::vector<std::vector<Clock::time_point>> presented(3, std::vector<Clock::time_point>(frames));
+  std::vector<std::thread> nodes;
+  for (int k = 0; k < 3; ++k) {
+    nodes.emplace_back([&, k] {
+      SwapBarrier barrier(endpoint, k);
+      for (int f = 0; f < frames; ++f) {
+        std::this_thread::sleep_for(milliseconds(15 * k));  // rendering
+        EXPECT_TRUE(barrier.Wait(static_cast<uint64_t>(f), milliseconds(2000))) << "node " << k << " frame " << f;
+        presented[static_cast<size_t>(k)][static_cast<size_t>(f)] = Clock::now();
+      }
+    });
+  }
+  for (std::thread& t : nodes) t.join();
+  double worst = 0;
+  for (int f = 0; f < frames; ++f) {
+    const auto [lo, hi] = std::minmax({presented[0][f], presented[1][f], presented[2][f]});
+    worst = std::max(worst, std::chrono::duration<double, std::milli>(hi - lo).count());
+  }
+  EXPECT_LT(worst, 10.0) << "without the barrier the nodes would be 30 ms apart";
+  EXPECT_EQ(coordinator.released(), static_cast<uint64_t>(frames));
+  EXPECT_EQ(coordinator.timed_out(), 0u);
+}
+
+// A node that dies delays the others by the coordinator's timeout, never stops them; garbage
+// is refused and the barrier goes on.
+TEST(SwapBarrier, ADeadNodeOrGarbageDoesNotStopTheOthers) {
+  const std::string endpoint = lfd::testing::IpcEndpoint("barrier-dead");
+  SwapBarrierCoordinator coordinator(endpoint, 2, milliseconds(40));
+  {
+    zmq::context_t ctx(1);
+    zmq::socket_t raw(ctx, zmq::socket_type::dealer);
+    raw.set(zmq::sockopt::linger, 1000);
+    raw.connect(endpoint);
+    raw.send(zmq::str_buffer("reboot please"), zmq::send_flags::none);
+  }
+  {
+    SwapBarrier dies(endpoint, 1);
+    dies.Wait(0, milliseconds(100));  // says ready for frame 0 (released by the timeout), then dies
+  }
+  SwapBarrier alive(endpoint, 0);
+  const auto start = Clock::now();
+  for (uint64_t f = 1; f <= 5; ++f) EXPECT_TRUE(alive.Wait(f, milliseconds(1000))) << f;
+  const double ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+  EXPECT_LT(ms, 5 * 40 + 150.0);
+  EXPECT_GE(coordinator.timed_out(), 5u);
+  for (int i = 0; i < 100 && coordinator.refused() == 0; ++i) std::this_thread::sleep_for(milliseconds(10));
+  EXPECT_EQ(coordinator.refused(), 1u);
+}
+
+TEST(SwapBarrier, NoCoordinatorIsATimeoutAndTheNodePresentsAnyway) {
+  SwapBarrier lonely(lfd::testing::IpcEndpoint("barrier-nobody"), 0);
+  EXPECT_FALSE(lonely.Wait(0, milliseconds(50)));
+  EXPECT_EQ(lonely.timeouts(), 1u);
+}
+
+}  // namespace
+}  // namespace lfd
