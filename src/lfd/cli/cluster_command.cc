@@ -9,7 +9,11 @@
 #include "lfd/capture/rig_json.h"
 #include "lfd/cli/commands.h"
 #include "lfd/cluster/live_run.h"
+#include "lfd/cluster/window_presenter.h"
 #include "lfd/display/display_json.h"
+#include "lfd/emulate/emulator.h"
+#include "lfd/emulate/module_images.h"
+#include "lfd/util/image_io.h"
 #include "lfd/lightfield/capture_frames.h"
 #include "lfd/transmit/usage_masks.h"
 #include "lfd/transmit/video_coding.h"
@@ -68,13 +72,13 @@ struct FrontEndArgs {
 };
 
 struct NodeArgs {
-  std::string display, capture, endpoint, out, control, barrier;
-  int node = 0, frames = 0, idle_ms = 3000, deadline_ms = 0, heartbeat_ms = 1000;
-  bool all_frames = false, json = false;
+  std::string display, capture, endpoint, out, control, barrier, shm, window_capture;
+  int node = 0, frames = 0, idle_ms = 3000, deadline_ms = 0, heartbeat_ms = 1000, monitor = -1;
+  bool all_frames = false, json = false, window = false, vsync = false;
 };
 
 struct ClusterArgs {
-  std::string display, capture, endpoint, out;
+  std::string display, capture, endpoint, out, view_out, eye;
   CodingArgs coding;
   int nodes = 4, count = 0, idle_ms = 2000;
   double fps = 15.0;
@@ -171,6 +175,12 @@ void AddClusterCommands(CLI::App& app) {
   nd->add_option("--heartbeat-ms", n->heartbeat_ms, "With --control: a heartbeat with the node's counts this often")
       ->check(CLI::Range(10, 600000))
       ->capture_default_str();
+  nd->add_option("--shm", n->shm, "Present to a shared-memory ring /dev/shm/NAME for a display driver (docs/cluster.md)");
+  auto* window = nd->add_flag("--window", n->window, "Present in a window spanning the node's module outputs (GLFW + OpenGL)");
+  nd->add_option("--monitor", n->monitor, "With --window: full screen on this monitor (0, 1, …)")->check(CLI::NonNegativeNumber)->needs(window);
+  nd->add_flag("--vsync", n->vsync, "With --window: swap at the monitor's refresh")->needs(window);
+  nd->add_option("--window-capture", n->window_capture, "With --window: at the end, write what the window showed (PNG)")
+      ->needs(window);
   nd->add_option("--barrier", n->barrier, "Present each frame together with the other nodes: the front end's --barrier endpoint");
   nd->add_flag("--all-frames", n->all_frames, "Render every frame instead of skipping to the newest when behind");
   nd->add_flag("--json", n->json, "Print the report as JSON");
@@ -203,12 +213,28 @@ void AddClusterCommands(CLI::App& app) {
       staging.emplace(n->out);
       o.out = staging->path();
     }
+    std::optional<ShmRingPresenter> shm;
+    if (!n->shm.empty()) {
+      shm.emplace(n->shm);
+      o.presenters.push_back(&*shm);
+    }
+    std::unique_ptr<WindowPresenter> window;
+    if (n->window) {
+      WindowOptions wo;
+      wo.monitor = n->monitor;
+      wo.vsync = n->vsync;
+      wo.read_back = !n->window_capture.empty();
+      wo.title = fmt::format("lfd node {} (modules {}…{})", n->node, node.first_module(), node.last_module() - 1);
+      window = std::make_unique<WindowPresenter>(wo);
+      o.presenters.push_back(window.get());
+    }
     std::optional<SwapBarrier> barrier;
     if (!n->barrier.empty()) {
       barrier.emplace(n->barrier, n->node);
       o.barrier = &*barrier;
     }
     const NodeReport r = RunNode(node, sub, o, nullptr, heartbeat.get());
+    if (window && !n->window_capture.empty() && r.rendered > 0) WritePng(n->window_capture, window->ReadBack());
     if (staging) staging->Commit();
     std::printf("%s\n", n->json ? r.ToJson().dump(2).c_str()
                                 : fmt::format("node {}: received {}, rendered {}, skipped {}, rejected {}, failed {}",
@@ -228,6 +254,9 @@ void AddClusterCommands(CLI::App& app) {
   run->add_option("--endpoint", c->endpoint, "ZeroMQ endpoint (default: an ipc:// path of this run's own)");
   run->add_option("--out", c->out, "Folder: node_K/module_NNN.png of the newest frame each node rendered");
   AddCodingOptions(run, &c->coding);
+  run->add_option("--view-out", c->view_out, "The aggregator: the emulated view (PNG) of the nodes' newest module images")
+      ->check([](const std::string& v) { return v.ends_with(".png") ? "" : "--view-out must name a .png file"; });
+  run->add_option("--eye", c->eye, "Its eye x,y,z in display mm (default: the central observer)");
   run->add_flag("--swap-barrier", c->swap_barrier, "All nodes present each frame together");
   run->add_flag("--preload", c->preload, "Read the capture's frames into memory first (as cameras deliver them)");
   run->add_flag("--json", c->json, "Print the report as JSON");
@@ -244,10 +273,17 @@ void AddClusterCommands(CLI::App& app) {
     o.front_end.fps = c->fps;
     o.front_end.coding = c->coding.Options(c->fps);
     o.swap_barrier = c->swap_barrier;
+    const Eigen::Vector3d eye = c->eye.empty() ? d.observer() : ParseVector3("--eye", c->eye);
+    ModuleImages assembled;
+    if (!c->view_out.empty()) o.assembled = &assembled.images;
     o.idle_timeout = std::chrono::milliseconds(c->idle_ms);
     if (staging) o.out = staging->path();
-    const nlohmann::json j = RunCluster(d, source, CaptureDisplayFromWorld(capture, d), o);
+    nlohmann::json j = RunCluster(d, source, CaptureDisplayFromWorld(capture, d), o);
     if (staging) staging->Commit();
+    if (!c->view_out.empty()) {
+      WritePng(c->view_out, Emulator(d).Render(assembled, eye).image);
+      j["view"] = {{"file", c->view_out}, {"eye", {eye.x(), eye.y(), eye.z()}}};
+    }
     if (c->json) {
       std::printf("%s\n", j.dump(2).c_str());
       return;

@@ -223,9 +223,8 @@ NodeReport RunNode(RenderNode& node, FrameSubscriber& sub, const NodeRunOptions&
         r.barrier_ms.push_back(1e3 * present.ElapsedSeconds());
         present.Restart();
       }
-      for (size_t k = 0; k < modules->size() && !o.out.empty(); ++k) {
-        WritePng(o.out / fmt::format("module_{:03d}.png", node.first_module() + static_cast<int>(k)), (*modules)[k]);
-      }
+      if (!o.out.empty()) FolderPresenter(o.out).Present(*m, node.first_module(), *modules);
+      for (Presenter* p : o.presenters) p->Present(*m, node.first_module(), *modules);
       r.receive_ms.push_back(1e-6 * static_cast<double>(received_ns - m->capture_time_ns));
       r.decode_ms.push_back(1e3 * t.decode_s);
       r.convert_ms.push_back(1e3 * t.convert_s);
@@ -272,12 +271,14 @@ nlohmann::json RunCluster(const Display& d, FrameSource& source, const Sim3d& di
     for (int k = 0; k < o.nodes; ++k) barriers.push_back(std::make_unique<SwapBarrier>(barrier_endpoint, k));
   }
   std::vector<NodeReport> reports(static_cast<size_t>(o.nodes));
+  std::vector<LastFramePresenter> last(static_cast<size_t>(o.nodes));
   std::vector<std::thread> threads;
   for (int k = 0; k < o.nodes; ++k) {
     NodeRunOptions no;
     no.idle_timeout = o.idle_timeout;
     no.newest = false;
     if (o.swap_barrier) no.barrier = barriers[static_cast<size_t>(k)].get();
+    if (o.assembled) no.presenters.push_back(&last[static_cast<size_t>(k)]);
     if (!o.out.empty()) {
       no.out = o.out / fmt::format("node_{}", k);
       std::filesystem::create_directories(no.out);
@@ -302,6 +303,15 @@ nlohmann::json RunCluster(const Display& d, FrameSource& source, const Sim3d& di
     j["nodes"].push_back(rj);
   }
   j["lost"] = lost;
+  if (o.assembled) {
+    o.assembled->clear();
+    for (int m = 0; m < d.num_modules(); ++m) {
+      o.assembled->push_back(cv::Mat::zeros(d.module(m).height(), d.module(m).width(), CV_8UC3));
+    }
+    for (const LastFramePresenter& p : last) {
+      for (size_t k = 0; k < p.modules().size(); ++k) p.modules()[k].copyTo((*o.assembled)[static_cast<size_t>(p.first_module()) + k]);
+    }
+  }
   if (coordinator) j["swap_barrier"] = {{"released", coordinator->released()}, {"timed_out", coordinator->timed_out()}};
   return j;
 }

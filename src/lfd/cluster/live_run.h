@@ -14,6 +14,7 @@
 #include "lfd/cluster/control_channel.h"
 #include "lfd/cluster/frame_source.h"
 #include "lfd/cluster/frame_transport.h"
+#include "lfd/cluster/presenter.h"
 #include "lfd/cluster/render_node.h"
 #include "lfd/cluster/stream_coding.h"
 #include "lfd/cluster/swap_barrier.h"
@@ -67,6 +68,7 @@ struct NodeRunOptions {
   int frames = 0;                                  // stop after rendering this many; 0: until idle
   std::chrono::milliseconds idle_timeout{3000};    // stop when nothing arrives for this long
   std::filesystem::path out;                       // present: module_NNN.png of the newest frame; empty: none
+  std::vector<Presenter*> presenters;              // and to these (shared memory, a window)
   bool newest = true;                              // behind: skip to the newest frame
   // Frames older than this at receipt (capture → now) are never shown, only counted in
   // `late`; 0: no deadline.
@@ -103,6 +105,9 @@ struct ClusterRunOptions {
   std::chrono::milliseconds idle_timeout{2000};
   std::filesystem::path out;                    // node_K/module_NNN.png of each node's newest frame; empty: none
   bool swap_barrier = false;                    // all nodes present each frame together
+  // When given: the display's every module image, each node's newest frame (black for the
+  // modules of nodes that did not run) — the aggregator's input (lfd cluster run --view-out).
+  std::vector<cv::Mat>* assembled = nullptr;
 };
 
 // A front end and nodes (threads, one subscriber each) over one endpoint: the JSON of
