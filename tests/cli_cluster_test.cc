@@ -170,6 +170,33 @@ TEST_F(Cli, ANodeResumesOnARestartedFrontEndsStream) {
   EXPECT_EQ(n["failed"], 0);
 }
 
+// The front end's retargeting (a function per frame from the cameras) reaches all-in-focus
+// nodes with their configuration, and every frame is converted through it.
+TEST_F(Cli, AllInFocusNodesRenderThroughTheFrontEndsRetargeting) {
+  const std::string display = WriteFile("tiny.json", kTinyDisplay);
+  const std::string rig = WriteFile("rig.json", kTinyRig);
+  const std::string cap = (dir_ / "cap").string();
+  ASSERT_EQ(Run("scene render-rig --scene default --rig " + rig + " --frames 2 --on-observer-line " + display +
+                " --out " + cap).code, 0);
+  const std::string data = "ipc://" + (dir_ / "data").string(), control = "ipc://" + (dir_ / "control").string();
+  Process node("node --node 1 --control " + control + " --endpoint " + data + " --method all-in-focus --all-frames --idle-ms 3000 --json",
+               dir_ / "node.json");
+  const Result f = Run("frontend --capture " + cap + " --display " + display + " --endpoint " + data + " --control " +
+                       control + " --wait-nodes 1 --retarget adaptive --count 8 --fps 10 --json");
+  ASSERT_EQ(f.code, 0) << f.err;
+  EXPECT_EQ(node.Wait(), 0);
+  const nlohmann::json n = node.Json(), front = nlohmann::json::parse(f.out);
+  EXPECT_FALSE(front["retarget"]["median_ms"].is_null());
+  EXPECT_EQ(n["rendered"], 8) << n.dump();
+  EXPECT_EQ(n["retargeted"], 8);
+  EXPECT_EQ(n["failed"], 0);
+  // Retargeting is for nodes that read whole cameras.
+  const Result bad = Run("frontend --capture " + cap + " --display " + display + " --endpoint " + data +
+                         " --retarget linear --reduce node --count 1");
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_THAT(bad.err, HasSubstr("reduction none"));
+}
+
 // The live system in one process: a front end and two nodes over ipc, every frame rendered.
 TEST_F(Cli, ClusterRunRendersEveryFrameOnEveryNode) {
   const std::string display = WriteFile("tiny.json", kTinyDisplay);

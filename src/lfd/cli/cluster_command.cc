@@ -8,6 +8,7 @@
 
 #include "lfd/capture/rig_json.h"
 #include "lfd/cli/commands.h"
+#include "lfd/cli/retarget_setup.h"
 #include "lfd/cluster/live_run.h"
 #include "lfd/cluster/window_presenter.h"
 #include "lfd/display/display_json.h"
@@ -63,7 +64,7 @@ void AddCodingOptions(CLI::App* c, CodingArgs* a) {
 }
 
 struct FrontEndArgs {
-  std::string capture, rig, endpoint, display, control, barrier;
+  std::string capture, rig, endpoint, display, control, barrier, retarget = "none", retarget_options;
   std::vector<std::string> cameras;
   CodingArgs coding;
   int count = 0, nodes = 0, wait_nodes = 0, wait_ms = 30000;
@@ -72,8 +73,8 @@ struct FrontEndArgs {
 };
 
 struct NodeArgs {
-  std::string display, capture, endpoint, out, control, barrier, shm, window_capture;
-  int node = 0, frames = 0, idle_ms = 3000, deadline_ms = 0, heartbeat_ms = 1000, monitor = -1;
+  std::string display, capture, endpoint, out, control, barrier, shm, window_capture, method = "plain", aif_options;
+  int node = 0, frames = 0, idle_ms = 3000, deadline_ms = 0, heartbeat_ms = 1000, monitor = -1, join_ms = 30000;
   bool all_frames = false, json = false, window = false, vsync = false;
 };
 
@@ -109,6 +110,7 @@ void AddClusterCommands(CLI::App& app) {
       ->check(CLI::NonNegativeNumber)
       ->needs(control);
   fe->add_option("--wait-ms", f->wait_ms, "How long to wait for them")->check(CLI::Range(1, 3600000))->capture_default_str();
+  AddRetargetOptions(fe, &f->retarget, &f->retarget_options);
   fe->add_option("--barrier", f->barrier, "Coordinate the nodes' swap barrier here (tcp:// or ipc://; --nodes of them)");
   fe->add_flag("--preload", f->preload, "Read the capture's frames into memory first (as cameras deliver them)")->needs(cap);
   fe->add_flag("--json", f->json, "Print the report as JSON");
@@ -134,6 +136,17 @@ void AddClusterCommands(CLI::App& app) {
       display = LoadDisplay(f->display);
       display_from_world = capture ? CaptureDisplayFromWorld(*capture, *display) : RigMatchedDisplayFromWorld(*rig, *display);
     }
+    // Retargeting (all-in-focus nodes): a function per frame from the cameras, the capture
+    // placed at the screen-filling scale for every node.
+    const RetargetChoice retarget_choice = ParseRetargetChoice(f->retarget, f->retarget_options);
+    std::optional<FrontEndRetarget> retarget;
+    if (retarget_choice.active()) {
+      if (!capture || !display) throw UsageError("frontend --retarget needs --capture and --display");
+      retarget = FrontEndRetarget{retarget_choice.mode, retarget_choice.given,
+                                  CaptureRetargetGeometryOf(*display, *capture, f->capture), AllInFocusOptions().sweep,
+                                  retarget_choice.options};
+      display_from_world = retarget->geometry.placed_from_world;
+    }
     FramePublisher pub(f->endpoint);
     std::optional<SwapBarrierCoordinator> coordinator;
     if (!f->barrier.empty()) {
@@ -142,7 +155,8 @@ void AddClusterCommands(CLI::App& app) {
     }
     std::optional<ControlServer> server;
     if (!f->control.empty()) {
-      server.emplace(f->control, NodeConfiguration(LoadDisplayJson(f->display), source->rig(), display_from_world));
+      server.emplace(f->control, NodeConfiguration(LoadDisplayJson(f->display), source->rig(), display_from_world,
+                                                   retarget.has_value()));
     }
     FrontEndOptions o;
     o.count = f->count;
@@ -151,6 +165,7 @@ void AddClusterCommands(CLI::App& app) {
     o.nodes = f->nodes;
     o.wait_for_nodes = f->wait_nodes;
     o.wait_timeout = std::chrono::milliseconds(f->wait_ms);
+    o.retarget = retarget;
     const FrontEndReport r =
         RunFrontEnd(*source, display ? &*display : nullptr, display_from_world, pub, o, nullptr, server ? &*server : nullptr);
     std::printf("%s\n", f->json ? r.ToJson().dump(2).c_str()
@@ -172,9 +187,16 @@ void AddClusterCommands(CLI::App& app) {
   nd->add_option("--out", n->out, "Present to this folder: the newest frame's module_NNN.png");
   nd->add_option("--deadline-ms", n->deadline_ms, "Never show frames older than this at receipt (0: no deadline)")
       ->check(CLI::NonNegativeNumber);
+  nd->add_option("--join-ms", n->join_ms, "With --control: how long to wait for the front end to answer the join")
+      ->check(CLI::Range(1, 3600000))
+      ->capture_default_str();
   nd->add_option("--heartbeat-ms", n->heartbeat_ms, "With --control: a heartbeat with the node's counts this often")
       ->check(CLI::Range(10, 600000))
       ->capture_default_str();
+  nd->add_option("--method", n->method, "Conversion: plain, or all-in-focus (with the front end's retargeting, when it sends one)")
+      ->check(CLI::IsMember({"plain", "all-in-focus"}))
+      ->capture_default_str();
+  nd->add_option("--aif-options", n->aif_options, "all-in-focus: options file (JSON, docs/all-in-focus.md)");
   nd->add_option("--shm", n->shm, "Present to a shared-memory ring /dev/shm/NAME for a display driver (docs/cluster.md)");
   auto* window = nd->add_flag("--window", n->window, "Present in a window spanning the node's module outputs (GLFW + OpenGL)");
   nd->add_option("--monitor", n->monitor, "With --window: full screen on this monitor (0, 1, …)")->check(CLI::NonNegativeNumber)->needs(window);
@@ -195,14 +217,18 @@ void AddClusterCommands(CLI::App& app) {
     std::unique_ptr<Heartbeat> heartbeat;
     if (!n->control.empty()) {
       setup = NodeSetupFromConfiguration(
-          ControlRequest(n->control, {{"type", "join"}, {"node", n->node}}, std::chrono::seconds(10))["configuration"]);
+          ControlRequest(n->control, {{"type", "join"}, {"node", n->node}}, std::chrono::milliseconds(n->join_ms))["configuration"]);
       heartbeat = std::make_unique<Heartbeat>(n->control, n->node, std::chrono::milliseconds(n->heartbeat_ms));
     } else {
       const Display d = LoadDisplay(n->display);
       const CaptureFolder capture = OpenCapture(n->capture);
       setup = NodeSetup{d, capture.rig, CaptureDisplayFromWorld(capture, d)};
     }
-    RenderNode node(setup->display, n->node, setup->rig, setup->display_from_world);
+    RenderNodeOptions node_options;
+    node_options.all_in_focus = n->method == "all-in-focus";
+    if (!n->aif_options.empty()) node_options.all_in_focus_options = AllInFocusOptionsFromJson(JsonValue::Load(n->aif_options));
+    node_options.placed_for_retarget = setup->placed_for_retarget && node_options.all_in_focus;
+    RenderNode node(setup->display, n->node, setup->rig, setup->display_from_world, node_options);
     std::optional<StagingFolder> staging;
     NodeRunOptions o;
     o.frames = n->frames;

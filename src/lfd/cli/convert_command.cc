@@ -86,13 +86,7 @@ void AddConvertCommand(CLI::App& app) {
     // With retargeting the capture is placed at the screen-filling scale and each frame's
     // function is measured from it (the front end, thesis 4.5.1), smoothed over a video.
     std::optional<CaptureRetargetGeometry> retarget_geometry;
-    if (retarget_choice.active()) {
-      LFD_REQUIRE(!capture.display_from_world && capture.rig.roi.has_value(),
-                  "{}: retargeting needs the capture's region of interest (the rig's \"roi\") and no explicit "
-                  "display_from_world", a->capture);
-      retarget_geometry = MakeCaptureRetargetGeometry(d, capture.rig, *capture.rig.roi, capture.behind_screen_fraction,
-                                                      capture.pitch_deg);
-    }
+    if (retarget_choice.active()) retarget_geometry = CaptureRetargetGeometryOf(d, capture, a->capture);
     RetargetSmoother smoother(retarget_choice.options.max_change_mm_per_frame);
     const ConversionGeometry geometry{&d, &capture.rig,
                                       retarget_geometry ? retarget_geometry->placed_from_world

@@ -4,6 +4,7 @@
 #include "lfd/scene/placement.h"
 #include "lfd/scene/ray_tracer.h"
 #include "lfd/scene/renderers.h"
+#include "lfd/util/error.h"
 #include "lfd/util/json.h"
 
 namespace lfd::cli {
@@ -60,6 +61,14 @@ SceneRetarget RetargetScene(const Scene& scene, const Display& display, const Re
   }
   out.result = MakeRetarget(choice.mode, display, out.ranges, saliency, choice.options);
   return out;
+}
+
+CaptureRetargetGeometry CaptureRetargetGeometryOf(const Display& d, const CaptureFolder& capture,
+                                                  const std::string& capture_name) {
+  LFD_REQUIRE(!capture.display_from_world && capture.rig.roi.has_value(),
+              "{}: retargeting needs the capture's region of interest (the rig's \"roi\") and no explicit "
+              "display_from_world", capture_name);
+  return MakeCaptureRetargetGeometry(d, capture.rig, *capture.rig.roi, capture.behind_screen_fraction, capture.pitch_deg);
 }
 
 }  // namespace lfd::cli

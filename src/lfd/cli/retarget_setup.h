@@ -10,6 +10,8 @@
 #include <CLI/CLI.hpp>
 
 #include "lfd/display/display.h"
+#include "lfd/lightfield/capture_frames.h"
+#include "lfd/retarget/capture_retarget.h"
 #include "lfd/retarget/retarget_function.h"
 #include "lfd/scene/scene.h"
 
@@ -48,5 +50,11 @@ DepthSaliency SceneSaliency(const Scene& scene, const Display& display, const Re
 // the central and two lateral modules of the placed scene at `frame` (what the front end
 // estimates from cameras, here exact).
 SceneRetarget RetargetScene(const Scene& scene, const Display& display, const RetargetChoice& choice, int frame = 0);
+
+// A capture's retargeting geometry (its region of interest placed at the screen-filling
+// scale); InputError naming `capture_name` when the capture has no region of interest or an
+// explicit display_from_world.
+CaptureRetargetGeometry CaptureRetargetGeometryOf(const Display& display, const CaptureFolder& capture,
+                                                  const std::string& capture_name);
 
 }  // namespace lfd::cli

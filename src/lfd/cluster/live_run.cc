@@ -62,6 +62,7 @@ nlohmann::json FrontEndReport::ToJson() const {
                       {"bytes_per_frame_total", per_frame},
                       {"mbps", seconds > 0 ? total * 8.0 / seconds / 1e6 : 0.0},
                       {"read", Stage(read_ms)},
+                      {"retarget", Stage(retarget_ms)},
                       {"code", Stage(code_ms)}};
   if (!nodes.is_null()) j["nodes"] = nodes;
   return j;
@@ -72,6 +73,8 @@ FrontEndReport RunFrontEnd(FrameSource& source, const Display* display, const Si
                            ControlServer* control) {
   o.Check();
   LFD_REQUIRE(o.wait_for_nodes == 0 || control != nullptr, "front end: waiting for nodes needs the control channel");
+  LFD_REQUIRE(!o.retarget || o.coding.reduction == StreamReduction::kNone,
+              "front end: retargeting is for all-in-focus nodes, which read whole cameras: use reduction none");
   LFD_REQUIRE(display != nullptr || o.coding.reduction == StreamReduction::kNone,
               "front end: reduction {} needs the display", StreamReductionName(o.coding.reduction));
   FrontEndReport r;
@@ -99,6 +102,7 @@ FrontEndReport RunFrontEnd(FrameSource& source, const Display* display, const Si
     r.joins += control->TakeJoins().size();
   }
   const int total = o.count > 0 ? o.count : source.frames();  // 0: a live source, until stopped
+  RetargetSmoother smoother(o.retarget ? o.retarget->options.max_change_mm_per_frame : 0.0);
   const auto period = o.fps > 0 ? std::chrono::nanoseconds(static_cast<int64_t>(1e9 / o.fps)) : std::chrono::nanoseconds(0);
   Timer timer;
   auto next = std::chrono::steady_clock::now();
@@ -109,9 +113,22 @@ FrontEndReport RunFrontEnd(FrameSource& source, const Display* display, const Si
     // The capture time: when the frame is in the front end's memory, as a camera delivers it
     // (reading a capture folder's files stands in for the cameras; its time is read_ms).
     const int64_t t = SteadyNs();
+    std::string retarget_json;
+    if (o.retarget) {
+      stage.Restart();
+      const FrontEndRetarget& rt = *o.retarget;
+      const DepthRetarget f =
+          rt.given ? *rt.given
+                   : smoother.Next(RetargetFromCapture(rt.mode, rt.geometry, cameras, rt.sweep, rt.options).retarget);
+      retarget_json = f.ToJson().dump();
+      r.retarget_ms.push_back(1e3 * stage.ElapsedSeconds());
+    }
     stage.Restart();
     std::vector<FrameMessage> messages;
-    for (auto& e : encoders) messages.push_back(e->Encode(cameras, static_cast<uint64_t>(i), t));
+    for (auto& e : encoders) {
+      messages.push_back(e->Encode(cameras, static_cast<uint64_t>(i), t));
+      messages.back().retarget_json = retarget_json;
+    }
     r.code_ms.push_back(1e3 * stage.ElapsedSeconds());
     bool all = true;
     for (const FrameMessage& m : messages) {
@@ -148,13 +165,24 @@ FrontEndReport RunFrontEnd(FrameSource& source, const Display* display, const Si
   return r;
 }
 
-nlohmann::json NodeConfiguration(const JsonValue& display_json, const Rig& rig, const Sim3d& display_from_world) {
-  return {{"display", display_json.raw()}, {"rig", RigToJson(rig)}, {"display_from_world", Sim3ToJson(display_from_world)}};
+nlohmann::json NodeConfiguration(const JsonValue& display_json, const Rig& rig, const Sim3d& display_from_world,
+                                 bool retarget_placement) {
+  return {{"display", display_json.raw()},
+          {"rig", RigToJson(rig)},
+          {"display_from_world", Sim3ToJson(display_from_world)},
+          {"placement", retarget_placement ? "retarget" : "capture"}};
 }
 
 NodeSetup NodeSetupFromConfiguration(const nlohmann::json& c) {
   const JsonValue j = JsonValue::Parse(c.dump(), "control channel configuration");
-  return {DisplayFromJson(j.Get("display")), RigFromJson(j.Get("rig")), Sim3FromJson(j.Get("display_from_world"))};
+  j.ExpectOnlyKeys({"display", "rig", "display_from_world", "placement"});
+  bool placed = false;
+  if (j.Has("placement")) {
+    const std::string p = j.Get("placement").AsString();
+    if (p != "capture" && p != "retarget") j.Get("placement").Fail("\"capture\" or \"retarget\"");
+    placed = p == "retarget";
+  }
+  return {DisplayFromJson(j.Get("display")), RigFromJson(j.Get("rig")), Sim3FromJson(j.Get("display_from_world")), placed};
 }
 
 nlohmann::json NodeReport::ToJson() const {
@@ -166,6 +194,7 @@ nlohmann::json NodeReport::ToJson() const {
           {"late", late},
           {"waiting_for_keyframe", waiting},
           {"sessions", sessions},
+          {"retargeted", retargeted},
           {"frames", {first_frame, last_frame}},
           {"seconds", seconds},
           {"fps", seconds > 0 ? rendered / seconds : 0.0},
@@ -245,6 +274,7 @@ NodeReport RunNode(RenderNode& node, FrameSubscriber& sub, const NodeRunOptions&
   r.rejected = sub.rejected();
   r.waiting = node.decoder().waiting();
   r.sessions = node.decoder().sessions();
+  r.retargeted = node.retargeted();
   r.seconds = timer.ElapsedSeconds();
   return r;
 }
@@ -260,7 +290,7 @@ nlohmann::json RunCluster(const Display& d, FrameSource& source, const Sim3d& di
   std::vector<std::unique_ptr<RenderNode>> nodes;
   std::vector<std::unique_ptr<FrameSubscriber>> subs;
   for (int k = 0; k < o.nodes; ++k) {
-    nodes.push_back(std::make_unique<RenderNode>(d, k, source.rig(), display_from_world));
+    nodes.push_back(std::make_unique<RenderNode>(d, k, source.rig(), display_from_world, o.node));
     subs.push_back(std::make_unique<FrameSubscriber>(endpoint, NodeStreams(k)));
   }
   const std::string barrier_endpoint = fmt::format("ipc:///tmp/lfd-cluster-{}-barrier", ::getpid());

@@ -19,8 +19,19 @@
 #include "lfd/cluster/stream_coding.h"
 #include "lfd/cluster/swap_barrier.h"
 #include "lfd/lightfield/capture_frames.h"
+#include "lfd/retarget/capture_retarget.h"
 
 namespace lfd {
+
+// The front end's retargeting (thesis 4.5.1): a function per frame from the cameras
+// (retarget/capture_retarget.h), smoothed over frames, sent with every frame as metadata.
+struct FrontEndRetarget {
+  RetargetMode mode = RetargetMode::kAdaptive;
+  std::optional<DepthRetarget> given;  // a fixed function instead
+  CaptureRetargetGeometry geometry;    // display_from_world of the streams is geometry.placed_from_world
+  DepthSweepOptions sweep;
+  RetargetOptions options;
+};
 
 struct FrontEndOptions {
   int count = 0;       // frames to send (a finite source looped); 0: every frame once (live: until stopped)
@@ -31,6 +42,7 @@ struct FrontEndOptions {
   // (then a settling pause for their subscriptions to reach the publisher); 0: start at once.
   int wait_for_nodes = 0;
   std::chrono::milliseconds wait_timeout{30000};
+  std::optional<FrontEndRetarget> retarget;
   void Check() const;
 };
 
@@ -39,7 +51,7 @@ struct FrontEndReport {
   double seconds = 0.0;
   uint64_t session = 0;
   std::map<std::string, double> bytes;  // coded bytes sent per stream, all frames
-  std::vector<double> read_ms, code_ms;  // per frame: source read, coding of every stream
+  std::vector<double> read_ms, retarget_ms, code_ms;  // per frame: source read, retargeting, coding of every stream
   nlohmann::json nodes;                  // ControlServer::NodesJson at the end (with control)
   // sent, rates, the mean coded bytes per frame of each stream and their sum, stage medians.
   nlohmann::json ToJson() const;
@@ -54,12 +66,15 @@ FrontEndReport RunFrontEnd(FrameSource& source, const Display* display, const Si
                            const std::atomic<bool>* stop = nullptr, ControlServer* control = nullptr);
 
 // What the control channel hands a node: {"display": display JSON, "rig": rig JSON,
-// "display_from_world": the placement}.
-nlohmann::json NodeConfiguration(const JsonValue& display_json, const Rig& rig, const Sim3d& display_from_world);
+// "display_from_world": the placement, "placement": "capture" or "retarget" (the placed frame
+// of the front end's retargeting)}.
+nlohmann::json NodeConfiguration(const JsonValue& display_json, const Rig& rig, const Sim3d& display_from_world,
+                                 bool retarget_placement = false);
 struct NodeSetup {
   Display display;
   Rig rig;
   Sim3d display_from_world;
+  bool placed_for_retarget = false;
 };
 // InputError naming the field when the configuration is broken.
 NodeSetup NodeSetupFromConfiguration(const nlohmann::json& configuration);
@@ -80,7 +95,9 @@ struct NodeRunOptions {
 
 struct NodeReport {
   // waiting: frames of an H.264 stream before its keyframe; sessions: front-end sessions heard
-  uint64_t received = 0, rendered = 0, skipped = 0, rejected = 0, failed = 0, late = 0, waiting = 0, sessions = 0;
+  // retargeted: frames converted through the front end's retargeting function
+  uint64_t received = 0, rendered = 0, skipped = 0, rejected = 0, failed = 0, late = 0, waiting = 0, sessions = 0,
+           retargeted = 0;
   uint64_t first_frame = 0, last_frame = 0;
   // Per rendered frame: capture → presented, and its stages: capture → received (coding,
   // sending, queueing), decode, convert, present.
@@ -105,6 +122,7 @@ struct ClusterRunOptions {
   std::chrono::milliseconds idle_timeout{2000};
   std::filesystem::path out;                    // node_K/module_NNN.png of each node's newest frame; empty: none
   bool swap_barrier = false;                    // all nodes present each frame together
+  RenderNodeOptions node;                       // plain or all-in-focus
   // When given: the display's every module image, each node's newest frame (black for the
   // modules of nodes that did not run) — the aggregator's input (lfd cluster run --view-out).
   std::vector<cv::Mat>* assembled = nullptr;

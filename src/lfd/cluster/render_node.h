@@ -4,6 +4,8 @@
 // built once, at start); the node process around it (lfd node) subscribes, presents and counts.
 
 #include <chrono>
+#include <memory>
+#include <string>
 #include <optional>
 #include <vector>
 
@@ -13,6 +15,7 @@
 #include "lfd/cluster/stream_coding.h"
 #include "lfd/display/display.h"
 #include "lfd/lightfield/conversion_table.h"
+#include "lfd/lightfield/all_in_focus.h"
 #include "lfd/lightfield/plain_converter.h"
 
 namespace lfd {
@@ -22,10 +25,22 @@ struct NodeFrameTimings {
   double decode_s = 0.0, convert_s = 0.0;
 };
 
+struct RenderNodeOptions {
+  // All-in-focus conversion (lightfield/all_in_focus.h: depth along every ray, thesis 4.5.2)
+  // instead of plain; it reads whole cameras, so its front end sends them (reduce none).
+  bool all_in_focus = false;
+  AllInFocusOptions all_in_focus_options;
+  // display_from_world is the placed frame of the front end's retargeting (PlacedFromWorld):
+  // frames carrying a retargeting function are converted through it (all-in-focus only).
+  bool placed_for_retarget = false;
+};
+
 class RenderNode {
  public:
   // Node `node` of `display` (Display::ModulesOfNode); the rig and its placement in the display.
-  RenderNode(const Display& display, int node, const Rig& rig, const Sim3d& display_from_world);
+  RenderNode(const Display& display, int node, const Rig& rig, const Sim3d& display_from_world,
+             const RenderNodeOptions& options = {});
+  ~RenderNode();
 
   // The node's module images for one frame, in module order; nullopt while an H.264 stream
   // waits for its keyframe (StreamDecoder). InputError naming the frame when the message does
@@ -38,6 +53,7 @@ class RenderNode {
 
   int first_module() const { return first_; }
   int last_module() const { return last_; }
+  uint64_t retargeted() const { return retargeted_; }  // frames converted through a received function
 
  private:
   const Display& display_;
@@ -45,6 +61,10 @@ class RenderNode {
   int first_ = 0, last_ = 0;
   std::optional<ConversionTable> table_;
   std::optional<GatherPlan> plan_;
+  RenderNodeOptions options_;
+  std::unique_ptr<AllInFocusConverter> all_in_focus_;
+  std::string retarget_json_;  // the function the converter holds
+  uint64_t retargeted_ = 0;
   StreamDecoder decoder_;
 };
 

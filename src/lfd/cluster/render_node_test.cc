@@ -10,6 +10,7 @@
 #include "lfd/cluster/live_run.h"
 #include "lfd/cluster/transport_testing.h"
 #include "lfd/display/display_json.h"
+#include "lfd/retarget/retarget_function.h"
 #include "lfd/util/error.h"
 
 namespace lfd {
@@ -122,6 +123,43 @@ TEST(RenderNode, TheControlChannelsConfigurationIsEnough) {
   ASSERT_EQ(a.size(), b.size());
   for (size_t k = 0; k < a.size(); ++k) EXPECT_EQ(cv::norm(a[k], b[k], cv::NORM_INF), 0.0);
   EXPECT_THROW(NodeSetupFromConfiguration({{"display", 3}}), InputError);
+}
+
+// An all-in-focus node converts through the retargeting function its frames carry: exactly
+// what the converter given that function directly makes.
+TEST(RenderNode, AllInFocusNodesConvertThroughTheFramesRetargeting) {
+  const Tiny t;
+  RenderNodeOptions o;
+  o.all_in_focus = true;
+  o.placed_for_retarget = true;
+  RenderNode node(t.display, 1, t.rig, t.display_from_world, o);
+  const RetargetResult linear =
+      MakeRetarget(RetargetMode::kLinear, t.display, MakeRetargetRanges(t.display, -300.0, 300.0), std::nullopt, {});
+  FrameMessage m = EncodeMultiviewFrame(t.rig, Cameras(t.rig, 2), 2, 0, FrameCodingOptions{FrameCodec::kPng, 90});
+  m.retarget_json = linear.retarget.ToJson().dump();
+  const std::vector<cv::Mat> modules = *node.Render(m);
+  EXPECT_EQ(node.retargeted(), 1u);
+  AllInFocusConverter direct({&t.display, &t.rig, t.display_from_world}, node.first_module(), node.last_module(), {});
+  direct.SetRetarget(linear.retarget);
+  direct.Prepare(Cameras(t.rig, 2));
+  for (int k = 0; k < 2; ++k) {
+    DepthSweepResult r;
+    direct.Convert(node.first_module() + k, &r);
+    EXPECT_EQ(cv::norm(modules[static_cast<size_t>(k)], r.colour, cv::NORM_INF), 0.0) << "module " << k;
+  }
+  // A node placed as the capture, not as the front end's retargeting, refuses such frames by name.
+  RenderNodeOptions unplaced;
+  unplaced.all_in_focus = true;
+  RenderNode wrong(t.display, 1, t.rig, t.display_from_world, unplaced);
+  try {
+    wrong.Render(m);
+    ADD_FAILURE() << "rendered a retargeted frame in the wrong placement";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--control"), std::string::npos) << e.what();
+  }
+  // A broken function is named.
+  m.retarget_json = "{\"format\": 3}";
+  EXPECT_THROW(node.Render(m), InputError);
 }
 
 TEST(RenderNode, AFrameWithoutTheRigsCamerasIsRefusedByName) {
