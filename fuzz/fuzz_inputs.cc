@@ -13,6 +13,7 @@
 #include "lfd/display/display_json.h"
 #include "lfd/lightfield/all_in_focus.h"
 #include "lfd/cluster/frame_message.h"
+#include "lfd/cluster/stream_coding.h"
 #include "lfd/retarget/retarget_function.h"
 #include "lfd/lightfield/capture_frames.h"
 #include "lfd/lightfield/conversion_table.h"
@@ -156,6 +157,20 @@ void FeedRetargetJson(std::string_view bytes) {
 // A frame message as a render node receives it (cluster/frame_message.h).
 void FeedFrameMessage(std::string_view bytes) { DecodeFrameMessage(bytes); }
 
+// A frame message through a node's stream decoder (cluster/stream_coding.h): the layout JSON,
+// the packed layout, the parts (JPEG, PNG, raw, H.264), for a rig of three 64 × 48 cameras.
+void FeedStreamMessage(std::string_view bytes) {
+  static const Rig rig = RigFromJson(JsonValue::Parse(
+      R"({"name": "tiny", "generate": {"layout": "linear", "count": 3, "baseline": 0.3, "distance": 1.0,
+          "resolution": [64, 48], "fov_deg": 50}})", "fuzz rig"));
+  StreamDecoder decoder(rig);
+  const FrameMessage m = DecodeFrameMessage(bytes);
+  decoder.Decode(m);
+  FrameMessage next = m;
+  ++next.frame_id;
+  decoder.Absorb(next);  // the same again, as the next frame of its stream
+}
+
 void FeedGltf(std::string_view bytes) {
   Scene scene;
   const bool binary = bytes.substr(0, 4) == "glTF";
@@ -180,6 +195,7 @@ const std::vector<FuzzTarget>& FuzzTargets() {
       {"gltf", "glTF 2.0 / GLB model", FeedGltf},
       {"all_in_focus_options", "all-in-focus options JSON (lfd convert --options)", FeedAllInFocusOptions},
       {"retarget_options", "retargeting options JSON (--retarget-options)", FeedRetargetOptions},
+      {"stream_message", "frame message through a node's stream decoder (cluster/stream_coding.h)", FeedStreamMessage},
       {"retarget_json", "retargeting function (--retarget FILE.json, retarget.json)", FeedRetargetJson},
       {"frame_message", "front end → render node frame message", FeedFrameMessage},
   };
