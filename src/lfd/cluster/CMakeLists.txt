@@ -8,7 +8,7 @@ lfd_add_library(cluster
   DEPS lfd_retarget lfd_transmit lfd_lightfield lfd_display lfd_util ZLIB::ZLIB cppzmq opencv_imgcodecs opencv_videoio rt glfw OpenGL::GL)
 
 lfd_add_test(cluster cluster_test
-  SOURCES frame_message_test.cc frame_transport_test.cc frame_codec_test.cc stream_coding_test.cc swap_barrier_test.cc shm_ring_test.cc window_presenter_test.cc render_node_test.cc control_channel_test.cc
+  SOURCES frame_message_test.cc frame_transport_test.cc frame_codec_test.cc stream_coding_test.cc frame_source_test.cc swap_barrier_test.cc shm_ring_test.cc window_presenter_test.cc render_node_test.cc control_channel_test.cc
   DEPS lfd_cluster)
 
 # norm:// multicast for real: the same binary's norm tests inside a network namespace.
