@@ -2,7 +2,9 @@
 # The live cluster's soak (docs/cluster.md "Soak"): a front end and N render nodes as separate
 # processes on this machine, over ipc:// (or the endpoint given), for a stated time at a stated
 # rate; every frame accounted for on every node, and each process's resident memory at start
-# (after SETTLE seconds) and at the end, to show it is flat. Prints one JSON object.
+# (after SETTLE seconds) and at the end, to show it is flat. Each node presents to a
+# shared-memory ring of its own (/dev/shm/lfd-soak-PID-K, as for a display driver) unless
+# PRESENT=none. Prints one JSON object.
 #
 #   [NODE_OPTIONS="--threads 1"] bench/cluster_soak.sh CAPTURE [SECONDS=300] [FPS=10] [NODES=4] [DISPLAY=lfd72] [extra frontend options…]
 set -euo pipefail
@@ -17,7 +19,9 @@ rss() { awk '/^VmRSS/ {print $2}' "/proc/$1/status" 2>/dev/null || echo 0; }
 
 pids=()
 for ((k = 0; k < nodes; k++)); do
-  "$LFD" ${NODE_OPTIONS:-} node --node "$k" ${NODE_FLAGS:---all-frames} --control "$control" --endpoint "$data" --idle-ms 5000 --json >"$work/node$k.json" 2>"$work/node$k.err" &
+  present=()
+  [ "${PRESENT:-shm}" = shm ] && present=(--shm "lfd-soak-$$-$k")
+  "$LFD" ${NODE_OPTIONS:-} node --node "$k" ${NODE_FLAGS:---all-frames} "${present[@]}" --control "$control" --endpoint "$data" --idle-ms 5000 --json >"$work/node$k.json" 2>"$work/node$k.err" &
   pids+=($!)
 done
 "$LFD" frontend --capture "$capture" --display "$display" --endpoint "$data" --control "$control" \

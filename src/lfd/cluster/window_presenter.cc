@@ -14,13 +14,13 @@
 namespace lfd {
 namespace {
 
-// GLFW is one per process; initialised on first use, terminated at exit.
+// GLFW is one per process, initialised on first use and left to the process's exit (closing
+// the X connection is the exit's; glfwTerminate would unload the GL driver before
+// LeakSanitizer's report, hiding whose its one-off allocations are).
 bool InitGlfw() {
   static const bool ok = [] {
     glfwSetErrorCallback([](int code, const char* text) { spdlog::debug("glfw error {}: {}", code, text); });
-    const bool init = glfwInit() == GLFW_TRUE;
-    if (init) std::atexit(glfwTerminate);
-    return init;
+    return glfwInit() == GLFW_TRUE;
   }();
   return ok;
 }
