@@ -14,6 +14,8 @@
 #include "lfd/lightfield/all_in_focus.h"
 #include "lfd/cluster/frame_message.h"
 #include "lfd/cluster/stream_coding.h"
+
+#include <zlib.h>
 #include "lfd/retarget/retarget_function.h"
 #include "lfd/lightfield/capture_frames.h"
 #include "lfd/lightfield/conversion_table.h"
@@ -164,7 +166,15 @@ void FeedStreamMessage(std::string_view bytes) {
       R"({"name": "tiny", "generate": {"layout": "linear", "count": 3, "baseline": 0.3, "distance": 1.0,
           "resolution": [64, 48], "fov_deg": 50}})", "fuzz rig"));
   StreamDecoder decoder(rig);
-  const FrameMessage m = DecodeFrameMessage(bytes);
+  // The checksum recomputed, so that mutations reach the layout and the parts rather than stop
+  // at the CRC (the frame_message target fuzzes the CRC check itself).
+  std::string fixed(bytes);
+  if (fixed.size() >= 4) {
+    const uint32_t crc = static_cast<uint32_t>(
+        crc32(0L, reinterpret_cast<const Bytef*>(fixed.data()), static_cast<uInt>(fixed.size() - 4)));
+    for (int k = 0; k < 4; ++k) fixed[fixed.size() - 4 + static_cast<size_t>(k)] = static_cast<char>(crc >> (8 * k));
+  }
+  const FrameMessage m = DecodeFrameMessage(fixed);
   decoder.Decode(m);
   FrameMessage next = m;
   ++next.frame_id;

@@ -1,5 +1,7 @@
 #include "lfd/cluster/frame_source.h"
 
+#include <filesystem>
+
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
@@ -32,8 +34,13 @@ LiveCameraSource::LiveCameraSource(const Rig& rig, const std::vector<std::string
   LFD_REQUIRE(devices.size() == rig.cameras.size(), "cameras: {} devices for rig {}'s {} cameras", devices.size(),
               rig.name, rig.cameras.size());
   for (size_t c = 0; c < devices.size(); ++c) {
+    LFD_REQUIRE(std::filesystem::exists(devices[c]), "camera {} ({}): no such device or file", rig.cameras[c].name,
+                devices[c]);
+    // V4L2 for devices, FFmpeg for files: CAP_ANY would try every backend OpenCV has
+    // (GStreamer, IEEE 1394 through libusb, …), slowly and leaking in some.
+    const int api = devices[c].rfind("/dev/", 0) == 0 ? cv::CAP_V4L2 : cv::CAP_FFMPEG;
     cv::VideoCapture cap;
-    const bool opened = cap.open(devices[c], cv::CAP_ANY);
+    const bool opened = cap.open(devices[c], api);
     LFD_REQUIRE(opened && cap.isOpened(), "camera {} ({}): cannot be opened", rig.cameras[c].name, devices[c]);
     // Ask a device for the rig camera's size; files keep theirs and are checked per frame.
     cap.set(cv::CAP_PROP_FRAME_WIDTH, rig.cameras[c].width);

@@ -60,11 +60,15 @@ struct FrameSubscriber::Impl {
 FrameSubscriber::FrameSubscriber(const std::string& endpoint, const std::string& stream)
     : FrameSubscriber(endpoint, std::vector<std::string>{stream}) {}
 
-FrameSubscriber::FrameSubscriber(const std::string& endpoint, const std::vector<std::string>& streams)
+FrameSubscriber::FrameSubscriber(const std::string& endpoint, const std::vector<std::string>& streams,
+                                 int receive_high_water_mark)
     : impl_(std::make_unique<Impl>()) {
   impl_->endpoint = endpoint;
+  LFD_REQUIRE(receive_high_water_mark >= 1, "frame subscriber: receive_high_water_mark {} must be ≥ 1",
+              receive_high_water_mark);
   try {
     impl_->socket.set(zmq::sockopt::linger, 0);
+    impl_->socket.set(zmq::sockopt::rcvhwm, receive_high_water_mark);
     for (const std::string& stream : streams) impl_->socket.set(zmq::sockopt::subscribe, StreamTopic(stream));
     impl_->socket.connect(endpoint);
   } catch (const zmq::error_t& e) {

@@ -48,8 +48,10 @@ class FrameSubscriber {
   // Connects (tcp://, ipc://) or joins (norm://) `endpoint` and subscribes to `stream`.
   FrameSubscriber(const std::string& endpoint, const std::string& stream);
   // The same for several streams (a node hears "display" and its own "node/K", whichever the
-  // front end sends).
-  FrameSubscriber(const std::string& endpoint, const std::vector<std::string>& streams);
+  // front end sends); `receive_high_water_mark`: messages queued here before ZeroMQ drops new
+  // ones (its default, 1000).
+  FrameSubscriber(const std::string& endpoint, const std::vector<std::string>& streams,
+                  int receive_high_water_mark = 1000);
   ~FrameSubscriber();
   // The next valid message within `timeout`; nullopt on timeout. A malformed message is
   // logged, counted in rejected() and skipped.

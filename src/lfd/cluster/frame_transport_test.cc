@@ -95,7 +95,9 @@ TEST(FrameTransport, APublisherNeverBlocksOnASlowSubscriber) {
   FramePublisherOptions o;
   o.send_high_water_mark = 2;
   FramePublisher pub(endpoint, o);
-  FrameSubscriber sub(endpoint, "display");  // joins, then does not read while 60 frames go
+  // Joins, then does not read while 60 frames go; its own queue holds 2 (with ZeroMQ's default
+  // of 1000 a subscriber's I/O thread could take in all 60 where sending is slow, as under ASan).
+  FrameSubscriber sub(endpoint, std::vector<std::string>{"display"}, 2);
   Join(pub, sub);
   // 4 MB frames fill the pipe at once; encoded before the clock (the test is of sending).
   FrameMessage big = Frame(1);
