@@ -197,6 +197,32 @@ TEST_F(Cli, AllInFocusNodesRenderThroughTheFrontEndsRetargeting) {
   EXPECT_THAT(bad.err, HasSubstr("reduction none"));
 }
 
+// A node presenting to a shared-memory ring, read as a display driver would (lfd cluster ring).
+TEST_F(Cli, ANodesSharedMemoryRingHoldsItsNewestFrame) {
+  const std::string display = WriteFile("tiny.json", kTinyDisplay);
+  const std::string rig = WriteFile("rig.json", kTinyRig);
+  const std::string cap = (dir_ / "cap").string();
+  ASSERT_EQ(Run("scene render-rig --scene default --rig " + rig + " --frames 2 --on-observer-line " + display +
+                " --out " + cap).code, 0);
+  const std::string data = "ipc://" + (dir_ / "data").string(), control = "ipc://" + (dir_ / "control").string();
+  const std::string ring = "lfd-cli-test-" + std::to_string(::getpid());
+  Process node("node --node 2 --control " + control + " --endpoint " + data + " --shm " + ring +
+                   " --all-frames --idle-ms 2500 --json",
+               dir_ / "node.json");
+  ASSERT_EQ(Run("frontend --capture " + cap + " --display " + display + " --endpoint " + data + " --control " + control +
+                " --wait-nodes 1 --count 10 --fps 40").code, 0);
+  const Result r = Run("cluster ring --name " + ring + " --out " + (dir_ / "ring").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("2 modules (4…5) of 64×36; newest frame 9"));
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "ring" / "module_005.png"));
+  EXPECT_EQ(node.Wait(), 0);
+  EXPECT_EQ(node.Json()["rendered"], 10);
+  // Gone with its node; a name that is no ring is named.
+  const Result gone = Run("cluster ring --name " + ring);
+  EXPECT_EQ(gone.code, 1);
+  EXPECT_THAT(gone.err, HasSubstr(ring));
+}
+
 // The live system in one process: a front end and two nodes over ipc, every frame rendered.
 TEST_F(Cli, ClusterRunRendersEveryFrameOnEveryNode) {
   const std::string display = WriteFile("tiny.json", kTinyDisplay);

@@ -325,6 +325,30 @@ void AddClusterCommands(CLI::App& app) {
                   r["latency"]["p99_ms"].is_null() ? 0.0 : r["latency"]["p99_ms"].get<double>());
     }
   });
+
+  // What a display driver sees: the newest frame of a node's shared-memory ring.
+  auto ring = std::make_shared<std::pair<std::string, std::string>>();
+  CLI::App* rd = cluster->add_subcommand("ring", "Read the newest frame of a node's shared-memory ring (lfd node --shm)");
+  rd->add_option("--name", ring->first, "Ring name (/dev/shm/NAME)")->required();
+  rd->add_option("--out", ring->second, "Folder: its module_NNN.png (default: print the ring's state only)");
+  rd->callback([ring] {
+    const ShmRingReader reader(ring->first);
+    const ShmRingGeometry& g = reader.geometry();
+    const std::optional<ShmRingFrame> f = reader.Latest();
+    std::printf("ring %s: %d slots of %d modules (%d…%d) of %d×%d; ", ring->first.c_str(), g.slots, g.modules,
+                g.first_module, g.first_module + g.modules - 1, g.width, g.height);
+    if (!f) {
+      std::printf("no frame yet\n");
+      return;
+    }
+    std::printf("newest frame %llu\n", static_cast<unsigned long long>(f->frame_id));
+    if (ring->second.empty()) return;
+    StagingFolder staging(ring->second);
+    for (size_t k = 0; k < f->modules.size(); ++k) {
+      WritePng(staging.path() / fmt::format("module_{:03d}.png", g.first_module + static_cast<int>(k)), f->modules[k]);
+    }
+    staging.Commit();
+  });
 }
 
 }  // namespace lfd::cli
