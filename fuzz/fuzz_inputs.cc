@@ -14,6 +14,7 @@
 #include "lfd/lightfield/all_in_focus.h"
 #include "lfd/cluster/frame_message.h"
 #include "lfd/cluster/stream_coding.h"
+#include "lfd/interact/leap_recording.h"
 
 #include <zlib.h>
 #include "lfd/retarget/retarget_function.h"
@@ -181,6 +182,15 @@ void FeedStreamMessage(std::string_view bytes) {
   decoder.Absorb(next);  // the same again, as the next frame of its stream
 }
 
+// A Leap service message (interact/leap_frame.h), then the same bytes as a recording file.
+void FeedLeapFrame(std::string_view bytes) {
+  try {
+    ParseLeapMessage(bytes);
+  } catch (const InputError&) {
+  }
+  ParseLeapRecording(bytes, "recording.json");
+}
+
 void FeedGltf(std::string_view bytes) {
   Scene scene;
   const bool binary = bytes.substr(0, 4) == "glTF";
@@ -205,6 +215,7 @@ const std::vector<FuzzTarget>& FuzzTargets() {
       {"gltf", "glTF 2.0 / GLB model", FeedGltf},
       {"all_in_focus_options", "all-in-focus options JSON (lfd convert --options)", FeedAllInFocusOptions},
       {"retarget_options", "retargeting options JSON (--retarget-options)", FeedRetargetOptions},
+      {"leap_frame", "Leap service message and Leap recording (interact/)", FeedLeapFrame},
       {"stream_message", "frame message through a node's stream decoder (cluster/stream_coding.h)", FeedStreamMessage},
       {"retarget_json", "retargeting function (--retarget FILE.json, retarget.json)", FeedRetargetJson},
       {"frame_message", "front end → render node frame message", FeedFrameMessage},

@@ -1,7 +1,7 @@
 # End-to-end tests over the `lfd` command line.
-foreach(t cli_test cli_output_test cli_retarget_test cli_cluster_test)
+foreach(t cli_test cli_output_test cli_retarget_test cli_cluster_test cli_interact_test)
   lfd_add_test(cli ${t} SOURCES ${t}.cc DEPS lfd_util nlohmann_json::nlohmann_json opencv_videoio opencv_imgcodecs)
-  target_compile_definitions(${t} PRIVATE LFD_BINARY="$<TARGET_FILE:lfd>")
+  target_compile_definitions(${t} PRIVATE LFD_BINARY="$<TARGET_FILE:lfd>" LFD_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
   target_include_directories(${t} PRIVATE ${CMAKE_SOURCE_DIR})
   add_dependencies(${t} lfd)
 endforeach()

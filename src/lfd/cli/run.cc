@@ -47,6 +47,7 @@ int Run(int argc, char** argv) {
   AddDemoCommand(app);
   AddRetargetCommands(app);
   AddClusterCommands(app);
+  AddInteractCommands(app);
 
   try {
     app.parse(argc, argv);

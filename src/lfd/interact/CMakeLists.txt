@@ -1,0 +1,8 @@
+lfd_add_library(interact
+  SOURCES leap_frame.cc leap_recording.cc
+  DEPS lfd_util Eigen3::Eigen nlohmann_json::nlohmann_json)
+
+lfd_add_test(interact interact_test
+  SOURCES leap_frame_test.cc
+  DEPS lfd_interact)
+target_compile_definitions(interact_test PRIVATE LFD_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data")

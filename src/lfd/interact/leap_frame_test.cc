@@ -1,0 +1,138 @@
+#include "lfd/interact/leap_frame.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+
+#include "lfd/interact/leap_recording.h"
+#include "lfd/util/error.h"
+#include "lfd/util/file_io.h"
+#include "lfd/util/testing.h"
+
+namespace lfd {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::filesystem::path LeapData() {
+  const char* env = std::getenv("LFD_SHARED_DATA");
+  return std::filesystem::path(env ? env : LFD_SHARED_DATA) / "leap";
+}
+
+// Every recording of ../shared/data/leap parses, and says what it holds.
+TEST(LeapRecording, EveryRecordingInTheSharedDataParses) {
+  const auto root = LeapData();
+  if (!std::filesystem::exists(root)) GTEST_SKIP() << "no Leap data at " << root;
+  int files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(root / "recordings")) {
+    const LeapRecording r = ReadLeapRecording(e.path());
+    const LeapRecordingInfo info = DescribeLeapRecording(r);
+    const std::string name = e.path().filename().string();
+    EXPECT_GT(info.frames, 50) << name;
+    EXPECT_GT(info.duration_s, 0.5) << name;
+    EXPECT_GE(info.max_hands, 1) << name;
+    // The metadata's count is the recording's before cropping (confidence2-49fps: 368 of which
+    // 171 were kept), so it bounds the frames rather than equals them.
+    if (r.metadata.contains("frames")) EXPECT_LE(info.frames, r.metadata["frames"].get<int>()) << name;
+    ++files;
+  }
+  EXPECT_EQ(files, 13);
+  const LeapRecording packed = ReadLeapRecording(root / "recordings" / "pinch-57fps.json");
+  EXPECT_EQ(packed.format, "leapjs-playback-packed");
+  ASSERT_EQ(packed.frames.size(), 133u);
+  EXPECT_EQ(packed.frames[0].id, 171719);
+  ASSERT_EQ(packed.frames[0].hands.size(), 1u);
+  EXPECT_EQ(packed.frames[0].hands[0].type, "right");
+  EXPECT_NEAR(packed.frames[0].hands[0].palm_position.y(), 166.016, 1e-9);
+  EXPECT_EQ(DescribeLeapRecording(ReadLeapRecording(root / "recordings" / "three-claps.json")).max_hands, 2);
+  const LeapRecording old = ReadLeapRecording(root / "leapjs" / "hands.json");  // the older protocol, a bare list
+  EXPECT_EQ(old.format, "frame-list");
+  EXPECT_EQ(old.frames.size(), 744u);
+  EXPECT_NEAR(DescribeLeapRecording(old).duration_s, 8.8, 0.3);
+  const std::optional<LeapFrame> one = ParseLeapMessage(ReadTextFile(root / "leapjs" / "frame.json"));
+  ASSERT_TRUE(one.has_value());
+  EXPECT_EQ(one->hands.size(), 2u);
+}
+
+TEST(LeapRecording, OwnRecordingsRoundTrip) {
+  const auto dir = std::filesystem::temp_directory_path() / ("lfd-leap-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  LeapFrame f;
+  f.id = 7;
+  f.timestamp_us = 1'000'000;
+  LeapHand h;
+  h.id = 3;
+  h.type = "left";
+  h.palm_position = {1, 200, -3};
+  h.palm_normal = {0, -1, 0};
+  h.direction = {0, 0, -1};
+  h.grab_strength = 0.5;
+  f.hands.push_back(h);
+  LeapPointable p;
+  p.id = 30;
+  p.hand_id = 3;
+  p.type = 1;
+  p.tip_position = {10, 220, -40};
+  p.direction = {0, 0, -1};
+  f.pointables.push_back(p);
+  LeapFrame g = f;
+  g.id = 8;
+  g.timestamp_us = 1'500'000;
+  WriteLeapRecording(dir / "r.jsonl", {f, g});
+  const LeapRecording r = ReadLeapRecording(dir / "r.jsonl");
+  EXPECT_EQ(r.format, "lfd-leap-recording");
+  ASSERT_EQ(r.frames.size(), 2u);
+  EXPECT_EQ(r.frames[1].id, 8);
+  EXPECT_EQ(r.frames[0].hands[0].palm_position, h.palm_position);
+  EXPECT_EQ(r.frames[0].hands[0].type, "left");
+  EXPECT_EQ(r.frames[0].pointables[0].tip_position, p.tip_position);
+  EXPECT_NEAR(DescribeLeapRecording(r).duration_s, 0.5, 1e-12);
+  std::filesystem::remove_all(dir);
+}
+
+// Malformed stream messages are refused by name; the caller logs them and goes on.
+TEST(LeapFrame, MalformedMessagesAreRefusedByName) {
+  auto error = [](const std::string& text) {
+    return testing::InputErrorMessage([&] { ParseLeapMessage(text); });
+  };
+  const std::string hand = R"({"id": 1, "palmPosition": [0, 200, 0], "palmNormal": [0, -1, 0], "direction": [0, 0, -1]})";
+  EXPECT_FALSE(ParseLeapMessage(R"({"serviceVersion": "2.3.1", "version": 6})").has_value());  // the greeting
+  EXPECT_TRUE(ParseLeapMessage(R"({"id": 5, "timestamp": 10, "hands": [)" + hand + "]}").has_value());
+  EXPECT_THAT(error("{not json"), HasSubstr("not JSON"));
+  EXPECT_THAT(error("[1, 2]"), HasSubstr("a JSON object"));
+  EXPECT_THAT(error(R"({"id": 5, "hands": []})"), HasSubstr("timestamp: missing"));
+  EXPECT_THAT(error(R"({"id": "five", "timestamp": 1})"), HasSubstr("id: expected an integer"));
+  EXPECT_THAT(error(R"({"id": 5, "timestamp": 1, "hands": [{"id": 1, "palmPosition": [0, "NaN", 0]}]})"),
+              HasSubstr("hands[0].palmPosition: expected [x, y, z] of numbers"));
+  EXPECT_THAT(error(R"({"id": 5, "timestamp": 1, "hands": [{"id": 1, "palmPosition": [0, 1e300, 0]}]})"),
+              HasSubstr("hands[0].palmPosition: expected [x, y, z] of finite numbers"));
+  EXPECT_THAT(error(R"({"id": 5, "timestamp": 1, "hands": [{"id": 1, "palmPosition": [0, 1, 0]}]})"),
+              HasSubstr("hands[0].palmNormal: missing"));
+  EXPECT_THAT(error(R"({"id": 5, "timestamp": 1, "hands": {"id": 1}})"), HasSubstr("hands: expected a list"));
+  EXPECT_THAT(error(R"({"id": 5, "timestamp": 1, "pointables": [{"id": 1, "tipPosition": [0, 0], "direction": [0, 0, 1]}]})"),
+              HasSubstr("pointables[0].tipPosition: expected [x, y, z]"));
+  std::string many = R"({"id": 5, "timestamp": 1, "hands": [)";
+  for (int i = 0; i < 1000; ++i) many += (i ? "," : "") + hand;
+  EXPECT_THAT(error(many + "]}"), HasSubstr("at most 16 hands"));
+  EXPECT_THAT(error(R"({"id": 5, "timestamp": 1, "pad": ")" + std::string(10 << 20, 'x') + "\"}"),
+              HasSubstr("more than the 1048576 a frame may have"));
+  EXPECT_THAT(error(R"({"id": 5, "timestamp": 1, "hands": [{"id": 1, "type": "middle", "palmPosition": [0, 1, 0]}]})"),
+              HasSubstr("hands[0].type"));
+}
+
+TEST(LeapRecording, BrokenFilesNameTheFrame) {
+  auto error = [](const std::string& text) {
+    return testing::InputErrorMessage([&] { ParseLeapRecording(text, "r.json"); });
+  };
+  EXPECT_THAT(error(R"({"frames": [{"id": 1, "timestamp": 0}, {"id": 2}]})"), HasSubstr("r.json frame 1: timestamp: missing"));
+  EXPECT_THAT(error(R"({"metadata": {"formatVersion": 2}, "frames": [["id", "timestamp"], [1]]})"),
+              HasSubstr("r.json frame 1: expected a list of 2 values"));
+  EXPECT_THAT(error(R"({"nothing": 1})"), HasSubstr("expected a leapjs-playback recording"));
+  EXPECT_THAT(error("{\"format\": \"lfd-leap-recording\", \"version\": 1}\n{\"id\": 1}\n"), HasSubstr("r.json line 2: timestamp"));
+  EXPECT_THAT(error("{\"format\": \"lfd-leap-recording\", \"version\": 9}\n"), HasSubstr("line 1"));
+}
+
+}  // namespace
+}  // namespace lfd

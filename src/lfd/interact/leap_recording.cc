@@ -1,0 +1,170 @@
+#include "lfd/interact/leap_recording.h"
+
+#include <algorithm>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "lfd/util/error.h"
+#include "lfd/util/file_io.h"
+
+namespace lfd {
+namespace {
+
+constexpr size_t kMaxFileBytes = size_t{512} << 20;
+constexpr size_t kMaxFrames = 10'000'000;
+
+// The packed format (leapjs-playback formatVersion 2): frames[0] is a header — a list whose
+// elements are field names, or {name: [[keys]]} (a list of records), or {name: [keys]} (one
+// record) — and every later frame is a list in the header's order.
+nlohmann::json Unpack(const nlohmann::json& header, const nlohmann::json& packed, const std::string& where) {
+  if (!packed.is_array() || packed.size() != header.size()) {
+    ThrowInputError("{}: expected a list of {} values as the header names, got {}", where, header.size(),
+                    packed.is_array() ? fmt::format("{} values", packed.size()) : std::string(packed.type_name()));
+  }
+  nlohmann::json out = nlohmann::json::object();
+  for (size_t i = 0; i < header.size(); ++i) {
+    const nlohmann::json& h = header[i];
+    if (h.is_string()) {
+      out[h.get<std::string>()] = packed[i];
+      continue;
+    }
+    if (!h.is_object() || h.size() != 1) ThrowInputError("{}: header entry {} is neither a name nor {{name: keys}}", where, i);
+    const std::string name = h.begin().key();
+    const nlohmann::json& keys = h.begin().value();
+    auto record = [&](const nlohmann::json& ks, const nlohmann::json& values) {
+      if (!ks.is_array() || !values.is_array() || ks.size() != values.size()) {
+        ThrowInputError("{}: {}: a record of {} values expected", where, name, ks.is_array() ? ks.size() : 0);
+      }
+      nlohmann::json r = nlohmann::json::object();
+      for (size_t k = 0; k < ks.size(); ++k) {
+        if (!ks[k].is_string()) ThrowInputError("{}: {}: header keys must be names", where, name);
+        r[ks[k].get<std::string>()] = values[k];
+      }
+      return r;
+    };
+    if (keys.is_array() && keys.size() == 1 && keys[0].is_array()) {  // a list of records
+      if (!packed[i].is_array()) ThrowInputError("{}: {}: expected a list of records", where, name);
+      nlohmann::json list = nlohmann::json::array();
+      for (const nlohmann::json& values : packed[i]) list.push_back(record(keys[0], values));
+      out[name] = list;
+    } else {
+      out[name] = record(keys, packed[i]);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+LeapRecording ParseLeapRecording(std::string_view text, const std::string& source) {
+  LFD_REQUIRE(text.size() <= kMaxFileBytes, "{}: {} bytes, more than the 512 MB a recording may have", source, text.size());
+  LeapRecording r;
+  // lfd's JSON lines: the header on the first line.
+  const size_t eol = text.find('\n');
+  if (text.substr(0, eol).find("\"lfd-leap-recording\"") != std::string_view::npos) {
+    nlohmann::json header;
+    try {
+      header = nlohmann::json::parse(text.substr(0, eol));
+    } catch (const nlohmann::json::exception&) {
+      ThrowInputError("{}: line 1: not JSON", source);
+    }
+    if (!header.is_object() || header.value("format", "") != "lfd-leap-recording" || header.value("version", 0) != 1) {
+      ThrowInputError("{}: line 1: expected {{\"format\": \"lfd-leap-recording\", \"version\": 1}}", source);
+    }
+    r.format = "lfd-leap-recording";
+    r.metadata = header;
+    std::istringstream in{std::string(eol == std::string_view::npos ? std::string_view() : text.substr(eol + 1))};
+    int line_no = 1;
+    for (std::string line; std::getline(in, line);) {
+      ++line_no;
+      if (line.empty()) continue;
+      LFD_REQUIRE(r.frames.size() < kMaxFrames, "{}: more than {} frames", source, kMaxFrames);
+      nlohmann::json j;
+      try {
+        j = nlohmann::json::parse(line);
+      } catch (const nlohmann::json::exception&) {
+        ThrowInputError("{}: line {}: not JSON", source, line_no);
+      }
+      r.frames.push_back(LeapFrameFromJson(j, fmt::format("{} line {}", source, line_no)));
+    }
+    return r;
+  }
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    ThrowInputError("{}: not JSON: {}", source, e.what());
+  }
+  const nlohmann::json* frames = nullptr;
+  if (j.is_array()) {
+    r.format = "frame-list";
+    frames = &j;
+  } else if (j.is_object() && j.contains("frames") && j["frames"].is_array()) {
+    frames = &j["frames"];
+    if (j.contains("metadata")) {
+      if (!j["metadata"].is_object()) ThrowInputError("{}: metadata: expected an object", source);
+      r.metadata = j["metadata"];
+    }
+    const bool packed = r.metadata.contains("formatVersion") && r.metadata["formatVersion"].is_number() &&
+                        r.metadata["formatVersion"].get<double>() >= 2;
+    r.format = packed ? "leapjs-playback-packed" : "leapjs-playback";
+  } else {
+    ThrowInputError("{}: expected a leapjs-playback recording ({{\"metadata\", \"frames\"}}), a list of frames, or an lfd "
+                    "recording", source);
+  }
+  LFD_REQUIRE(frames->size() <= kMaxFrames, "{}: {} frames, more than {}", source, frames->size(), kMaxFrames);
+  if (r.format == "leapjs-playback-packed") {
+    LFD_REQUIRE(!frames->empty() && (*frames)[0].is_array(), "{}: frames[0]: expected the packed format's header list", source);
+    const nlohmann::json& header = (*frames)[0];
+    for (size_t i = 1; i < frames->size(); ++i) {
+      const std::string where = fmt::format("{} frame {}", source, i);
+      r.frames.push_back(LeapFrameFromJson(Unpack(header, (*frames)[i], where), where));
+    }
+  } else {
+    for (size_t i = 0; i < frames->size(); ++i) {
+      r.frames.push_back(LeapFrameFromJson((*frames)[i], fmt::format("{} frame {}", source, i)));
+    }
+  }
+  return r;
+}
+
+LeapRecording ReadLeapRecording(const std::filesystem::path& file) {
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(file, ec);
+  LFD_REQUIRE(!ec, "{}: cannot be read: {}", file.string(), ec.message());
+  LFD_REQUIRE(size <= kMaxFileBytes, "{}: {} bytes, more than the 512 MB a recording may have", file.string(), size);
+  return ParseLeapRecording(ReadTextFile(file), file.string());
+}
+
+void WriteLeapRecording(const std::filesystem::path& file, const std::vector<LeapFrame>& frames) {
+  std::string text = nlohmann::json{{"format", "lfd-leap-recording"}, {"version", 1}}.dump() + "\n";
+  for (const LeapFrame& f : frames) text += f.ToJson().dump() + "\n";
+  WriteFileAtomic(file, text);
+}
+
+nlohmann::json LeapRecordingInfo::ToJson() const {
+  return {{"frames", frames},       {"duration_s", duration_s},         {"frame_rate", frame_rate},
+          {"max_hands", max_hands}, {"max_pointables", max_pointables}, {"frames_with_hands", frames_with_hands}};
+}
+
+LeapRecordingInfo DescribeLeapRecording(const LeapRecording& r) {
+  LeapRecordingInfo info;
+  info.frames = static_cast<int>(r.frames.size());
+  for (const LeapFrame& f : r.frames) {
+    const int hands = static_cast<int>(f.hands.size());
+    info.max_hands = std::max(info.max_hands, hands);
+    info.max_pointables = std::max(info.max_pointables, static_cast<int>(f.pointables.size()));
+    if (static_cast<int>(info.frames_with_hands.size()) <= hands) info.frames_with_hands.resize(static_cast<size_t>(hands) + 1, 0);
+    ++info.frames_with_hands[static_cast<size_t>(hands)];
+  }
+  if (r.frames.size() >= 2) {
+    auto [lo, hi] = std::minmax_element(r.frames.begin(), r.frames.end(),
+                                        [](const LeapFrame& a, const LeapFrame& b) { return a.timestamp_us < b.timestamp_us; });
+    info.duration_s = static_cast<double>(hi->timestamp_us - lo->timestamp_us) * 1e-6;
+    if (info.duration_s > 0) info.frame_rate = static_cast<double>(r.frames.size() - 1) / info.duration_s;
+  }
+  return info;
+}
+
+}  // namespace lfd

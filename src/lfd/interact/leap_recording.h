@@ -1,0 +1,43 @@
+#pragma once
+// Leap Motion recordings (docs/interaction.md): the leapjs-playback files ({"metadata",
+// "frames"}, plain or the packed formatVersion 2 whose frames[0] names the fields of the
+// arrays that follow), leapjs' hands.json (a bare list of frames, an older protocol), and
+// lfd's own JSON lines (a header line {"format": "lfd-leap-recording", "version": 1}, then one
+// frame per line). Reading is strict: a broken frame is an InputError naming the file and the
+// frame's index.
+
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "lfd/interact/leap_frame.h"
+
+namespace lfd {
+
+struct LeapRecording {
+  std::string format;  // "leapjs-playback", "leapjs-playback-packed", "frame-list", "lfd-leap-recording"
+  nlohmann::json metadata = nlohmann::json::object();
+  std::vector<LeapFrame> frames;
+};
+
+// At most 512 MB of file and 10 M frames.
+LeapRecording ReadLeapRecording(const std::filesystem::path& file);
+LeapRecording ParseLeapRecording(std::string_view text, const std::string& source);
+
+// lfd's JSON lines, written to a temporary file and renamed into place.
+void WriteLeapRecording(const std::filesystem::path& file, const std::vector<LeapFrame>& frames);
+
+struct LeapRecordingInfo {
+  int frames = 0;
+  double duration_s = 0.0;        // last timestamp − first
+  double frame_rate = 0.0;        // (frames − 1) / duration
+  int max_hands = 0, max_pointables = 0;
+  std::vector<int> frames_with_hands;  // [k]: frames with k hands
+  nlohmann::json ToJson() const;  // frames, duration_s, frame_rate, max_hands, max_pointables, frames_with_hands
+};
+LeapRecordingInfo DescribeLeapRecording(const LeapRecording& recording);
+
+}  // namespace lfd

@@ -1,0 +1,46 @@
+// `lfd interact …` over the real binary (docs/interaction.md).
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include "tests/cli_fixture.h"
+
+namespace {
+
+using ::testing::HasSubstr;
+using lfd::testing::Cli;
+using lfd::testing::Result;
+
+std::filesystem::path LeapData() {
+  const char* env = std::getenv("LFD_SHARED_DATA");
+  return std::filesystem::path(env ? env : LFD_SHARED_DATA) / "leap";
+}
+
+// Every recording of ../shared/data/leap: its frames, duration and hand counts.
+TEST_F(Cli, InteractInfoDescribesEveryRecording) {
+  const auto root = LeapData();
+  if (!std::filesystem::exists(root)) GTEST_SKIP() << "no Leap data at " << root;
+  int files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(root / "recordings")) {
+    const Result r = Run("interact info " + e.path().string() + " --json");
+    ASSERT_EQ(r.code, 0) << e.path() << ": " << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_GT(j["frames"].get<int>(), 50) << e.path();
+    EXPECT_GT(j["duration_s"].get<double>(), 0.5) << e.path();
+    EXPECT_GE(j["max_hands"].get<int>(), 1) << e.path();
+    ++files;
+  }
+  EXPECT_EQ(files, 13);
+  const Result text = Run("interact info " + (root / "recordings" / "three-claps.json").string());
+  EXPECT_THAT(text.out, HasSubstr("403 frames"));
+  EXPECT_THAT(text.out, HasSubstr("at most 2 hands"));
+  const Result bad = Run("interact info " + WriteFile("broken.json", R"({"frames": [{"id": 1}]})"));
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_THAT(bad.err, HasSubstr("broken.json frame 0: timestamp: missing"));
+}
+
+}  // namespace
