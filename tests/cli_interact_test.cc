@@ -43,4 +43,16 @@ TEST_F(Cli, InteractInfoDescribesEveryRecording) {
   EXPECT_THAT(bad.err, HasSubstr("broken.json frame 0: timestamp: missing"));
 }
 
+// The calibration study: under 1 mm RMS at 20 samples a marker, falling with more samples.
+TEST_F(Cli, CalibrationStudyFallsWithSamplesPerMarker) {
+  const Result r = Run("interact calibration-study --display desk --trials 5 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto rows = nlohmann::json::parse(r.out)["rows"];
+  ASSERT_EQ(rows.size(), 7u);
+  for (const auto& row : rows) {
+    if (row["samples"].get<int>() >= 20) EXPECT_LT(row["worst_rms_mm"].get<double>(), 1.0) << row.dump();
+  }
+  EXPECT_GT(rows[0]["mean_rms_mm"].get<double>(), rows[6]["mean_rms_mm"].get<double>());
+}
+
 }  // namespace
