@@ -1,5 +1,5 @@
 lfd_add_library(interact
-  SOURCES leap_frame.cc leap_recording.cc leap_calibration.cc touch.cc
+  SOURCES leap_frame.cc leap_recording.cc leap_calibration.cc touch.cc hand_pose.cc
   DEPS lfd_display lfd_util opencv_calib3d Eigen3::Eigen nlohmann_json::nlohmann_json)
 
 lfd_add_test(interact interact_test

@@ -51,6 +51,13 @@ TEST(LeapRecording, EveryRecordingInTheSharedDataParses) {
   EXPECT_EQ(old.format, "frame-list");
   EXPECT_EQ(old.frames.size(), 744u);
   EXPECT_NEAR(DescribeLeapRecording(old).duration_s, 8.8, 0.3);
+  // The wrist's turning, from the data: rollAndPitchCropped pitches and rolls (and yaws about as
+  // much as it pitches), a pinch holds the wrist still.
+  const LeapRecordingInfo rp = DescribeLeapRecording(ReadLeapRecording(root / "recordings" / "rollAndPitchCropped.json"));
+  EXPECT_GT(rp.wrist_turn_deg.x(), 150.0);  // pitch
+  EXPECT_GT(rp.wrist_turn_deg.z(), 80.0);   // roll
+  const LeapRecordingInfo still = DescribeLeapRecording(ReadLeapRecording(root / "recordings" / "pinch.json"));
+  EXPECT_LT(still.wrist_turn_deg.maxCoeff(), 30.0);
   const std::optional<LeapFrame> one = ParseLeapMessage(ReadTextFile(root / "leapjs" / "frame.json"));
   ASSERT_TRUE(one.has_value());
   EXPECT_EQ(one->hands.size(), 2u);

@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "lfd/interact/hand_pose.h"
 #include "lfd/util/error.h"
 #include "lfd/util/file_io.h"
 
@@ -144,8 +145,13 @@ void WriteLeapRecording(const std::filesystem::path& file, const std::vector<Lea
 }
 
 nlohmann::json LeapRecordingInfo::ToJson() const {
-  return {{"frames", frames},       {"duration_s", duration_s},         {"frame_rate", frame_rate},
-          {"max_hands", max_hands}, {"max_pointables", max_pointables}, {"frames_with_hands", frames_with_hands}};
+  return {{"frames", frames},
+          {"duration_s", duration_s},
+          {"frame_rate", frame_rate},
+          {"max_hands", max_hands},
+          {"max_pointables", max_pointables},
+          {"frames_with_hands", frames_with_hands},
+          {"wrist_turn_deg", {{"pitch", wrist_turn_deg.x()}, {"yaw", wrist_turn_deg.y()}, {"roll", wrist_turn_deg.z()}}}};
 }
 
 LeapRecordingInfo DescribeLeapRecording(const LeapRecording& r) {
@@ -158,6 +164,26 @@ LeapRecordingInfo DescribeLeapRecording(const LeapRecording& r) {
     if (static_cast<int>(info.frames_with_hands.size()) <= hands) info.frames_with_hands.resize(static_cast<size_t>(hands) + 1, 0);
     ++info.frames_with_hands[static_cast<size_t>(hands)];
   }
+  // Steps of at least 100 ms: frame-to-frame steps would sum the tracker's jitter (a third of
+  // a degree a frame at 110 frames/s is 200° over six seconds).
+  const LeapHand* previous = nullptr;
+  int64_t previous_t = 0;
+  for (const LeapFrame& f : r.frames) {
+    const LeapHand* h = f.hands.empty() ? nullptr : &f.hands[0];
+    if (h && previous && h->id == previous->id && f.timestamp_us - previous_t < 100'000) continue;
+    if (h && previous && h->id == previous->id) {
+      const Eigen::Matrix3d b = HandBasis(*previous);
+      // In the hand's own axes: about the lateral axis (pitch), the palm normal (yaw), the
+      // direction (roll) — the wrist's own rotations, whichever way the hand points.
+      const Eigen::Vector3d w = b.transpose() * RotationBetween(b, HandBasis(*h));
+      if (w.allFinite() && w.norm() < 30.0 * 3.14159265358979323846 / 180.0) {
+        info.wrist_turn_deg += Eigen::Vector3d(std::fabs(w.z()), std::fabs(w.y()), std::fabs(w.x()));
+      }
+    }
+    previous = h;
+    previous_t = f.timestamp_us;
+  }
+  info.wrist_turn_deg *= 180.0 / 3.14159265358979323846;
   if (r.frames.size() >= 2) {
     auto [lo, hi] = std::minmax_element(r.frames.begin(), r.frames.end(),
                                         [](const LeapFrame& a, const LeapFrame& b) { return a.timestamp_us < b.timestamp_us; });

@@ -11,6 +11,7 @@
 #include <string_view>
 #include <vector>
 
+#include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
 #include "lfd/interact/leap_frame.h"
@@ -36,7 +37,14 @@ struct LeapRecordingInfo {
   double frame_rate = 0.0;        // (frames − 1) / duration
   int max_hands = 0, max_pointables = 0;
   std::vector<int> frames_with_hands;  // [k]: frames with k hands
-  nlohmann::json ToJson() const;  // frames, duration_s, frame_rate, max_hands, max_pointables, frames_with_hands
+  // How far the wrist turned, degrees, about the hand's own axes: its lateral axis (pitch), its
+  // palm normal (yaw) and its direction (roll) — the first hand's frame-to-frame rotations
+  // (hand_pose.h) in steps of at least 100 ms, summed in absolute value per axis while the hand
+  // id stays the same; a step beyond 30° (a tracking glitch, thesis 8.2) is left out.
+  Eigen::Vector3d wrist_turn_deg = Eigen::Vector3d::Zero();
+  // frames, duration_s, frame_rate, max_hands, max_pointables, frames_with_hands,
+  // wrist_turn_deg {pitch, yaw, roll}
+  nlohmann::json ToJson() const;
 };
 LeapRecordingInfo DescribeLeapRecording(const LeapRecording& recording);
 
