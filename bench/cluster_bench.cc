@@ -32,7 +32,7 @@ StreamCodingOptions Coding(StreamReduction reduction, FrameCodec codec) {
 // nodes 6–9 — four nodes' worth) from the cameras, as the front end does.
 void BM_FrontEndCodeFrame(benchmark::State& state, StreamReduction reduction, FrameCodec codec) {
   const NodeCapture& c = Capture();
-  std::vector<StreamPlan> plans = PlanStreams(c.display, c.rig, c.geometry.display_from_world, reduction, 10);
+  std::vector<StreamPlan> plans = PlanStreams(&c.display, c.rig, c.geometry.display_from_world, reduction, 10);
   if (reduction == StreamReduction::kNode) plans.erase(plans.begin(), plans.begin() + 6);  // nodes 6–9
   std::vector<std::unique_ptr<StreamEncoder>> encoders;
   for (const StreamPlan& p : plans) encoders.push_back(std::make_unique<StreamEncoder>(c.rig, p, Coding(reduction, codec), 1));
@@ -57,7 +57,7 @@ BENCHMARK_CAPTURE(BM_FrontEndCodeFrame, four_nodes_h264, StreamReduction::kNode,
 // are coded once (H.264: a stream of 30 frames, decoded in order, looped at keyframes).
 void BM_NodeFrame(benchmark::State& state, StreamReduction reduction, FrameCodec codec) {
   const NodeCapture& c = Capture();
-  const std::vector<StreamPlan> plans = PlanStreams(c.display, c.rig, c.geometry.display_from_world, reduction, 10);
+  const std::vector<StreamPlan> plans = PlanStreams(&c.display, c.rig, c.geometry.display_from_world, reduction, 10);
   const StreamPlan& plan = reduction == StreamReduction::kNode ? plans[kNode] : plans[0];
   StreamCodingOptions o = Coding(reduction, codec);
   o.h264.gop = 30;

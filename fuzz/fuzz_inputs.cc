@@ -9,18 +9,17 @@
 
 #include "lfd/capture/calibration_import.h"
 #include "lfd/capture/rig_json.h"
+#include "lfd/cluster/frame_message.h"
+#include "lfd/cluster/node_testing.h"
+#include "lfd/cluster/stream_coding.h"
 #include "lfd/display/display_geometry.h"
 #include "lfd/display/display_json.h"
-#include "lfd/lightfield/all_in_focus.h"
-#include "lfd/cluster/frame_message.h"
-#include "lfd/cluster/stream_coding.h"
 #include "lfd/interact/leap_recording.h"
-
-#include <zlib.h>
-#include "lfd/retarget/retarget_function.h"
+#include "lfd/lightfield/all_in_focus.h"
 #include "lfd/lightfield/capture_frames.h"
 #include "lfd/lightfield/conversion_table.h"
 #include "lfd/lightfield/plain_converter.h"
+#include "lfd/retarget/retarget_function.h"
 #include "lfd/scene/model_loading.h"
 #include "lfd/scene/scene_json.h"
 #include "lfd/transmit/frame_packing.h"
@@ -163,16 +162,13 @@ void FeedFrameMessage(std::string_view bytes) { DecodeFrameMessage(bytes); }
 // A frame message through a node's stream decoder (cluster/stream_coding.h): the layout JSON,
 // the packed layout, the parts (JPEG, PNG, raw, H.264), for a rig of three 64 × 48 cameras.
 void FeedStreamMessage(std::string_view bytes) {
-  static const Rig rig = RigFromJson(JsonValue::Parse(
-      R"({"name": "tiny", "generate": {"layout": "linear", "count": 3, "baseline": 0.3, "distance": 1.0,
-          "resolution": [64, 48], "fov_deg": 50}})", "fuzz rig"));
-  StreamDecoder decoder(rig);
+  static const lfd::testing::TinyNode tiny;  // the seeds were coded for its rig
+  StreamDecoder decoder(tiny.rig);
   // The checksum recomputed, so that mutations reach the layout and the parts rather than stop
   // at the CRC (the frame_message target fuzzes the CRC check itself).
   std::string fixed(bytes);
   if (fixed.size() >= 4) {
-    const uint32_t crc = static_cast<uint32_t>(
-        crc32(0L, reinterpret_cast<const Bytef*>(fixed.data()), static_cast<uInt>(fixed.size() - 4)));
+    const uint32_t crc = FrameMessageChecksum(std::string_view(fixed).substr(0, fixed.size() - 4));
     for (int k = 0; k < 4; ++k) fixed[fixed.size() - 4 + static_cast<size_t>(k)] = static_cast<char>(crc >> (8 * k));
   }
   const FrameMessage m = DecodeFrameMessage(fixed);

@@ -31,6 +31,22 @@ using lfd::testing::Result;
 using lfd::testing::kTinyDisplay;
 using lfd::testing::kTinyRig;
 
+// The tiny display, a capture of `default` on its observer line, and the endpoints of a live
+// run inside the test's folder.
+class LiveCli : public Cli {
+ protected:
+  void MakeCapture(int frames) {
+    display = WriteFile("tiny.json", kTinyDisplay);
+    const std::string rig = WriteFile("rig.json", kTinyRig);
+    cap = (dir_ / "cap").string();
+    data = "ipc://" + (dir_ / "data").string();
+    control = "ipc://" + (dir_ / "control").string();
+    ASSERT_EQ(Run("scene render-rig --scene default --rig " + rig + " --frames " + std::to_string(frames) +
+                  " --on-observer-line " + display + " --out " + cap).code, 0);
+  }
+  std::string display, cap, data, control;
+};
+
 // An `lfd` process in the background, its stdout to a file: what a cluster's front end and
 // nodes are, so that one can be killed (SIGKILL, no clean-up) and started again.
 class Process {
@@ -89,13 +105,8 @@ double Psnr(const cv::Mat& a, const cv::Mat& b) {
 // A node killed mid-stream (SIGKILL) and started again joins, gets a keyframe on its own H.264
 // stream at once, and renders what direct conversion of those frames gives; the front end
 // never waits for it, dead or alive.
-TEST_F(Cli, ANodeKilledMidStreamRejoinsAtAKeyframeAndRendersCorrectly) {
-  const std::string display = WriteFile("tiny.json", kTinyDisplay);
-  const std::string rig = WriteFile("rig.json", kTinyRig);
-  const std::string cap = (dir_ / "cap").string();
-  ASSERT_EQ(Run("scene render-rig --scene default --rig " + rig + " --frames 4 --on-observer-line " + display +
-                " --out " + cap).code, 0);
-  const std::string data = "ipc://" + (dir_ / "data").string(), control = "ipc://" + (dir_ / "control").string();
+TEST_F(LiveCli, ANodeKilledMidStreamRejoinsAtAKeyframeAndRendersCorrectly) {
+  ASSERT_NO_FATAL_FAILURE(MakeCapture(4));
   const int count = 150, fps = 30, gop = 60;
   Process front("frontend --capture " + cap + " --display " + display + " --endpoint " + data + " --control " + control +
                     " --reduce node --codec h264 --crf 12 --gop " + std::to_string(gop) + " --count " +
@@ -137,17 +148,13 @@ TEST_F(Cli, ANodeKilledMidStreamRejoinsAtAKeyframeAndRendersCorrectly) {
   // The front end heard the node's heartbeats.
   ASSERT_TRUE(f.contains("nodes"));
   EXPECT_GE(f["nodes"][0]["heartbeats"].get<int>(), 1);
+  EXPECT_GE(n["heartbeats"]["sent"].get<int>(), 1) << n.dump();
 }
 
 // The front end restarted on the same endpoint: the node, never restarted, hears the new
 // stream (a new session, frame ids from 0 again) and renders it.
-TEST_F(Cli, ANodeResumesOnARestartedFrontEndsStream) {
-  const std::string display = WriteFile("tiny.json", kTinyDisplay);
-  const std::string rig = WriteFile("rig.json", kTinyRig);
-  const std::string cap = (dir_ / "cap").string();
-  ASSERT_EQ(Run("scene render-rig --scene default --rig " + rig + " --frames 2 --on-observer-line " + display +
-                " --out " + cap).code, 0);
-  const std::string data = "ipc://" + (dir_ / "data").string();
+TEST_F(LiveCli, ANodeResumesOnARestartedFrontEndsStream) {
+  ASSERT_NO_FATAL_FAILURE(MakeCapture(2));
   Process node("node --node 0 --display " + display + " --capture " + cap + " --endpoint " + data +
                    " --idle-ms 2500 --all-frames --json",
                dir_ / "node.json");
@@ -172,13 +179,8 @@ TEST_F(Cli, ANodeResumesOnARestartedFrontEndsStream) {
 
 // The front end's retargeting (a function per frame from the cameras) reaches all-in-focus
 // nodes with their configuration, and every frame is converted through it.
-TEST_F(Cli, AllInFocusNodesRenderThroughTheFrontEndsRetargeting) {
-  const std::string display = WriteFile("tiny.json", kTinyDisplay);
-  const std::string rig = WriteFile("rig.json", kTinyRig);
-  const std::string cap = (dir_ / "cap").string();
-  ASSERT_EQ(Run("scene render-rig --scene default --rig " + rig + " --frames 2 --on-observer-line " + display +
-                " --out " + cap).code, 0);
-  const std::string data = "ipc://" + (dir_ / "data").string(), control = "ipc://" + (dir_ / "control").string();
+TEST_F(LiveCli, AllInFocusNodesRenderThroughTheFrontEndsRetargeting) {
+  ASSERT_NO_FATAL_FAILURE(MakeCapture(2));
   Process node("node --node 1 --control " + control + " --endpoint " + data + " --method all-in-focus --all-frames --idle-ms 3000 --json",
                dir_ / "node.json");
   const Result f = Run("frontend --capture " + cap + " --display " + display + " --endpoint " + data + " --control " +
@@ -198,13 +200,8 @@ TEST_F(Cli, AllInFocusNodesRenderThroughTheFrontEndsRetargeting) {
 }
 
 // A node presenting to a shared-memory ring, read as a display driver would (lfd cluster ring).
-TEST_F(Cli, ANodesSharedMemoryRingHoldsItsNewestFrame) {
-  const std::string display = WriteFile("tiny.json", kTinyDisplay);
-  const std::string rig = WriteFile("rig.json", kTinyRig);
-  const std::string cap = (dir_ / "cap").string();
-  ASSERT_EQ(Run("scene render-rig --scene default --rig " + rig + " --frames 2 --on-observer-line " + display +
-                " --out " + cap).code, 0);
-  const std::string data = "ipc://" + (dir_ / "data").string(), control = "ipc://" + (dir_ / "control").string();
+TEST_F(LiveCli, ANodesSharedMemoryRingHoldsItsNewestFrame) {
+  ASSERT_NO_FATAL_FAILURE(MakeCapture(2));
   const std::string ring = "lfd-cli-test-" + std::to_string(::getpid());
   Process node("node --node 2 --control " + control + " --endpoint " + data + " --shm " + ring +
                    " --all-frames --idle-ms 2500 --json",
@@ -224,12 +221,8 @@ TEST_F(Cli, ANodesSharedMemoryRingHoldsItsNewestFrame) {
 }
 
 // The live system in one process: a front end and two nodes over ipc, every frame rendered.
-TEST_F(Cli, ClusterRunRendersEveryFrameOnEveryNode) {
-  const std::string display = WriteFile("tiny.json", kTinyDisplay);
-  const std::string rig = WriteFile("rig.json", kTinyRig);
-  const std::string cap = (dir_ / "cap").string();
-  ASSERT_EQ(Run("scene render-rig --scene default --rig " + rig + " --frames 3 --on-observer-line " + display +
-                " --out " + cap).code, 0);
+TEST_F(LiveCli, ClusterRunRendersEveryFrameOnEveryNode) {
+  ASSERT_NO_FATAL_FAILURE(MakeCapture(3));
   const Result r = Run("cluster run --display " + display + " --capture " + cap +
                        " --nodes 2 --count 12 --fps 40 --codec png --json --out " + (dir_ / "live").string());
   ASSERT_EQ(r.code, 0) << r.err;

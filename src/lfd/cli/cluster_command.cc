@@ -230,6 +230,7 @@ void AddClusterCommands(CLI::App& app) {
     node_options.placed_for_retarget = setup->placed_for_retarget && node_options.all_in_focus;
     RenderNode node(setup->display, n->node, setup->rig, setup->display_from_world, node_options);
     std::optional<StagingFolder> staging;
+    std::optional<FolderPresenter> folder;
     NodeRunOptions o;
     o.frames = n->frames;
     o.idle_timeout = std::chrono::milliseconds(n->idle_ms);
@@ -237,7 +238,8 @@ void AddClusterCommands(CLI::App& app) {
     o.deadline = std::chrono::milliseconds(n->deadline_ms);
     if (!n->out.empty()) {
       staging.emplace(n->out);
-      o.out = staging->path();
+      folder.emplace(staging->path());
+      o.presenters.push_back(&*folder);
     }
     std::optional<ShmRingPresenter> shm;
     if (!n->shm.empty()) {
@@ -262,7 +264,9 @@ void AddClusterCommands(CLI::App& app) {
     const NodeReport r = RunNode(node, sub, o, nullptr, heartbeat.get());
     if (window && !n->window_capture.empty() && r.rendered > 0) WritePng(n->window_capture, window->ReadBack());
     if (staging) staging->Commit();
-    std::printf("%s\n", n->json ? r.ToJson().dump(2).c_str()
+    nlohmann::json report = r.ToJson();
+    if (heartbeat) report["heartbeats"] = {{"sent", heartbeat->sent()}, {"unanswered", heartbeat->unanswered()}};
+    std::printf("%s\n", n->json ? report.dump(2).c_str()
                                 : fmt::format("node {}: received {}, rendered {}, skipped {}, rejected {}, failed {}",
                                               n->node, r.received, r.rendered, r.skipped, r.rejected, r.failed)
                                       .c_str());

@@ -59,15 +59,15 @@ int ControlServer::Serve(std::chrono::milliseconds timeout, int max_requests) {
         reply = {{"ok", true}, {"configuration", configuration_}};
       } else if (type == "join") {
         const int node = node_of();
-        Heard& h = joined_[node];
+        Heard& h = heard_[node];
         ++h.joins;
         h.last = std::chrono::steady_clock::now();
         pending_joins_.push_back(node);
         reply = {{"ok", true}, {"configuration", configuration_}};
       } else if (type == "health") {
         const int node = node_of();
-        health_[node] = r;
-        Heard& h = joined_[node];
+        Heard& h = heard_[node];
+        h.health = r;
         ++h.heartbeats;
         h.last = std::chrono::steady_clock::now();
         reply = {{"ok", true}};
@@ -85,6 +85,14 @@ int ControlServer::Serve(std::chrono::milliseconds timeout, int max_requests) {
   return answered;
 }
 
+std::map<int, nlohmann::json> ControlServer::health() const {
+  std::map<int, nlohmann::json> out;
+  for (const auto& [node, h] : heard_) {
+    if (!h.health.is_null()) out[node] = h.health;
+  }
+  return out;
+}
+
 std::vector<int> ControlServer::TakeJoins() {
   std::vector<int> out;
   out.swap(pending_joins_);
@@ -94,14 +102,14 @@ std::vector<int> ControlServer::TakeJoins() {
 nlohmann::json ControlServer::NodesJson(std::chrono::milliseconds alive_within) const {
   const auto now = std::chrono::steady_clock::now();
   nlohmann::json out = nlohmann::json::array();
-  for (const auto& [node, h] : joined_) {
+  for (const auto& [node, h] : heard_) {
     const double age_ms = std::chrono::duration<double, std::milli>(now - h.last).count();
     nlohmann::json j = {{"node", node},
                         {"joins", h.joins},
                         {"heartbeats", h.heartbeats},
                         {"last_heard_ms_ago", age_ms},
                         {"alive", age_ms <= static_cast<double>(alive_within.count())}};
-    if (const auto it = health_.find(node); it != health_.end()) j["health"] = it->second;
+    if (!h.health.is_null()) j["health"] = h.health;
     out.push_back(j);
   }
   return out;

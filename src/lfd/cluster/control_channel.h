@@ -26,10 +26,11 @@ class ControlServer {
   // many it answered.
   int Serve(std::chrono::milliseconds timeout, int max_requests = 64);
   // The last health report of each node ({"type": "health", "node": K, …}).
-  const std::map<int, nlohmann::json>& health() const { return health_; }
+  std::map<int, nlohmann::json> health() const;
   // The nodes that joined since the last call, in order.
   std::vector<int> TakeJoins();
-  int joined() const { return static_cast<int>(joined_.size()); }  // distinct nodes ever joined
+  // Distinct nodes heard from (joined, or heartbeating to a front end that restarted).
+  int joined() const { return static_cast<int>(heard_.size()); }
   // Per node heard from: joins, heartbeats, the last report and its age; alive while its last
   // word is younger than `alive_within`.
   nlohmann::json NodesJson(std::chrono::milliseconds alive_within) const;
@@ -40,11 +41,11 @@ class ControlServer {
   struct Heard {
     uint64_t joins = 0, heartbeats = 0;
     std::chrono::steady_clock::time_point last;
+    nlohmann::json health;  // the last health report; null before the first
   };
   std::unique_ptr<Impl> impl_;
   nlohmann::json configuration_;
-  std::map<int, nlohmann::json> health_;
-  std::map<int, Heard> joined_;
+  std::map<int, Heard> heard_;
   std::vector<int> pending_joins_;
   uint64_t refused_ = 0;
 };

@@ -2,6 +2,7 @@
 
 #include <cstring>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -13,6 +14,56 @@ namespace lfd {
 void FrameCodingOptions::Check() const {
   LFD_REQUIRE(codec != FrameCodec::kH264, "frame coding: h264 is the packed path's, not a per-camera codec");
   LFD_REQUIRE(jpeg_quality >= 1 && jpeg_quality <= 100, "frame coding: jpeg_quality {} must be 1…100", jpeg_quality);
+}
+
+std::string EncodeImageBytes(const cv::Mat& im, FrameCodec codec, int jpeg_quality, const std::string& what) {
+  if (codec == FrameCodec::kRaw) {
+    const cv::Mat cont = im.isContinuous() ? im : im.clone();
+    return std::string(reinterpret_cast<const char*>(cont.data), cont.total() * cont.elemSize());
+  }
+  LFD_REQUIRE(codec == FrameCodec::kJpeg || codec == FrameCodec::kPng, "{}: {} codes frames, not single images; expected raw, jpeg or png", what,
+              FrameCodecName(codec));
+  std::vector<uint8_t> buf;
+  const bool jpeg = codec == FrameCodec::kJpeg;
+  LFD_REQUIRE(cv::imencode(jpeg ? ".jpg" : ".png", im, buf,
+                           jpeg ? std::vector<int>{cv::IMWRITE_JPEG_QUALITY, jpeg_quality} : std::vector<int>{}),
+              "{} could not be encoded as {}", what, FrameCodecName(codec));
+  return std::string(buf.begin(), buf.end());
+}
+
+cv::Mat DecodeImageBytes(const FramePart& p, cv::Size size, const std::string& what) {
+  cv::Mat im;
+  if (p.codec == FrameCodec::kRaw) {
+    const size_t expected = static_cast<size_t>(size.area()) * 3;
+    LFD_REQUIRE(p.bytes.size() == expected, "{} raw part is {} bytes, expected {} ({}×{} BGR)", what, p.bytes.size(),
+                expected, size.width, size.height);
+    im = cv::Mat(size, CV_8UC3);
+    std::memcpy(im.data, p.bytes.data(), expected);
+  } else if (p.codec == FrameCodec::kJpeg || p.codec == FrameCodec::kPng) {
+    const cv::Mat buf(1, static_cast<int>(p.bytes.size()), CV_8U, const_cast<char*>(p.bytes.data()));
+    im = p.bytes.empty() ? cv::Mat() : cv::imdecode(buf, cv::IMREAD_COLOR);
+    LFD_REQUIRE(!im.empty(), "{} {} part does not decode", what, FrameCodecName(p.codec));
+  } else {
+    ThrowInputError("{} part is {}; expected raw, jpeg or png for a single image", what, FrameCodecName(p.codec));
+  }
+  LFD_REQUIRE(im.size() == size, "{} decoded to {}×{}, expected {}×{}", what, im.cols, im.rows, size.width, size.height);
+  return im;
+}
+
+void DecodeInParallel(size_t count, const std::function<void(size_t)>& decode) {
+  std::vector<std::string> errors(count);
+  ParallelFor(static_cast<int64_t>(count), 1, [&](int64_t begin, int64_t end, int) {
+    for (int64_t k = begin; k < end; ++k) {
+      try {
+        decode(static_cast<size_t>(k));
+      } catch (const std::exception& e) {
+        errors[static_cast<size_t>(k)] = e.what();
+      }
+    }
+  });
+  for (const std::string& e : errors) {
+    if (!e.empty()) throw InputError(e);
+  }
 }
 
 FrameMessage EncodeMultiviewFrame(const Rig& rig, const std::vector<cv::Mat>& cameras, uint64_t frame_id,
@@ -29,21 +80,9 @@ FrameMessage EncodeMultiviewFrame(const Rig& rig, const std::vector<cv::Mat>& ca
     LFD_REQUIRE(im.type() == CV_8UC3 && im.cols == rig.cameras[c].width && im.rows == rig.cameras[c].height,
                 "frame {}: camera {} image is {}×{} (type {}), expected {}×{} 8-bit BGR", frame_id, rig.cameras[c].name,
                 im.cols, im.rows, im.type(), rig.cameras[c].width, rig.cameras[c].height);
-    FramePart p;
-    p.camera = static_cast<uint16_t>(c);
-    p.codec = o.codec;
-    if (o.codec == FrameCodec::kRaw) {
-      const cv::Mat cont = im.isContinuous() ? im : im.clone();
-      p.bytes.assign(reinterpret_cast<const char*>(cont.data), cont.total() * cont.elemSize());
-    } else {
-      std::vector<uint8_t> buf;
-      const std::vector<int> params =
-          o.codec == FrameCodec::kJpeg ? std::vector<int>{cv::IMWRITE_JPEG_QUALITY, o.jpeg_quality} : std::vector<int>{};
-      LFD_REQUIRE(cv::imencode(o.codec == FrameCodec::kJpeg ? ".jpg" : ".png", im, buf, params),
-                  "frame {}: camera {} could not be encoded", frame_id, rig.cameras[c].name);
-      p.bytes.assign(buf.begin(), buf.end());
-    }
-    m.parts.push_back(std::move(p));
+    m.parts.push_back({static_cast<uint16_t>(c), o.codec,
+                       EncodeImageBytes(im, o.codec, o.jpeg_quality,
+                                        fmt::format("frame {}: camera {}", frame_id, rig.cameras[c].name))});
     sizes.push_back({im.cols, im.rows});
   }
   m.layout_json = nlohmann::json{{"kind", "cameras"}, {"rig", rig.name}, {"sizes", sizes}}.dump();
@@ -63,40 +102,11 @@ std::vector<cv::Mat> DecodeMultiviewFrame(const Rig& rig, const FrameMessage& m)
   for (size_t c = 0; c < out.size(); ++c) {
     LFD_REQUIRE(sent[c], "frame {}: no image for camera {}", m.frame_id, rig.cameras[c].name);
   }
-  // One camera per task; the first failure is reported.
-  std::vector<std::string> errors(m.parts.size());
-  ParallelFor(static_cast<int64_t>(m.parts.size()), 1, [&](int64_t begin, int64_t end, int) {
-    for (int64_t k = begin; k < end; ++k) {
-      const FramePart& p = m.parts[static_cast<size_t>(k)];
-      const Camera& cam = rig.cameras[p.camera];
-      try {
-        cv::Mat im;
-        if (p.codec == FrameCodec::kRaw) {
-          const size_t expected = static_cast<size_t>(cam.width) * static_cast<size_t>(cam.height) * 3;
-          LFD_REQUIRE(p.bytes.size() == expected, "frame {}: camera {} raw part is {} bytes, expected {} ({}×{} BGR)",
-                      m.frame_id, cam.name, p.bytes.size(), expected, cam.width, cam.height);
-          im = cv::Mat(cam.height, cam.width, CV_8UC3);
-          std::memcpy(im.data, p.bytes.data(), expected);
-        } else if (p.codec == FrameCodec::kJpeg || p.codec == FrameCodec::kPng) {
-          const cv::Mat buf(1, static_cast<int>(p.bytes.size()), CV_8U, const_cast<char*>(p.bytes.data()));
-          im = p.bytes.empty() ? cv::Mat() : cv::imdecode(buf, cv::IMREAD_COLOR);
-          LFD_REQUIRE(!im.empty(), "frame {}: camera {} {} part does not decode", m.frame_id, cam.name,
-                      FrameCodecName(p.codec));
-        } else {
-          ThrowInputError("frame {}: camera {} part is {}, which the camera path does not read", m.frame_id, cam.name,
-                          FrameCodecName(p.codec));
-        }
-        LFD_REQUIRE(im.cols == cam.width && im.rows == cam.height, "frame {}: camera {} decoded to {}×{}, expected {}×{}",
-                    m.frame_id, cam.name, im.cols, im.rows, cam.width, cam.height);
-        out[p.camera] = im;
-      } catch (const std::exception& e) {
-        errors[static_cast<size_t>(k)] = e.what();
-      }
-    }
+  DecodeInParallel(m.parts.size(), [&](size_t k) {
+    const FramePart& p = m.parts[k];
+    const Camera& cam = rig.cameras[p.camera];
+    out[p.camera] = DecodeImageBytes(p, {cam.width, cam.height}, fmt::format("frame {}: camera {}", m.frame_id, cam.name));
   });
-  for (const std::string& e : errors) {
-    if (!e.empty()) throw InputError(e);
-  }
   return out;
 }
 

@@ -11,7 +11,9 @@ namespace {
 
 constexpr char kMagic[4] = {'L', 'F', 'D', 'F'};
 
-uint32_t Crc32(std::string_view bytes) {
+}  // namespace
+
+uint32_t FrameMessageChecksum(std::string_view bytes) {
   uLong crc = crc32(0L, Z_NULL, 0);
   // zlib takes uInt lengths: feed large messages in pieces.
   for (size_t at = 0; at < bytes.size();) {
@@ -21,6 +23,8 @@ uint32_t Crc32(std::string_view bytes) {
   }
   return static_cast<uint32_t>(crc);
 }
+
+namespace {
 
 class Writer {
  public:
@@ -106,7 +110,7 @@ std::string EncodeFrameMessage(const FrameMessage& m) {
     w.Put<uint8_t>(static_cast<uint8_t>(p.codec));
     w.PutBytes<uint32_t>(p.bytes, "part");
   }
-  w.Put<uint32_t>(Crc32(w.out));
+  w.Put<uint32_t>(FrameMessageChecksum(w.out));
   return std::move(w.out);
 }
 
@@ -145,7 +149,7 @@ FrameMessage DecodeFrameMessage(std::string_view bytes, const FrameMessageLimits
   const size_t body = r.at;
   const uint32_t crc = r.Get<uint32_t>("checksum");
   if (r.at != bytes.size()) r.Fail("size", fmt::format("{} bytes after the checksum", bytes.size() - r.at));
-  const uint32_t actual = Crc32(bytes.substr(0, body));
+  const uint32_t actual = FrameMessageChecksum(bytes.substr(0, body));
   if (crc != actual) r.Fail("checksum", fmt::format("CRC-32 {:08x} stored, {:08x} computed: corrupted", crc, actual));
   return m;
 }

@@ -50,6 +50,8 @@ struct FrameMessageLimits {
 };
 
 std::string EncodeFrameMessage(const FrameMessage& message);
+// The CRC-32 (zlib) a message's last four bytes hold, of the bytes before them.
+uint32_t FrameMessageChecksum(std::string_view bytes_before_checksum);
 // InputError "frame message: …" naming the field, the frame id once it is known, and what
 // was expected.
 FrameMessage DecodeFrameMessage(std::string_view bytes, const FrameMessageLimits& limits = {});

@@ -75,15 +75,10 @@ FrontEndReport RunFrontEnd(FrameSource& source, const Display* display, const Si
   LFD_REQUIRE(o.wait_for_nodes == 0 || control != nullptr, "front end: waiting for nodes needs the control channel");
   LFD_REQUIRE(!o.retarget || o.coding.reduction == StreamReduction::kNone,
               "front end: retargeting is for all-in-focus nodes, which read whole cameras: use reduction none");
-  LFD_REQUIRE(display != nullptr || o.coding.reduction == StreamReduction::kNone,
-              "front end: reduction {} needs the display", StreamReductionName(o.coding.reduction));
   FrontEndReport r;
   r.session = NewStreamSession();
   std::vector<std::unique_ptr<StreamEncoder>> encoders;
-  const std::vector<StreamPlan> plans =
-      display ? PlanStreams(*display, source.rig(), display_from_world, o.coding.reduction, o.nodes)
-              : std::vector<StreamPlan>{StreamPlan{"display", std::nullopt, std::nullopt}};
-  for (const StreamPlan& plan : plans) {
+  for (const StreamPlan& plan : PlanStreams(display, source.rig(), display_from_world, o.coding.reduction, o.nodes)) {
     r.bytes[plan.stream] = 0.0;
     encoders.push_back(std::make_unique<StreamEncoder>(source.rig(), plan, o.coding, r.session));
   }
@@ -252,7 +247,6 @@ NodeReport RunNode(RenderNode& node, FrameSubscriber& sub, const NodeRunOptions&
         r.barrier_ms.push_back(1e3 * present.ElapsedSeconds());
         present.Restart();
       }
-      if (!o.out.empty()) FolderPresenter(o.out).Present(*m, node.first_module(), *modules);
       for (Presenter* p : o.presenters) p->Present(*m, node.first_module(), *modules);
       r.receive_ms.push_back(1e-6 * static_cast<double>(received_ns - m->capture_time_ns));
       r.decode_ms.push_back(1e3 * t.decode_s);
@@ -281,8 +275,8 @@ NodeReport RunNode(RenderNode& node, FrameSubscriber& sub, const NodeRunOptions&
 
 nlohmann::json RunCluster(const Display& d, FrameSource& source, const Sim3d& display_from_world,
                           const ClusterRunOptions& o) {
-  LFD_REQUIRE(o.nodes >= 1 && o.nodes <= d.num_nodes(), "cluster run: {} nodes, display {} has {}", o.nodes, d.name(),
-              d.num_nodes());
+  LFD_REQUIRE(o.nodes >= 1 && o.nodes <= d.num_nodes(), "cluster run: {} nodes; expected 1 … {}, the nodes display {} has",
+              o.nodes, d.num_nodes(), d.name());
   const std::string endpoint = o.endpoint.empty() ? fmt::format("ipc:///tmp/lfd-cluster-{}", ::getpid()) : o.endpoint;
   FramePublisherOptions po;
   po.send_high_water_mark = 16;
@@ -302,6 +296,7 @@ nlohmann::json RunCluster(const Display& d, FrameSource& source, const Sim3d& di
   }
   std::vector<NodeReport> reports(static_cast<size_t>(o.nodes));
   std::vector<LastFramePresenter> last(static_cast<size_t>(o.nodes));
+  std::vector<std::unique_ptr<FolderPresenter>> folders;
   std::vector<std::thread> threads;
   for (int k = 0; k < o.nodes; ++k) {
     NodeRunOptions no;
@@ -310,8 +305,10 @@ nlohmann::json RunCluster(const Display& d, FrameSource& source, const Sim3d& di
     if (o.swap_barrier) no.barrier = barriers[static_cast<size_t>(k)].get();
     if (o.assembled) no.presenters.push_back(&last[static_cast<size_t>(k)]);
     if (!o.out.empty()) {
-      no.out = o.out / fmt::format("node_{}", k);
-      std::filesystem::create_directories(no.out);
+      const std::filesystem::path folder = o.out / fmt::format("node_{}", k);
+      std::filesystem::create_directories(folder);
+      folders.push_back(std::make_unique<FolderPresenter>(folder));
+      no.presenters.push_back(folders.back().get());
     }
     threads.emplace_back([&, k, no] { reports[static_cast<size_t>(k)] = RunNode(*nodes[k], *subs[k], no); });
   }

@@ -82,8 +82,7 @@ NodeSetup NodeSetupFromConfiguration(const nlohmann::json& configuration);
 struct NodeRunOptions {
   int frames = 0;                                  // stop after rendering this many; 0: until idle
   std::chrono::milliseconds idle_timeout{3000};    // stop when nothing arrives for this long
-  std::filesystem::path out;                       // present: module_NNN.png of the newest frame; empty: none
-  std::vector<Presenter*> presenters;              // and to these (shared memory, a window)
+  std::vector<Presenter*> presenters;              // where each frame goes: a folder, shared memory, a window
   bool newest = true;                              // behind: skip to the newest frame
   // Frames older than this at receipt (capture → now) are never shown, only counted in
   // `late`; 0: no deadline.

@@ -13,15 +13,14 @@ void FolderPresenter::Present(const FrameMessage&, int first_module, const std::
   }
 }
 
-void LastFramePresenter::Present(const FrameMessage& frame, int first_module, const std::vector<cv::Mat>& modules) {
+void LastFramePresenter::Present(const FrameMessage&, int first_module, const std::vector<cv::Mat>& modules) {
   first_module_ = first_module;
-  frame_id_ = frame.frame_id;
   modules_.resize(modules.size());
   for (size_t k = 0; k < modules.size(); ++k) modules[k].copyTo(modules_[k]);
 }
 
 void ShmRingPresenter::Present(const FrameMessage& frame, int first_module, const std::vector<cv::Mat>& modules) {
-  LFD_REQUIRE(!modules.empty(), "shared-memory ring {}: no module images", name_);
+  LFD_REQUIRE(!modules.empty(), "shared-memory ring {}: no module images; expected the node's modules", name_);
   if (!ring_) {
     ring_ = std::make_unique<ShmRingWriter>(
         name_, ShmRingGeometry{slots_, static_cast<int>(modules.size()), modules[0].cols, modules[0].rows, first_module});

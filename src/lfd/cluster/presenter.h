@@ -37,12 +37,10 @@ class LastFramePresenter : public Presenter {
  public:
   void Present(const FrameMessage& frame, int first_module, const std::vector<cv::Mat>& modules) override;
   int first_module() const { return first_module_; }
-  uint64_t frame_id() const { return frame_id_; }
   const std::vector<cv::Mat>& modules() const { return modules_; }
 
  private:
   int first_module_ = 0;
-  uint64_t frame_id_ = 0;
   std::vector<cv::Mat> modules_;
 };
 

@@ -8,6 +8,7 @@
 #include "lfd/capture/rig_json.h"
 #include "lfd/cluster/frame_transport.h"
 #include "lfd/cluster/live_run.h"
+#include "lfd/cluster/node_testing.h"
 #include "lfd/cluster/transport_testing.h"
 #include "lfd/display/display_json.h"
 #include "lfd/retarget/retarget_function.h"
@@ -18,31 +19,8 @@ namespace {
 
 using std::chrono::milliseconds;
 
-// A display and rig small enough to convert in milliseconds (tests/cli_fixture.h's tiny ones),
-// the rig on the observer line: its 1 m scene distance scaled to the 400 mm observer distance.
-struct Tiny {
-  JsonValue display_json = JsonValue::Parse(
-      R"({"name": "tiny", "screen": {"width_mm": 160, "height_mm": 90},
-          "modules": {"generate": {"count": 8, "resolution": [64, 36], "fov_deg": 40, "angular_resolution_deg": 2}},
-          "observer": {"distance_mm": 400}, "nodes": {"modules_per_node": 2}})",
-      "tiny.json");
-  Display display = DisplayFromJson(display_json);
-  Rig rig = RigFromJson(JsonValue::Parse(R"({"name": "tiny", "generate": {"layout": "linear", "count": 3,
-      "baseline": 0.3, "distance": 1.0, "resolution": [64, 48], "fov_deg": 50}})", "rig.json"));
-  Sim3d display_from_world{400.0, Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero()};
-};
-
-std::vector<cv::Mat> Cameras(const Rig& rig, uint64_t frame) {
-  cv::RNG rng(frame + 1);
-  std::vector<cv::Mat> out;
-  for (const Camera& c : rig.cameras) {
-    cv::Mat im(c.height, c.width, CV_8UC3);
-    rng.fill(im, cv::RNG::UNIFORM, 0, 255);
-    cv::GaussianBlur(im, im, {3, 3}, 1.0);
-    out.push_back(im);
-  }
-  return out;
-}
+using Tiny = lfd::testing::TinyNode;
+using lfd::testing::RandomCameras;
 
 TEST(RenderNode, EveryFrameOverIpcRendersExactlyWhatDirectConversionGives) {
   const Tiny t;
@@ -59,9 +37,9 @@ TEST(RenderNode, EveryFrameOverIpcRendersExactlyWhatDirectConversionGives) {
   FrameSubscriber sub(endpoint, "display");
   FrameCodingOptions lossless;
   lossless.codec = FrameCodec::kPng;
-  lfd::testing::JoinStream(pub, sub, EncodeMultiviewFrame(t.rig, Cameras(t.rig, 0), ~uint64_t{0}, 0, lossless));
+  lfd::testing::JoinStream(pub, sub, EncodeMultiviewFrame(t.rig, RandomCameras(t.rig, 0), ~uint64_t{0}, 0, lossless));
   const int frames = 20;
-  for (int f = 0; f < frames; ++f) pub.Publish(EncodeMultiviewFrame(t.rig, Cameras(t.rig, f), f, f, lossless));
+  for (int f = 0; f < frames; ++f) pub.Publish(EncodeMultiviewFrame(t.rig, RandomCameras(t.rig, f), f, f, lossless));
   int rendered = 0;
   for (int f = 0; f < frames; ++f) {
     const auto m = sub.Receive(milliseconds(2000));
@@ -69,7 +47,7 @@ TEST(RenderNode, EveryFrameOverIpcRendersExactlyWhatDirectConversionGives) {
     ASSERT_EQ(m->frame_id, static_cast<uint64_t>(f));
     NodeFrameTimings timings;
     const std::vector<cv::Mat> modules = *render_node.Render(*m, &timings);
-    const std::vector<cv::Mat> cams = Cameras(t.rig, f);
+    const std::vector<cv::Mat> cams = RandomCameras(t.rig, f);
     ASSERT_EQ(modules.size(), 2u);
     double lit = 0;
     for (int k = 0; k < 2; ++k) {
@@ -96,12 +74,12 @@ TEST(RenderNode, FramesPastTheDeadlineAreNeverShown) {
   FrameSubscriber sub(endpoint, "display");
   const int64_t now = std::chrono::duration_cast<std::chrono::nanoseconds>(
                           std::chrono::steady_clock::now().time_since_epoch()).count();
-  lfd::testing::JoinStream(pub, sub, EncodeMultiviewFrame(t.rig, Cameras(t.rig, 0), 1000, now, FrameCodingOptions()));
+  lfd::testing::JoinStream(pub, sub, EncodeMultiviewFrame(t.rig, RandomCameras(t.rig, 0), 1000, now, FrameCodingOptions()));
   // Three frames captured a second ago, then two fresh ones.
-  for (int f = 0; f < 3; ++f) pub.Publish(EncodeMultiviewFrame(t.rig, Cameras(t.rig, f), f, now - 1'000'000'000, FrameCodingOptions()));
+  for (int f = 0; f < 3; ++f) pub.Publish(EncodeMultiviewFrame(t.rig, RandomCameras(t.rig, f), f, now - 1'000'000'000, FrameCodingOptions()));
   const int64_t fresh = std::chrono::duration_cast<std::chrono::nanoseconds>(
                             std::chrono::steady_clock::now().time_since_epoch()).count();
-  for (int f = 3; f < 5; ++f) pub.Publish(EncodeMultiviewFrame(t.rig, Cameras(t.rig, f), f, fresh, FrameCodingOptions()));
+  for (int f = 3; f < 5; ++f) pub.Publish(EncodeMultiviewFrame(t.rig, RandomCameras(t.rig, f), f, fresh, FrameCodingOptions()));
   NodeRunOptions o;
   o.newest = false;
   o.idle_timeout = milliseconds(500);
@@ -118,7 +96,7 @@ TEST(RenderNode, TheControlChannelsConfigurationIsEnough) {
   const NodeSetup setup = NodeSetupFromConfiguration(NodeConfiguration(t.display_json, t.rig, t.display_from_world));
   RenderNode from_files(t.display, 2, t.rig, t.display_from_world);
   RenderNode from_control(setup.display, 2, setup.rig, setup.display_from_world);
-  const FrameMessage m = EncodeMultiviewFrame(t.rig, Cameras(t.rig, 5), 5, 0, FrameCodingOptions());
+  const FrameMessage m = EncodeMultiviewFrame(t.rig, RandomCameras(t.rig, 5), 5, 0, FrameCodingOptions());
   const auto a = *from_files.Render(m), b = *from_control.Render(m);
   ASSERT_EQ(a.size(), b.size());
   for (size_t k = 0; k < a.size(); ++k) EXPECT_EQ(cv::norm(a[k], b[k], cv::NORM_INF), 0.0);
@@ -135,13 +113,13 @@ TEST(RenderNode, AllInFocusNodesConvertThroughTheFramesRetargeting) {
   RenderNode node(t.display, 1, t.rig, t.display_from_world, o);
   const RetargetResult linear =
       MakeRetarget(RetargetMode::kLinear, t.display, MakeRetargetRanges(t.display, -300.0, 300.0), std::nullopt, {});
-  FrameMessage m = EncodeMultiviewFrame(t.rig, Cameras(t.rig, 2), 2, 0, FrameCodingOptions{FrameCodec::kPng, 90});
+  FrameMessage m = EncodeMultiviewFrame(t.rig, RandomCameras(t.rig, 2), 2, 0, FrameCodingOptions{FrameCodec::kPng, 90});
   m.retarget_json = linear.retarget.ToJson().dump();
   const std::vector<cv::Mat> modules = *node.Render(m);
   EXPECT_EQ(node.retargeted(), 1u);
   AllInFocusConverter direct({&t.display, &t.rig, t.display_from_world}, node.first_module(), node.last_module(), {});
   direct.SetRetarget(linear.retarget);
-  direct.Prepare(Cameras(t.rig, 2));
+  direct.Prepare(RandomCameras(t.rig, 2));
   for (int k = 0; k < 2; ++k) {
     DepthSweepResult r;
     direct.Convert(node.first_module() + k, &r);
@@ -165,7 +143,7 @@ TEST(RenderNode, AllInFocusNodesConvertThroughTheFramesRetargeting) {
 TEST(RenderNode, AFrameWithoutTheRigsCamerasIsRefusedByName) {
   const Tiny t;
   RenderNode node(t.display, 0, t.rig, t.display_from_world);
-  FrameMessage m = EncodeMultiviewFrame(t.rig, Cameras(t.rig, 3), 3, 0, FrameCodingOptions());
+  FrameMessage m = EncodeMultiviewFrame(t.rig, RandomCameras(t.rig, 3), 3, 0, FrameCodingOptions());
   m.parts.pop_back();
   EXPECT_THROW(node.Render(m), InputError);
   EXPECT_THROW(RenderNode(t.display, 9, t.rig, t.display_from_world), InputError);

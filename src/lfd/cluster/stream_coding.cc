@@ -9,7 +9,6 @@
 #include "lfd/transmit/usage_masks.h"
 #include "lfd/util/error.h"
 #include "lfd/util/json.h"
-#include "lfd/util/parallel.h"
 
 namespace lfd {
 
@@ -39,9 +38,12 @@ void StreamCodingOptions::Check() const {
   }
 }
 
-std::vector<StreamPlan> PlanStreams(const Display& display, const Rig& rig, const Sim3d& display_from_world,
+std::vector<StreamPlan> PlanStreams(const Display* display_or_null, const Rig& rig, const Sim3d& display_from_world,
                                     StreamReduction reduction, int nodes) {
   if (reduction == StreamReduction::kNone) return {StreamPlan{"display", std::nullopt, std::nullopt}};
+  LFD_REQUIRE(display_or_null != nullptr, "streams: reduction {} needs the display whose pixels it keeps",
+              StreamReductionName(reduction));
+  const Display& display = *display_or_null;
   const int n = nodes <= 0 ? display.num_nodes() : std::min(nodes, display.num_nodes());
   const ConversionGeometry geometry{&display, &rig, display_from_world};
   const EntryComputer computer(geometry);
@@ -117,22 +119,9 @@ FrameMessage StreamEncoder::Encode(const std::vector<cv::Mat>& cameras, uint64_t
     m.parts.push_back({0, FrameCodec::kH264, std::move(p.bytes)});
   } else {
     for (const PackLayout::Region& r : layout.regions) {
-      const cv::Mat band = packed(cv::Rect(r.packed_x, r.packed_y, r.box.height, r.box.width));
-      FramePart part;
-      part.camera = static_cast<uint16_t>(r.camera);
-      part.codec = options_.codec;
-      if (options_.codec == FrameCodec::kRaw) {
-        const cv::Mat cont = band.clone();
-        part.bytes.assign(reinterpret_cast<const char*>(cont.data), cont.total() * cont.elemSize());
-      } else {
-        std::vector<uint8_t> buf;
-        const bool jpeg = options_.codec == FrameCodec::kJpeg;
-        LFD_REQUIRE(cv::imencode(jpeg ? ".jpg" : ".png", band, buf,
-                                 jpeg ? std::vector<int>{cv::IMWRITE_JPEG_QUALITY, options_.jpeg_quality} : std::vector<int>{}),
-                    "frame {}: camera {} region could not be encoded", frame_id, rig_.cameras[r.camera].name);
-        part.bytes.assign(buf.begin(), buf.end());
-      }
-      m.parts.push_back(std::move(part));
+      m.parts.push_back({static_cast<uint16_t>(r.camera), options_.codec,
+                         EncodeImageBytes(packed(r.packed_rect()), options_.codec, options_.jpeg_quality,
+                                          fmt::format("frame {}: camera {} region", frame_id, rig_.cameras[r.camera].name))});
     }
   }
   m.layout_json = nlohmann::json{{"kind", "packed"},
@@ -168,8 +157,8 @@ StreamDecoder::Header StreamDecoder::ReadHeader(const FrameMessage& m) {
     j.ExpectOnlyKeys({"kind", "session", "codec", "keyframe", "pack"});
     h.keyframe = j.Get("keyframe").AsBool();
     h.h264 = j.Get("codec").AsString() == FrameCodecName(FrameCodec::kH264);
-    const std::string key = j.Get("pack").raw().dump();
-    if (key != layout_key_) {
+    const nlohmann::json& pack = j.Get("pack").raw();
+    if (pack != layout_pack_) {
       PackLayout l = PackLayout::FromJson(j.Get("pack"));
       LFD_REQUIRE(l.cameras.size() == rig_.cameras.size(), "frame {}: the packed layout has {} cameras, rig {} has {}",
                   m.frame_id, l.cameras.size(), rig_.name, rig_.cameras.size());
@@ -180,7 +169,8 @@ StreamDecoder::Header StreamDecoder::ReadHeader(const FrameMessage& m) {
                     rig_.cameras[c].height);
       }
       layout_.emplace(std::move(l));
-      layout_key_ = key;
+      layout_pack_ = pack;
+      cameras_.clear();  // made again at the new layout's first frame
       h264_in_step_ = false;  // a new packing is a new picture size
     }
   }
@@ -206,7 +196,7 @@ std::optional<cv::Mat> StreamDecoder::DecodeH264(const FrameMessage& m, const He
   } catch (const InputError& e) {
     ThrowInputError("frame {}: {}", m.frame_id, e.what());
   }
-  LFD_REQUIRE(packed.has_value(), "frame {}: the h264 packet completed no picture", m.frame_id);
+  LFD_REQUIRE(packed.has_value(), "frame {}: the h264 packet completed no picture; expected one per packet (zero-latency H.264)", m.frame_id);
   LFD_REQUIRE(packed->cols == layout_->width && packed->rows == layout_->height,
               "frame {}: the h264 picture is {}×{}, the layout's packed frame {}×{}", m.frame_id, packed->cols,
               packed->rows, layout_->width, layout_->height);
@@ -226,10 +216,8 @@ std::optional<std::vector<cv::Mat>> StreamDecoder::Decode(const FrameMessage& m)
   // The camera images are kept from frame to frame: only the sent regions change, the rest
   // stays zero (a node's stream sends 3–4% of the cameras' pixels; clearing and allocating
   // whole images each frame cost more than decoding).
-  if (cameras_.size() != l.cameras.size() || cameras_layout_ != layout_key_) {
-    cameras_.clear();
+  if (cameras_.empty()) {  // the first frame of this layout (ReadHeader clears them when it changes)
     for (const cv::Size& s : l.cameras) cameras_.emplace_back(s, CV_8UC3, cv::Scalar(0, 0, 0));
-    cameras_layout_ = layout_key_;
   }
   auto place = [&](const PackLayout::Region& r, const cv::Mat& band) {
     cv::transpose(band, cameras_[static_cast<size_t>(r.camera)](r.box));
@@ -237,8 +225,8 @@ std::optional<std::vector<cv::Mat>> StreamDecoder::Decode(const FrameMessage& m)
   if (h.h264) {
     const std::optional<cv::Mat> packed = DecodeH264(m, h);
     if (!packed) return std::nullopt;
-    for (const PackLayout::Region& r : l.regions) place(r, (*packed)(cv::Rect(r.packed_x, r.packed_y, r.box.height, r.box.width)));
-    return Shallow();
+    for (const PackLayout::Region& r : l.regions) place(r, (*packed)(r.packed_rect()));
+    return cameras_;
   }
   // Which region each part fills, checked before any decoding.
   std::vector<int> region_of(m.parts.size(), -1), part_of(l.regions.size(), -1);
@@ -255,43 +243,14 @@ std::optional<std::vector<cv::Mat>> StreamDecoder::Decode(const FrameMessage& m)
   for (size_t r = 0; r < part_of.size(); ++r) {
     LFD_REQUIRE(part_of[r] >= 0, "frame {}: no region for camera {}", m.frame_id, rig_.cameras[l.regions[r].camera].name);
   }
-  // Parts decode in parallel; the first failure is reported.
-  std::vector<std::string> errors(m.parts.size());
-  ParallelFor(static_cast<int64_t>(m.parts.size()), 1, [&](int64_t begin, int64_t end, int) {
-    for (int64_t k = begin; k < end; ++k) {
-      const FramePart& p = m.parts[static_cast<size_t>(k)];
-      const PackLayout::Region& region = l.regions[static_cast<size_t>(region_of[static_cast<size_t>(k)])];
-      const std::string& camera = rig_.cameras[p.camera].name;
-      const cv::Size band(region.box.height, region.box.width);
-      try {
-        cv::Mat im;
-        if (p.codec == FrameCodec::kRaw) {
-          const size_t expected = band.area() * size_t{3};
-          LFD_REQUIRE(p.bytes.size() == expected, "frame {}: camera {} raw region is {} bytes, expected {} ({}×{} BGR)",
-                      m.frame_id, camera, p.bytes.size(), expected, band.width, band.height);
-          im = cv::Mat(band, CV_8UC3, const_cast<char*>(p.bytes.data()));
-        } else if (p.codec == FrameCodec::kJpeg || p.codec == FrameCodec::kPng) {
-          const cv::Mat buf(1, static_cast<int>(p.bytes.size()), CV_8U, const_cast<char*>(p.bytes.data()));
-          im = p.bytes.empty() ? cv::Mat() : cv::imdecode(buf, cv::IMREAD_COLOR);
-          LFD_REQUIRE(!im.empty(), "frame {}: camera {} {} region does not decode", m.frame_id, camera, FrameCodecName(p.codec));
-        } else {
-          ThrowInputError("frame {}: camera {} region is {}, which a per-region stream does not carry", m.frame_id, camera,
-                          FrameCodecName(p.codec));
-        }
-        LFD_REQUIRE(im.size() == band, "frame {}: camera {} region decoded to {}×{}, expected {}×{}", m.frame_id, camera,
-                    im.cols, im.rows, band.width, band.height);
-        place(region, im);
-      } catch (const std::exception& e) {
-        errors[static_cast<size_t>(k)] = e.what();
-      }
-    }
+  DecodeInParallel(m.parts.size(), [&](size_t k) {
+    const FramePart& p = m.parts[k];
+    const PackLayout::Region& region = l.regions[static_cast<size_t>(region_of[k])];
+    place(region, DecodeImageBytes(p, region.packed_rect().size(),
+                                   fmt::format("frame {}: camera {} region", m.frame_id, rig_.cameras[p.camera].name)));
   });
-  for (const std::string& e : errors) {
-    if (!e.empty()) throw InputError(e);
-  }
-  return Shallow();
+  return cameras_;
 }
 
-std::vector<cv::Mat> StreamDecoder::Shallow() const { return cameras_; }
 
 }  // namespace lfd

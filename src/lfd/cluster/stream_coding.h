@@ -54,8 +54,9 @@ struct StreamPlan {
 };
 
 // The streams for nodes [0, nodes) of `display` (nodes ≤ 0: all): one for kNone and kDisplay,
-// one per node for kNode. InputError when the display reads nothing of the rig.
-std::vector<StreamPlan> PlanStreams(const Display& display, const Rig& rig, const Sim3d& display_from_world,
+// one per node for kNode. kNone needs no display (it may be null); InputError for the others
+// without one, or when the display reads nothing of the rig.
+std::vector<StreamPlan> PlanStreams(const Display* display, const Rig& rig, const Sim3d& display_from_world,
                                     StreamReduction reduction, int nodes);
 // The stream node `node` subscribes to.
 std::string NodeStreamName(StreamReduction reduction, int node);
@@ -102,12 +103,11 @@ class StreamDecoder {
   struct Header;
   Header ReadHeader(const FrameMessage& message);
   std::optional<cv::Mat> DecodeH264(const FrameMessage& message, const Header& header);
-  std::vector<cv::Mat> Shallow() const;
 
   const Rig& rig_;
   uint64_t session_ = 0, last_frame_ = 0, waiting_ = 0, sessions_ = 0;
-  std::string layout_key_, cameras_layout_;
-  std::vector<cv::Mat> cameras_;
+  nlohmann::json layout_pack_;  // the packing layout_ was read from
+  std::vector<cv::Mat> cameras_;  // kept from frame to frame; empty until a packed frame of layout_pack_
   std::optional<PackLayout> layout_;
   std::unique_ptr<H264Decoder> h264_;
   bool h264_in_step_ = false;

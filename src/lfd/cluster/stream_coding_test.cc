@@ -4,6 +4,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "lfd/cluster/node_testing.h"
+
 #include "lfd/capture/rig_json.h"
 #include "lfd/display/display_json.h"
 #include "lfd/lightfield/conversion_table.h"
@@ -13,34 +15,13 @@
 namespace lfd {
 namespace {
 
-// The tiny display and rig of render_node_test.cc.
-struct Tiny {
-  Display display = DisplayFromJson(JsonValue::Parse(
-      R"({"name": "tiny", "screen": {"width_mm": 160, "height_mm": 90},
-          "modules": {"generate": {"count": 8, "resolution": [64, 36], "fov_deg": 40, "angular_resolution_deg": 2}},
-          "observer": {"distance_mm": 400}, "nodes": {"modules_per_node": 2}})",
-      "tiny.json"));
-  Rig rig = RigFromJson(JsonValue::Parse(R"({"name": "tiny", "generate": {"layout": "linear", "count": 3,
-      "baseline": 0.3, "distance": 1.0, "resolution": [64, 48], "fov_deg": 50}})", "rig.json"));
-  Sim3d display_from_world{400.0, Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero()};
-};
-
-std::vector<cv::Mat> Cameras(const Rig& rig, uint64_t frame) {
-  cv::RNG rng(frame + 1);
-  std::vector<cv::Mat> out;
-  for (const Camera& c : rig.cameras) {
-    cv::Mat im(c.height, c.width, CV_8UC3);
-    rng.fill(im, cv::RNG::UNIFORM, 0, 255);
-    cv::GaussianBlur(im, im, {3, 3}, 1.0);
-    out.push_back(im);
-  }
-  return out;
-}
+using Tiny = lfd::testing::TinyNode;
+using lfd::testing::RandomCameras;
 
 // Frames of one scene, slowly brightening: random frames would each be a scene cut, which x264
 // codes as a keyframe.
 std::vector<cv::Mat> Video(const Rig& rig, int frame) {
-  std::vector<cv::Mat> out = Cameras(rig, 0);
+  std::vector<cv::Mat> out = RandomCameras(rig, 0);
   for (cv::Mat& im : out) im += cv::Scalar::all(frame);
   return out;
 }
@@ -53,15 +34,15 @@ TEST(StreamCoding, ReducedStreamsConvertExactlyAndCarryLess) {
   const Tiny t;
   StreamCodingOptions o;
   o.codec = FrameCodec::kPng;
-  const std::vector<cv::Mat> cams = Cameras(t.rig, 3);
-  StreamEncoder whole(t.rig, PlanStreams(t.display, t.rig, t.display_from_world, StreamReduction::kNone, 0)[0], o, 1);
+  const std::vector<cv::Mat> cams = RandomCameras(t.rig, 3);
+  StreamEncoder whole(t.rig, PlanStreams(&t.display, t.rig, t.display_from_world, StreamReduction::kNone, 0)[0], o, 1);
   const size_t whole_bytes = Bytes(whole.Encode(cams, 0, 0));
   o.reduction = StreamReduction::kNode;
-  std::vector<StreamPlan> plans = PlanStreams(t.display, t.rig, t.display_from_world, StreamReduction::kNode, 0);
+  std::vector<StreamPlan> plans = PlanStreams(&t.display, t.rig, t.display_from_world, StreamReduction::kNode, 0);
   ASSERT_EQ(plans.size(), 4u);
   o.reduction = StreamReduction::kDisplay;
   const size_t display_bytes =
-      Bytes(StreamEncoder(t.rig, PlanStreams(t.display, t.rig, t.display_from_world, StreamReduction::kDisplay, 0)[0], o, 1)
+      Bytes(StreamEncoder(t.rig, PlanStreams(&t.display, t.rig, t.display_from_world, StreamReduction::kDisplay, 0)[0], o, 1)
                 .Encode(cams, 0, 0));
   EXPECT_LT(display_bytes, whole_bytes);
   o.reduction = StreamReduction::kNode;
@@ -92,7 +73,7 @@ TEST(StreamCoding, AnH264StreamIsJoinedAtItsKeyframeAndRejoinedAfterAGap) {
   o.reduction = StreamReduction::kNode;
   o.codec = FrameCodec::kH264;
   o.h264.gop = 4;
-  const StreamPlan plan = PlanStreams(t.display, t.rig, t.display_from_world, StreamReduction::kNode, 0)[1];
+  const StreamPlan plan = PlanStreams(&t.display, t.rig, t.display_from_world, StreamReduction::kNode, 0)[1];
   StreamEncoder enc(t.rig, plan, o, 42);
   std::vector<FrameMessage> messages;
   for (int f = 0; f < 12; ++f) messages.push_back(enc.Encode(Video(t.rig, f), f, 0));
@@ -134,9 +115,9 @@ TEST(StreamCoding, BrokenStreamMessagesAreRefusedByName) {
   const Tiny t;
   StreamCodingOptions o;
   o.reduction = StreamReduction::kNode;
-  const StreamPlan plan = PlanStreams(t.display, t.rig, t.display_from_world, StreamReduction::kNode, 0)[0];
+  const StreamPlan plan = PlanStreams(&t.display, t.rig, t.display_from_world, StreamReduction::kNode, 0)[0];
   StreamEncoder enc(t.rig, plan, o, 5);
-  const FrameMessage good = enc.Encode(Cameras(t.rig, 0), 9, 0);
+  const FrameMessage good = enc.Encode(RandomCameras(t.rig, 0), 9, 0);
   auto refused = [&](FrameMessage m, const std::string& what) {
     StreamDecoder dec(t.rig);
     try {

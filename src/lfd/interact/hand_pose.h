@@ -1,7 +1,6 @@
 #pragma once
-// A hand's orientation as the Leap API states it (Leap_JSON.rst; thesis 5.3's wrist rotation):
-// pitch about the device's x axis (direction's elevation), yaw about y (direction's azimuth),
-// roll about z (the palm normal's tilt), in radians.
+// A hand's orientation (thesis 5.3's wrist rotation) from its direction and palm normal
+// (Leap_JSON.rst), and the rotation between two orientations.
 
 #include <Eigen/Core>
 
@@ -9,15 +8,10 @@
 
 namespace lfd {
 
-struct HandAngles {
-  double pitch = 0.0, yaw = 0.0, roll = 0.0;
-};
-
-HandAngles HandAnglesOf(const LeapHand& hand);
-
 // The hand's orientation as a rotation (columns: direction, palm normal, their cross product,
 // made orthonormal), device from hand.
-Eigen::Matrix3d HandBasis(const LeapHand& hand);
+Eigen::Matrix3d HandBasis(const Eigen::Vector3d& direction, const Eigen::Vector3d& palm_normal);
+inline Eigen::Matrix3d HandBasis(const LeapHand& hand) { return HandBasis(hand.direction, hand.palm_normal); }
 
 // The rotation vector (axis × angle, radians, device axes) that turns orientation `from` into
 // `to`: summed over a recording, how far the wrist turned about x (pitch), y (yaw), z (roll) —

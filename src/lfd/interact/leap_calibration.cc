@@ -41,7 +41,7 @@ void LeapCalibrationOptions::Check() const {
 }
 
 Eigen::Vector3d RobustMarkerPosition(const std::vector<Eigen::Vector3d>& samples, double trim_mads) {
-  LFD_REQUIRE(!samples.empty(), "calibration: a marker without samples");
+  LFD_REQUIRE(!samples.empty(), "calibration: a marker without samples; expected at least one");
   auto median = [](std::vector<double> v) {
     std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
     const double hi = v[v.size() / 2];
@@ -87,7 +87,8 @@ Affine34 LeastSquares(const std::vector<Eigen::Vector3d>& from, const std::vecto
 LeapCalibration CalibrateLeap(const std::vector<Eigen::Vector3d>& markers,
                               const std::vector<std::vector<Eigen::Vector3d>>& samples, const LeapCalibrationOptions& o) {
   o.Check();
-  LFD_REQUIRE(markers.size() == samples.size(), "calibration: {} markers, {} sample sets", markers.size(), samples.size());
+  LFD_REQUIRE(markers.size() == samples.size(), "calibration: {} markers and {} sample sets; expected one set per marker",
+              markers.size(), samples.size());
   std::vector<Eigen::Vector3d> leap, display;
   std::vector<size_t> index;
   for (size_t k = 0; k < markers.size(); ++k) {
@@ -127,7 +128,7 @@ LeapCalibration CalibrateLeap(const std::vector<Eigen::Vector3d>& markers,
 }
 
 VolumeError CompareOverVolume(const Affine34& estimated, const Affine34& truth, const InteractionVolume& v, int n) {
-  LFD_REQUIRE(n >= 2, "calibration: a grid of {} per side", n);
+  LFD_REQUIRE(n >= 2, "calibration: a grid of {} points per side; expected at least 2", n);
   const Eigen::Matrix3d a = truth.leftCols<3>();
   const Eigen::Matrix3d a_inv = a.inverse();
   VolumeError e;
@@ -150,7 +151,7 @@ VolumeError CompareOverVolume(const Affine34& estimated, const Affine34& truth, 
 
 SimulatedCalibration SimulateCalibration(const InteractionVolume& v, int samples, double tremor_mm, int outlier_markers,
                                          double outlier_mm, uint64_t seed, const LeapCalibrationOptions& o) {
-  LFD_REQUIRE(samples >= 1 && tremor_mm >= 0 && outlier_markers >= 0, "calibration simulation: {} samples, {} mm tremor, {} outliers",
+  LFD_REQUIRE(samples >= 1 && tremor_mm >= 0 && outlier_markers >= 0, "calibration simulation: {} samples, {} mm tremor, {} outliers; expected ≥ 1 sample, tremor and outliers ≥ 0",
               samples, tremor_mm, outlier_markers);
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> gauss(0.0, 1.0);

@@ -170,7 +170,7 @@ std::optional<LeapFrame> ParseLeapMessage(std::string_view text, const LeapLimit
   }
   if (!j.is_object()) ThrowInputError("leap message: expected a JSON object");
   if (!j.contains("id") && !j.contains("hands")) return std::nullopt;  // the greeting, an event
-  return LeapFrameFromJson(j, "leap message");
+  return LeapFrameFromJson(j, "leap message", limits);
 }
 
 }  // namespace lfd

@@ -63,9 +63,10 @@ TEST(LeapRecording, EveryRecordingInTheSharedDataParses) {
   EXPECT_EQ(one->hands.size(), 2u);
 }
 
-TEST(LeapRecording, OwnRecordingsRoundTrip) {
-  const auto dir = std::filesystem::temp_directory_path() / ("lfd-leap-" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
+class LeapRecordingFile : public testing::TempDirTest {};
+
+TEST_F(LeapRecordingFile, OwnRecordingsRoundTrip) {
+  const std::filesystem::path& dir = dir_;
   LeapFrame f;
   f.id = 7;
   f.timestamp_us = 1'000'000;
@@ -96,7 +97,6 @@ TEST(LeapRecording, OwnRecordingsRoundTrip) {
   EXPECT_EQ(r.frames[0].hands[0].type, "left");
   EXPECT_EQ(r.frames[0].pointables[0].tip_position, p.tip_position);
   EXPECT_NEAR(DescribeLeapRecording(r).duration_s, 0.5, 1e-12);
-  std::filesystem::remove_all(dir);
 }
 
 // Malformed stream messages are refused by name; the caller logs them and goes on.

@@ -1,7 +1,6 @@
 #include "lfd/interact/leap_recording.h"
 
 #include <algorithm>
-#include <sstream>
 
 #include <fmt/format.h>
 
@@ -75,9 +74,11 @@ LeapRecording ParseLeapRecording(std::string_view text, const std::string& sourc
     }
     r.format = "lfd-leap-recording";
     r.metadata = header;
-    std::istringstream in{std::string(eol == std::string_view::npos ? std::string_view() : text.substr(eol + 1))};
     int line_no = 1;
-    for (std::string line; std::getline(in, line);) {
+    for (size_t at = eol == std::string_view::npos ? text.size() : eol + 1; at < text.size();) {
+      const size_t end = std::min(text.find('\n', at), text.size());
+      const std::string_view line = text.substr(at, end - at);
+      at = end + 1;
       ++line_no;
       if (line.empty()) continue;
       LFD_REQUIRE(r.frames.size() < kMaxFrames, "{}: more than {} frames", source, kMaxFrames);
@@ -85,7 +86,7 @@ LeapRecording ParseLeapRecording(std::string_view text, const std::string& sourc
       try {
         j = nlohmann::json::parse(line);
       } catch (const nlohmann::json::exception&) {
-        ThrowInputError("{}: line {}: not JSON", source, line_no);
+        ThrowInputError("{}: line {}: not JSON; expected one frame object per line", source, line_no);
       }
       r.frames.push_back(LeapFrameFromJson(j, fmt::format("{} line {}", source, line_no)));
     }

@@ -6,20 +6,13 @@
 
 #include <Eigen/Geometry>
 
+#include "lfd/interact/hand_pose.h"
 #include "lfd/util/error.h"
 
 namespace lfd {
 namespace {
 
-Eigen::Quaterniond OrientationOf(const HandKey& k) {
-  Eigen::Matrix3d b;
-  const Eigen::Vector3d d = k.direction.normalized();
-  const Eigen::Vector3d n = (k.normal - k.normal.dot(d) * d).normalized();
-  b.col(0) = d;
-  b.col(1) = n;
-  b.col(2) = d.cross(n);
-  return Eigen::Quaterniond(b);
-}
+Eigen::Quaterniond OrientationOf(const HandKey& k) { return Eigen::Quaterniond(HandBasis(k.direction, k.normal)); }
 
 HandKey PoseAt(const HandScript& s, double t) {
   const auto& keys = s.keys;
@@ -53,10 +46,10 @@ void SyntheticHandOptions::Check() const {
 
 std::vector<LeapFrame> SynthesizeHands(const std::vector<HandScript>& scripts, const SyntheticHandOptions& o) {
   o.Check();
-  LFD_REQUIRE(!scripts.empty(), "synthetic hands: no scripts");
+  LFD_REQUIRE(!scripts.empty(), "synthetic hands: no scripts; expected at least one hand");
   double end = 0;
   for (const HandScript& s : scripts) {
-    LFD_REQUIRE(!s.keys.empty(), "synthetic hands: hand {} has no keys", s.id);
+    LFD_REQUIRE(!s.keys.empty(), "synthetic hands: hand {} has no keys; expected at least one", s.id);
     for (size_t i = 1; i < s.keys.size(); ++i) {
       LFD_REQUIRE(s.keys[i].t >= s.keys[i - 1].t, "synthetic hands: hand {}'s keys go back in time at {}", s.id, i);
     }

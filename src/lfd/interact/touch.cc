@@ -16,10 +16,10 @@ void TouchOptions::Check() const {
 TouchDetector::TouchDetector(const Display& display, std::vector<Eigen::Vector3d> targets, const TouchOptions& o)
     : targets_(std::move(targets)), options_(o) {
   o.Check();
-  LFD_REQUIRE(!targets_.empty(), "touch: no targets");
-  for (const Eigen::Vector3d& c : targets_) {
-    LFD_REQUIRE(c.allFinite(), "touch: a target centre that is not finite");
-    radius_.push_back(display.SpatialResolutionMm(c.z()) / 2 + o.margin_mm);
+  LFD_REQUIRE(!targets_.empty(), "touch: no targets; expected at least one");
+  for (size_t k = 0; k < targets_.size(); ++k) {
+    LFD_REQUIRE(targets_[k].allFinite(), "touch: target {} centre is not finite; expected a point in display mm", k);
+    radius_.push_back(display.SpatialResolutionMm(targets_[k].z()) / 2 + o.margin_mm);
   }
 }
 

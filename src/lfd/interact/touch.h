@@ -28,8 +28,6 @@ class TouchDetector {
   // (no hand). The index of the target touched at this frame (once per dwell), else nullopt.
   std::optional<int> Update(double t, const std::optional<Eigen::Vector3d>& fingertip);
   double Radius(int target) const { return radius_[static_cast<size_t>(target)]; }
-  // The target the fingertip is dwelling on, if any.
-  std::optional<int> dwelling() const { return current_; }
 
  private:
   std::vector<Eigen::Vector3d> targets_;

@@ -9,6 +9,7 @@ namespace lfd {
 namespace {
 
 struct Frames {
+  explicit Frames(TouchDetector d) : detector(std::move(d)) {}
   TouchDetector detector;
   double t = 0;
   std::vector<std::pair<double, int>> touches;

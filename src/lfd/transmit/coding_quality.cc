@@ -14,7 +14,7 @@ cv::Mat PackedUsedPixels(const PackLayout& layout, const UsageMasks& masks) {
   for (const PackLayout::Region& r : layout.regions) {
     cv::Mat transposed;
     cv::transpose(masks.masks[static_cast<size_t>(r.camera)](r.box), transposed);
-    transposed.copyTo(used(cv::Rect(r.packed_x, r.packed_y, transposed.cols, transposed.rows)));
+    transposed.copyTo(used(r.packed_rect()));
   }
   return used;
 }

@@ -122,7 +122,7 @@ cv::Mat PackFrame(const PackLayout& layout, const UsageMasks& masks, const std::
     if (layout.mode == PackMode::kMask) FillUnusedFromUsed(masks.masks[static_cast<size_t>(r.camera)](r.box), &crop);
     cv::Mat transposed;
     cv::transpose(crop, transposed);
-    transposed.copyTo(packed(cv::Rect(r.packed_x, r.packed_y, transposed.cols, transposed.rows)));
+    transposed.copyTo(packed(r.packed_rect()));
   }
   return packed;
 }
@@ -135,7 +135,7 @@ std::vector<cv::Mat> UnpackFrame(const PackLayout& layout, const cv::Mat& packed
   for (const cv::Size& s : layout.cameras) cameras.emplace_back(s, CV_8UC3, cv::Scalar(0, 0, 0));
   for (const PackLayout::Region& r : layout.regions) {
     cv::Mat back;
-    cv::transpose(packed(cv::Rect(r.packed_x, r.packed_y, r.box.height, r.box.width)), back);
+    cv::transpose(packed(r.packed_rect()), back);
     back.copyTo(cameras[static_cast<size_t>(r.camera)](r.box));
   }
   return cameras;

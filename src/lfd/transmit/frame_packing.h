@@ -27,6 +27,8 @@ struct PackLayout {
     int camera = 0;
     cv::Rect box;    // in the camera image
     int packed_x = 0, packed_y = 0;  // top-left of the transposed box in the packed image
+    // The transposed box in the packed image.
+    cv::Rect packed_rect() const { return {packed_x, packed_y, box.height, box.width}; }
   };
   PackMode mode = PackMode::kMask;
   int width = 0, height = 0;      // packed image size

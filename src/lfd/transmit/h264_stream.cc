@@ -191,7 +191,7 @@ H264Decoder::~H264Decoder() = default;
 std::optional<cv::Mat> H264Decoder::Decode(std::string_view bytes) {
   Impl& m = *impl_;
   LFD_REQUIRE(!m.flushing, "h264: a packet after the decoder was flushed");
-  LFD_REQUIRE(!bytes.empty() && bytes.size() < (size_t{1} << 30), "h264: a packet of {} bytes", bytes.size());
+  LFD_REQUIRE(!bytes.empty() && bytes.size() < (size_t{1} << 30), "h264: a packet of {} bytes; expected 1 byte … 1 GB", bytes.size());
   LFD_REQUIRE(av_new_packet(m.packet.get(), static_cast<int>(bytes.size())) == 0, "h264: out of memory");
   std::copy(bytes.begin(), bytes.end(), reinterpret_cast<char*>(m.packet->data));
   const int err = avcodec_send_packet(m.dec.get(), m.packet.get());

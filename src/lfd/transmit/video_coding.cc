@@ -1,16 +1,13 @@
 #include "lfd/transmit/video_coding.h"
 
 #include <algorithm>
-#include <cmath>
-#include <memory>
 
 #include <opencv2/imgcodecs.hpp>
 
 #include "lfd/transmit/h264_stream.h"
-#include "lfd/util/psnr.h"
 #include "lfd/util/check.h"
 #include "lfd/util/error.h"
-#include "lfd/util/parallel.h"
+#include "lfd/util/psnr.h"
 #include "lfd/util/timer.h"
 
 namespace lfd {
