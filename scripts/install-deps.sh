@@ -15,7 +15,7 @@ packages=(
   libzmq3-dev cppzmq-dev zlib1g-dev
   libglfw3-dev libgl-dev xvfb xauth
   iproute2
-  libcpp-httplib-dev
+  libcpp-httplib-dev libwebsocketpp-dev libasio-dev
   clang-14 libclang-rt-14-dev libfuzzer-14-dev
 )
 

@@ -4,6 +4,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 
 #include <nlohmann/json.hpp>
 
@@ -53,6 +54,35 @@ TEST_F(Cli, CalibrationStudyFallsWithSamplesPerMarker) {
     if (row["samples"].get<int>() >= 20) EXPECT_LT(row["worst_rms_mm"].get<double>(), 1.0) << row.dump();
   }
   EXPECT_GT(rows[0]["mean_rms_mm"].get<double>(), rows[6]["mean_rms_mm"].get<double>());
+}
+
+// The gestures' figure (docs/interaction.md "Gestures") and a recording through the recogniser.
+TEST_F(Cli, GestureStudyAndRecordingGestures) {
+  const Result study = Run("interact gesture-study --seeds 3 --json");
+  ASSERT_EQ(study.code, 0) << study.err;
+  const auto rows = nlohmann::json::parse(study.out)["rows"];
+  ASSERT_EQ(rows.size(), 7u);
+  for (const auto& row : rows) {
+    EXPECT_GE(row["worst_reported_fraction"].get<double>(), 0.95) << row.dump();
+    EXPECT_EQ(row["spurious_switches"].get<int>(), 0) << row.dump();
+  }
+  const auto file = LeapData() / "recordings" / "rollAndPitchCropped.json";
+  if (!std::filesystem::exists(file)) GTEST_SKIP() << "no " << file;
+  const Result r = Run("interact gestures " + file.string() + " --json --states " + (dir_ / "states.jsonl").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_GT(j["modes"]["rotate"].get<int>(), 600) << j.dump();
+  for (const char* axis : {"x", "y", "z"}) EXPECT_GT(j["turned_deg"][axis].get<double>(), 60.0) << j.dump();
+  int lines = 0;
+  std::ifstream states(dir_ / "states.jsonl");
+  for (std::string line; std::getline(states, line); ++lines) EXPECT_TRUE(nlohmann::json::parse(line).contains("mode"));
+  EXPECT_EQ(lines, j["frames"].get<int>());
+  const Result map = Run("interact gestures " + file.string() + " --map");
+  ASSERT_EQ(map.code, 0) << map.err;
+  EXPECT_THAT(map.out, HasSubstr("pan"));
+  const Result bad = Run("interact gestures " + file.string() + " --calibration " + WriteFile("c.json", "{}"));
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_THAT(bad.err, HasSubstr("c.json"));
 }
 
 }  // namespace

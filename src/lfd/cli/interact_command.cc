@@ -7,6 +7,10 @@
 
 #include "lfd/cli/commands.h"
 #include "lfd/display/display_json.h"
+#include "lfd/interact/map_navigation.h"
+#include "lfd/interact/object_gestures.h"
+#include "lfd/util/file_io.h"
+#include "lfd/interact/gesture_cases.h"
 #include "lfd/interact/leap_calibration.h"
 #include "lfd/interact/leap_recording.h"
 
@@ -79,6 +83,107 @@ void AddInteractCommands(CLI::App& app) {
     }
     if (a->json) std::printf("%s\n", nlohmann::json{{"display", a->display}, {"rows", rows}}.dump(2).c_str());
   });
+  // The gestures on scripted hands with the device's noise (thesis 5.3, 8.2).
+  struct GestureStudyArgs {
+    int seeds = 20;
+    bool json = false;
+  };
+  auto g = std::make_shared<GestureStudyArgs>();
+  CLI::App* gesture_study = interact->add_subcommand(
+      "gesture-study", "Every HoloLeap and map gesture, scripted with tremor, dropouts, freezes and false positions: how well it is recognised");
+  gesture_study->add_option("--seeds", g->seeds, "Noise seeds per gesture")->check(CLI::Range(1, 10000))->capture_default_str();
+  gesture_study->add_flag("--json", g->json, "Print JSON (rows: gesture, frames, worst_fraction, mean_fraction, worst_reported_fraction, worst_recognised_s, spurious_switches)");
+  gesture_study->callback([g] {
+    std::vector<GestureCase> cases = ObjectGestureCases();
+    for (GestureCase& c : MapGestureCases()) cases.push_back(c);
+    nlohmann::json rows = nlohmann::json::array();
+    if (!g->json) {
+      std::printf("%d seeds; tremor 0.5 mm 0.3°, a dropout and a freeze every 2 s, a false position every second\n", g->seeds);
+      std::printf("gesture       frames  classified: all frames worst / mean, reported frames worst  recognised after (worst)  spurious switches\n");
+    }
+    for (const GestureCase& c : cases) {
+      double worst = 1, sum = 0, late = 0, worst_reported = 1;
+      int frames = 0, spurious = 0;
+      for (int seed = 1; seed <= g->seeds; ++seed) {
+        const GestureScore s = ScoreGestureCase(c, NoisyHands(static_cast<uint64_t>(seed)));
+        worst = std::min(worst, s.fraction());
+        worst_reported = std::min(worst_reported, s.reported_fraction());
+        sum += s.fraction();
+        late = std::max(late, s.recognised_after_s < 0 ? 1e9 : s.recognised_after_s);
+        frames = s.frames;
+        spurious += s.spurious_switches;
+      }
+      rows.push_back({{"gesture", c.name}, {"frames", frames}, {"worst_fraction", worst}, {"mean_fraction", sum / g->seeds},
+                      {"worst_reported_fraction", worst_reported},
+                      {"worst_recognised_s", late}, {"spurious_switches", spurious}});
+      if (!g->json) {
+        std::printf("%-12s  %6d  %22.1f%% / %5.1f%%, %20.1f%%  %21.0f ms  %17d\n", c.name.c_str(), frames, 100 * worst,
+                    100 * sum / g->seeds, 100 * worst_reported, 1000 * late, spurious);
+      }
+    }
+    if (g->json) std::printf("%s\n", nlohmann::json{{"seeds", g->seeds}, {"rows", rows}}.dump(2).c_str());
+  });
+
+  // What the recognisers make of a recording.
+  struct GesturesArgs {
+    std::string file, states, calibration;
+    bool map = false, json = false;
+  };
+  auto r = std::make_shared<GesturesArgs>();
+  CLI::App* gestures = interact->add_subcommand("gestures", "Run the object (or map) gestures over a recording: modes, rotation, states");
+  gestures->add_option("FILE", r->file, "A Leap recording")->required();
+  gestures->add_flag("--map", r->map, "Map navigation (pan, rotate, zoom) instead of the object gestures");
+  gestures->add_option("--calibration", r->calibration, "A Leap calibration (lfd-leap-calibration JSON): gestures in display axes");
+  gestures->add_option("--states", r->states, "Write the state after every frame as JSON lines");
+  gestures->add_flag("--json", r->json, "Print JSON (frames, modes {mode: frames}, and for the object turned_deg {x, y, z})");
+  gestures->callback([r] {
+    const LeapRecording rec = ReadLeapRecording(r->file);
+    HandTrackOptions tracking;
+    if (!r->calibration.empty()) {
+      tracking.display_from_leap = LeapCalibration::FromJson(JsonValue::Load(r->calibration)).display_from_leap;
+    }
+    std::string lines;
+    nlohmann::json modes = nlohmann::json::object();
+    nlohmann::json out = {{"file", r->file}, {"frames", rec.frames.size()}};
+    if (r->map) {
+      MapNavigationOptions o;
+      o.tracking = tracking;
+      MapNavigator nav(o);
+      for (const LeapFrame& f : rec.frames) {
+        const MapNavigationState& s = nav.Update(f);
+        modes[MapGestureName(s.mode)] = modes.value(MapGestureName(s.mode), 0) + 1;
+        if (!r->states.empty()) lines += s.ToJson().dump() + "\n";
+      }
+      out["camera"] = nav.state().ToJson();
+    } else {
+      ObjectGestureOptions o;
+      o.tracking = tracking;
+      ObjectGestures obj(ExtentsBox{Eigen::Vector3d::Constant(-1e4), Eigen::Vector3d::Constant(1e4)}, o);
+      for (const LeapFrame& f : rec.frames) {
+        const ObjectGestureState& s = obj.Update(f);
+        modes[ObjectGestureName(s.mode)] = modes.value(ObjectGestureName(s.mode), 0) + 1;
+        if (!r->states.empty()) lines += s.ToJson().dump() + "\n";
+      }
+      out["turned_deg"] = RotationOfRecording(rec.frames, o).ToJson()["turned_deg"];
+      out["rejected"] = {{"jumps", obj.tracker().rejected_jumps()}, {"out_of_range", obj.tracker().rejected_out_of_range()},
+                         {"confidence", obj.tracker().rejected_confidence()}};
+    }
+    out["modes"] = modes;
+    if (!r->states.empty()) WriteFileAtomic(r->states, lines);
+    if (r->json) {
+      std::printf("%s\n", out.dump(2).c_str());
+      return;
+    }
+    std::printf("%s: %zu frames;", r->file.c_str(), rec.frames.size());
+    for (const auto& [mode, n] : modes.items()) std::printf(" %s %d", mode.c_str(), n.get<int>());
+    if (!r->map) {
+      const auto& d = out["turned_deg"];
+      std::printf("; the object turned %.0f° about x, %.0f° about y, %.0f° about z", d["x"].get<double>(), d["y"].get<double>(),
+                  d["z"].get<double>());
+    }
+    std::printf("\n");
+  });
+
 }
 
 }  // namespace lfd::cli

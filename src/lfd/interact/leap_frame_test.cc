@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "lfd/interact/leap_recording.h"
+#include "lfd/interact/leap_testing.h"
 #include "lfd/util/error.h"
 #include "lfd/util/file_io.h"
 #include "lfd/util/testing.h"
@@ -15,11 +16,6 @@ namespace lfd {
 namespace {
 
 using ::testing::HasSubstr;
-
-std::filesystem::path LeapData() {
-  const char* env = std::getenv("LFD_SHARED_DATA");
-  return std::filesystem::path(env ? env : LFD_SHARED_DATA) / "leap";
-}
 
 // Every recording of ../shared/data/leap parses, and says what it holds.
 TEST(LeapRecording, EveryRecordingInTheSharedDataParses) {

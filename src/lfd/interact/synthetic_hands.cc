@@ -97,7 +97,7 @@ std::vector<LeapFrame> SynthesizeHands(const std::vector<HandScript>& scripts, c
       h.palm_normal = jitter * p.normal;
       h.grab_strength = std::clamp(p.grab, 0.0, 1.0);
       h.pinch_strength = std::clamp(p.pinch, 0.0, 1.0);
-      h.confidence = false_position ? 0.2 : 1.0;
+      h.confidence = 1.0;  // false positions come with full confidence: the gestures must catch them by their jump
       const HandKey later = PoseAt(s, t + dt);
       h.palm_velocity = (later.palm - p.palm) / dt;
       LeapPointable index;
