@@ -46,6 +46,10 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+# The Leap service's WebSocket (interact/): websocketpp on standalone asio, both header-only.
+find_path(WEBSOCKETPP_INCLUDE_DIR websocketpp/client.hpp REQUIRED)
+find_path(ASIO_INCLUDE_DIR asio.hpp REQUIRED)
 
 include(cmake/lfd_helpers.cmake)
 

@@ -1,0 +1,149 @@
+#include "lfd/interact/leap_service.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <thread>
+
+#include "lfd/interact/leap_replay_server.h"
+#include "lfd/interact/synthetic_hands.h"
+#include "lfd/util/error.h"
+
+namespace lfd {
+namespace {
+
+using ::testing::Contains;
+
+std::vector<LeapFrame> Recording(double seconds = 2.0) {
+  HandScript s;
+  HandKey a, b;
+  b.t = seconds;
+  b.palm = {100, 250, 20};
+  s.keys = {a, b};
+  return SynthesizeHands({s});
+}
+
+std::string Url(int port) { return "ws://127.0.0.1:" + std::to_string(port) + "/v6.json"; }
+
+// Polls until `done` or ~5 s.
+template <typename F>
+bool Eventually(F done) {
+  for (int i = 0; i < 500; ++i) {
+    if (done()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return done();
+}
+
+TEST(LeapService, ReceivesTheServicesFramesInOrderAndAsksForThemInTheBackground) {
+  LeapReplayOptions so;
+  so.port = 0;
+  so.rate_hz = 300;
+  LeapReplayServer server(Recording(), so);
+  LeapServiceOptions co;
+  co.url = Url(server.port());
+  LeapServiceClient client(co);
+  ASSERT_TRUE(client.WaitForFrames(300, 10.0)) << client.stats().last_error;
+  std::vector<LeapFrame> frames;
+  client.TakeFrames(&frames);
+  ASSERT_GE(frames.size(), 300u);
+  for (size_t i = 1; i < frames.size(); ++i) ASSERT_EQ(frames[i].id, frames[i - 1].id + 1);
+  ASSERT_EQ(frames[0].hands.size(), 1u);
+  const LeapServiceStats s = client.stats();
+  EXPECT_EQ(s.protocol_version, 6);
+  EXPECT_EQ(s.service_version, "lfd-replay");
+  EXPECT_EQ(s.malformed, 0);
+  EXPECT_EQ(s.connects, 1);
+  EXPECT_TRUE(Eventually([&] { return server.received().size() >= 3; }));
+  EXPECT_THAT(server.received(), Contains(R"({"background": true})"));
+  EXPECT_THAT(server.received(), Contains(R"({"focused": true})"));
+}
+
+// Malformed JSON, wrong types, NaN, 5,000 hands, a 10 MB message, a missing timestamp, binary,
+// an array, an empty message: each refused and counted, the same connection goes on.
+TEST(LeapService, GarbageIsRefusedAndTheStreamGoesOn) {
+  LeapReplayOptions so;
+  so.port = 0;
+  so.rate_hz = 500;
+  so.garbage_every = 4;
+  LeapReplayServer server(Recording(), so);
+  LeapServiceOptions co;
+  co.url = Url(server.port());
+  LeapServiceClient client(co);
+  ASSERT_TRUE(Eventually([&] { return client.stats().malformed >= 27; })) << client.stats().last_error;  // every kind three times
+  const LeapServiceStats s = client.stats();
+  EXPECT_EQ(s.connects, 1);
+  EXPECT_EQ(s.disconnects, 0);
+  EXPECT_GE(s.frames, 3 * s.malformed - 8);  // the frames between kept coming
+  EXPECT_FALSE(s.last_error.empty());
+  std::vector<LeapFrame> frames;
+  client.TakeFrames(&frames);
+  for (const LeapFrame& f : frames) EXPECT_EQ(f.hands.size(), 1u);
+}
+
+TEST(LeapService, ReconnectsWithBackoffWhenTheServiceGoesAwayAndComesBack) {
+  LeapReplayOptions so;
+  so.port = 0;
+  so.rate_hz = 200;
+  auto server = std::make_unique<LeapReplayServer>(Recording(), so);
+  so.port = server->port();
+  LeapServiceOptions co;
+  co.url = Url(so.port);
+  co.reconnect_max_s = 0.2;
+  LeapServiceClient client(co);
+  ASSERT_TRUE(client.WaitForFrames(20, 10.0)) << client.stats().last_error;
+  server.reset();  // the service goes away
+  ASSERT_TRUE(Eventually([&] { return !client.stats().connected && client.stats().failed_connects >= 2; }));
+  std::vector<LeapFrame> taken;
+  EXPECT_GE(client.TakeFrames(&taken), 0u);  // the consumer is never held up meanwhile
+  const int64_t before = client.stats().frames;
+  server = std::make_unique<LeapReplayServer>(Recording(), so);  // and comes back
+  ASSERT_TRUE(client.WaitForFrames(before + 20, 10.0)) << client.stats().last_error;
+  const LeapServiceStats s = client.stats();
+  EXPECT_EQ(s.connects, 2);
+  EXPECT_EQ(s.disconnects, 1);
+  EXPECT_TRUE(s.connected);
+}
+
+TEST(LeapService, StartsBeforeTheServiceAndDropsTheOldestWhenNotTaken) {
+  // A free port with nobody on it yet.
+  int port = 0;
+  {
+    LeapReplayOptions probe;
+    probe.port = 0;
+    port = LeapReplayServer(Recording(0.1), probe).port();
+  }
+  LeapServiceOptions co;
+  co.url = Url(port);
+  co.queue_frames = 10;
+  co.reconnect_max_s = 0.1;
+  LeapServiceClient client(co);
+  ASSERT_TRUE(Eventually([&] { return client.stats().failed_connects >= 1; }));
+  EXPECT_FALSE(client.TakeNewest());
+  LeapReplayOptions so;
+  so.port = port;
+  so.rate_hz = 500;
+  LeapReplayServer server(Recording(), so);
+  ASSERT_TRUE(client.WaitForFrames(100, 10.0)) << client.stats().last_error;
+  std::vector<LeapFrame> frames;
+  EXPECT_LE(client.TakeFrames(&frames), 10u);
+  EXPECT_GE(client.stats().dropped, 80);
+  for (size_t i = 1; i < frames.size(); ++i) EXPECT_GT(frames[i].id, frames[i - 1].id);
+}
+
+TEST(LeapService, OptionsAreChecked) {
+  LeapServiceOptions o;
+  o.url = "http://127.0.0.1:6437/";
+  EXPECT_THROW(LeapServiceClient{o}, InputError);
+  o = {};
+  o.reconnect_min_s = 0;
+  EXPECT_THROW(LeapServiceClient{o}, InputError);
+  EXPECT_THROW(LeapReplayServer({}, {}), InputError);
+  LeapReplayOptions so;
+  so.address = "not an address";
+  EXPECT_THROW(LeapReplayServer(Recording(0.1), so), InputError);
+}
+
+}  // namespace
+}  // namespace lfd
