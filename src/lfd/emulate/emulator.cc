@@ -18,12 +18,6 @@ constexpr double kFwhmToSigma = 1.0 / 2.354820045;
 
 // One module's contribution to one output column: its weight and the projective line along
 // which the column's screen points land in its framebuffer, pixel(y) = (h0 + y·h1).xy / (h0 + y·h1).z.
-struct Contribution {
-  const ModuleProjection* module;
-  const cv::Mat* image;
-  double weight;
-  Eigen::Vector3d h0, h1;
-};
 
 // Bilinear sample at framebuffer position (x, y) (pixel centres at +0.5), edges clamped: the
 // converter's sampler (util/bilinear.h), at the nearest 1/16 px. (x, y) lies in the module's
@@ -38,6 +32,13 @@ inline void SampleModule(const cv::Mat& image, double x, double y, double weight
 }
 
 }  // namespace
+
+struct Emulator::Contribution {
+  const ModuleProjection* module;
+  int module_index;
+  double weight;
+  Eigen::Vector3d h0, h1;
+};
 
 void EmulatorOptions::Check() const {
   LFD_REQUIRE((width == 0) == (height == 0), "emulator: give both width and height, or neither");
@@ -82,13 +83,11 @@ double Emulator::Weight(double angle) const {
   return std::exp(-0.5 * s * s);
 }
 
-EmulatedView Emulator::Render(const ModuleImages& images, const Eigen::Vector3d& eye) const {
+std::vector<std::vector<Emulator::Contribution>> Emulator::Columns(const Eigen::Vector3d& eye) const {
   LFD_REQUIRE(eye.allFinite() && eye.z() > 0.0,
               "eye ({}, {}, {}): expected a point in front of the screen (z > 0, display mm)", eye.x(), eye.y(),
               eye.z());
-  CheckModuleImages(images, display_, "module images");
   const double w = display_.screen_width_mm();
-
   // Per column: which modules light it towards the eye, and how much. The screen is diffuse
   // vertically, so this depends on the column alone (HPO).
   std::vector<std::vector<Contribution>> columns(static_cast<size_t>(width_));
@@ -107,8 +106,7 @@ EmulatedView Emulator::Render(const ModuleImages& images, const Eigen::Vector3d&
       const ModuleProjection& m = display_.module(v.module);
       const Eigen::Matrix<double, 3, 4>& p = m.pixel_from_display();
       const double x_unfolded = UnfoldX(sx, v.fold, w);
-      columns[static_cast<size_t>(i)].push_back(
-          {&m, &images.images[static_cast<size_t>(v.module)], weight, p.col(0) * x_unfolded + p.col(3), p.col(1)});
+      columns[static_cast<size_t>(i)].push_back({&m, v.module, weight, p.col(0) * x_unfolded + p.col(3), p.col(1)});
       return true;
     };
     // Walk outwards from the ideal position until the kernel's support is left on both sides
@@ -121,6 +119,38 @@ EmulatedView Emulator::Render(const ModuleImages& images, const Eigen::Vector3d&
       }
     }
   }
+  return columns;
+}
+
+std::vector<std::pair<int, int>> Emulator::ModuleColumnsSeen(const Eigen::Vector3d& eye) const {
+  std::vector<std::pair<int, int>> seen(static_cast<size_t>(display_.num_modules()), {0, 0});
+  const double h = display_.screen_height_mm();
+  for (const std::vector<Contribution>& column : Columns(eye)) {
+    for (const Contribution& c : column) {
+      double lo = 1e300, hi = -1e300;
+      for (const double sy : {-0.5 * h, 0.0, 0.5 * h}) {  // the column's line through the framebuffer
+        const Eigen::Vector3d p = c.h0 + sy * c.h1;
+        if (!(p.z() > 0.0)) continue;
+        Eigen::Vector2d pixel(p.x() / p.z(), p.y() / p.z());
+        if (c.module->has_warp()) pixel = c.module->warp().Apply(pixel, c.module->width(), c.module->height());
+        lo = std::min(lo, pixel.x());
+        hi = std::max(hi, pixel.x());
+      }
+      if (lo > hi) continue;
+      // Two pixels either side: the bilinear sampler's neighbours and the line's curvature.
+      const int u0 = std::max(0, static_cast<int>(std::floor(lo)) - 2);
+      const int u1 = std::min(c.module->width(), static_cast<int>(std::ceil(hi)) + 3);
+      if (u0 >= u1) continue;
+      auto& r = seen[static_cast<size_t>(c.module_index)];
+      r = r.first == r.second ? std::make_pair(u0, u1) : std::make_pair(std::min(r.first, u0), std::max(r.second, u1));
+    }
+  }
+  return seen;
+}
+
+EmulatedView Emulator::Render(const ModuleImages& images, const Eigen::Vector3d& eye) const {
+  CheckModuleImages(images, display_, "module images");
+  const std::vector<std::vector<Contribution>> columns = Columns(eye);
 
   EmulatedView view;
   view.image = cv::Mat(height_, width_, CV_8UC3, cv::Scalar(0, 0, 0));
@@ -139,7 +169,7 @@ EmulatedView Emulator::Render(const ModuleImages& images, const Eigen::Vector3d&
           Eigen::Vector2d pixel(h.x() / h.z(), h.y() / h.z());
           if (c.module->has_warp()) pixel = c.module->warp().Apply(pixel, c.module->width(), c.module->height());
           if (!c.module->InViewport(pixel)) continue;
-          SampleModule(*c.image, pixel.x(), pixel.y(), c.weight, acc);
+          SampleModule(images.images[static_cast<size_t>(c.module_index)], pixel.x(), pixel.y(), c.weight, acc);
           total += c.weight;
         }
         if (total <= 0.0) continue;

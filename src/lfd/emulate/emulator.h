@@ -55,8 +55,13 @@ class Emulator {
   // Kernel weight of an angle (radians) between a module ray and the direction to the eye.
   double Weight(double angle_rad) const;
   double support_rad() const { return support_rad_; }
+  // Per module, the framebuffer columns [first, second) the view from `eye` samples (an empty
+  // range when none): what a renderer must draw of each module for this one eye.
+  std::vector<std::pair<int, int>> ModuleColumnsSeen(const Eigen::Vector3d& eye) const;
 
  private:
+  struct Contribution;
+  std::vector<std::vector<Contribution>> Columns(const Eigen::Vector3d& eye) const;
   struct VirtualModule {
     double x, z;  // the module centre in its display copy (mirrored per fold)
     int module, fold;

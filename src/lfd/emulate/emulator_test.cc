@@ -14,6 +14,7 @@
 #include "lfd/display/display_json.h"
 #include "lfd/emulate/blur_model.h"
 #include "lfd/emulate/metrics.h"
+#include "lfd/emulate/seen_modules.h"
 #include "lfd/scene/builtin_scenes.h"
 #include "lfd/scene/placement.h"
 #include "lfd/scene/render_outputs.h"
@@ -213,6 +214,25 @@ TEST(Emulator, MirroredModulesLightTheScreenEdgeNearTheEdgeOfTheFov) {
   };
   EXPECT_GT(right_strip_lit(d), 0.95);
   EXPECT_LT(right_strip_lit(no_mirrors), 0.05);
+}
+
+// Rendering only the module columns one eye samples gives that eye the same view, to the bit,
+// from a fraction of the rays — at the centre, off to the side (mirrors) and close up.
+TEST(Emulator, OnlyTheColumnsAnEyeSeesGiveTheSameView) {
+  const Display& d = Lfd72();
+  const Scene scene = MakeBuiltinScene("default");
+  const RayTracer tracer(scene, DisplayFromWorld(scene, d));
+  const Emulator emulator(d);
+  for (const Eigen::Vector3d& eye : {Eigen::Vector3d(0, 0, d.observer().z()), Eigen::Vector3d(-700, 100, d.observer().z()),
+                                     Eigen::Vector3d(300, 0, 1200)}) {
+    int64_t rays = 0;
+    const ModuleImages seen = RenderModulesSeenFrom(tracer, d, emulator, eye, &rays);
+    const cv::Mat a = emulator.Render(seen, eye).image;
+    const cv::Mat b = emulator.Render(Modules("default"), eye).image;
+    EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0.0) << eye.transpose();
+    const int64_t all = int64_t{d.num_modules()} * d.module(0).width() * d.module(0).height();
+    EXPECT_LT(rays, all * 2 / 5) << eye.transpose();  // ~31%
+  }
 }
 
 TEST(Emulator, EyeOutsideTheFovGetsADarkImage) {

@@ -1,5 +1,6 @@
 #include "lfd/scene/renderers.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -106,6 +107,21 @@ RenderedImage RenderModule(const RayTracer& tracer, const Display& display, int 
       tracer, m.width(), m.height(),
       [&](int v, int u_begin, int u_end, Ray* rays, int* columns) {
         return RenderingRaysOfRow(display, module, v, u_begin, u_end, rays, columns);
+      },
+      [](const Hit& h) { return static_cast<float>(h.point.z()); }, retargeting);
+}
+
+RenderedImage RenderModuleColumns(const RayTracer& tracer, const Display& display, int module, int u_begin, int u_end,
+                                  const RetargetedTracing& retargeting) {
+  const ModuleProjection& m = display.module(module);
+  LFD_REQUIRE(0 <= u_begin && u_begin <= u_end && u_end <= m.width(), "module {}: columns [{}, {}) are not within its {} columns",
+              module, u_begin, u_end, m.width());
+  return RenderPixels(
+      tracer, m.width(), m.height(),
+      [&](int v, int b, int e, Ray* rays, int* columns) {
+        b = std::max(b, u_begin);
+        e = std::min(e, u_end);
+        return b < e ? RenderingRaysOfRow(display, module, v, b, e, rays, columns) : 0;
       },
       [](const Hit& h) { return static_cast<float>(h.point.z()); }, retargeting);
 }

@@ -36,6 +36,11 @@ struct RetargetedTracing {
 RenderedImage RenderModule(const RayTracer& tracer, const Display& display, int module,
                            const RetargetedTracing& retargeting = {});
 
+// Only the framebuffer columns [u_begin, u_end) of module `module` (the rest black, depth NaN):
+// what one eye sees of it (Emulator::ModuleColumnsSeen).
+RenderedImage RenderModuleColumns(const RayTracer& tracer, const Display& display, int module, int u_begin, int u_end,
+                                  const RetargetedTracing& retargeting = {});
+
 // A rig camera's image; depth = camera-frame z of the hit, in the rig's world unit. `tracer`
 // must be baked in the world frame.
 RenderedImage RenderCamera(const RayTracer& tracer, const Camera& camera);
