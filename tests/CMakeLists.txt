@@ -11,3 +11,6 @@ lfd_add_test(fuzz fuzz_regression_test SOURCES fuzz_regression_test.cc DEPS lfd_
 
 # docs/architecture.md's layer order holds.
 lfd_add_test(architecture layering_test SOURCES layering_test.cc DEPS lfd_util)
+
+# The interaction tests write synthetic Leap recordings for the commands to play.
+target_link_libraries(cli_interact_test PRIVATE lfd_interact)

@@ -7,7 +7,11 @@
 #include <fstream>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
 
+#include "lfd/interact/gesture_cases.h"
+#include "lfd/interact/leap_recording.h"
 #include "tests/cli_fixture.h"
 
 namespace {
@@ -83,6 +87,67 @@ TEST_F(Cli, GestureStudyAndRecordingGestures) {
   const Result bad = Run("interact gestures " + file.string() + " --calibration " + WriteFile("c.json", "{}"));
   EXPECT_EQ(bad.code, 1);
   EXPECT_THAT(bad.err, HasSubstr("c.json"));
+}
+
+// A fingertip held on the middle (red) tile for 1.5 s: one touch, drawn and in the states; and
+// a model turned by the rotate gesture, as an mp4.
+TEST_F(Cli, PlayRendersTheHandsOnTheInteractiveScenes) {
+  lfd::HandScript dwell;
+  lfd::HandKey k;
+  // The index tip is 80 mm along the hand's direction (−z); with the default placement (Leap
+  // y 200 at the screen's centre height, its origin 35 mm in front) this puts it on the
+  // middle tile's face at z = 37.5 mm.
+  k.palm = {0, 200, 82.5};
+  dwell.keys = {k, k};
+  dwell.keys[1].t = 1.5;
+  lfd::SyntheticHandOptions o;
+  o.tremor_mm = 1.0;
+  const std::string rec = (dir_ / "dwell.jsonl").string();
+  lfd::WriteLeapRecording(rec, lfd::SynthesizeHands({dwell}, o));
+  const std::string out = (dir_ / "frames").string(), states = (dir_ / "states.jsonl").string();
+  const Result r = Run("interact play " + rec + " --fps 10 --width 200 --out " + out + " --states " + states);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("16 frames"));
+  EXPECT_THAT(r.out, HasSubstr("1 touches"));
+  EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(out) / "frame_0015.png"));
+  EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(out) / ".lfd-output"));
+  int touched = 0, lines = 0;
+  std::ifstream in(states);
+  for (std::string line; std::getline(in, line); ++lines) {
+    const auto j = nlohmann::json::parse(line);
+    if (j["touched"] == 1) ++touched;
+    EXPECT_NEAR(j["fingertip"][2].get<double>(), 37.5, 5.0) << line;
+  }
+  EXPECT_EQ(lines, 16);
+  EXPECT_EQ(touched, 1);
+  // The frame after the touch shows the fingertip filled green where the eye sees it (centre).
+  const cv::Mat frame = cv::imread((std::filesystem::path(out) / "frame_0006.png").string());
+  ASSERT_FALSE(frame.empty());
+  const cv::Vec3b centre = frame.at<cv::Vec3b>(frame.rows / 2, frame.cols / 2);
+  EXPECT_GT(centre[1], 150) << centre;
+  EXPECT_LT(centre[2], 150) << centre;
+
+  const lfd::GestureCase rotate = lfd::ObjectGestureCases()[0];
+  const std::string rot = (dir_ / "rotate.jsonl").string();
+  lfd::WriteLeapRecording(rot, lfd::SynthesizeHands(rotate.hands));
+  const std::string video = (dir_ / "rotate.mp4").string(), rot_states = (dir_ / "rotate_states.jsonl").string();
+  const Result m = Run("interact play " + rot + " --scene layers --fps 2 --width 160 --out " + video + " --states " + rot_states);
+  ASSERT_EQ(m.code, 0) << m.err;
+  cv::VideoCapture cap(video);
+  ASSERT_TRUE(cap.isOpened());
+  EXPECT_EQ(static_cast<int>(cap.get(cv::CAP_PROP_FRAME_COUNT)), 10);
+  std::ifstream rs(rot_states);
+  std::string line;
+  for (int i = 0; i < 3; ++i) std::getline(rs, line);  // t = 1 s, during the first turn
+  EXPECT_EQ(nlohmann::json::parse(line)["mode"], "rotate");
+  EXPECT_LT(nlohmann::json::parse(line)["orientation"][0].get<double>(), 0.99);  // turned
+
+  // A folder lfd did not write is not replaced.
+  std::filesystem::create_directories(dir_ / "mine");
+  std::ofstream(dir_ / "mine" / "keep.txt") << "mine";
+  const Result refused = Run("interact play " + rec + " --out " + (dir_ / "mine").string());
+  EXPECT_EQ(refused.code, 1);
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "mine" / "keep.txt"));
 }
 
 }  // namespace

@@ -15,7 +15,7 @@ namespace fs = std::filesystem;
 
 // What each subsystem may include (besides itself): everything below it, per
 // docs/architecture.md. util → geometry → display, capture → scene, lightfield → retarget →
-// emulate, transmit → cluster → cli; interact (hands) on display, geometry and util.
+// emulate, transmit → cluster → cli; interact (hands) on emulate and what is below it.
 const std::map<std::string, std::set<std::string>> kMayInclude = {
     {"util", {}},
     {"geometry", {"util"}},
@@ -27,7 +27,7 @@ const std::map<std::string, std::set<std::string>> kMayInclude = {
     {"emulate", {"retarget", "scene", "lightfield", "display", "capture", "geometry", "util"}},
     {"transmit", {"lightfield", "display", "capture", "geometry", "util"}},
     {"cluster", {"retarget", "transmit", "lightfield", "display", "capture", "geometry", "util"}},
-    {"interact", {"display", "geometry", "util"}},
+    {"interact", {"emulate", "retarget", "scene", "lightfield", "display", "capture", "geometry", "util"}},
     {"cli", {"interact", "cluster", "emulate", "retarget", "transmit", "scene", "lightfield", "display", "capture", "geometry", "util"}},
 };
 

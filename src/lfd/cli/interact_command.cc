@@ -20,6 +20,7 @@ void AddInteractCommands(CLI::App& app) {
   CLI::App* interact = app.add_subcommand("interact", "Hand interaction: Leap Motion frames, gestures, touch");
   interact->require_subcommand(1);
   AddInteractLiveCommands(*interact);
+  AddInteractPlayCommand(*interact);
   auto file = std::make_shared<std::string>();
   auto json = std::make_shared<bool>(false);
   CLI::App* info = interact->add_subcommand("info", "What a Leap recording holds: frames, duration, rate, hands");

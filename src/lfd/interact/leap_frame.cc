@@ -173,4 +173,19 @@ std::optional<LeapFrame> ParseLeapMessage(std::string_view text, const LeapLimit
   return LeapFrameFromJson(j, "leap message", limits);
 }
 
+std::optional<Eigen::Vector3d> IndexFingertip(const LeapFrame& frame) {
+  if (frame.pointables.empty()) return std::nullopt;
+  if (!frame.hands.empty()) {
+    const int64_t hand = frame.hands[0].id;
+    const LeapPointable* first = nullptr;
+    for (const LeapPointable& p : frame.pointables) {
+      if (p.hand_id != hand) continue;
+      if (p.type == 1) return p.tip_position;
+      if (!first) first = &p;
+    }
+    if (first) return first->tip_position;
+  }
+  return frame.pointables[0].tip_position;
+}
+
 }  // namespace lfd

@@ -56,6 +56,10 @@ struct LeapLimits {
   size_t max_message_bytes = size_t{1} << 20;  // a WebSocket frame message
 };
 
+// The pointing fingertip of the frame's first hand: its index finger's tip (type 1), else its
+// first pointable's, else the first pointable's of any hand; nullopt when there is none.
+std::optional<Eigen::Vector3d> IndexFingertip(const LeapFrame& frame);
+
 // One frame from its JSON object; InputError "<where>: <field>: expected …".
 LeapFrame LeapFrameFromJson(const nlohmann::json& frame, const std::string& where, const LeapLimits& limits = {});
 
