@@ -150,4 +150,38 @@ TEST_F(Cli, PlayRendersTheHandsOnTheInteractiveScenes) {
   EXPECT_TRUE(std::filesystem::exists(dir_ / "mine" / "keep.txt"));
 }
 
+// The direct-touch study from simulated participants, then re-scored from the sessions and
+// answer files it wrote — as a real study's recordings would be.
+TEST_F(Cli, TouchStudySimulatesWritesAndRescoresSessions) {
+  const std::string out = (dir_ / "study").string();
+  const Result r = Run("interact touch-study --out " + out + " --participants 4 --trials 3 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto summary = nlohmann::json::parse(r.out);
+  EXPECT_EQ(summary["participants"], 4);
+  EXPECT_EQ(summary["completed"]["2D"], 12);
+  EXPECT_EQ(summary["time_t_test"]["df"], 6);
+  for (const char* f : {"trials.csv", "participants.csv", "summary.json", "report.md", "completion_times.png",
+                        "sessions/participant_01.jsonl", "sessions/participant_04.json", ".lfd-output"}) {
+    EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(out) / f)) << f;
+  }
+  const cv::Mat plot = cv::imread((std::filesystem::path(out) / "completion_times.png").string());
+  EXPECT_EQ(plot.cols, 640);
+  std::ifstream trials(std::filesystem::path(out) / "trials.csv");
+  int rows = 0;
+  for (std::string line; std::getline(trials, line);) ++rows;
+  EXPECT_EQ(rows, 1 + 4 * 6);
+  const Result again = Run("interact touch-study --out " + (dir_ / "rescored").string() + " --trials 3 --sessions " + out + "/sessions --json");
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_EQ(nlohmann::json::parse(again.out)["time_t_test"], summary["time_t_test"]);
+  EXPECT_EQ(nlohmann::json::parse(again.out)["tlx_t_test"], summary["tlx_t_test"]);
+  // A broken answer file is named; nothing is written.
+  std::filesystem::copy(out + "/sessions", dir_ / "broken", std::filesystem::copy_options::recursive);
+  std::ofstream(dir_ / "broken" / "participant_02.json") << R"({"format": "lfd-touch-answers", "version": 1, "participant": 2,
+    "conditions": {"2D": {"tlx": {}, "ueq": []}, "3D": {"tlx": {}, "ueq": []}}})";
+  const Result bad = Run("interact touch-study --out " + (dir_ / "bad").string() + " --trials 3 --sessions " + (dir_ / "broken").string());
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_THAT(bad.err, HasSubstr("participant_02.json"));
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "bad"));
+}
+
 }  // namespace

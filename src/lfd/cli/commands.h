@@ -35,6 +35,7 @@ void AddClusterCommands(CLI::App& app);         // `lfd frontend`, `lfd node`, `
 void AddInteractCommands(CLI::App& app);        // `lfd interact info`, `gestures`, …
 void AddInteractLiveCommands(CLI::App& interact);  // `lfd interact serve`, `lfd interact live`
 void AddInteractPlayCommand(CLI::App& interact);   // `lfd interact play`
+void AddInteractStudyCommand(CLI::App& interact);  // `lfd interact touch-study`
 
 // Runs the whole command line; returns the process exit code (0 ok, 1 failure, 2 bad usage).
 int Run(int argc, char** argv);

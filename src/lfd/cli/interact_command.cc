@@ -21,6 +21,7 @@ void AddInteractCommands(CLI::App& app) {
   interact->require_subcommand(1);
   AddInteractLiveCommands(*interact);
   AddInteractPlayCommand(*interact);
+  AddInteractStudyCommand(*interact);
   auto file = std::make_shared<std::string>();
   auto json = std::make_shared<bool>(false);
   CLI::App* info = interact->add_subcommand("info", "What a Leap recording holds: frames, duration, rate, hands");
