@@ -14,7 +14,12 @@
 #include "lfd/cluster/stream_coding.h"
 #include "lfd/display/display_geometry.h"
 #include "lfd/display/display_json.h"
+#include "lfd/interact/calibration_session.h"
+#include "lfd/interact/leap_calibration.h"
 #include "lfd/interact/leap_recording.h"
+#include "lfd/interact/map_navigation.h"
+#include "lfd/interact/object_gestures.h"
+#include "lfd/interact/questionnaires.h"
 #include "lfd/lightfield/all_in_focus.h"
 #include "lfd/lightfield/capture_frames.h"
 #include "lfd/lightfield/conversion_table.h"
@@ -184,7 +189,25 @@ void FeedLeapFrame(std::string_view bytes) {
     ParseLeapMessage(bytes);
   } catch (const InputError&) {
   }
-  ParseLeapRecording(bytes, "recording.json");
+  // The recording's frames through the gestures, whatever they hold.
+  const LeapRecording recording = ParseLeapRecording(bytes, "recording.json");
+  ObjectGestures object(ExtentsBox{Eigen::Vector3d::Constant(-500), Eigen::Vector3d::Constant(500)});
+  MapNavigator map;
+  for (const LeapFrame& f : recording.frames) {
+    object.Update(f);
+    map.Update(f);
+  }
+  FindDwells(recording.frames);
+}
+
+// The interaction's JSON files: a Leap calibration, then a touch-study answer file.
+void FeedInteractJson(std::string_view bytes) {
+  const std::string text(bytes);
+  try {
+    LeapCalibration::FromJson(JsonValue::Parse(text, "calibration.json"));
+  } catch (const InputError&) {
+  }
+  ReadParticipantAnswers(JsonValue::Parse(text, "participant_01.json"));
 }
 
 void FeedGltf(std::string_view bytes) {
@@ -211,7 +234,8 @@ const std::vector<FuzzTarget>& FuzzTargets() {
       {"gltf", "glTF 2.0 / GLB model", FeedGltf},
       {"all_in_focus_options", "all-in-focus options JSON (lfd convert --options)", FeedAllInFocusOptions},
       {"retarget_options", "retargeting options JSON (--retarget-options)", FeedRetargetOptions},
-      {"leap_frame", "Leap service message and Leap recording (interact/)", FeedLeapFrame},
+      {"leap_frame", "Leap service message and Leap recording, the recording through the gestures (interact/)", FeedLeapFrame},
+      {"interact_json", "Leap calibration JSON and touch-study answer file (interact/)", FeedInteractJson},
       {"stream_message", "frame message through a node's stream decoder (cluster/stream_coding.h)", FeedStreamMessage},
       {"retarget_json", "retargeting function (--retarget FILE.json, retarget.json)", FeedRetargetJson},
       {"frame_message", "front end → render node frame message", FeedFrameMessage},

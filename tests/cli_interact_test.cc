@@ -184,4 +184,26 @@ TEST_F(Cli, TouchStudySimulatesWritesAndRescoresSessions) {
   EXPECT_FALSE(std::filesystem::exists(dir_ / "bad"));
 }
 
+// The calibration from a recorded (here simulated) session of dwells, used by the gestures.
+TEST_F(Cli, CalibrateFromASessionAndUseIt) {
+  const std::string rec = (dir_ / "calibration.jsonl").string(), out = (dir_ / "calibration.json").string();
+  const Result r = Run("interact calibrate " + rec + " --simulate --seed 4 --out " + out + " --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_LT(j["error_over_volume"]["rms_mm"].get<double>(), 1.0);
+  EXPECT_EQ(j["format"], "lfd-leap-calibration");
+  const Result again = Run("interact calibrate " + rec);
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_THAT(again.out, HasSubstr("10 of 10 markers inliers"));
+  const auto file = LeapData() / "recordings" / "pinch.json";
+  if (std::filesystem::exists(file)) {
+    const Result g = Run("interact gestures " + file.string() + " --calibration " + out);
+    EXPECT_EQ(g.code, 0) << g.err;
+  }
+  // A recording without ten dwells is refused by name.
+  const Result bad = Run("interact calibrate " + (LeapData() / "recordings" / "wave.json").string());
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_THAT(bad.err, HasSubstr("dwells"));
+}
+
 }  // namespace

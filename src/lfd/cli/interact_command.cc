@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <memory>
+#include <optional>
 
 #include <fmt/format.h>
 
@@ -10,6 +11,7 @@
 #include "lfd/interact/map_navigation.h"
 #include "lfd/interact/object_gestures.h"
 #include "lfd/util/file_io.h"
+#include "lfd/interact/calibration_session.h"
 #include "lfd/interact/gesture_cases.h"
 #include "lfd/interact/leap_calibration.h"
 #include "lfd/interact/leap_recording.h"
@@ -86,6 +88,60 @@ void AddInteractCommands(CLI::App& app) {
     }
     if (a->json) std::printf("%s\n", nlohmann::json{{"display", a->display}, {"rows", rows}}.dump(2).c_str());
   });
+  // The calibration from a recorded session of the ten markers' dwells (thesis 5.4.1).
+  struct CalibrateArgs {
+    std::string recording, display = "desk", out, simulate;
+    uint64_t seed = 1;
+    double dwell_s = 1.5;
+    bool json = false;
+  };
+  auto c = std::make_shared<CalibrateArgs>();
+  CLI::App* calibrate = interact->add_subcommand(
+      "calibrate", "Fit the Leap-to-display calibration from a recording of the ten markers touched in order (or simulate one)");
+  calibrate->add_option("RECORDING", c->recording, "A Leap recording of the session (with --simulate: written)")->required();
+  calibrate->add_option("--display", c->display, "Display preset or JSON file (its interaction volume gives the markers)")->capture_default_str();
+  calibrate->add_option("--out", c->out, "Write the calibration here (lfd-leap-calibration JSON)");
+  calibrate->add_flag("--simulate", [c](int64_t) { c->simulate = "yes"; },
+                      "Write a simulated session (a random placement, 1 mm tremor, false positions) to RECORDING first");
+  calibrate->add_option("--seed", c->seed, "With --simulate: the placement's and noise's seed")->capture_default_str();
+  calibrate->add_option("--dwell-s", c->dwell_s, "With --simulate: how long each marker is held")->check(CLI::Range(0.7, 60.0))->capture_default_str();
+  calibrate->add_flag("--json", c->json, "Print JSON (the calibration, and with --simulate its error over the volume)");
+  calibrate->callback([c] {
+    const Display d = LoadDisplay(c->display);
+    const InteractionVolume v = InteractionVolume::OfDisplay(d);
+    std::optional<Affine34> truth;
+    if (!c->simulate.empty()) {
+      truth = SimulateCalibration(v, 1, 0.0, 0, 0.0, c->seed).truth;
+      SyntheticHandOptions hands;
+      hands.tremor_mm = 1.0;
+      hands.false_positions_per_s = 1.0;
+      hands.dropouts_per_s = 0.3;
+      hands.seed = c->seed;
+      WriteLeapRecording(c->recording, SimulateCalibrationSession(v, *truth, c->dwell_s, hands));
+    }
+    const LeapCalibration fitted = CalibrateFromRecording(ReadLeapRecording(c->recording).frames, v);
+    nlohmann::json j = fitted.ToJson();
+    if (!c->out.empty()) WriteJsonFile(c->out, j);
+    double worst = 0;
+    int inliers = 0;
+    for (size_t k = 0; k < fitted.residuals_mm.size(); ++k) {
+      if (fitted.inliers[k]) {
+        ++inliers;
+        worst = std::max(worst, fitted.residuals_mm[k]);
+      }
+    }
+    std::optional<VolumeError> error;
+    if (truth) error = CompareOverVolume(fitted.display_from_leap, *truth, v);
+    if (c->json) {
+      if (error) j["error_over_volume"] = {{"rms_mm", error->rms_mm}, {"max_mm", error->max_mm}};
+      std::printf("%s\n", j.dump(2).c_str());
+      return;
+    }
+    std::printf("%s: %d of 10 markers inliers, worst residual %.2f mm%s%s\n", c->recording.c_str(), inliers, worst,
+                error ? fmt::format("; against the simulated truth {:.3f} mm RMS, {:.3f} mm max over the volume", error->rms_mm, error->max_mm).c_str() : "",
+                c->out.empty() ? "" : ("; wrote " + c->out).c_str());
+  });
+
   // The gestures on scripted hands with the device's noise (thesis 5.3, 8.2).
   struct GestureStudyArgs {
     int seeds = 20;

@@ -1,8 +1,10 @@
 #include "lfd/interact/leap_calibration.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "lfd/display/display_json.h"
+#include "lfd/interact/calibration_session.h"
 #include "lfd/util/error.h"
 
 namespace lfd {
@@ -63,6 +65,37 @@ TEST(LeapCalibration, RobustMarkersAndBadInputs) {
   EXPECT_THROW(LeapCalibration::FromJson(JsonValue::Parse(R"({"format": "lfd-leap-calibration", "version": 1,
       "display_from_leap": [[0,0,0,0],[0,0,0,0],[0,0,0,0]]})", "c.json")), InputError);
   EXPECT_THROW(LeapCalibration::FromJson(JsonValue::Parse(R"({"format": "other"})", "c.json")), InputError);
+}
+
+}  // namespace
+}  // namespace lfd
+
+namespace lfd {
+namespace {
+
+// A recorded calibration session: ten dwells found among moves, tremor and false positions,
+// and the affine recovered to well under a millimetre over the volume.
+TEST(LeapCalibration, FromARecordedSessionOfDwells) {
+  const InteractionVolume v = InteractionVolume::OfDisplay(LoadDisplayPreset("desk"));
+  const SimulatedCalibration truth = SimulateCalibration(v, 1, 0.0, 0, 0.0, 5);  // only its random truth is used
+  SyntheticHandOptions hands;
+  hands.tremor_mm = 1.0;
+  hands.false_positions_per_s = 1.0;
+  hands.dropouts_per_s = 0.3;
+  hands.seed = 3;
+  const std::vector<LeapFrame> frames = SimulateCalibrationSession(v, truth.truth, 1.5, hands);
+  EXPECT_EQ(FindDwells(frames).size(), 10u);
+  const LeapCalibration fitted = CalibrateFromRecording(frames, v);
+  const VolumeError e = CompareOverVolume(fitted.display_from_leap, truth.truth, v);
+  EXPECT_LT(e.rms_mm, 0.5) << e.max_mm;
+  // A session that stops after six markers says so.
+  std::vector<LeapFrame> short_session(frames.begin(), frames.begin() + static_cast<std::ptrdiff_t>(frames.size() * 6 / 10));
+  try {
+    CalibrateFromRecording(short_session, v);
+    ADD_FAILURE();
+  } catch (const InputError& err) {
+    EXPECT_THAT(err.what(), ::testing::HasSubstr("6 dwells"));
+  }
 }
 
 }  // namespace
