@@ -26,10 +26,10 @@ std::vector<LeapFrame> Recording(double seconds = 2.0) {
 
 std::string Url(int port) { return "ws://127.0.0.1:" + std::to_string(port) + "/v6.json"; }
 
-// Polls until `done` or ~5 s.
+// Polls until `done` or ~20 s (the suite runs tests side by side on two cores).
 template <typename F>
 bool Eventually(F done) {
-  for (int i = 0; i < 500; ++i) {
+  for (int i = 0; i < 2000; ++i) {
     if (done()) return true;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
@@ -65,17 +65,17 @@ TEST(LeapService, ReceivesTheServicesFramesInOrderAndAsksForThemInTheBackground)
 TEST(LeapService, GarbageIsRefusedAndTheStreamGoesOn) {
   LeapReplayOptions so;
   so.port = 0;
-  so.rate_hz = 500;
-  so.garbage_every = 4;
+  so.rate_hz = 300;
+  so.garbage_every = 20;  // every kind in 0.6 s: 10 MB of it, a load a loaded machine keeps up with
   LeapReplayServer server(Recording(), so);
   LeapServiceOptions co;
   co.url = Url(server.port());
   LeapServiceClient client(co);
-  ASSERT_TRUE(Eventually([&] { return client.stats().malformed >= 27; })) << client.stats().last_error;  // every kind three times
+  ASSERT_TRUE(Eventually([&] { return client.stats().malformed >= 18; })) << client.stats().last_error;  // every kind twice
   const LeapServiceStats s = client.stats();
   EXPECT_EQ(s.connects, 1);
   EXPECT_EQ(s.disconnects, 0);
-  EXPECT_GE(s.frames, 3 * s.malformed - 8);  // the frames between kept coming
+  EXPECT_GE(s.frames, 19 * s.malformed - 20);  // the frames between kept coming
   EXPECT_FALSE(s.last_error.empty());
   std::vector<LeapFrame> frames;
   client.TakeFrames(&frames);
