@@ -12,6 +12,9 @@
 
 #include "lfd/interact/gesture_cases.h"
 #include "lfd/interact/leap_recording.h"
+#include "lfd/interact/leap_replay_server.h"
+#include "lfd/display/display_json.h"
+#include "lfd/interact/touch_study.h"
 #include "tests/cli_fixture.h"
 
 namespace {
@@ -55,7 +58,9 @@ TEST_F(Cli, CalibrationStudyFallsWithSamplesPerMarker) {
   const auto rows = nlohmann::json::parse(r.out)["rows"];
   ASSERT_EQ(rows.size(), 7u);
   for (const auto& row : rows) {
-    if (row["samples"].get<int>() >= 20) EXPECT_LT(row["worst_rms_mm"].get<double>(), 1.0) << row.dump();
+    if (row["samples"].get<int>() >= 20) {
+      EXPECT_LT(row["worst_rms_mm"].get<double>(), 1.0) << row.dump();
+    }
   }
   EXPECT_GT(rows[0]["mean_rms_mm"].get<double>(), rows[6]["mean_rms_mm"].get<double>());
 }
@@ -204,6 +209,48 @@ TEST_F(Cli, CalibrateFromASessionAndUseIt) {
   const Result bad = Run("interact calibrate " + (LeapData() / "recordings" / "wave.json").string());
   EXPECT_EQ(bad.code, 1);
   EXPECT_THAT(bad.err, HasSubstr("dwells"));
+}
+
+// One live session: a simulated participant's frames served as the Leap service would, the
+// study's session run on them as they arrive, and the frames recorded for scoring later.
+TEST_F(Cli, TouchStudyRunsALiveSessionFromTheService) {
+  const lfd::Display desk = lfd::LoadDisplayPreset("desk");
+  lfd::TouchStudyOptions o;
+  o.trials_per_condition = 1;
+  const std::vector<lfd::PlannedTrial> plan = lfd::PlanTouchSession(1, desk, o, 1);
+  std::vector<lfd::LeapFrame> frames =
+      lfd::SimulateTouchSession(plan, desk, lfd::DefaultDisplayFromLeap(desk), o, lfd::SimulatedParticipantOptions{}, 7);
+  // Half a second of the hand at rest first, so the client is connected before the first tiles.
+  const int64_t lead = 500000;
+  for (lfd::LeapFrame& f : frames) {
+    f.timestamp_us += lead;
+    f.id += 1000;
+  }
+  std::vector<lfd::LeapFrame> rest;
+  for (int i = 0; i < 55; ++i) {
+    lfd::LeapFrame r = frames.front();
+    r.id = i + 1;
+    r.timestamp_us = i * 9091;
+    rest.push_back(r);
+  }
+  frames.insert(frames.begin(), rest.begin(), rest.end());
+  lfd::LeapReplayOptions so;
+  so.port = 0;
+  so.loop = false;
+  lfd::LeapReplayServer server(frames, so);
+  const std::string out = (dir_ / "live").string();
+  const Result r = Run("interact touch-study --live ws://127.0.0.1:" + std::to_string(server.port()) +
+                       "/v6.json --participant 1 --trials 1 --seconds 30 --out " + out);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("\"condition\""));  // each trial's target, for a renderer
+  EXPECT_THAT(r.out, HasSubstr("2 trials of participant 1"));
+  std::ifstream trials(std::filesystem::path(out) / "trials.csv");
+  std::string header, first, second;
+  std::getline(trials, header);
+  std::getline(trials, first);
+  std::getline(trials, second);
+  EXPECT_THAT(first, ::testing::Not(::testing::EndsWith(",,0")));  // completed
+  EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(out) / "sessions" / "participant_01.jsonl"));
 }
 
 }  // namespace

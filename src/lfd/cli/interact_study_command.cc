@@ -115,29 +115,22 @@ void RunStudy(const StudyArgs& a) {
                       "3D, the device's tremor; sessions and answers in sessions/.",
                       a.participants, a.seed);
   }
-  std::string csv_only;
-  if (trials.empty()) throw InputError("touch study: no trials were run");
-  const bool one = [&] {
-    for (const TrialResult& r : trials) {
-      if (r.trial.participant != trials.front().trial.participant) return false;
-    }
-    return true;
-  }();
+  LFD_REQUIRE(!trials.empty(), "touch study: no trials were run");
   nlohmann::json summary_json;
-  if (one && a.live.empty() == false) {
-    WriteTouchStudy(folder.path(), trials, TouchStudySummary{}, how);  // the trials; the statistics need every participant
+  if (!a.live.empty()) {
+    WriteTouchTrials(folder.path() / "trials.csv", trials);  // the statistics wait for every participant (--sessions)
   } else {
     const TouchStudySummary summary = SummarizeTouchStudy(trials, answers);
     WriteTouchStudy(folder.path(), trials, summary, how);
     summary_json = summary.ToJson();
   }
   folder.Commit();
-  if (a.json) {
+  if (a.json && !summary_json.is_null()) {
     std::printf("%s\n", summary_json.dump(2).c_str());
     return;
   }
   if (summary_json.is_null()) {
-    std::printf("%s: %zu trials of participant %d\n", a.out.c_str(), trials.size(), a.participant);
+    std::printf("%s: %zu trials of participant %d; %s\n", a.out.c_str(), trials.size(), a.participant, how.c_str());
     return;
   }
   const auto& c = summary_json["completion_s"];

@@ -30,7 +30,9 @@ TEST(SyntheticHands, FollowsItsScriptAtTheDevicesRateWithTheTremorAsked) {
     const double t = f.timestamp_us * 1e-6;
     const Eigen::Vector3d truth(-100 + 100 * t, 200, 0);
     sq += (f.hands[0].palm_position - truth).squaredNorm();
-    if (&f != &frames.back()) EXPECT_NEAR(f.hands[0].palm_velocity.x(), 100.0, 1e-6);  // the script ends at rest
+    if (&f != &frames.back()) {
+      EXPECT_NEAR(f.hands[0].palm_velocity.x(), 100.0, 1e-6);  // the script ends at rest
+    }
     EXPECT_NEAR(f.hands[0].direction.norm(), 1.0, 1e-9);
   }
   EXPECT_NEAR(std::sqrt(sq / (3.0 * frames.size())), 1.0, 0.15);  // σ per axis

@@ -140,8 +140,7 @@ cv::Mat DrawBoxPlot(const std::vector<std::string>& names, const std::vector<Box
   return img;
 }
 
-void WriteTouchStudy(const std::filesystem::path& folder, const std::vector<TrialResult>& trials, const TouchStudySummary& s,
-                     const std::string& how) {
+void WriteTouchTrials(const std::filesystem::path& file, const std::vector<TrialResult>& trials) {
   std::string csv = "participant,order,condition,trial,target,target_x_mm,target_y_mm,target_z_mm,appeared_s,completion_s,wrong_touches\n";
   for (const TrialResult& r : trials) {
     const Eigen::Vector3d& t = r.trial.tiles.tiles[static_cast<size_t>(r.trial.tiles.target)];
@@ -149,7 +148,12 @@ void WriteTouchStudy(const std::filesystem::path& folder, const std::vector<Tria
                        TouchConditionName(r.trial.condition), r.trial.index, r.trial.tiles.target, t.x(), t.y(), t.z(), r.appeared_s,
                        r.completion_s < 0 ? std::string("") : fmt::format("{:.3f}", r.completion_s), r.wrong_touches);
   }
-  WriteFileAtomic(folder / "trials.csv", csv);
+  WriteFileAtomic(file, csv);
+}
+
+void WriteTouchStudy(const std::filesystem::path& folder, const std::vector<TrialResult>& trials, const TouchStudySummary& s,
+                     const std::string& how) {
+  WriteTouchTrials(folder / "trials.csv", trials);
   std::string pcsv = "participant,first_condition,mean_2d_s,mean_3d_s,unfinished,wrong_touches";
   if (s.has_answers) {
     pcsv += ",tlx_2d,tlx_3d";

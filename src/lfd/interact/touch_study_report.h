@@ -40,6 +40,10 @@ struct TouchStudySummary {
 // answers: empty, or one per participant of the trials (any order).
 TouchStudySummary SummarizeTouchStudy(const std::vector<TrialResult>& trials, const std::vector<ParticipantAnswers>& answers);
 
+// trials.csv: one row per trial (participant, order, condition, trial, target and its centre,
+// appeared_s, completion_s — empty when unfinished — and wrong_touches).
+void WriteTouchTrials(const std::filesystem::path& file, const std::vector<TrialResult>& trials);
+
 // Into `folder`: trials.csv, participants.csv, summary.json, report.md, completion_times.png.
 void WriteTouchStudy(const std::filesystem::path& folder, const std::vector<TrialResult>& trials, const TouchStudySummary& summary,
                      const std::string& how);

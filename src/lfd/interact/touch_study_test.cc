@@ -136,8 +136,12 @@ TEST(TouchStudy, PlansTwoConditionsInRandomOrderWithSeparatedTiles) {
         const Eigen::Vector3d& c = t.tiles.tiles[i];
         EXPECT_LE(std::abs(c.x()), 200 - 30 + 1e-9);
         EXPECT_LE(std::abs(c.y()), 112.5 - 30 + 1e-9);
-        if (t.condition == TouchCondition::k2D) EXPECT_EQ(c.z(), 0.0);
-        if (t.condition == TouchCondition::k3D) EXPECT_TRUE(c.z() >= 0 && c.z() <= 70);
+        if (t.condition == TouchCondition::k2D) {
+          EXPECT_EQ(c.z(), 0.0);
+        }
+        if (t.condition == TouchCondition::k3D) {
+          EXPECT_TRUE(c.z() >= 0 && c.z() <= 70);
+        }
         for (size_t j = 0; j < i; ++j) EXPECT_GE((c - t.tiles.tiles[j]).head<2>().norm(), 70 - 1e-9);
       }
     }
