@@ -14,6 +14,7 @@
 #include "lfd/cluster/stream_coding.h"
 #include "lfd/display/display_geometry.h"
 #include "lfd/display/display_json.h"
+#include "lfd/gl/gl_stream.h"
 #include "lfd/interact/calibration_session.h"
 #include "lfd/interact/leap_calibration.h"
 #include "lfd/interact/leap_recording.h"
@@ -200,6 +201,9 @@ void FeedLeapFrame(std::string_view bytes) {
   FindDwells(recording.frames);
 }
 
+// A recorded OpenGL command stream (gl/gl_stream.h), as the back end reads it.
+void FeedGlStream(std::string_view bytes) { ParseGlStream(bytes, "stream.lfdgl"); }
+
 // The interaction's JSON files: a Leap calibration, then a touch-study answer file.
 void FeedInteractJson(std::string_view bytes) {
   const std::string text(bytes);
@@ -236,6 +240,7 @@ const std::vector<FuzzTarget>& FuzzTargets() {
       {"retarget_options", "retargeting options JSON (--retarget-options)", FeedRetargetOptions},
       {"leap_frame", "Leap service message and Leap recording, the recording through the gestures (interact/)", FeedLeapFrame},
       {"interact_json", "Leap calibration JSON and touch-study answer file (interact/)", FeedInteractJson},
+      {"gl_stream", "OpenGL command stream recorded by liblfd_glwrap.so (gl/)", FeedGlStream},
       {"stream_message", "frame message through a node's stream decoder (cluster/stream_coding.h)", FeedStreamMessage},
       {"retarget_json", "retargeting function (--retarget FILE.json, retarget.json)", FeedRetargetJson},
       {"frame_message", "front end → render node frame message", FeedFrameMessage},

@@ -1,5 +1,5 @@
 # End-to-end tests over the `lfd` command line.
-foreach(t cli_test cli_output_test cli_retarget_test cli_cluster_test cli_interact_test)
+foreach(t cli_test cli_output_test cli_retarget_test cli_cluster_test cli_interact_test cli_gl_test)
   lfd_add_test(cli ${t} SOURCES ${t}.cc DEPS lfd_util nlohmann_json::nlohmann_json opencv_videoio opencv_imgcodecs)
   target_compile_definitions(${t} PRIVATE LFD_BINARY="$<TARGET_FILE:lfd>" LFD_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
   target_include_directories(${t} PRIVATE ${CMAKE_SOURCE_DIR})
@@ -14,3 +14,9 @@ lfd_add_test(architecture layering_test SOURCES layering_test.cc DEPS lfd_util)
 
 # The interaction tests write synthetic Leap recordings for the commands to play.
 target_link_libraries(cli_interact_test PRIVATE lfd_interact)
+
+# glxgears through the wrapper for real: an X server of its own.
+add_dependencies(cli_gl_test lfd_glwrap)
+add_test(NAME gl/GlxgearsUnderXvfb
+         COMMAND xvfb-run -a -s "-screen 0 640x480x24" $<TARGET_FILE:cli_gl_test> "--gtest_filter=Cli.GlRun*:Cli.TheWrapper*")
+set_tests_properties(gl/GlxgearsUnderXvfb PROPERTIES TIMEOUT 120 FAIL_REGULAR_EXPRESSION "SKIPPED|FAILED")

@@ -48,6 +48,7 @@ int Run(int argc, char** argv) {
   AddRetargetCommands(app);
   AddClusterCommands(app);
   AddInteractCommands(app);
+  AddGlCommands(app);
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,147 @@
+// lfd gl run / info: an unmodified OpenGL program's frames recorded through liblfd_glwrap.so
+// (docs/gl.md).
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <thread>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "lfd/cli/commands.h"
+#include "lfd/gl/gl_stream.h"
+#include "lfd/util/error.h"
+#include "lfd/util/file_io.h"
+#include "lfd/util/json.h"
+
+namespace lfd::cli {
+namespace {
+
+// Beside the lfd binary (both are built into the build folder), unless LFD_GLWRAP says where.
+std::filesystem::path WrapperLibrary() {
+  if (const char* env = std::getenv("LFD_GLWRAP")) return env;
+  std::error_code ec;
+  const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  LFD_REQUIRE(!ec, "gl run: cannot find the lfd binary's folder ({})", ec.message());
+  return self.parent_path() / "liblfd_glwrap.so";
+}
+
+nlohmann::json Summary(const std::vector<GlFrame>& frames) {
+  std::map<std::string, int64_t> ops;
+  std::vector<std::string> unsupported;
+  int64_t vertices = 0, lists = 0;
+  for (const GlFrame& f : frames) {
+    for (const GlCommand& c : f.commands) {
+      ++ops[InfoOf(c.op).name];
+      vertices += c.op == GlOp::kVertex;
+      lists += c.op == GlOp::kNewList;
+      if (c.op == GlOp::kUnsupported) unsupported.push_back(c.name);
+    }
+  }
+  return {{"frames", frames.size()}, {"vertices", vertices}, {"display_lists", lists}, {"ops", ops}, {"unsupported", unsupported}};
+}
+
+struct RunArgs {
+  std::string out;
+  int frames = 10;
+  double seconds = 60;
+  std::vector<std::string> command;
+};
+
+void RunGl(const RunArgs& a) {
+  LFD_REQUIRE(!a.command.empty(), "gl run: no program given; expected `lfd gl run --out DIR -- PROGRAM ARGS…`");
+  const std::filesystem::path wrapper = WrapperLibrary();
+  LFD_REQUIRE(std::filesystem::exists(wrapper), "gl run: the interposer {} is missing (build the lfd_glwrap target, or set LFD_GLWRAP)",
+              wrapper.string());
+  StagingFolder folder(a.out);
+  const std::filesystem::path stream = folder.path() / "stream.lfdgl";
+  const pid_t child = fork();
+  LFD_REQUIRE(child >= 0, "gl run: cannot start {}", a.command[0]);
+  if (child == 0) {
+    const char* old = std::getenv("LD_PRELOAD");
+    const std::string preload = wrapper.string() + (old && *old ? std::string(":") + old : "");
+    setenv("LD_PRELOAD", preload.c_str(), 1);
+    setenv("LFD_GL_STREAM", stream.c_str(), 1);
+    setenv("LFD_GL_FRAMES", std::to_string(a.frames).c_str(), 1);
+    std::vector<char*> argv;
+    for (const std::string& s : a.command) argv.push_back(const_cast<char*>(s.c_str()));
+    argv.push_back(nullptr);
+    execvp(argv[0], argv.data());
+    std::fprintf(stderr, "lfd gl run: cannot run %s: %s\n", argv[0], std::strerror(errno));
+    _exit(127);
+  }
+  // Wait for the stream to be complete (the wrapper renames it into place), the program to
+  // end, or the time to run out; then the program is stopped.
+  const auto start = std::chrono::steady_clock::now();
+  int status = 0;
+  bool exited = false;
+  while (!std::filesystem::exists(stream)) {
+    if (waitpid(child, &status, WNOHANG) == child) {
+      exited = true;
+      break;
+    }
+    if (std::chrono::steady_clock::now() - start > std::chrono::duration<double>(a.seconds)) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  if (!exited) {
+    kill(child, SIGTERM);
+    for (int i = 0; i < 100 && waitpid(child, &status, WNOHANG) != child; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    if (waitpid(child, &status, WNOHANG) == 0) {
+      kill(child, SIGKILL);
+      waitpid(child, &status, 0);
+    }
+  }
+  if (!std::filesystem::exists(stream)) {
+    const std::string how = exited ? (WIFEXITED(status) ? fmt::format("exited with code {}", WEXITSTATUS(status))
+                                                        : fmt::format("was killed by signal {}", WTERMSIG(status)))
+                                   : fmt::format("drew fewer than {} frames in {} s", a.frames, a.seconds);
+    std::filesystem::remove(stream.string() + ".partial");
+    throw InputError(fmt::format("gl run: {} {} before {} frames were recorded", a.command[0], how, a.frames));
+  }
+  const std::vector<GlFrame> frames = ReadGlStream(stream.string());
+  const nlohmann::json summary = Summary(frames);
+  WriteJsonFile(folder.path() / "stream.json", summary);
+  folder.Commit();
+  std::printf("%s: %zu frames of %s recorded (%lld vertices, %lld display lists, %zu unsupported calls)\n", a.out.c_str(), frames.size(),
+              a.command[0].c_str(), static_cast<long long>(summary["vertices"].get<int64_t>()),
+              static_cast<long long>(summary["display_lists"].get<int64_t>()), summary["unsupported"].size());
+}
+
+}  // namespace
+
+void AddGlCommands(CLI::App& app) {
+  CLI::App* gl = app.add_subcommand("gl", "Unmodified OpenGL programs: their calls intercepted and recorded");
+  gl->require_subcommand(1);
+  auto a = std::make_shared<RunArgs>();
+  CLI::App* run = gl->add_subcommand("run", "Run an OpenGL program with liblfd_glwrap.so preloaded and record its frames");
+  run->add_option("--out", a->out, "Output folder: stream.lfdgl (the command stream) and stream.json (a summary)")->required();
+  run->add_option("--frames", a->frames, "Frames to record, swap to swap")->check(CLI::Range(1, 100000))->capture_default_str();
+  run->add_option("--seconds", a->seconds, "Give up after this long")->check(CLI::Range(0.1, 1e6))->capture_default_str();
+  run->add_option("command", a->command, "-- PROGRAM ARGS…")->required();
+  run->callback([a] { RunGl(*a); });
+
+  auto file = std::make_shared<std::string>();
+  auto json = std::make_shared<bool>(false);
+  CLI::App* info = gl->add_subcommand("info", "What a recorded stream holds (checked as the back end reads it)");
+  info->add_option("STREAM", *file, "A stream.lfdgl")->required();
+  info->add_flag("--json", *json, "Print JSON (frames, vertices, display_lists, ops, unsupported)");
+  info->callback([file, json] {
+    const nlohmann::json s = Summary(ReadGlStream(*file));
+    if (*json) {
+      std::printf("%s\n", s.dump(2).c_str());
+      return;
+    }
+    std::printf("%s: %d frames, %lld vertices, %lld display lists\n", file->c_str(), s["frames"].get<int>(),
+                static_cast<long long>(s["vertices"].get<int64_t>()), static_cast<long long>(s["display_lists"].get<int64_t>()));
+  });
+}
+
+}  // namespace lfd::cli

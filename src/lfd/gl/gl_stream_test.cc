@@ -1,0 +1,109 @@
+#include "lfd/gl/gl_stream.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "lfd/util/error.h"
+
+namespace lfd {
+namespace {
+
+using ::testing::HasSubstr;
+
+// A frame as glxgears makes its first one: a list compiled, then called under a rotation.
+GlStreamWriter Gears() {
+  GlStreamWriter w;
+  w.Add(GlOp::kFrameBegin, {0});
+  w.Add(GlOp::kNewList, {1, 0x1300});
+  w.Add(GlOp::kBegin, {0x0008});
+  w.Add(GlOp::kNormal, {}, {0, 0, 1});
+  w.Add(GlOp::kVertex, {}, {1, 2, 3, 1});
+  w.Add(GlOp::kEnd);
+  w.Add(GlOp::kEndList);
+  w.Add(GlOp::kViewport, {static_cast<uint32_t>(-5), 0, 300, 300});
+  w.Add(GlOp::kPushMatrix);
+  w.Add(GlOp::kRotate, {}, {20, 1, 0, 0});
+  w.Add(GlOp::kCallList, {1});
+  w.Add(GlOp::kPopMatrix);
+  w.AddUnsupported("glFogfv");
+  w.Add(GlOp::kFrameEnd);
+  w.Add(GlOp::kFrameBegin, {1});
+  w.Add(GlOp::kCallList, {1});
+  w.Add(GlOp::kFrameEnd);
+  return w;
+}
+
+std::string Text(const GlStreamWriter& w) { return std::string(w.bytes().begin(), w.bytes().end()); }
+
+TEST(GlStream, RoundTripsFramesListsAndUnsupportedCalls) {
+  const std::vector<GlFrame> frames = ParseGlStream(Text(Gears()), "gears.lfdgl");
+  ASSERT_EQ(frames.size(), 2u);
+  EXPECT_EQ(frames[1].index, 1u);
+  ASSERT_EQ(frames[0].commands.size(), 12u);
+  EXPECT_EQ(frames[0].commands[3].op, GlOp::kVertex);
+  EXPECT_EQ(frames[0].commands[3].f[2], 3.0);
+  EXPECT_EQ(static_cast<int32_t>(frames[0].commands[6].u[0]), -5);
+  EXPECT_EQ(frames[0].commands[11].name, "glFogfv");
+  EXPECT_EQ(frames[1].commands[0].u[0], 1u);  // the list defined in frame 0 is used in frame 1
+}
+
+// Every prefix is refused (a stream truncated anywhere), and so is every broken rule.
+TEST(GlStream, BadStreamsAreRefusedByName) {
+  const std::string good = Text(Gears());
+  // The only prefixes that are streams: the header alone, and the cut right after frame 0.
+  const size_t frame0_end = good.find(std::string("\x02\x00\x00\x00\x00\x00\x00\x00", 8), 8) + 8;
+  for (size_t n = 0; n < good.size(); ++n) {
+    bool ok = true;
+    try {
+      ParseGlStream(good.substr(0, n), "cut.lfdgl");
+    } catch (const InputError&) {
+      ok = false;
+    }
+    EXPECT_EQ(ok, n == 8 || n == frame0_end) << "a stream cut after " << n << " bytes";
+  }
+  const auto refused = [](const std::string& bytes, const std::string& says) {
+    try {
+      ParseGlStream(bytes, "bad.lfdgl");
+      ADD_FAILURE() << "accepted; expected: " << says;
+    } catch (const InputError& e) {
+      EXPECT_THAT(e.what(), HasSubstr(says));
+      EXPECT_THAT(e.what(), HasSubstr("bad.lfdgl"));
+    }
+  };
+  refused("not a stream at all", "not an lfd OpenGL stream");
+  std::string v2 = good;
+  v2[6] = 2;
+  refused(v2, "stream version 2");
+  refused(good.substr(0, good.size() - 8), "ends inside frame 1");
+  GlStreamWriter undefined;
+  undefined.Add(GlOp::kFrameBegin, {0});
+  undefined.Add(GlOp::kCallList, {7});
+  undefined.Add(GlOp::kFrameEnd);
+  refused(Text(undefined), "glCallList(7): list 7 was never defined");
+  GlStreamWriter unbalanced;
+  unbalanced.Add(GlOp::kFrameBegin, {0});
+  unbalanced.Add(GlOp::kPopMatrix);
+  refused(Text(unbalanced), "glPopMatrix of an empty stack");
+  GlStreamWriter open_begin;
+  open_begin.Add(GlOp::kFrameBegin, {0});
+  open_begin.Add(GlOp::kBegin, {4});
+  open_begin.Add(GlOp::kFrameEnd);
+  refused(Text(open_begin), "the frame ends inside glBegin");
+  std::string unknown = good;
+  unknown[8] = 99;  // the first record's op
+  refused(unknown, "unknown op 99");
+  std::string size = good;
+  size[8 + 4] = 3;  // frame begin with a 3-byte payload
+  refused(size, "payload of 3 bytes; expected 4");
+  GlStreamWriter nan;
+  nan.Add(GlOp::kFrameBegin, {0});
+  nan.Add(GlOp::kTranslate, {}, {0, std::nan(""), 0});
+  nan.Add(GlOp::kFrameEnd);
+  refused(Text(nan), "not finite");
+  GlStreamWriter outside;
+  outside.Add(GlOp::kVertex, {}, {0, 0, 0, 1});
+  refused(Text(outside), "outside a frame");
+}
+
+}  // namespace
+}  // namespace lfd
