@@ -8,6 +8,8 @@
 #include <fstream>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "tests/cli_fixture.h"
 
@@ -67,6 +69,65 @@ TEST_F(Cli, TheWrapperNeverCrashesTheProgram) {
   std::ifstream in(err);
   const std::string text((std::istreambuf_iterator<char>(in)), {});
   EXPECT_THAT(text, HasSubstr("cannot write /no/such/folder/s.lfdgl.partial"));
+}
+
+// glxgears re-rendered for lfd72's 72 modules and emulated from three eyes: each gear moves
+// between the eyes as its depth on the display predicts.
+TEST_F(Cli, GlRunRendersGlxgearsForEveryModuleWithTheParallaxOfItsDepth) {
+  if (!std::getenv("DISPLAY") || !HaveGlxgears()) GTEST_SKIP() << "needs an X server (run under xvfb-run) and glxgears";
+  const std::string out = (dir_ / "gears").string();
+  const Result r = Run("gl run --frames 2 --display lfd72 --out " + out + " -- glxgears");
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* f : {"modules/module_000.png", "modules/module_071.png", "modules/module_036.depth.pfm", "modules/render.json"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir_ / "gears" / f)) << f;
+  }
+  // The gears' colours, and where they are.
+  const auto mask = [](const cv::Mat& bgr, int gear) {
+    cv::Mat m(bgr.rows, bgr.cols, CV_8U, cv::Scalar(0));
+    for (int y = 0; y < bgr.rows; ++y) {
+      for (int x = 0; x < bgr.cols; ++x) {
+        const cv::Vec3b p = bgr.at<cv::Vec3b>(y, x);
+        const int c = gear == 0 ? p[2] : gear == 1 ? p[1] : p[0];  // red, green, blue
+        const int o = gear == 0 ? std::max(p[0], p[1]) : gear == 1 ? std::max(p[0], p[2]) : std::max(p[1], p[2]);
+        m.at<uint8_t>(y, x) = c > 100 && o < c / 2 ? 255 : 0;
+      }
+    }
+    return m;
+  };
+  const auto centroid_x = [](const cv::Mat& m) {
+    const cv::Moments mo = cv::moments(m, true);
+    return mo.m10 / mo.m00;
+  };
+  // Depth of each gear on the display: its pixels' median z in the central module.
+  const cv::Mat module = cv::imread(out + "/modules/module_036.png");
+  const cv::Mat depth = cv::imread(out + "/modules/module_036.depth.pfm", cv::IMREAD_UNCHANGED);
+  ASSERT_FALSE(module.empty());
+  ASSERT_FALSE(depth.empty());
+  std::vector<cv::Mat> views;
+  for (const char* x : {"-400", "0", "400"}) {
+    const std::string png = (dir_ / (std::string("eye") + x + ".png")).string();
+    const Result e = Run("emulate --model optical --modules " + out + "/modules --display lfd72 --eye " + x + ",0,2500 --out " + png);
+    ASSERT_EQ(e.code, 0) << e.err;
+    views.push_back(cv::imread(png));
+  }
+  const double px_per_mm = views[0].cols / 1594.0;  // lfd72's screen, 1594 mm wide
+  for (int gear = 0; gear < 3; ++gear) {
+    const cv::Mat in_module = mask(module, gear);
+    std::vector<float> z;
+    for (int y = 0; y < depth.rows; ++y) {
+      for (int x = 0; x < depth.cols; ++x) {
+        if (in_module.at<uint8_t>(y, x) && std::isfinite(depth.at<float>(y, x))) z.push_back(depth.at<float>(y, x));
+      }
+    }
+    ASSERT_GT(z.size(), 1000u) << "gear " << gear;
+    std::nth_element(z.begin(), z.begin() + static_cast<long>(z.size() / 2), z.end());
+    const double zd = z[z.size() / 2];
+    // From eyes 800 mm apart at 2500 mm, a point at depth z moves by −800·z/(2500 − z) on the screen.
+    const double predicted = -800.0 * zd / (2500.0 - zd) * px_per_mm;
+    const double measured = centroid_x(mask(views[2], gear)) - centroid_x(mask(views[0], gear));
+    std::printf("gear %d: display z %.0f mm, shift between the eyes predicted %.1f px, measured %.1f px\n", gear, zd, predicted, measured);
+    EXPECT_NEAR(measured, predicted, std::max(3.0, 0.25 * std::abs(predicted))) << "gear " << gear << " at z " << zd << " mm";
+  }
 }
 
 }  // namespace

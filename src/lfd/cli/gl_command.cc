@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <memory>
 #include <thread>
 
@@ -17,7 +18,13 @@
 #include <spdlog/spdlog.h>
 
 #include "lfd/cli/commands.h"
+#include "lfd/display/display_json.h"
+#include "lfd/gl/gl_replay.h"
 #include "lfd/gl/gl_stream.h"
+#include "lfd/gl/module_renderer.h"
+#include "lfd/util/image_io.h"
+#include "lfd/util/progress.h"
+#include "lfd/util/timer.h"
 #include "lfd/util/error.h"
 #include "lfd/util/file_io.h"
 #include "lfd/util/json.h"
@@ -49,8 +56,48 @@ nlohmann::json Summary(const std::vector<GlFrame>& frames) {
   return {{"frames", frames.size()}, {"vertices", vertices}, {"display_lists", lists}, {"ops", ops}, {"unsupported", unsupported}};
 }
 
+// Frame `index` of a stream re-rendered for every module of the display, into `folder` in
+// render-display's format (module_NNN.png, module_NNN.depth.pfm, render.json).
+nlohmann::json RenderModules(const std::vector<GlFrame>& frames, size_t index, const Display& display, std::optional<double> central,
+                             const std::string& program, const std::filesystem::path& folder) {
+  const EyeFrame frame = ReplayEyeFrame(frames, index);
+  for (const std::string& s : frame.skipped) spdlog::warn("gl back end: frame {}: {} not drawn", frame.index, s);
+  const EyeToDisplay mapping = MapEyeToDisplay(frame, display, central);
+  ModuleRenderer renderer(display);
+  renderer.SetTriangles(frame.triangles, mapping, frame.clear_colour);
+  std::filesystem::create_directories(folder);
+  ProgressReporter progress("gl modules", display.num_modules());
+  Timer timer;
+  double rendering = 0;
+  for (int m = 0; m < display.num_modules(); ++m) {
+    timer.Restart();
+    const ModuleRender r = renderer.Render(m);
+    rendering += timer.ElapsedSeconds();
+    WritePng(folder / fmt::format("module_{:03d}.png", m), r.colour);
+    WritePfm(folder / fmt::format("module_{:03d}.depth.pfm", m), r.depth);
+    progress.Advance();
+  }
+  progress.Done();
+  nlohmann::json rows = nlohmann::json::array();
+  for (int i = 0; i < 3; ++i) rows.push_back({mapping.display_from_eye(i, 0), mapping.display_from_eye(i, 1), mapping.display_from_eye(i, 2), mapping.display_from_eye(i, 3)});
+  const nlohmann::json render = {{"format", "lfd-display-render"},
+                                 {"version", 1},
+                                 {"scene", program},
+                                 {"display", display.name()},
+                                 {"modules", {0, display.num_modules()}},
+                                 {"colour", "module_{module:03d}.png"},
+                                 {"depth", "module_{module:03d}.depth.pfm"},
+                                 {"depth_unit", "display-space z in mm; +inf where nothing was drawn"},
+                                 {"gl", {{"frame", frame.index}, {"triangles", frame.triangles.size()}, {"central_distance", mapping.central_distance},
+                                         {"display_from_eye", rows}, {"renderer", renderer.renderer()},
+                                         {"module_ms", 1000 * rendering / display.num_modules()}}}};
+  WriteJsonFile(folder / "render.json", render);
+  return render["gl"];
+}
+
 struct RunArgs {
-  std::string out;
+  std::string out, display;
+  std::optional<double> central;
   int frames = 10;
   double seconds = 60;
   std::vector<std::string> command;
@@ -107,7 +154,10 @@ void RunGl(const RunArgs& a) {
     throw InputError(fmt::format("gl run: {} {} before {} frames were recorded", a.command[0], how, a.frames));
   }
   const std::vector<GlFrame> frames = ReadGlStream(stream.string());
-  const nlohmann::json summary = Summary(frames);
+  nlohmann::json summary = Summary(frames);
+  if (!a.display.empty()) {
+    summary["modules"] = RenderModules(frames, frames.size() - 1, LoadDisplay(a.display), a.central, a.command[0], folder.path() / "modules");
+  }
   WriteJsonFile(folder.path() / "stream.json", summary);
   folder.Commit();
   std::printf("%s: %zu frames of %s recorded (%lld vertices, %lld display lists, %zu unsupported calls)\n", a.out.c_str(), frames.size(),
@@ -125,6 +175,8 @@ void AddGlCommands(CLI::App& app) {
   run->add_option("--out", a->out, "Output folder: stream.lfdgl (the command stream) and stream.json (a summary)")->required();
   run->add_option("--frames", a->frames, "Frames to record, swap to swap")->check(CLI::Range(1, 100000))->capture_default_str();
   run->add_option("--seconds", a->seconds, "Give up after this long")->check(CLI::Range(0.1, 1e6))->capture_default_str();
+  run->add_option("--display", a->display, "Re-render the last frame for every module of this display into OUT/modules (render-display's format)");
+  run->add_option("--central-distance", a->central, "The program's eye-space distance that goes onto the screen (default: the centre of what it draws)");
   run->add_option("command", a->command, "-- PROGRAM ARGS…")->required();
   run->callback([a] { RunGl(*a); });
 

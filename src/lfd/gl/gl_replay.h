@@ -1,0 +1,37 @@
+#pragma once
+// The back end's first half (docs/gl.md): a recorded frame replayed on the CPU as the fixed-
+// function pipeline would run it — matrix stacks, display lists, immediate-mode primitives cut
+// into triangles, per-vertex lighting (GL 1.x's equation, in eye space) and flat or smooth
+// shading — leaving triangles in the program's eye space with their colours, and the
+// projection the program asked for. The second half (module_renderer.h) re-projects them for
+// every module of the display.
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "lfd/gl/gl_stream.h"
+
+namespace lfd {
+
+struct EyeTriangle {
+  std::array<Eigen::Vector3d, 3> eye;    // the program's eye space (camera at 0, looking down −z)
+  std::array<Eigen::Vector4f, 3> colour;  // lit, RGBA in [0, 1]
+};
+
+struct EyeFrame {
+  uint32_t index = 0;
+  std::vector<EyeTriangle> triangles;
+  Eigen::Matrix4d projection = Eigen::Matrix4d::Identity();  // the projection of the last draw
+  Eigen::Vector4f clear_colour = Eigen::Vector4f(0, 0, 0, 0);
+  std::vector<std::string> skipped;  // what the replay could not draw (lines, points, unsupported calls), once each
+};
+
+// Replays frames[0 … index] (resources persist from frame to frame) and returns frame `index`.
+// InputError when the index is beyond the stream or a display list nests too deep.
+EyeFrame ReplayEyeFrame(const std::vector<GlFrame>& frames, size_t index);
+
+}  // namespace lfd

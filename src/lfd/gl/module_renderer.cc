@@ -1,0 +1,280 @@
+#include "lfd/gl/module_renderer.h"
+
+#include <EGL/egl.h>
+#include <EGL/eglext.h>
+#define GL_GLEXT_PROTOTYPES
+#include <GL/gl.h>
+#include <GL/glext.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "lfd/display/display_geometry.h"
+#include "lfd/util/error.h"
+
+namespace lfd {
+namespace {
+
+// The module's HPO projection of a display point P (thesis eq. 2.2 inverted): the screen point
+// S whose rendering ray — from O on the observer line, O_x = α + β·S_x — passes through P, then
+// the module pixel of S (in its display copy `fold`). Depth is the fraction t of the way from
+// O to S at which the ray meets P: nearer the observer, smaller.
+constexpr const char* kVertexShader = R"(#version 330 core
+layout(location = 0) in vec3 position;
+layout(location = 1) in vec4 colour;
+uniform vec3 observer;        // V
+uniform float alpha, beta;    // O_x = alpha + beta * S_x
+uniform float fold_sign, fold_offset;  // S_unfolded.x = fold_sign * S.x + fold_offset
+uniform mat4 pixel_from_display;  // rows 0–2: the module's 3×4 projection
+uniform vec2 size;            // module width, height in pixels
+out vec4 v_colour;
+out vec2 v_screen;
+out float v_z;
+void main() {
+  float t = (observer.z - position.z) / observer.z;
+  v_colour = colour;
+  v_z = position.z;
+  if (t <= 1e-6) {  // at or behind the observer's plane: not on any rendering ray
+    gl_Position = vec4(0.0, 0.0, -2.0, 1.0);
+    v_screen = vec2(1e9);
+    return;
+  }
+  float sx = (position.x - (1.0 - t) * alpha) / ((1.0 - t) * beta + t);
+  float sy = observer.y + (position.y - observer.y) / t;
+  v_screen = vec2(sx, sy);
+  vec4 h = pixel_from_display * vec4(fold_sign * sx + fold_offset, sy, 0.0, 1.0);
+  vec2 pixel = h.xy / h.z;
+  gl_Position = vec4(2.0 * pixel.x / size.x - 1.0, 1.0 - 2.0 * pixel.y / size.y, clamp(t - 1.0, -1.0, 1.0), 1.0);
+}
+)";
+
+// Light that reaches the screen in this display copy only (the others are other passes).
+constexpr const char* kFragmentShader = R"(#version 330 core
+in vec4 v_colour;
+in vec2 v_screen;
+in float v_z;
+uniform vec2 half_screen;
+layout(location = 0) out vec4 out_colour;
+layout(location = 1) out float out_z;
+void main() {
+  if (abs(v_screen.x) > half_screen.x || abs(v_screen.y) > half_screen.y) discard;
+  out_colour = v_colour;
+  out_z = v_z;
+}
+)";
+
+GLuint Compile(GLenum type, const char* source) {
+  const GLuint s = glCreateShader(type);
+  glShaderSource(s, 1, &source, nullptr);
+  glCompileShader(s);
+  GLint ok = 0;
+  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
+  if (!ok) {
+    char log[2048];
+    glGetShaderInfoLog(s, sizeof log, nullptr, log);
+    throw InputError(fmt::format("gl back end: shader does not compile: {}", log));
+  }
+  return s;
+}
+
+}  // namespace
+
+EyeToDisplay MapEyeToDisplay(const EyeFrame& frame, const Display& display, std::optional<double> central_distance) {
+  LFD_REQUIRE(!frame.triangles.empty(), "gl back end: frame {} draws no triangles", frame.index);
+  const Eigen::Matrix4d& p = frame.projection;
+  LFD_REQUIRE(std::abs(p(3, 2) + 1) < 1e-9 && std::abs(p(3, 3)) < 1e-9,
+              "gl back end: frame {}'s projection is not a perspective frustum (orthographic and others are not mapped yet)", frame.index);
+  // x_ndc = (xs·x + xo·z) / −z, y_ndc likewise (glFrustum's matrix).
+  const double xs = p(0, 0), xo = p(0, 2), ys = p(1, 1), yo = p(1, 2);
+  double c = central_distance.value_or(0.0);
+  if (!central_distance) {
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
+    for (const EyeTriangle& t : frame.triangles) {
+      for (const Eigen::Vector3d& v : t.eye) {
+        lo = lo.cwiseMin(v);
+        hi = hi.cwiseMax(v);
+      }
+    }
+    c = -0.5 * (lo.z() + hi.z());
+  }
+  LFD_REQUIRE(std::isfinite(c) && c > 0, "gl back end: frame {}: the central plane's distance {} is not in front of the eye", frame.index, c);
+  // With the observer V at the program's eye, an eye point (x, y, z) at distance d = −z goes to
+  //   P_x = V_x + a·(x + (xo/xs)·z) + V_x·z/c,  P_y likewise with yo/ys and V_y,  P_z = V_z + (V_z/c)·z,
+  // so that V sees P where the program's image has it, the plane d = c on the screen (P_z = 0),
+  // and the program's picture as large as fits the screen without distortion:
+  // a = min(W/2·xs, H/2·ys)/c (its aspect kept).
+  const Eigen::Vector3d v = display.observer();
+  const double hw = display.screen_width_mm() / 2, hh = display.screen_height_mm() / 2;
+  const double a = std::min(hw * xs, hh * ys) / c;
+  EyeToDisplay m;
+  m.central_distance = c;
+  m.display_from_eye << a, 0, a * xo / xs + v.x() / c, v.x(),  //
+      0, a, a * yo / ys + v.y() / c, v.y(),                     //
+      0, 0, v.z() / c, v.z();
+  return m;
+}
+
+struct ModuleRenderer::Impl {
+  const Display& display;
+  EGLDisplay egl = EGL_NO_DISPLAY;
+  EGLContext context = EGL_NO_CONTEXT;
+  GLuint program = 0, vao = 0, vbo = 0, fbo = 0, colour_rb = 0, z_rb = 0, depth_rb = 0;
+  GLsizei count = 0;
+  int width = 0, height = 0;
+  Eigen::Vector4f clear{0, 0, 0, 0};
+  explicit Impl(const Display& d) : display(d) {}
+};
+
+ModuleRenderer::ModuleRenderer(const Display& display) : impl_(std::make_unique<Impl>(display)) {
+  Impl& m = *impl_;
+  m.width = display.module(0).width();
+  m.height = display.module(0).height();
+  for (int i = 1; i < display.num_modules(); ++i) {
+    LFD_REQUIRE(display.module(i).width() == m.width && display.module(i).height() == m.height,
+                "gl back end: modules of different sizes ({}: {}×{}) are not supported yet", i, display.module(i).width(),
+                display.module(i).height());
+  }
+  const auto get_platform_display = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));
+  LFD_REQUIRE(get_platform_display, "gl back end: EGL has no eglGetPlatformDisplayEXT (install libegl-mesa0)");
+  m.egl = get_platform_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
+  EGLint major = 0, minor = 0;
+  LFD_REQUIRE(m.egl != EGL_NO_DISPLAY && eglInitialize(m.egl, &major, &minor),
+              "gl back end: no surfaceless EGL display (Mesa's EGL_MESA_platform_surfaceless; install libegl-mesa0)");
+  LFD_REQUIRE(eglBindAPI(EGL_OPENGL_API), "gl back end: EGL cannot bind OpenGL");
+  const EGLint config_attributes[] = {EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT, EGL_NONE};
+  EGLConfig config = nullptr;
+  EGLint configs = 0;
+  eglChooseConfig(m.egl, config_attributes, &config, 1, &configs);
+  const EGLint context_attributes[] = {EGL_CONTEXT_MAJOR_VERSION, 3, EGL_CONTEXT_MINOR_VERSION, 3, EGL_CONTEXT_OPENGL_PROFILE_MASK,
+                                       EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
+  m.context = eglCreateContext(m.egl, configs > 0 ? config : EGL_NO_CONFIG_KHR, EGL_NO_CONTEXT, context_attributes);
+  LFD_REQUIRE(m.context != EGL_NO_CONTEXT, "gl back end: no OpenGL 3.3 core context (EGL error {:#x})", eglGetError());
+  LFD_REQUIRE(eglMakeCurrent(m.egl, EGL_NO_SURFACE, EGL_NO_SURFACE, m.context), "gl back end: cannot make the context current");
+
+  const GLuint vs = Compile(GL_VERTEX_SHADER, kVertexShader), fs = Compile(GL_FRAGMENT_SHADER, kFragmentShader);
+  m.program = glCreateProgram();
+  glAttachShader(m.program, vs);
+  glAttachShader(m.program, fs);
+  glLinkProgram(m.program);
+  GLint linked = 0;
+  glGetProgramiv(m.program, GL_LINK_STATUS, &linked);
+  LFD_REQUIRE(linked, "gl back end: the shaders do not link");
+  glDeleteShader(vs);
+  glDeleteShader(fs);
+  glGenVertexArrays(1, &m.vao);
+  glGenBuffers(1, &m.vbo);
+  glGenFramebuffers(1, &m.fbo);
+  glBindFramebuffer(GL_FRAMEBUFFER, m.fbo);
+  const auto renderbuffer = [&](GLenum format, GLenum attachment) {
+    GLuint rb = 0;
+    glGenRenderbuffers(1, &rb);
+    glBindRenderbuffer(GL_RENDERBUFFER, rb);
+    glRenderbufferStorage(GL_RENDERBUFFER, format, m.width, m.height);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, attachment, GL_RENDERBUFFER, rb);
+    return rb;
+  };
+  m.colour_rb = renderbuffer(GL_RGBA8, GL_COLOR_ATTACHMENT0);
+  m.z_rb = renderbuffer(GL_R32F, GL_COLOR_ATTACHMENT1);
+  m.depth_rb = renderbuffer(GL_DEPTH_COMPONENT32F, GL_DEPTH_ATTACHMENT);
+  const GLenum buffers[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+  glDrawBuffers(2, buffers);
+  LFD_REQUIRE(glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE, "gl back end: the module framebuffer is incomplete");
+}
+
+ModuleRenderer::~ModuleRenderer() {
+  Impl& m = *impl_;
+  if (m.egl == EGL_NO_DISPLAY) return;
+  if (m.context != EGL_NO_CONTEXT) {
+    glDeleteFramebuffers(1, &m.fbo);
+    const GLuint rbs[] = {m.colour_rb, m.z_rb, m.depth_rb};
+    glDeleteRenderbuffers(3, rbs);
+    glDeleteBuffers(1, &m.vbo);
+    glDeleteVertexArrays(1, &m.vao);
+    glDeleteProgram(m.program);
+    eglMakeCurrent(m.egl, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+    eglDestroyContext(m.egl, m.context);
+  }
+  eglTerminate(m.egl);
+}
+
+std::string ModuleRenderer::renderer() const { return reinterpret_cast<const char*>(glGetString(GL_RENDERER)); }
+
+void ModuleRenderer::SetTriangles(const std::vector<EyeTriangle>& triangles, const EyeToDisplay& mapping,
+                                  const Eigen::Vector4f& clear_colour) {
+  Impl& m = *impl_;
+  std::vector<float> data;
+  data.reserve(triangles.size() * 3 * 7);
+  for (const EyeTriangle& t : triangles) {
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d p = mapping.Apply(t.eye[static_cast<size_t>(k)]);
+      const Eigen::Vector4f& c = t.colour[static_cast<size_t>(k)];
+      data.insert(data.end(), {static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()), c.x(), c.y(), c.z(), c.w()});
+    }
+  }
+  glBindVertexArray(m.vao);
+  glBindBuffer(GL_ARRAY_BUFFER, m.vbo);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(data.size() * sizeof(float)), data.data(), GL_STATIC_DRAW);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 7 * sizeof(float), nullptr);
+  glVertexAttribPointer(1, 4, GL_FLOAT, GL_FALSE, 7 * sizeof(float), reinterpret_cast<void*>(3 * sizeof(float)));
+  glEnableVertexAttribArray(0);
+  glEnableVertexAttribArray(1);
+  m.count = static_cast<GLsizei>(triangles.size() * 3);
+  m.clear = clear_colour;
+}
+
+ModuleRender ModuleRenderer::Render(int module) {
+  Impl& m = *impl_;
+  const Display& d = m.display;
+  const ModuleProjection& mp = d.module(module);
+  const Eigen::Vector3d v = d.observer();
+  const double w = d.screen_width_mm(), eta = d.eta();
+  glBindFramebuffer(GL_FRAMEBUFFER, m.fbo);
+  glViewport(0, 0, m.width, m.height);
+  const float clear_colour[] = {m.clear.x(), m.clear.y(), m.clear.z(), 1.0f};
+  const float nan_z[] = {std::numeric_limits<float>::quiet_NaN(), 0, 0, 0};
+  glClearBufferfv(GL_COLOR, 0, clear_colour);
+  glClearBufferfv(GL_COLOR, 1, nan_z);
+  glClear(GL_DEPTH_BUFFER_BIT);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  glUseProgram(m.program);
+  glBindVertexArray(m.vao);
+  Eigen::Matrix4f h = Eigen::Matrix4f::Zero();
+  h.topRows<3>() = mp.pixel_from_display().cast<float>();
+  h(3, 3) = 1;
+  glUniformMatrix4fv(glGetUniformLocation(m.program, "pixel_from_display"), 1, GL_FALSE, h.data());
+  glUniform3f(glGetUniformLocation(m.program, "observer"), static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z()));
+  glUniform2f(glGetUniformLocation(m.program, "size"), static_cast<float>(m.width), static_cast<float>(m.height));
+  glUniform2f(glGetUniformLocation(m.program, "half_screen"), static_cast<float>(w / 2), static_cast<float>(d.screen_height_mm() / 2));
+  const int max_fold = d.mirrors() ? kMaxMirrorFolds : 0;
+  for (int fold = -max_fold; fold <= max_fold; ++fold) {
+    // The module (mirrored for this copy) as the emitter E; O_x = (1−η)V_x + η(E_x + (S_x − E_x)k).
+    const Eigen::Vector3d e(FoldX(mp.centre().x(), fold, w), mp.centre().y(), mp.centre().z());
+    const double k = (v.z() - e.z()) / (0.0 - e.z());
+    const double alpha = (1 - eta) * v.x() + eta * e.x() * (1 - k), beta = eta * k;
+    glUniform1f(glGetUniformLocation(m.program, "alpha"), static_cast<float>(alpha));
+    glUniform1f(glGetUniformLocation(m.program, "beta"), static_cast<float>(beta));
+    // UnfoldX: x + fold·W (even folds) or fold·W − x (odd).
+    glUniform1f(glGetUniformLocation(m.program, "fold_sign"), fold % 2 == 0 ? 1.0f : -1.0f);
+    glUniform1f(glGetUniformLocation(m.program, "fold_offset"), static_cast<float>(fold * w));
+    glDrawArrays(GL_TRIANGLES, 0, m.count);
+  }
+  ModuleRender out;
+  cv::Mat rgba(m.height, m.width, CV_8UC4);
+  glReadBuffer(GL_COLOR_ATTACHMENT0);
+  glReadPixels(0, 0, m.width, m.height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data);
+  cv::Mat z(m.height, m.width, CV_32F);
+  glReadBuffer(GL_COLOR_ATTACHMENT1);
+  glReadPixels(0, 0, m.width, m.height, GL_RED, GL_FLOAT, z.data);
+  cv::flip(rgba, rgba, 0);  // GL's rows are bottom-up
+  cv::flip(z, out.depth, 0);
+  out.colour = cv::Mat(m.height, m.width, CV_8UC3);
+  const int from_to[] = {0, 2, 1, 1, 2, 0};
+  cv::mixChannels(&rgba, 1, &out.colour, 1, from_to, 3);
+  return out;
+}
+
+}  // namespace lfd
