@@ -13,7 +13,7 @@ packages=(
   libcli11-dev libspdlog-dev libfmt-dev
   libavcodec-dev libavformat-dev libavutil-dev libswscale-dev libx264-dev
   libzmq3-dev cppzmq-dev zlib1g-dev
-  libglfw3-dev libgl-dev xvfb xauth mesa-utils
+  libglfw3-dev libgl-dev libopengl-dev libegl-dev libegl-mesa0 libgl1-mesa-dri xvfb xauth mesa-utils
   iproute2
   libcpp-httplib-dev libwebsocketpp-dev libasio-dev
   clang-14 libclang-rt-14-dev libfuzzer-14-dev
