@@ -16,7 +16,18 @@ lfd_add_test(architecture layering_test SOURCES layering_test.cc DEPS lfd_util)
 target_link_libraries(cli_interact_test PRIVATE lfd_interact)
 
 # glxgears through the wrapper for real: an X server of its own.
-add_dependencies(cli_gl_test lfd_glwrap)
+find_package(X11 REQUIRED)
+find_package(OpenGL REQUIRED COMPONENTS GLX OpenGL)
+add_executable(gl_hint_app gl_hint_app.cc)
+target_include_directories(gl_hint_app PRIVATE ${CMAKE_SOURCE_DIR})
+target_link_libraries(gl_hint_app PRIVATE OpenGL::GL X11::X11)
+# Only the interposer may decide what the program's GL calls reach: no sanitizers in our GL program.
+if(LFD_SANITIZE OR LFD_FUZZ)
+  target_compile_options(gl_hint_app PRIVATE -fno-sanitize=all -fno-sanitize-coverage=trace-pc-guard,trace-cmp)
+  target_link_options(gl_hint_app PRIVATE -fno-sanitize=all)
+endif()
+target_compile_definitions(cli_gl_test PRIVATE GL_HINT_APP="$<TARGET_FILE:gl_hint_app>")
+add_dependencies(cli_gl_test lfd_glwrap gl_hint_app)
 add_test(NAME gl/GlxgearsUnderXvfb
-         COMMAND xvfb-run -a -s "-screen 0 640x480x24" $<TARGET_FILE:cli_gl_test> "--gtest_filter=Cli.GlRun*:Cli.TheWrapper*")
+         COMMAND xvfb-run -a -s "-screen 0 640x480x24" $<TARGET_FILE:cli_gl_test> "--gtest_filter=Cli.GlRun*:Cli.TheWrapper*:Cli.GlHints*")
 set_tests_properties(gl/GlxgearsUnderXvfb PROPERTIES TIMEOUT 120 FAIL_REGULAR_EXPRESSION "SKIPPED|FAILED")

@@ -130,4 +130,29 @@ TEST_F(Cli, GlRunRendersGlxgearsForEveryModuleWithTheParallaxOfItsDepth) {
   }
 }
 
+// lfd's extension: the program finds it under the wrapper and its hint decides what goes onto
+// the screen; without the wrapper the extension is absent and the program runs all the same.
+TEST_F(Cli, GlHintsPutTheProgramsCentreOnTheScreen) {
+  if (!std::getenv("DISPLAY")) GTEST_SKIP() << "needs an X server (run under xvfb-run)";
+  EXPECT_EQ(std::system((std::string(GL_HINT_APP) + " 2 >/dev/null").c_str()), 0);  // no wrapper: runs unchanged
+  const std::string out = (dir_ / "hint").string();
+  const Result r = Run("gl run --frames 2 --display lfd72 --out " + out + " -- " + GL_HINT_APP + " 100");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream in(dir_ / "hint" / "stream.json");
+  const auto s = nlohmann::json::parse(in);
+  EXPECT_EQ(s["ops"]["glLfdCentralDistanceLFD"], 1);
+  EXPECT_DOUBLE_EQ(s["modules"]["central_distance"].get<double>(), 25.0);  // not 30, the squares' centre
+  // The near square (20 units away) is in front of the screen, the far one (40) behind it.
+  const cv::Mat depth = cv::imread(out + "/modules/module_036.depth.pfm", cv::IMREAD_UNCHANGED);
+  const cv::Mat colour = cv::imread(out + "/modules/module_036.png");
+  ASSERT_FALSE(depth.empty());
+  const cv::Vec3b centre = colour.at<cv::Vec3b>(colour.rows / 2, colour.cols / 2);
+  EXPECT_GT(centre[2], 200);  // red: the near square hides the far one
+  EXPECT_GT(depth.at<float>(depth.rows / 2, depth.cols / 2), 0.0f);
+  const Result again = Run("gl run --frames 2 --display lfd72 --central-distance 50 --out " + (dir_ / "override").string() + " -- " + GL_HINT_APP + " 100");
+  ASSERT_EQ(again.code, 0) << again.err;
+  std::ifstream in2(dir_ / "override" / "stream.json");
+  EXPECT_DOUBLE_EQ(nlohmann::json::parse(in2)["modules"]["central_distance"].get<double>(), 50.0);  // the command line wins
+}
+
 }  // namespace

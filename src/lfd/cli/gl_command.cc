@@ -62,7 +62,7 @@ nlohmann::json RenderModules(const std::vector<GlFrame>& frames, size_t index, c
                              const std::string& program, const std::filesystem::path& folder) {
   const EyeFrame frame = ReplayEyeFrame(frames, index);
   for (const std::string& s : frame.skipped) spdlog::warn("gl back end: frame {}: {} not drawn", frame.index, s);
-  const EyeToDisplay mapping = MapEyeToDisplay(frame, display, central);
+  const EyeToDisplay mapping = MapEyeToDisplay(frame, display, central ? central : frame.central_distance);
   ModuleRenderer renderer(display);
   renderer.SetTriangles(frame.triangles, mapping, frame.clear_colour);
   std::filesystem::create_directories(folder);

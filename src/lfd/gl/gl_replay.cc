@@ -159,6 +159,9 @@ class Replayer {
       case GlOp::kDeleteLists:
         for (uint32_t k = 0; k < c.u[1] && k < (1u << 24); ++k) lists_.erase(c.u[0] + k);
         break;
+      case GlOp::kCentralDistance:
+        central_ = f[0] > 0 ? std::optional<double>(f[0]) : std::nullopt;
+        break;
       case GlOp::kUnsupported: Skip(out, c.name); break;
       default: break;
     }
@@ -251,6 +254,9 @@ class Replayer {
   std::map<uint32_t, std::vector<GlCommand>> lists_;
   std::optional<uint32_t> compiling_;
   bool execute_too_ = false;
+
+ public:
+  std::optional<double> central_;  // the hint in effect, frame to frame
 };
 
 }  // namespace
@@ -263,6 +269,7 @@ EyeFrame ReplayEyeFrame(const std::vector<GlFrame>& frames, size_t index) {
     EyeFrame frame;
     frame.index = frames[i].index;
     replayer.Run(frames[i].commands, &frame, 0);
+    frame.central_distance = replayer.central_;
     if (i == index) out = std::move(frame);
   }
   return out;

@@ -7,6 +7,7 @@
 // every module of the display.
 
 #include <array>
+#include <optional>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -27,6 +28,7 @@ struct EyeFrame {
   std::vector<EyeTriangle> triangles;
   Eigen::Matrix4d projection = Eigen::Matrix4d::Identity();  // the projection of the last draw
   Eigen::Vector4f clear_colour = Eigen::Vector4f(0, 0, 0, 0);
+  std::optional<double> central_distance;  // the program's hint (lfd_gl_ext.h), when it gave one
   std::vector<std::string> skipped;  // what the replay could not draw (lines, points, unsupported calls), once each
 };
 

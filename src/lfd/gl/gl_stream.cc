@@ -113,6 +113,9 @@ std::vector<GlFrame> ParseGlStream(std::string_view bytes, const std::string& so
         LFD_REQUIRE(compiling || lists.count(c.u[0]), "{}: glCallList({}): list {} was never defined in this stream", where, c.u[0],
                     c.u[0]);
         break;
+      case GlOp::kCentralDistance:
+        LFD_REQUIRE(c.f[0] < 1e12, "{}: glLfdCentralDistanceLFD({}): expected a distance below 1e12 (≤ 0: the default)", where, c.f[0]);
+        break;
       case GlOp::kDeleteLists:
         for (uint32_t k = 0; k < c.u[1] && k < limits.max_list_id; ++k) lists.erase(c.u[0] + k);
         break;

@@ -53,6 +53,7 @@ enum class GlOp : uint16_t {
   kEndList = 61,
   kCallList = 62,   // u32 list
   kDeleteLists = 63,  // u32 first, u32 range
+  kCentralDistance = 70,  // f64 distance (lfd_gl_ext.h; ≤ 0: back to the default)
   kUnsupported = 90,  // u32 name length (≤ 64), then the name's bytes: a call the wrapper forwarded but did not record
 };
 

@@ -54,6 +54,7 @@ GlOpInfo InfoOf(GlOp op) {
     case GlOp::kEndList: return {"glEndList", 0, 0};
     case GlOp::kCallList: return {"glCallList", 1, 0};
     case GlOp::kDeleteLists: return {"glDeleteLists", 2, 0};
+    case GlOp::kCentralDistance: return {"glLfdCentralDistanceLFD", 0, 1};
     case GlOp::kUnsupported: return {"unsupported call", 0, 0};
   }
   return {nullptr, 0, 0};

@@ -10,6 +10,7 @@
 
 #include <dlfcn.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -348,6 +349,23 @@ LFD_EXPORT void glDeleteLists(GLuint list, GLsizei range) {
   real(list, range);
 }
 
+// ---- lfd's extension (lfd_gl_ext.h) ----
+LFD_EXPORT void glLfdCentralDistanceLFD(GLdouble distance) {
+  if (!std::isfinite(distance)) return;
+  Record([&](lfd::GlStreamWriter& s) { s.Add(GlOp::kCentralDistance, {}, {distance}); });
+}
+
+// The extension string says the hints are there.
+LFD_EXPORT const char* glXQueryExtensionsString(Display* dpy, int screen) {
+  REAL(glXQueryExtensionsString);
+  static std::string with_ours;
+  static std::mutex mutex;
+  const char* theirs = real ? real(dpy, screen) : "";
+  std::lock_guard<std::mutex> lock(mutex);
+  with_ours = std::string(theirs ? theirs : "") + " GLX_LFD_display_hints ";
+  return with_ours.c_str();
+}
+
 // ---- what the program fetches by name ----
 namespace {
 
@@ -359,7 +377,8 @@ const std::map<std::string, void*>& Wrapped() {
       W(glPopMatrix), W(glLoadMatrixf), W(glLoadMatrixd), W(glMultMatrixf), W(glMultMatrixd), W(glTranslatef), W(glTranslated),
       W(glScalef), W(glScaled), W(glRotatef), W(glRotated), W(glFrustum), W(glOrtho), W(glBegin), W(glEnd), W(glVertex2f),
       W(glVertex3f), W(glVertex3d), W(glVertex3fv), W(glNormal3f), W(glNormal3d), W(glNormal3fv), W(glColor3f), W(glColor4f),
-      W(glColor3fv), W(glNewList), W(glEndList), W(glCallList), W(glDeleteLists)};
+      W(glColor3fv), W(glNewList), W(glEndList), W(glCallList), W(glDeleteLists), W(glLfdCentralDistanceLFD),
+      W(glXQueryExtensionsString)};
 #undef W
   return table;
 }

@@ -1,0 +1,71 @@
+// A small fixed-function GLX program of ours (docs/gl.md "Hints"): two squares, 20 and 40
+// units in front of its eye; under `lfd gl run` it finds GLX_LFD_display_hints and says the
+// model's centre is 25 units away. `gl_hint_app FRAMES` draws that many frames and exits.
+#include <GL/gl.h>
+#include <GL/glx.h>
+#include <X11/Xlib.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+#include "src/lfd/gl/lfd_gl_ext.h"
+
+namespace {
+
+void Square(double z, float r, float g, float b) {
+  glColor3f(r, g, b);
+  glBegin(GL_QUADS);
+  glVertex3f(-3, -3, static_cast<float>(z));
+  glVertex3f(3, -3, static_cast<float>(z));
+  glVertex3f(3, 3, static_cast<float>(z));
+  glVertex3f(-3, 3, static_cast<float>(z));
+  glEnd();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int frames = argc > 1 ? std::atoi(argv[1]) : 3;
+  Display* dpy = XOpenDisplay(nullptr);
+  if (!dpy) {
+    std::fprintf(stderr, "gl_hint_app: no X display\n");
+    return 2;
+  }
+  int attributes[] = {GLX_RGBA, GLX_DEPTH_SIZE, 16, GLX_DOUBLEBUFFER, None};
+  XVisualInfo* visual = glXChooseVisual(dpy, DefaultScreen(dpy), attributes);
+  if (!visual) return 3;
+  XSetWindowAttributes wa{};
+  wa.colormap = XCreateColormap(dpy, RootWindow(dpy, visual->screen), visual->visual, AllocNone);
+  const Window win = XCreateWindow(dpy, RootWindow(dpy, visual->screen), 0, 0, 160, 160, 0, visual->depth, InputOutput, visual->visual,
+                                   CWColormap, &wa);
+  XMapWindow(dpy, win);
+  GLXContext ctx = glXCreateContext(dpy, visual, nullptr, True);
+  glXMakeCurrent(dpy, win, ctx);
+  const char* extensions = glXQueryExtensionsString(dpy, DefaultScreen(dpy));
+  const bool hints = extensions && std::strstr(extensions, "GLX_LFD_display_hints");
+  std::printf("GLX_LFD_display_hints: %s\n", hints ? "yes" : "no");
+  if (hints) {
+    const auto central = reinterpret_cast<PFNGLLFDCENTRALDISTANCELFDPROC>(
+        glXGetProcAddressARB(reinterpret_cast<const GLubyte*>("glLfdCentralDistanceLFD")));
+    if (central) central(25.0);
+  }
+  glViewport(0, 0, 160, 160);
+  glMatrixMode(GL_PROJECTION);
+  glLoadIdentity();
+  glFrustum(-1, 1, -1, 1, 5, 100);
+  glMatrixMode(GL_MODELVIEW);
+  glEnable(GL_DEPTH_TEST);
+  for (int i = 0; i < frames; ++i) {
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    glLoadIdentity();
+    Square(-20, 1, 0, 0);
+    Square(-40, 0, 0, 1);
+    glXSwapBuffers(dpy, win);
+  }
+  glXMakeCurrent(dpy, None, nullptr);
+  glXDestroyContext(dpy, ctx);
+  XDestroyWindow(dpy, win);
+  XCloseDisplay(dpy);
+  return 0;
+}
