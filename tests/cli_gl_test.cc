@@ -155,4 +155,28 @@ TEST_F(Cli, GlHintsPutTheProgramsCentreOnTheScreen) {
   EXPECT_DOUBLE_EQ(nlohmann::json::parse(in2)["modules"]["central_distance"].get<double>(), 50.0);  // the command line wins
 }
 
+// The back end against the ray tracer on the same triangles (our checkerboard program): edges
+// within a pixel at any tessellation, the depth error falling with the triangles' size.
+TEST_F(Cli, GlBackEndMatchesTheRayTracerBetterWithSmallerTriangles) {
+  if (!std::getenv("DISPLAY")) GTEST_SKIP() << "needs an X server (run under xvfb-run)";
+  double dz[2], psnr[2];
+  for (int i = 0; i < 2; ++i) {
+    const int k = i == 0 ? 1 : 4;
+    const std::string out = (dir_ / ("checker" + std::to_string(k))).string();
+    const Result r = Run("gl run --frames 1 --display lfd72 --out " + out + " -- " + GL_CHECKER_APP + " " + std::to_string(k));
+    ASSERT_EQ(r.code, 0) << r.err;
+    const Result c = Run("gl compare " + out + " --display lfd72 --modules 0,36,71 --json");
+    ASSERT_EQ(c.code, 0) << c.err;
+    const auto j = nlohmann::json::parse(c.out);
+    EXPECT_EQ(j["triangles"], 72 * k * k);
+    EXPECT_LT(j["mean_edge_offset_px"].get<double>(), 1.0);
+    EXPECT_LT(j["mean_coverage_mismatch"].get<double>(), 0.001);
+    dz[i] = j["mean_abs_dz_mm"].get<double>();
+    psnr[i] = j["mean_psnr_db"].get<double>();
+  }
+  EXPECT_GT(psnr[0], 35.0);
+  EXPECT_GT(psnr[1], psnr[0] + 6);  // quarter-size triangles
+  EXPECT_LT(dz[1], dz[0] / 8);      // the depth error falls as the square of the size
+}
+
 }  // namespace

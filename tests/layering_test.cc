@@ -28,7 +28,7 @@ const std::map<std::string, std::set<std::string>> kMayInclude = {
     {"transmit", {"lightfield", "display", "capture", "geometry", "util"}},
     {"cluster", {"retarget", "transmit", "lightfield", "display", "capture", "geometry", "util"}},
     {"interact", {"emulate", "retarget", "scene", "lightfield", "display", "capture", "geometry", "util"}},
-    {"gl", {"display", "geometry", "util"}},
+    {"gl", {"scene", "display", "capture", "geometry", "util"}},
     {"cli", {"gl", "interact", "cluster", "emulate", "retarget", "transmit", "scene", "lightfield", "display", "capture", "geometry", "util"}},
 };
 

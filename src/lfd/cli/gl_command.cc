@@ -22,6 +22,9 @@
 #include "lfd/gl/gl_replay.h"
 #include "lfd/gl/gl_stream.h"
 #include "lfd/gl/module_renderer.h"
+#include "lfd/gl/reference_render.h"
+#include "lfd/scene/ray_tracer.h"
+#include "lfd/scene/renderers.h"
 #include "lfd/util/image_io.h"
 #include "lfd/util/progress.h"
 #include "lfd/util/timer.h"
@@ -165,6 +168,51 @@ void RunGl(const RunArgs& a) {
               static_cast<long long>(summary["display_lists"].get<int64_t>()), summary["unsupported"].size());
 }
 
+struct CompareArgs {
+  std::string folder, display = "lfd72";
+  std::vector<int> modules = {0, 18, 36, 54, 71};
+  bool json = false;
+};
+
+// The back end's module images of a recorded frame against the ray tracer's of the same triangles.
+void RunCompare(const CompareArgs& a) {
+  const std::filesystem::path dir(a.folder);
+  const std::vector<GlFrame> frames = ReadGlStream((dir / "stream.lfdgl").string());
+  const JsonValue render = JsonValue::Load(dir / "modules" / "render.json");
+  const Display display = LoadDisplay(a.display);
+  const double central = render.Get("gl").Get("central_distance").AsPositive();
+  const EyeFrame frame = ReplayEyeFrame(frames, frames.size() - 1);
+  const EyeToDisplay mapping = MapEyeToDisplay(frame, display, central);
+  ModuleRenderer renderer(display);
+  renderer.SetTriangles(frame.triangles, mapping, frame.clear_colour);
+  const Scene scene = SceneOfTriangles(frame, mapping);
+  const RayTracer tracer(scene, *scene.display_from_world);
+  nlohmann::json rows = nlohmann::json::array();
+  double psnr = 0, dz = 0, mismatch = 0, edge = 0;
+  for (const int m : a.modules) {
+    LFD_REQUIRE(m >= 0 && m < display.num_modules(), "gl compare: module {} is not one of {}'s 0…{}", m, display.name(), display.num_modules() - 1);
+    const RenderedImage reference = RenderModule(tracer, display, m);
+    const ModuleComparison c = CompareModule(renderer.Render(m), reference.colour, reference.depth, m);
+    rows.push_back({{"module", m}, {"psnr_db", c.psnr_db}, {"mean_abs_dz_mm", c.mean_abs_dz_mm}, {"max_abs_dz_mm", c.max_abs_dz_mm},
+                    {"coverage_mismatch", c.coverage_mismatch}, {"mean_edge_offset_px", c.mean_edge_offset_px}});
+    edge += c.mean_edge_offset_px;
+    psnr += c.psnr_db;
+    dz += c.mean_abs_dz_mm;
+    mismatch += c.coverage_mismatch;
+  }
+  const double n = static_cast<double>(a.modules.size());
+  const nlohmann::json out = {{"triangles", frame.triangles.size()}, {"modules", rows}, {"mean_psnr_db", psnr / n},
+                              {"mean_abs_dz_mm", dz / n}, {"mean_coverage_mismatch", mismatch / n},
+                              {"mean_edge_offset_px", edge / n}};
+  if (a.json) {
+    std::printf("%s\n", out.dump(2).c_str());
+    return;
+  }
+  std::printf("%zu triangles; against the ray tracer over %zu modules: PSNR %.2f dB, mean |dz| %.3f mm, coverage mismatch %.3f%%, "
+              "edges %.3f px off\n",
+              frame.triangles.size(), a.modules.size(), psnr / n, dz / n, 100 * mismatch / n, edge / n);
+}
+
 }  // namespace
 
 void AddGlCommands(CLI::App& app) {
@@ -179,6 +227,14 @@ void AddGlCommands(CLI::App& app) {
   run->add_option("--central-distance", a->central, "The program's eye-space distance that goes onto the screen (default: the centre of what it draws)");
   run->add_option("command", a->command, "-- PROGRAM ARGS…")->required();
   run->callback([a] { RunGl(*a); });
+
+  auto c = std::make_shared<CompareArgs>();
+  CLI::App* compare = gl->add_subcommand("compare", "The back end's module images of a recorded frame against the ray tracer's of the same triangles");
+  compare->add_option("FOLDER", c->folder, "A `lfd gl run --display` output folder (stream.lfdgl, modules/)")->required();
+  compare->add_option("--display", c->display, "The display it was rendered for")->capture_default_str();
+  compare->add_option("--modules", c->modules, "Modules to compare")->delimiter(',')->capture_default_str();
+  compare->add_flag("--json", c->json, "Print JSON (modules[]: psnr_db, mean_abs_dz_mm, max_abs_dz_mm, coverage_mismatch; means)");
+  compare->callback([c] { RunCompare(*c); });
 
   auto file = std::make_shared<std::string>();
   auto json = std::make_shared<bool>(false);

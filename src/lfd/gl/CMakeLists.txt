@@ -1,7 +1,7 @@
 find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
 lfd_add_library(gl
-  SOURCES gl_stream.cc gl_stream_writer.cc gl_replay.cc module_renderer.cc
-  DEPS lfd_display lfd_util Eigen3::Eigen opencv_core OpenGL::OpenGL OpenGL::EGL)
+  SOURCES gl_stream.cc gl_stream_writer.cc gl_replay.cc module_renderer.cc reference_render.cc
+  DEPS lfd_scene lfd_display lfd_util Eigen3::Eigen opencv_core OpenGL::OpenGL OpenGL::EGL)
 
 # The interposer preloaded into OpenGL programs: the standard library and libdl only, symbols
 # hidden but the GL/GLX entry points it wraps; built beside the lfd binary, where `lfd gl run`
