@@ -148,37 +148,37 @@ LFD_EXPORT void glViewport(GLint x, GLint y, GLsizei w, GLsizei h) {
   Record([&](lfd::GlStreamWriter& s) {
     s.Add(GlOp::kViewport, {static_cast<uint32_t>(x), static_cast<uint32_t>(y), static_cast<uint32_t>(w), static_cast<uint32_t>(h)});
   });
-  real(x, y, w, h);
+  if (real) real(x, y, w, h);
 }
 LFD_EXPORT void glClearColor(GLfloat r, GLfloat g, GLfloat b, GLfloat a) {
   REAL(glClearColor);
   Record([&](lfd::GlStreamWriter& s) { s.Add(GlOp::kClearColor, {}, {r, g, b, a}); });
-  real(r, g, b, a);
+  if (real) real(r, g, b, a);
 }
 LFD_EXPORT void glClear(GLbitfield mask) {
   REAL(glClear);
   Record([&](lfd::GlStreamWriter& s) { s.Add(GlOp::kClear, {mask}); });
-  real(mask);
+  if (real) real(mask);
 }
 LFD_EXPORT void glDrawBuffer(GLenum buffer) {
   REAL(glDrawBuffer);
   Record([&](lfd::GlStreamWriter& s) { s.Add(GlOp::kDrawBuffer, {buffer}); });
-  real(buffer);
+  if (real) real(buffer);
 }
 LFD_EXPORT void glEnable(GLenum cap) {
   REAL(glEnable);
   Record([&](lfd::GlStreamWriter& s) { s.Add(GlOp::kEnable, {cap}); });
-  real(cap);
+  if (real) real(cap);
 }
 LFD_EXPORT void glDisable(GLenum cap) {
   REAL(glDisable);
   Record([&](lfd::GlStreamWriter& s) { s.Add(GlOp::kDisable, {cap}); });
-  real(cap);
+  if (real) real(cap);
 }
 LFD_EXPORT void glShadeModel(GLenum mode) {
   REAL(glShadeModel);
   Record([&](lfd::GlStreamWriter& s) { s.Add(GlOp::kShadeModel, {mode}); });
-  real(mode);
+  if (real) real(mode);
 }
 LFD_EXPORT void glLightfv(GLenum light, GLenum pname, const GLfloat* p) {
   REAL(glLightfv);
@@ -188,12 +188,12 @@ LFD_EXPORT void glLightfv(GLenum light, GLenum pname, const GLfloat* p) {
   Record([&](lfd::GlStreamWriter& s) {
     s.Add(GlOp::kLight, {light, pname}, {p[0], three || four ? p[1] : 0.0, three || four ? p[2] : 0.0, four ? p[3] : 0.0});
   });
-  real(light, pname, p);
+  if (real) real(light, pname, p);
 }
 LFD_EXPORT void glLightf(GLenum light, GLenum pname, GLfloat v) {
   REAL(glLightf);
   Record([&](lfd::GlStreamWriter& s) { s.Add(GlOp::kLight, {light, pname}, {v, 0, 0, 0}); });
-  real(light, pname, v);
+  if (real) real(light, pname, v);
 }
 LFD_EXPORT void glMaterialfv(GLenum face, GLenum pname, const GLfloat* p) {
   REAL(glMaterialfv);
@@ -201,34 +201,34 @@ LFD_EXPORT void glMaterialfv(GLenum face, GLenum pname, const GLfloat* p) {
   Record([&](lfd::GlStreamWriter& s) {
     s.Add(GlOp::kMaterial, {face, pname}, {p[0], one ? 0.0 : p[1], one ? 0.0 : p[2], one ? 0.0 : p[3]});
   });
-  real(face, pname, p);
+  if (real) real(face, pname, p);
 }
 LFD_EXPORT void glMaterialf(GLenum face, GLenum pname, GLfloat v) {
   REAL(glMaterialf);
   Record([&](lfd::GlStreamWriter& s) { s.Add(GlOp::kMaterial, {face, pname}, {v, 0, 0, 0}); });
-  real(face, pname, v);
+  if (real) real(face, pname, v);
 }
 
 // ---- matrices ----
 LFD_EXPORT void glMatrixMode(GLenum mode) {
   REAL(glMatrixMode);
   Record([&](lfd::GlStreamWriter& s) { s.Add(GlOp::kMatrixMode, {mode}); });
-  real(mode);
+  if (real) real(mode);
 }
 LFD_EXPORT void glLoadIdentity() {
   REAL(glLoadIdentity);
   Record([&](lfd::GlStreamWriter& s) { s.Add(GlOp::kLoadIdentity); });
-  real();
+  if (real) real();
 }
 LFD_EXPORT void glPushMatrix() {
   REAL(glPushMatrix);
   Record([&](lfd::GlStreamWriter& s) { s.Add(GlOp::kPushMatrix); });
-  real();
+  if (real) real();
 }
 LFD_EXPORT void glPopMatrix() {
   REAL(glPopMatrix);
   Record([&](lfd::GlStreamWriter& s) { s.Add(GlOp::kPopMatrix); });
-  real();
+  if (real) real();
 }
 #define LFD_MATRIX16(fn, T, op)                                                                                    \
   LFD_EXPORT void fn(const T* m) {                                                                                 \
@@ -236,7 +236,7 @@ LFD_EXPORT void glPopMatrix() {
     Record([&](lfd::GlStreamWriter& s) {                                                                           \
       s.Add(op, {}, {m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8], m[9], m[10], m[11], m[12], m[13], m[14], m[15]}); \
     });                                                                                                            \
-    real(m);                                                                                                       \
+    if (real) real(m);                                                                                                       \
   }
 LFD_MATRIX16(glLoadMatrixf, GLfloat, GlOp::kLoadMatrix)
 LFD_MATRIX16(glLoadMatrixd, GLdouble, GlOp::kLoadMatrix)
@@ -246,7 +246,7 @@ LFD_MATRIX16(glMultMatrixd, GLdouble, GlOp::kMultMatrix)
   LFD_EXPORT void fn(T x, T y, T z) {                                           \
     REAL(fn);                                                                   \
     Record([&](lfd::GlStreamWriter& s) { s.Add(op, {}, {x, y, z}); });          \
-    real(x, y, z);                                                              \
+    if (real) real(x, y, z);                                                              \
   }
 LFD_VEC3(glTranslatef, GLfloat, GlOp::kTranslate)
 LFD_VEC3(glTranslated, GLdouble, GlOp::kTranslate)
@@ -257,96 +257,96 @@ LFD_VEC3(glNormal3d, GLdouble, GlOp::kNormal)
 LFD_EXPORT void glRotatef(GLfloat a, GLfloat x, GLfloat y, GLfloat z) {
   REAL(glRotatef);
   Record([&](lfd::GlStreamWriter& s) { s.Add(GlOp::kRotate, {}, {a, x, y, z}); });
-  real(a, x, y, z);
+  if (real) real(a, x, y, z);
 }
 LFD_EXPORT void glRotated(GLdouble a, GLdouble x, GLdouble y, GLdouble z) {
   REAL(glRotated);
   Record([&](lfd::GlStreamWriter& s) { s.Add(GlOp::kRotate, {}, {a, x, y, z}); });
-  real(a, x, y, z);
+  if (real) real(a, x, y, z);
 }
 LFD_EXPORT void glFrustum(GLdouble l, GLdouble r, GLdouble b, GLdouble t, GLdouble n, GLdouble f) {
   REAL(glFrustum);
   Record([&](lfd::GlStreamWriter& s) { s.Add(GlOp::kFrustum, {}, {l, r, b, t, n, f}); });
-  real(l, r, b, t, n, f);
+  if (real) real(l, r, b, t, n, f);
 }
 LFD_EXPORT void glOrtho(GLdouble l, GLdouble r, GLdouble b, GLdouble t, GLdouble n, GLdouble f) {
   REAL(glOrtho);
   Record([&](lfd::GlStreamWriter& s) { s.Add(GlOp::kOrtho, {}, {l, r, b, t, n, f}); });
-  real(l, r, b, t, n, f);
+  if (real) real(l, r, b, t, n, f);
 }
 
 // ---- immediate mode ----
 LFD_EXPORT void glBegin(GLenum mode) {
   REAL(glBegin);
   Record([&](lfd::GlStreamWriter& s) { s.Add(GlOp::kBegin, {mode}); });
-  real(mode);
+  if (real) real(mode);
 }
 LFD_EXPORT void glEnd() {
   REAL(glEnd);
   Record([&](lfd::GlStreamWriter& s) { s.Add(GlOp::kEnd); });
-  real();
+  if (real) real();
 }
 LFD_EXPORT void glVertex2f(GLfloat x, GLfloat y) {
   REAL(glVertex2f);
   Record([&](lfd::GlStreamWriter& s) { s.Add(GlOp::kVertex, {}, {x, y, 0.0, 1.0}); });
-  real(x, y);
+  if (real) real(x, y);
 }
 LFD_EXPORT void glVertex3f(GLfloat x, GLfloat y, GLfloat z) {
   REAL(glVertex3f);
   Record([&](lfd::GlStreamWriter& s) { s.Add(GlOp::kVertex, {}, {x, y, z, 1.0}); });
-  real(x, y, z);
+  if (real) real(x, y, z);
 }
 LFD_EXPORT void glVertex3d(GLdouble x, GLdouble y, GLdouble z) {
   REAL(glVertex3d);
   Record([&](lfd::GlStreamWriter& s) { s.Add(GlOp::kVertex, {}, {x, y, z, 1.0}); });
-  real(x, y, z);
+  if (real) real(x, y, z);
 }
 LFD_EXPORT void glVertex3fv(const GLfloat* v) {
   REAL(glVertex3fv);
   Record([&](lfd::GlStreamWriter& s) { s.Add(GlOp::kVertex, {}, {v[0], v[1], v[2], 1.0}); });
-  real(v);
+  if (real) real(v);
 }
 LFD_EXPORT void glNormal3fv(const GLfloat* v) {
   REAL(glNormal3fv);
   Record([&](lfd::GlStreamWriter& s) { s.Add(GlOp::kNormal, {}, {v[0], v[1], v[2]}); });
-  real(v);
+  if (real) real(v);
 }
 LFD_EXPORT void glColor3f(GLfloat r, GLfloat g, GLfloat b) {
   REAL(glColor3f);
   Record([&](lfd::GlStreamWriter& s) { s.Add(GlOp::kColor, {}, {r, g, b, 1.0}); });
-  real(r, g, b);
+  if (real) real(r, g, b);
 }
 LFD_EXPORT void glColor4f(GLfloat r, GLfloat g, GLfloat b, GLfloat a) {
   REAL(glColor4f);
   Record([&](lfd::GlStreamWriter& s) { s.Add(GlOp::kColor, {}, {r, g, b, a}); });
-  real(r, g, b, a);
+  if (real) real(r, g, b, a);
 }
 LFD_EXPORT void glColor3fv(const GLfloat* v) {
   REAL(glColor3fv);
   Record([&](lfd::GlStreamWriter& s) { s.Add(GlOp::kColor, {}, {v[0], v[1], v[2], 1.0}); });
-  real(v);
+  if (real) real(v);
 }
 
 // ---- display lists ----
 LFD_EXPORT void glNewList(GLuint list, GLenum mode) {
   REAL(glNewList);
   Record([&](lfd::GlStreamWriter& s) { s.Add(GlOp::kNewList, {list, mode}); });
-  real(list, mode);
+  if (real) real(list, mode);
 }
 LFD_EXPORT void glEndList() {
   REAL(glEndList);
   Record([&](lfd::GlStreamWriter& s) { s.Add(GlOp::kEndList); });
-  real();
+  if (real) real();
 }
 LFD_EXPORT void glCallList(GLuint list) {
   REAL(glCallList);
   Record([&](lfd::GlStreamWriter& s) { s.Add(GlOp::kCallList, {list}); });
-  real(list);
+  if (real) real(list);
 }
 LFD_EXPORT void glDeleteLists(GLuint list, GLsizei range) {
   REAL(glDeleteLists);
   Record([&](lfd::GlStreamWriter& s) { s.Add(GlOp::kDeleteLists, {list, static_cast<uint32_t>(range)}); });
-  real(list, range);
+  if (real) real(list, range);
 }
 
 // ---- lfd's extension (lfd_gl_ext.h) ----
