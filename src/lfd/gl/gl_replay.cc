@@ -64,7 +64,11 @@ class Replayer {
   void Execute(const GlCommand& c, EyeFrame* out, int depth) {
     const auto& f = c.f;
     switch (c.op) {
-      case GlOp::kClearColor: out->clear_colour = Eigen::Vector4f(f[0], f[1], f[2], f[3]); break;
+      case GlOp::kClear: out->clear_colour = clear_.cast<float>(); break;
+      case GlOp::kClearColor:
+        clear_ = Eigen::Vector4d(f[0], f[1], f[2], f[3]);
+        out->clear_colour = clear_.cast<float>();
+        break;
       case GlOp::kMatrixMode: mode_ = c.u[0] == kModelview ? 0 : c.u[0] == kProjection ? 1 : 2; break;
       case GlOp::kLoadIdentity: Top().setIdentity(); break;
       case GlOp::kLoadMatrix: Top() = Eigen::Map<const Eigen::Matrix4d>(f.data()); break;
@@ -247,7 +251,7 @@ class Replayer {
   std::array<Light, 8> lights_;
   Material material_;
   bool lighting_ = false, normalize_ = false, flat_ = false;
-  Eigen::Vector4d colour_{1, 1, 1, 1};
+  Eigen::Vector4d colour_{1, 1, 1, 1}, clear_{0, 0, 0, 0};
   Eigen::Vector3d normal_{0, 0, 1};
   uint32_t primitive_ = kTriangles;
   std::vector<Vertex> vertices_;
@@ -257,9 +261,63 @@ class Replayer {
 
  public:
   std::optional<double> central_;  // the hint in effect, frame to frame
+
+  void WriteState(GlStreamWriter* w) const {
+    for (const auto& [id, commands] : lists_) {
+      w->Add(GlOp::kNewList, {id, kCompile});
+      for (const GlCommand& c : commands) w->AddCommand(c);
+      w->Add(GlOp::kEndList);
+    }
+    const auto on = [&](uint32_t cap, bool v) { w->Add(v ? GlOp::kEnable : GlOp::kDisable, {cap}); };
+    on(kLighting, lighting_);
+    on(kNormalize, normalize_);
+    w->Add(GlOp::kShadeModel, {flat_ ? kFlat : 0x1D01u});
+    // Light positions are kept in eye space: set them under an identity modelview.
+    w->Add(GlOp::kMatrixMode, {kModelview});
+    w->Add(GlOp::kLoadIdentity);
+    for (uint32_t i = 0; i < 8; ++i) {
+      const Light& l = lights_[i];
+      on(kLight0 + i, l.on);
+      w->Add(GlOp::kLight, {kLight0 + i, kAmbient}, {l.ambient[0], l.ambient[1], l.ambient[2], l.ambient[3]});
+      w->Add(GlOp::kLight, {kLight0 + i, kDiffuse}, {l.diffuse[0], l.diffuse[1], l.diffuse[2], l.diffuse[3]});
+      w->Add(GlOp::kLight, {kLight0 + i, kSpecular}, {l.specular[0], l.specular[1], l.specular[2], l.specular[3]});
+      w->Add(GlOp::kLight, {kLight0 + i, kPosition}, {l.position[0], l.position[1], l.position[2], l.position[3]});
+    }
+    const auto material = [&](uint32_t pname, const Eigen::Vector4d& v) { w->Add(GlOp::kMaterial, {0x0408, pname}, {v[0], v[1], v[2], v[3]}); };
+    material(kAmbient, material_.ambient);
+    material(kDiffuse, material_.diffuse);
+    material(kSpecular, material_.specular);
+    material(kEmission, material_.emission);
+    w->Add(GlOp::kMaterial, {0x0408, kShininess}, {material_.shininess, 0, 0, 0});
+    w->Add(GlOp::kColor, {}, {colour_[0], colour_[1], colour_[2], colour_[3]});
+    w->Add(GlOp::kNormal, {}, {normal_[0], normal_[1], normal_[2]});
+    w->Add(GlOp::kClearColor, {}, {clear_[0], clear_[1], clear_[2], clear_[3]});
+    for (int mode = 2; mode >= 0; --mode) {
+      w->Add(GlOp::kMatrixMode, {static_cast<uint32_t>(0x1700 + mode)});
+      for (size_t i = 0; i < stacks_[mode].size(); ++i) {
+        if (i > 0) w->Add(GlOp::kPushMatrix);
+        const Eigen::Matrix4d& m = stacks_[mode][i];
+        w->Add(GlOp::kLoadMatrix, {}, {m(0, 0), m(1, 0), m(2, 0), m(3, 0), m(0, 1), m(1, 1), m(2, 1), m(3, 1), m(0, 2), m(1, 2), m(2, 2),
+                                       m(3, 2), m(0, 3), m(1, 3), m(2, 3), m(3, 3)});
+      }
+    }
+    w->Add(GlOp::kMatrixMode, {static_cast<uint32_t>(0x1700 + mode_)});
+    w->Add(GlOp::kCentralDistance, {}, {central_ ? *central_ : 0.0});
+  }
 };
 
 }  // namespace
+
+struct GlStateTracker::Impl {
+  Replayer replayer;
+};
+GlStateTracker::GlStateTracker() : impl_(std::make_unique<Impl>()) {}
+GlStateTracker::~GlStateTracker() = default;
+void GlStateTracker::Advance(const GlFrame& frame) {
+  EyeFrame ignored;
+  impl_->replayer.Run(frame.commands, &ignored, 0);
+}
+void GlStateTracker::WriteState(GlStreamWriter* out) const { impl_->replayer.WriteState(out); }
 
 EyeFrame ReplayEyeFrame(const std::vector<GlFrame>& frames, size_t index) {
   LFD_REQUIRE(index < frames.size(), "gl replay: frame {} asked of a stream of {} frames", index, frames.size());

@@ -7,6 +7,7 @@
 // every module of the display.
 
 #include <array>
+#include <memory>
 #include <optional>
 #include <cstdint>
 #include <string>
@@ -30,6 +31,21 @@ struct EyeFrame {
   Eigen::Vector4f clear_colour = Eigen::Vector4f(0, 0, 0, 0);
   std::optional<double> central_distance;  // the program's hint (lfd_gl_ext.h), when it gave one
   std::vector<std::string> skipped;  // what the replay could not draw (lines, points, unsupported calls), once each
+};
+
+// The state a stream has built up to some frame — matrix stacks, lights, material, switches,
+// display lists, the hint — written as commands that rebuild it, so that one frame can be sent
+// on its own (the live stream: a node that joins late needs nothing sent before).
+class GlStateTracker {
+ public:
+  GlStateTracker();
+  ~GlStateTracker();
+  void Advance(const GlFrame& frame);          // replays the frame (its triangles are dropped)
+  void WriteState(GlStreamWriter* out) const;  // commands that rebuild the state after the last Advance
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
 };
 
 // Replays frames[0 … index] (resources persist from frame to frame) and returns frame `index`.

@@ -83,6 +83,7 @@ class GlStreamWriter {
   GlStreamWriter();  // starts with the header
   void Add(GlOp op, std::initializer_list<uint32_t> u = {}, std::initializer_list<double> f = {});
   void AddUnsupported(std::string_view name);
+  void AddCommand(const struct GlCommand& c);  // as parsed (the op's own arguments)
   const std::vector<uint8_t>& bytes() const { return bytes_; }
   void Clear(bool with_header);  // drop what was written (e.g. after flushing it to a file)
 

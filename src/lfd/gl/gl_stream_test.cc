@@ -1,5 +1,7 @@
 #include "lfd/gl/gl_stream.h"
 
+#include "lfd/gl/gl_replay.h"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -106,4 +108,56 @@ TEST(GlStream, BadStreamsAreRefusedByName) {
 }
 
 }  // namespace
+// A frame sent on its own with the state the stream built up before it replays to the same
+// triangles as the whole stream: what the live stream's late-joining nodes rely on.
+TEST(GlReplay, AFrameWithItsStateSnapshotReplaysLikeTheWholeStream) {
+  GlStreamWriter w;
+  w.Add(GlOp::kFrameBegin, {0});
+  w.Add(GlOp::kMatrixMode, {0x1701});
+  w.Add(GlOp::kFrustum, {}, {-1, 1, -1, 1, 5, 60});
+  w.Add(GlOp::kMatrixMode, {0x1700});
+  w.Add(GlOp::kTranslate, {}, {0, 0, -40});
+  w.Add(GlOp::kEnable, {0x0B50});  // lighting
+  w.Add(GlOp::kEnable, {0x4000});  // light 0
+  w.Add(GlOp::kLight, {0x4000, 0x1203}, {5, 5, 10, 0});
+  w.Add(GlOp::kNewList, {1, 0x1300});
+  w.Add(GlOp::kMaterial, {0x0404, 0x1602}, {0.8, 0.1, 0, 1});
+  w.Add(GlOp::kBegin, {0x0007});
+  w.Add(GlOp::kNormal, {}, {0, 0, 1});
+  for (const auto& [x, y] : std::vector<std::pair<double, double>>{{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) w.Add(GlOp::kVertex, {}, {x, y, 0, 1});
+  w.Add(GlOp::kEnd);
+  w.Add(GlOp::kEndList);
+  w.Add(GlOp::kFrameEnd);
+  for (uint32_t f = 1; f <= 2; ++f) {
+    w.Add(GlOp::kFrameBegin, {f});
+    w.Add(GlOp::kClear, {0x4100});
+    w.Add(GlOp::kPushMatrix);
+    w.Add(GlOp::kRotate, {}, {30.0 * f, 0, 1, 0});
+    w.Add(GlOp::kCallList, {1});
+    w.Add(GlOp::kPopMatrix);
+    w.Add(GlOp::kFrameEnd);
+  }
+  const std::vector<GlFrame> frames = ParseGlStream(Text(w), "live.lfdgl");
+  GlStateTracker tracker;
+  tracker.Advance(frames[0]);
+  tracker.Advance(frames[1]);
+  GlStreamWriter alone;
+  alone.Add(GlOp::kFrameBegin, {2});
+  tracker.WriteState(&alone);
+  for (const GlCommand& c : frames[2].commands) alone.AddCommand(c);
+  alone.Add(GlOp::kFrameEnd);
+  const EyeFrame a = ReplayEyeFrame(frames, 2);
+  const EyeFrame b = ReplayEyeFrame(ParseGlStream(Text(alone), "alone.lfdgl"), 0);
+  ASSERT_EQ(a.triangles.size(), 2u);
+  ASSERT_EQ(b.triangles.size(), a.triangles.size());
+  for (size_t t = 0; t < a.triangles.size(); ++t) {
+    for (size_t k = 0; k < 3; ++k) {
+      EXPECT_LT((a.triangles[t].eye[k] - b.triangles[t].eye[k]).norm(), 1e-12);
+      EXPECT_LT((a.triangles[t].colour[k] - b.triangles[t].colour[k]).norm(), 1e-6);
+    }
+  }
+  EXPECT_EQ(a.projection, b.projection);
+  EXPECT_GT(a.triangles[0].colour[0].x(), 0.3f);  // lit
+}
+
 }  // namespace lfd

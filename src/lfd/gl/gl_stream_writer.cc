@@ -81,6 +81,16 @@ void GlStreamWriter::Add(GlOp op, std::initializer_list<uint32_t> u, std::initia
   for (int i = 0; i < info.f64s; ++i) PutF64(bytes_, fi != f.end() ? *fi++ : 0.0);
 }
 
+void GlStreamWriter::AddCommand(const GlCommand& c) {
+  if (c.op == GlOp::kUnsupported) return AddUnsupported(c.name);
+  const GlOpInfo info = InfoOf(c.op);
+  PutU16(bytes_, static_cast<uint16_t>(c.op));
+  PutU16(bytes_, 0);
+  PutU32(bytes_, static_cast<uint32_t>(4 * info.u32s + 8 * info.f64s));
+  for (int i = 0; i < info.u32s; ++i) PutU32(bytes_, c.u[static_cast<size_t>(i)]);
+  for (int i = 0; i < info.f64s; ++i) PutF64(bytes_, c.f[static_cast<size_t>(i)]);
+}
+
 void GlStreamWriter::AddUnsupported(std::string_view name) {
   const size_t n = std::min<size_t>(name.size(), 64);
   PutU16(bytes_, static_cast<uint16_t>(GlOp::kUnsupported));
