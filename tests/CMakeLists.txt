@@ -30,6 +30,7 @@ foreach(app gl_hint_app gl_checker_app)
 endforeach()
 target_compile_definitions(cli_gl_test PRIVATE GL_HINT_APP="$<TARGET_FILE:gl_hint_app>" GL_CHECKER_APP="$<TARGET_FILE:gl_checker_app>")
 add_dependencies(cli_gl_test lfd_glwrap gl_hint_app gl_checker_app)
+target_link_libraries(cli_gl_test PRIVATE lfd_cluster lfd_gl)
 add_test(NAME gl/GlxgearsUnderXvfb
-         COMMAND xvfb-run -a -s "-screen 0 640x480x24" $<TARGET_FILE:cli_gl_test> "--gtest_filter=Cli.GlRun*:Cli.TheWrapper*:Cli.GlHints*:Cli.GlBackEnd*")
+         COMMAND xvfb-run -a -s "-screen 0 640x480x24" $<TARGET_FILE:cli_gl_test> "--gtest_filter=Cli.GlRun*:Cli.TheWrapper*:Cli.GlHints*:Cli.GlBackEnd*:Cli.GlNode*")
 set_tests_properties(gl/GlxgearsUnderXvfb PROPERTIES TIMEOUT 120 FAIL_REGULAR_EXPRESSION "SKIPPED|FAILED")

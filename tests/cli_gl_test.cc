@@ -5,12 +5,16 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <chrono>
 #include <fstream>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "lfd/cluster/frame_transport.h"
+#include "lfd/gl/gl_stream.h"
 #include "tests/cli_fixture.h"
 
 namespace {
@@ -177,6 +181,79 @@ TEST_F(Cli, GlBackEndMatchesTheRayTracerBetterWithSmallerTriangles) {
   EXPECT_GT(psnr[0], 35.0);
   EXPECT_GT(psnr[1], psnr[0] + 6);  // quarter-size triangles
   EXPECT_LT(dz[1], dz[0] / 8);      // the depth error falls as the square of the size
+}
+
+// Live: glxgears' frames published as it runs, a node that joined before the program started
+// renders its four modules of the frames it gets — each frame arrives with the state it needs.
+TEST_F(Cli, GlRunStreamsLiveFramesToANode) {
+  if (!std::getenv("DISPLAY") || !HaveGlxgears()) GTEST_SKIP() << "needs an X server (run under xvfb-run) and glxgears";
+  const std::string endpoint = "ipc://" + (dir_ / "gl.ipc").string();
+  const std::string node_out = (dir_ / "node9").string();
+  const std::string node_log = (dir_ / "node.txt").string();
+  ASSERT_EQ(std::system((std::string(LFD_BINARY) + " gl node --endpoint " + endpoint + " --display lfd72 --node 9 --count 3 --idle-ms 8000 --out " +
+                         node_out + " >" + node_log + " 2>&1 &")
+                            .c_str()),
+            0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const Result r = Run("gl run --stream " + endpoint + " --frames 4000 --seconds 30 -- glxgears");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("4000 frames of glxgears published"));
+  for (int i = 0; i < 300 && !std::filesystem::exists(dir_ / "node9" / "node.json"); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ASSERT_TRUE(std::filesystem::exists(dir_ / "node9" / "node.json")) << "the node did not finish";
+  std::ifstream in(dir_ / "node9" / "node.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["frames"], 3);
+  EXPECT_EQ(j["rejected"], 0);
+  for (int f = 0; f < 3; ++f) {
+    for (int m = 36; m < 40; ++m) {
+      const cv::Mat img = cv::imread((dir_ / "node9" / ("frame_000" + std::to_string(f)) / ("module_0" + std::to_string(m) + ".png")).string());
+      ASSERT_FALSE(img.empty()) << f << " " << m;
+      EXPECT_GT(cv::countNonZero(img.reshape(1) > 50), 1000) << "frame " << f << " module " << m << " shows no gears";
+    }
+  }
+}
+
+// A node keeps going past bad frames — cut short, another version, a list never defined — each
+// refused by name, and renders the good one after them.
+TEST_F(Cli, GlNodeRefusesBadFramesAndGoesOn) {
+  const std::string endpoint = "ipc://" + (dir_ / "bad.ipc").string();
+  lfd::FramePublisher publisher(endpoint);
+  const std::string node_out = (dir_ / "node").string(), log = (dir_ / "node.txt").string();
+  ASSERT_EQ(std::system((std::string(LFD_BINARY) + " gl node --endpoint " + endpoint +
+                         " --display lfd72 --node 0 --count 1 --idle-ms 8000 --out " + node_out + " >" + log + " 2>&1 &").c_str()), 0);
+  lfd::GlStreamWriter good;
+  good.Add(lfd::GlOp::kFrameBegin, {0});
+  good.Add(lfd::GlOp::kMatrixMode, {0x1701});
+  good.Add(lfd::GlOp::kFrustum, {}, {-1, 1, -1, 1, 5, 60});
+  good.Add(lfd::GlOp::kMatrixMode, {0x1700});
+  good.Add(lfd::GlOp::kBegin, {4});
+  for (const auto& v : std::vector<std::array<double, 3>>{{-5, -5, -30}, {5, -5, -30}, {0, 5, -30}}) good.Add(lfd::GlOp::kVertex, {}, {v[0], v[1], v[2], 1});
+  good.Add(lfd::GlOp::kEnd);
+  good.Add(lfd::GlOp::kFrameEnd);
+  const std::string ok(good.bytes().begin(), good.bytes().end());
+  std::string version = ok;
+  version[6] = 9;
+  lfd::GlStreamWriter undefined;
+  undefined.Add(lfd::GlOp::kFrameBegin, {0});
+  undefined.Add(lfd::GlOp::kCallList, {42});
+  undefined.Add(lfd::GlOp::kFrameEnd);
+  const std::vector<std::string> bad = {ok.substr(0, ok.size() - 5), version, std::string(undefined.bytes().begin(), undefined.bytes().end())};
+  // Until the node has rendered: the bad ones first, then the good one, again (the node may join late).
+  for (int round = 0; round < 100 && !std::filesystem::exists(dir_ / "node" / "node.json"); ++round) {
+    for (const std::string& b : bad) {  // one at a time: a live node takes the newest frame waiting
+      publisher.Publish({static_cast<uint64_t>(round), 0, "gl", "", "", {{0, lfd::FrameCodec::kRaw, b}}});
+      std::this_thread::sleep_for(std::chrono::milliseconds(150));
+    }
+    if (round >= 2) publisher.Publish({static_cast<uint64_t>(round), 0, "gl", "", "", {{0, lfd::FrameCodec::kRaw, ok}}});
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ASSERT_TRUE(std::filesystem::exists(dir_ / "node" / "node.json"));
+  std::ifstream in(log);
+  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_THAT(text, HasSubstr("truncated record header"));
+  EXPECT_THAT(text, HasSubstr("stream version 9"));
+  EXPECT_THAT(text, HasSubstr("glCallList(42): list 42 was never defined"));
+  EXPECT_THAT(text, HasSubstr("1 frames rendered"));
 }
 
 }  // namespace

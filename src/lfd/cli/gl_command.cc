@@ -98,8 +98,16 @@ nlohmann::json RenderModules(const std::vector<GlFrame>& frames, size_t index, c
   return render["gl"];
 }
 
+}  // namespace
+
+int64_t StreamGlProgram(const std::vector<std::string>& command, const std::string& endpoint, int64_t frames_wanted, double seconds,
+                        const std::string& wrapper);
+void AddGlNodeCommand(CLI::App& gl);
+
+namespace {
+
 struct RunArgs {
-  std::string out, display;
+  std::string out, display, stream;
   std::optional<double> central;
   int frames = 10;
   double seconds = 60;
@@ -111,6 +119,13 @@ void RunGl(const RunArgs& a) {
   const std::filesystem::path wrapper = WrapperLibrary();
   LFD_REQUIRE(std::filesystem::exists(wrapper), "gl run: the interposer {} is missing (build the lfd_glwrap target, or set LFD_GLWRAP)",
               wrapper.string());
+  if (!a.stream.empty()) {
+    const int64_t sent = StreamGlProgram(a.command, a.stream, a.frames, a.seconds, wrapper.string());
+    std::printf("%s: %lld frames of %s published\n", a.stream.c_str(), static_cast<long long>(sent), a.command[0].c_str());
+    LFD_REQUIRE(sent > 0, "gl run: {} published no frame on {}", a.command[0], a.stream);
+    return;
+  }
+  LFD_REQUIRE(!a.out.empty(), "gl run: give --out DIR (record) or --stream ENDPOINT (live)");
   StagingFolder folder(a.out);
   const std::filesystem::path stream = folder.path() / "stream.lfdgl";
   const pid_t child = fork();
@@ -220,7 +235,8 @@ void AddGlCommands(CLI::App& app) {
   gl->require_subcommand(1);
   auto a = std::make_shared<RunArgs>();
   CLI::App* run = gl->add_subcommand("run", "Run an OpenGL program with liblfd_glwrap.so preloaded and record its frames");
-  run->add_option("--out", a->out, "Output folder: stream.lfdgl (the command stream) and stream.json (a summary)")->required();
+  run->add_option("--out", a->out, "Output folder: stream.lfdgl (the command stream) and stream.json (a summary)");
+  run->add_option("--stream", a->stream, "Live: publish each frame, self-contained, on this endpoint (stream \"gl\"; nodes: `lfd gl node`)");
   run->add_option("--frames", a->frames, "Frames to record, swap to swap")->check(CLI::Range(1, 100000))->capture_default_str();
   run->add_option("--seconds", a->seconds, "Give up after this long")->check(CLI::Range(0.1, 1e6))->capture_default_str();
   run->add_option("--display", a->display, "Re-render the last frame for every module of this display into OUT/modules (render-display's format)");
@@ -228,6 +244,7 @@ void AddGlCommands(CLI::App& app) {
   run->add_option("command", a->command, "-- PROGRAM ARGS…")->required();
   run->callback([a] { RunGl(*a); });
 
+  AddGlNodeCommand(*gl);
   auto c = std::make_shared<CompareArgs>();
   CLI::App* compare = gl->add_subcommand("compare", "The back end's module images of a recorded frame against the ray tracer's of the same triangles");
   compare->add_option("FOLDER", c->folder, "A `lfd gl run --display` output folder (stream.lfdgl, modules/)")->required();

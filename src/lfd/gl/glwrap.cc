@@ -5,10 +5,15 @@
 // swap to swap. The program draws its own window as before.
 //
 // Environment: LFD_GL_STREAM=FILE (where to write; unset: record nothing), LFD_GL_FRAMES=N
-// (frames to record, then FILE is complete — written to FILE.partial and renamed). Nothing
-// here may crash the program: every failure disables recording and is reported once on stderr.
+// (frames to record, then FILE is complete — written to FILE.partial and renamed); or
+// LFD_GL_SOCKET=FD, a connected stream socket inherited from `lfd gl run --stream`: every frame
+// is sent on it as it ends, until the other side closes it. Nothing here may crash the program:
+// every failure disables recording and is reported once on stderr (a closed socket raises no
+// SIGPIPE: sends use MSG_NOSIGNAL).
 
 #include <dlfcn.h>
+#include <sys/socket.h>
+#include <sys/types.h>
 
 #include <cmath>
 #include <cstdio>
@@ -37,11 +42,18 @@ struct Recorder {
   long frames_wanted = 1, frames_done = 0;
   bool in_frame = false;
   FILE* out = nullptr;
+  int socket = -1;
   lfd::GlStreamWriter writer;
   std::set<std::string> unsupported;
   std::mutex mutex;
 
   Recorder() {
+    if (const char* fd = std::getenv("LFD_GL_SOCKET"); fd && *fd) {
+      socket = static_cast<int>(std::strtol(fd, nullptr, 10));
+      frames_wanted = -1;  // until the socket closes
+      active = socket >= 0;
+      return;
+    }
     const char* f = std::getenv("LFD_GL_STREAM");
     if (!f || !*f) return;
     file = f;
@@ -60,7 +72,7 @@ struct Recorder {
     active = false;
     if (out) std::fclose(out);
     out = nullptr;
-    std::remove(partial.c_str());
+    if (!partial.empty()) std::remove(partial.c_str());
   }
 
   void EnsureFrame() {
@@ -71,7 +83,19 @@ struct Recorder {
 
   void Flush() {
     const auto& b = writer.bytes();
-    if (std::fwrite(b.data(), 1, b.size(), out) != b.size() || std::fflush(out) != 0) return Fail("writing the stream failed");
+    if (socket >= 0) {
+      size_t sent = 0;
+      while (sent < b.size()) {
+        const ssize_t n = send(socket, b.data() + sent, b.size() - sent, MSG_NOSIGNAL);
+        if (n <= 0) {
+          active = false;  // the other side is gone: the program goes on, unrecorded
+          return;
+        }
+        sent += static_cast<size_t>(n);
+      }
+    } else if (std::fwrite(b.data(), 1, b.size(), out) != b.size() || std::fflush(out) != 0) {
+      return Fail("writing the stream failed");
+    }
     writer.Clear(false);
   }
 
@@ -82,7 +106,7 @@ struct Recorder {
     in_frame = false;
     Flush();
     if (!active) return;
-    if (++frames_done >= frames_wanted) {
+    if (++frames_done >= frames_wanted && frames_wanted > 0) {
       std::fclose(out);
       out = nullptr;
       active = false;
