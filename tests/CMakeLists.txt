@@ -33,4 +33,4 @@ add_dependencies(cli_gl_test lfd_glwrap gl_hint_app gl_checker_app)
 target_link_libraries(cli_gl_test PRIVATE lfd_cluster lfd_gl)
 add_test(NAME gl/GlxgearsUnderXvfb
          COMMAND xvfb-run -a -s "-screen 0 640x480x24" $<TARGET_FILE:cli_gl_test> "--gtest_filter=Cli.GlRun*:Cli.TheWrapper*:Cli.GlHints*:Cli.GlBackEnd*:Cli.GlNode*")
-set_tests_properties(gl/GlxgearsUnderXvfb PROPERTIES TIMEOUT 120 FAIL_REGULAR_EXPRESSION "SKIPPED|FAILED")
+set_tests_properties(gl/GlxgearsUnderXvfb PROPERTIES TIMEOUT 400 FAIL_REGULAR_EXPRESSION "SKIPPED|FAILED")

@@ -294,6 +294,30 @@ nlohmann::json RunCluster(const Display& d, FrameSource& source, const Sim3d& di
     coordinator.emplace(barrier_endpoint, o.nodes, std::chrono::milliseconds(200));
     for (int k = 0; k < o.nodes; ++k) barriers.push_back(std::make_unique<SwapBarrier>(barrier_endpoint, k));
   }
+  // ZeroMQ's slow joiner: a subscription takes a moment to reach the publisher, longer on a
+  // loaded machine, and a node that misses the first frames of an H.264 stream loses the GOP.
+  // Probe each node's stream (subscribed last) until every subscriber has heard its probe, then
+  // drain the probes, before any node runs.
+  {
+    std::vector<bool> heard(static_cast<size_t>(o.nodes), false);
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (std::count(heard.begin(), heard.end(), false) > 0 && std::chrono::steady_clock::now() < until) {
+      for (int k = 0; k < o.nodes; ++k) {
+        FrameMessage probe;
+        probe.frame_id = UINT64_MAX;
+        probe.stream = NodeStreams(k).back();
+        if (!heard[static_cast<size_t>(k)]) pub.Publish(probe);
+      }
+      for (int k = 0; k < o.nodes; ++k) {
+        if (!heard[static_cast<size_t>(k)] && subs[static_cast<size_t>(k)]->Receive(std::chrono::milliseconds(20))) heard[static_cast<size_t>(k)] = true;
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    for (auto& sub : subs) {
+      while (sub->Receive(std::chrono::milliseconds(0))) {
+      }
+    }
+  }
   std::vector<NodeReport> reports(static_cast<size_t>(o.nodes));
   std::vector<LastFramePresenter> last(static_cast<size_t>(o.nodes));
   std::vector<std::unique_ptr<FolderPresenter>> folders;
@@ -312,8 +336,6 @@ nlohmann::json RunCluster(const Display& d, FrameSource& source, const Sim3d& di
     }
     threads.emplace_back([&, k, no] { reports[static_cast<size_t>(k)] = RunNode(*nodes[k], *subs[k], no); });
   }
-  // PUB/SUB subscriptions take a moment to reach the publisher (ZeroMQ's slow joiner).
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
   FrontEndOptions fo = o.front_end;
   fo.nodes = o.nodes;  // per-node streams for the nodes that run
   const FrontEndReport front = RunFrontEnd(source, &d, display_from_world, pub, fo);
