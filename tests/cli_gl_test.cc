@@ -3,6 +3,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <chrono>
@@ -184,25 +186,36 @@ TEST_F(Cli, GlBackEndMatchesTheRayTracerBetterWithSmallerTriangles) {
 }
 
 // Live: glxgears' frames published as it runs, a node that joined before the program started
-// renders its four modules of the frames it gets — each frame arrives with the state it needs.
+// renders its four modules of the frames it gets — each frame arrives with the state it needs —
+// into a folder and a shared-memory ring that a display driver reads while the node runs.
 TEST_F(Cli, GlRunStreamsLiveFramesToANode) {
   if (!std::getenv("DISPLAY") || !HaveGlxgears()) GTEST_SKIP() << "needs an X server (run under xvfb-run) and glxgears";
   const std::string endpoint = "ipc://" + (dir_ / "gl.ipc").string();
   const std::string node_out = (dir_ / "node9").string();
   const std::string node_log = (dir_ / "node.txt").string();
-  ASSERT_EQ(std::system((std::string(LFD_BINARY) + " gl node --endpoint " + endpoint + " --display lfd72 --node 9 --count 3 --idle-ms 8000 --out " +
-                         node_out + " >" + node_log + " 2>&1 &")
+  const std::string ring = "lfd-gl-test-" + std::to_string(::getpid());
+  ASSERT_EQ(std::system((std::string(LFD_BINARY) + " gl node --endpoint " + endpoint + " --display lfd72 --node 9 --count 1000 --idle-ms 3000 --out " +
+                         node_out + " --shm " + ring + " >" + node_log + " 2>&1 &")
                             .c_str()),
             0);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   const Result r = Run("gl run --stream " + endpoint + " --frames 4000 --seconds 30 -- glxgears");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("4000 frames of glxgears published"));
+  // A display driver reads the node's newest frame from its ring while the node runs.
+  Result from_ring;
+  for (int i = 0; i < 100; ++i) {
+    from_ring = Run("cluster ring --name " + ring + " --out " + (dir_ / "ring").string());
+    if (from_ring.code == 0) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_EQ(from_ring.code, 0) << from_ring.err;
+  EXPECT_THAT(from_ring.out, HasSubstr("4 modules (36…39) of 800×600"));
   for (int i = 0; i < 300 && !std::filesystem::exists(dir_ / "node9" / "node.json"); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
   ASSERT_TRUE(std::filesystem::exists(dir_ / "node9" / "node.json")) << "the node did not finish";
   std::ifstream in(dir_ / "node9" / "node.json");
   const auto j = nlohmann::json::parse(in);
-  EXPECT_EQ(j["frames"], 3);
+  EXPECT_GE(j["frames"].get<int>(), 3);  // the newest each time: as many as the node could render while glxgears ran
   EXPECT_EQ(j["rejected"], 0);
   for (int f = 0; f < 3; ++f) {
     for (int m = 36; m < 40; ++m) {

@@ -19,6 +19,7 @@
 
 #include "lfd/cli/commands.h"
 #include "lfd/cluster/frame_transport.h"
+#include "lfd/cluster/presenter.h"
 #include "lfd/display/display_json.h"
 #include "lfd/gl/gl_replay.h"
 #include "lfd/gl/gl_stream.h"
@@ -135,7 +136,7 @@ int64_t StreamGlProgram(const std::vector<std::string>& command, const std::stri
 namespace {
 
 struct NodeArgs {
-  std::string endpoint, display = "lfd72", out;
+  std::string endpoint, display = "lfd72", out, shm;
   int node = 0, count = 10, idle_ms = 5000;
 };
 
@@ -144,7 +145,11 @@ void RunGlNode(const NodeArgs& a) {
   LFD_REQUIRE(a.node >= 0 && a.node < display.num_nodes(), "gl node: node {} is not one of {}'s 0…{}", a.node, display.name(),
               display.num_nodes() - 1);
   const auto [first, last] = display.ModulesOfNode(a.node);
-  StagingFolder folder(a.out);
+  LFD_REQUIRE(!a.out.empty() || !a.shm.empty(), "gl node: give --out DIR, --shm NAME or both");
+  std::optional<StagingFolder> folder;
+  if (!a.out.empty()) folder.emplace(a.out);
+  std::optional<ShmRingPresenter> ring;
+  if (!a.shm.empty()) ring.emplace(a.shm);
   FrameSubscriber subscriber(a.endpoint, "gl");
   std::optional<ModuleRenderer> renderer;
   int rendered = 0;
@@ -160,10 +165,13 @@ void RunGlNode(const NodeArgs& a) {
       const EyeFrame frame = ReplayEyeFrame(frames, 0);
       if (!renderer) renderer.emplace(display);
       renderer->SetTriangles(frame.triangles, MapEyeToDisplay(frame, display, frame.central_distance), frame.clear_colour);
-      const auto dir = folder.path() / fmt::format("frame_{:04d}", rendered);
-      std::filesystem::create_directories(dir);
-      for (int module = first; module < last; ++module) {
-        WritePng(dir / fmt::format("module_{:03d}.png", module), renderer->Render(module).colour);
+      std::vector<cv::Mat> images;
+      for (int module = first; module < last; ++module) images.push_back(renderer->Render(module).colour);
+      if (ring) ring->Present(*m, first, images);  // for a display driver (lfd cluster ring reads it)
+      if (folder) {
+        const auto dir = folder->path() / fmt::format("frame_{:04d}", rendered);
+        std::filesystem::create_directories(dir);
+        for (size_t i = 0; i < images.size(); ++i) WritePng(dir / fmt::format("module_{:03d}.png", first + static_cast<int>(i)), images[i]);
       }
       ++rendered;
       seconds += timer.ElapsedSeconds();
@@ -171,14 +179,17 @@ void RunGlNode(const NodeArgs& a) {
       spdlog::error("gl node {}: {}; the node goes on", a.node, e.what());  // a bad frame does not stop the node
     }
   }
-  WriteJsonFile(folder.path() / "node.json", {{"node", a.node},
+  const nlohmann::json report = {{"node", a.node},
                                               {"modules", {first, last}},
                                               {"frames", rendered},
                                               {"received", subscriber.received()},
                                               {"skipped", subscriber.skipped()},
                                               {"rejected", subscriber.rejected()},
-                                              {"ms_per_frame", rendered ? 1000 * seconds / rendered : 0.0}});
-  folder.Commit();
+                                              {"ms_per_frame", rendered ? 1000 * seconds / rendered : 0.0}};
+  if (folder) {
+    WriteJsonFile(folder->path() / "node.json", report);
+    folder->Commit();
+  }
   std::printf("node %d: %d frames rendered (modules %d…%d), %llu received, %llu skipped, %.0f ms a frame\n", a.node, rendered, first, last - 1,
               static_cast<unsigned long long>(subscriber.received()), static_cast<unsigned long long>(subscriber.skipped()),
               rendered ? 1000 * seconds / rendered : 0.0);
@@ -195,7 +206,8 @@ void AddGlNodeCommand(CLI::App& gl) {
   node->add_option("--node", a->node, "This node's number")->capture_default_str();
   node->add_option("--count", a->count, "Frames to render, then stop")->check(CLI::Range(1, 10000000))->capture_default_str();
   node->add_option("--idle-ms", a->idle_ms, "Stop when no frame comes this long")->check(CLI::Range(10, 3600000))->capture_default_str();
-  node->add_option("--out", a->out, "Output folder: frame_NNNN/module_XXX.png and node.json")->required();
+  node->add_option("--out", a->out, "Output folder: frame_NNNN/module_XXX.png and node.json");
+  node->add_option("--shm", a->shm, "Present to a shared-memory ring of this name for a display driver (read: lfd cluster ring)");
   node->callback([a] { RunGlNode(*a); });
 }
 
