@@ -159,6 +159,19 @@ TEST_F(Cli, GlHintsPutTheProgramsCentreOnTheScreen) {
   ASSERT_EQ(again.code, 0) << again.err;
   std::ifstream in2(dir_ / "override" / "stream.json");
   EXPECT_DOUBLE_EQ(nlohmann::json::parse(in2)["modules"]["central_distance"].get<double>(), 50.0);  // the command line wins
+  // An orthographic program: its view's box as an object on the display, the hinted plane on the screen.
+  const std::string ortho = (dir_ / "ortho").string();
+  const Result o = Run("gl run --frames 2 --display lfd72 --out " + ortho + " -- " + GL_HINT_APP + " 100 ortho");
+  ASSERT_EQ(o.code, 0) << o.err;
+  std::ifstream in3(dir_ / "ortho" / "stream.json");
+  const auto so = nlohmann::json::parse(in3);
+  EXPECT_DOUBLE_EQ(so["modules"]["central_distance"].get<double>(), 25.0);
+  EXPECT_DOUBLE_EQ(so["modules"]["display_from_eye"][0][0].get<double>(), so["modules"]["display_from_eye"][2][2].get<double>());  // as deep as wide
+  const cv::Mat od = cv::imread(ortho + "/modules/module_036.depth.pfm", cv::IMREAD_UNCHANGED);
+  const cv::Mat oc = cv::imread(ortho + "/modules/module_036.png");
+  ASSERT_FALSE(od.empty());
+  EXPECT_GT(oc.at<cv::Vec3b>(oc.rows / 2, oc.cols / 2)[2], 200);  // the near square in front
+  EXPECT_GT(od.at<float>(od.rows / 2, od.cols / 2), 100.0f);      // 5 units × 44.8 mm in front of the screen
 }
 
 // The back end against the ray tracer on the same triangles (our checkerboard program): edges

@@ -1,6 +1,7 @@
 // A small fixed-function GLX program of ours (docs/gl.md "Hints"): two squares, 20 and 40
 // units in front of its eye; under `lfd gl run` it finds GLX_LFD_display_hints and says the
-// model's centre is 25 units away. `gl_hint_app FRAMES` draws that many frames and exits.
+// model's centre is 25 units away. `gl_hint_app FRAMES [ortho]` draws that many frames (with
+// glFrustum, or glOrtho over ±10 units) and exits.
 #include <GL/gl.h>
 #include <GL/glx.h>
 #include <X11/Xlib.h>
@@ -27,6 +28,7 @@ void Square(double z, float r, float g, float b) {
 
 int main(int argc, char** argv) {
   const int frames = argc > 1 ? std::atoi(argv[1]) : 3;
+  const bool ortho = argc > 2 && std::strcmp(argv[2], "ortho") == 0;
   Display* dpy = XOpenDisplay(nullptr);
   if (!dpy) {
     std::fprintf(stderr, "gl_hint_app: no X display\n");
@@ -53,7 +55,11 @@ int main(int argc, char** argv) {
   glViewport(0, 0, 160, 160);
   glMatrixMode(GL_PROJECTION);
   glLoadIdentity();
-  glFrustum(-1, 1, -1, 1, 5, 100);
+  if (ortho) {
+    glOrtho(-10, 10, -10, 10, 1, 100);
+  } else {
+    glFrustum(-1, 1, -1, 1, 5, 100);
+  }
   glMatrixMode(GL_MODELVIEW);
   glEnable(GL_DEPTH_TEST);
   for (int i = 0; i < frames; ++i) {

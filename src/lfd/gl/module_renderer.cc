@@ -85,8 +85,10 @@ GLuint Compile(GLenum type, const char* source) {
 EyeToDisplay MapEyeToDisplay(const EyeFrame& frame, const Display& display, std::optional<double> central_distance) {
   LFD_REQUIRE(!frame.triangles.empty(), "gl back end: frame {} draws no triangles", frame.index);
   const Eigen::Matrix4d& p = frame.projection;
-  LFD_REQUIRE(std::abs(p(3, 2) + 1) < 1e-9 && std::abs(p(3, 3)) < 1e-9,
-              "gl back end: frame {}'s projection is not a perspective frustum (orthographic and others are not mapped yet)", frame.index);
+  const bool perspective = std::abs(p(3, 2) + 1) < 1e-9 && std::abs(p(3, 3)) < 1e-9;
+  const bool orthographic = std::abs(p(3, 2)) < 1e-9 && std::abs(p(3, 3) - 1) < 1e-9;
+  LFD_REQUIRE(perspective || orthographic, "gl back end: frame {}'s projection is neither a perspective frustum nor orthographic",
+              frame.index);
   // x_ndc = (xs·x + xo·z) / −z, y_ndc likewise (glFrustum's matrix).
   const double xs = p(0, 0), xo = p(0, 2), ys = p(1, 1), yo = p(1, 2);
   double c = central_distance.value_or(0.0);
@@ -108,9 +110,19 @@ EyeToDisplay MapEyeToDisplay(const EyeFrame& frame, const Display& display, std:
   // a = min(W/2·xs, H/2·ys)/c (its aspect kept).
   const Eigen::Vector3d v = display.observer();
   const double hw = display.screen_width_mm() / 2, hh = display.screen_height_mm() / 2;
-  const double a = std::min(hw * xs, hh * ys) / c;
   EyeToDisplay m;
   m.central_distance = c;
+  if (orthographic) {
+    // x_ndc = xs·x + xo (glOrtho): the view's box as an object on the display, its visible
+    // width or height filling the screen (aspect kept), as deep as it is wide (mm per unit
+    // alike on every axis), the plane at distance c on the screen.
+    const double a = std::min(hw * p(0, 0), hh * p(1, 1));
+    m.display_from_eye << a, 0, 0, a * p(0, 3) / p(0, 0),  //
+        0, a, 0, a * p(1, 3) / p(1, 1),                     //
+        0, 0, a, a * c;
+    return m;
+  }
+  const double a = std::min(hw * xs, hh * ys) / c;
   m.display_from_eye << a, 0, a * xo / xs + v.x() / c, v.x(),  //
       0, a, a * yo / ys + v.y() / c, v.y(),                     //
       0, 0, v.z() / c, v.z();
