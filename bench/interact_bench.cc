@@ -38,7 +38,7 @@ void BM_ObjectGestures(benchmark::State& state) {
   const std::vector<LeapFrame> frames = NoisyFrames(false, static_cast<int>(state.range(0)));
   state.SetLabel(ObjectGestureCases()[static_cast<size_t>(state.range(0))].name);
   RunRecogniser<ObjectGestures>(state, frames, [] {
-    return std::make_unique<ObjectGestures>(ExtentsBox{Eigen::Vector3d::Constant(-1e4), Eigen::Vector3d::Constant(1e4)});
+    return std::make_unique<ObjectGestures>(ExtentsBox::Unbounded());
   });
 }
 BENCHMARK(BM_ObjectGestures)->DenseRange(0, 3);
@@ -74,7 +74,7 @@ void BM_LiveStream300fps(benchmark::State& state) {
     co.url = "ws://127.0.0.1:" + std::to_string(server.port()) + "/v6.json";
     LeapServiceClient client(co);
     client.WaitForFrames(1, 5.0);
-    ObjectGestures gestures(ExtentsBox{Eigen::Vector3d::Constant(-1e4), Eigen::Vector3d::Constant(1e4)});
+    ObjectGestures gestures(ExtentsBox::Unbounded());
     std::vector<LeapFrame> batch;
     size_t most = 0;
     int64_t processed = 0;

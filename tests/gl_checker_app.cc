@@ -4,27 +4,18 @@
 // Unlit flat colours, so the ray tracer can draw the very same triangles.
 #include <GL/gl.h>
 #include <GL/glx.h>
-#include <X11/Xlib.h>
 
 #include <cstdio>
 #include <algorithm>
 #include <cstdlib>
 
+#include "tests/gl_test_window.h"
+
 int main(int argc, char** argv) {
   const int k = argc > 1 ? std::max(1, std::atoi(argv[1])) : 1;
   const int frames = argc > 2 ? std::atoi(argv[2]) : 100;
-  Display* dpy = XOpenDisplay(nullptr);
-  if (!dpy) return 2;
-  int attributes[] = {GLX_RGBA, GLX_DEPTH_SIZE, 16, GLX_DOUBLEBUFFER, None};
-  XVisualInfo* visual = glXChooseVisual(dpy, DefaultScreen(dpy), attributes);
-  if (!visual) return 3;
-  XSetWindowAttributes wa{};
-  wa.colormap = XCreateColormap(dpy, RootWindow(dpy, visual->screen), visual->visual, AllocNone);
-  const Window win = XCreateWindow(dpy, RootWindow(dpy, visual->screen), 0, 0, 160, 90, 0, visual->depth, InputOutput, visual->visual,
-                                   CWColormap, &wa);
-  XMapWindow(dpy, win);
-  GLXContext ctx = glXCreateContext(dpy, visual, nullptr, True);
-  glXMakeCurrent(dpy, win, ctx);
+  const GlTestWindow window(160, 90);
+  if (!window.ok("gl_checker_app")) return 2;
   glViewport(0, 0, 160, 90);
   glMatrixMode(GL_PROJECTION);
   glLoadIdentity();
@@ -57,11 +48,7 @@ int main(int argc, char** argv) {
       }
     }
     glEnd();
-    glXSwapBuffers(dpy, win);
+    window.Swap();
   }
-  glXMakeCurrent(dpy, None, nullptr);
-  glXDestroyContext(dpy, ctx);
-  XDestroyWindow(dpy, win);
-  XCloseDisplay(dpy);
   return 0;
 }

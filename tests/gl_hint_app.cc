@@ -4,11 +4,12 @@
 // glFrustum, or glOrtho over ±10 units) and exits.
 #include <GL/gl.h>
 #include <GL/glx.h>
-#include <X11/Xlib.h>
 
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+
+#include "tests/gl_test_window.h"
 
 #include "src/lfd/gl/lfd_gl_ext.h"
 
@@ -29,21 +30,9 @@ void Square(double z, float r, float g, float b) {
 int main(int argc, char** argv) {
   const int frames = argc > 1 ? std::atoi(argv[1]) : 3;
   const bool ortho = argc > 2 && std::strcmp(argv[2], "ortho") == 0;
-  Display* dpy = XOpenDisplay(nullptr);
-  if (!dpy) {
-    std::fprintf(stderr, "gl_hint_app: no X display\n");
-    return 2;
-  }
-  int attributes[] = {GLX_RGBA, GLX_DEPTH_SIZE, 16, GLX_DOUBLEBUFFER, None};
-  XVisualInfo* visual = glXChooseVisual(dpy, DefaultScreen(dpy), attributes);
-  if (!visual) return 3;
-  XSetWindowAttributes wa{};
-  wa.colormap = XCreateColormap(dpy, RootWindow(dpy, visual->screen), visual->visual, AllocNone);
-  const Window win = XCreateWindow(dpy, RootWindow(dpy, visual->screen), 0, 0, 160, 160, 0, visual->depth, InputOutput, visual->visual,
-                                   CWColormap, &wa);
-  XMapWindow(dpy, win);
-  GLXContext ctx = glXCreateContext(dpy, visual, nullptr, True);
-  glXMakeCurrent(dpy, win, ctx);
+  const GlTestWindow window(160, 160);
+  if (!window.ok("gl_hint_app")) return 2;
+  Display* dpy = window.display();
   const char* extensions = glXQueryExtensionsString(dpy, DefaultScreen(dpy));
   const bool hints = extensions && std::strstr(extensions, "GLX_LFD_display_hints");
   std::printf("GLX_LFD_display_hints: %s\n", hints ? "yes" : "no");
@@ -67,11 +56,7 @@ int main(int argc, char** argv) {
     glLoadIdentity();
     Square(-20, 1, 0, 0);
     Square(-40, 0, 0, 1);
-    glXSwapBuffers(dpy, win);
+    window.Swap();
   }
-  glXMakeCurrent(dpy, None, nullptr);
-  glXDestroyContext(dpy, ctx);
-  XDestroyWindow(dpy, win);
-  XCloseDisplay(dpy);
   return 0;
 }

@@ -18,6 +18,7 @@
 #include <spdlog/spdlog.h>
 
 #include "lfd/cli/commands.h"
+#include "lfd/cli/gl_program.h"
 #include "lfd/display/display_json.h"
 #include "lfd/gl/gl_replay.h"
 #include "lfd/gl/gl_stream.h"
@@ -128,46 +129,19 @@ void RunGl(const RunArgs& a) {
   LFD_REQUIRE(!a.out.empty(), "gl run: give --out DIR (record) or --stream ENDPOINT (live)");
   StagingFolder folder(a.out);
   const std::filesystem::path stream = folder.path() / "stream.lfdgl";
-  const pid_t child = fork();
-  LFD_REQUIRE(child >= 0, "gl run: cannot start {}", a.command[0]);
-  if (child == 0) {
-    const char* old = std::getenv("LD_PRELOAD");
-    const std::string preload = wrapper.string() + (old && *old ? std::string(":") + old : "");
-    setenv("LD_PRELOAD", preload.c_str(), 1);
-    setenv("LFD_GL_STREAM", stream.c_str(), 1);
-    setenv("LFD_GL_FRAMES", std::to_string(a.frames).c_str(), 1);
-    std::vector<char*> argv;
-    for (const std::string& s : a.command) argv.push_back(const_cast<char*>(s.c_str()));
-    argv.push_back(nullptr);
-    execvp(argv[0], argv.data());
-    std::fprintf(stderr, "lfd gl run: cannot run %s: %s\n", argv[0], std::strerror(errno));
-    _exit(127);
-  }
+  InterposedProgram program(a.command, wrapper.string(),
+                            {{"LFD_GL_STREAM", stream.string()}, {"LFD_GL_FRAMES", std::to_string(a.frames)}});
   // Wait for the stream to be complete (the wrapper renames it into place), the program to
   // end, or the time to run out; then the program is stopped.
   const auto start = std::chrono::steady_clock::now();
-  int status = 0;
-  bool exited = false;
-  while (!std::filesystem::exists(stream)) {
-    if (waitpid(child, &status, WNOHANG) == child) {
-      exited = true;
-      break;
-    }
-    if (std::chrono::steady_clock::now() - start > std::chrono::duration<double>(a.seconds)) break;
+  while (!std::filesystem::exists(stream) && !program.Exited() &&
+         std::chrono::steady_clock::now() - start < std::chrono::duration<double>(a.seconds)) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  if (!exited) {
-    kill(child, SIGTERM);
-    for (int i = 0; i < 100 && waitpid(child, &status, WNOHANG) != child; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    if (waitpid(child, &status, WNOHANG) == 0) {
-      kill(child, SIGKILL);
-      waitpid(child, &status, 0);
-    }
-  }
+  const bool exited = program.Exited();
+  program.Stop();
   if (!std::filesystem::exists(stream)) {
-    const std::string how = exited ? (WIFEXITED(status) ? fmt::format("exited with code {}", WEXITSTATUS(status))
-                                                        : fmt::format("was killed by signal {}", WTERMSIG(status)))
-                                   : fmt::format("drew fewer than {} frames in {} s", a.frames, a.seconds);
+    const std::string how = exited ? program.How() : fmt::format("drew fewer than {} frames in {} s", a.frames, a.seconds);
     std::filesystem::remove(stream.string() + ".partial");
     throw InputError(fmt::format("gl run: {} {} before {} frames were recorded", a.command[0], how, a.frames));
   }

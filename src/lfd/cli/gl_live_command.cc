@@ -18,6 +18,7 @@
 #include <spdlog/spdlog.h>
 
 #include "lfd/cli/commands.h"
+#include "lfd/cli/gl_program.h"
 #include "lfd/cluster/frame_transport.h"
 #include "lfd/cluster/presenter.h"
 #include "lfd/display/display_json.h"
@@ -50,19 +51,7 @@ int64_t StreamGlProgram(const std::vector<std::string>& command, const std::stri
   int fds[2];
   LFD_REQUIRE(socketpair(AF_UNIX, SOCK_STREAM, 0, fds) == 0, "gl run: cannot make a socket pair: {}", std::strerror(errno));
   FramePublisher publisher(endpoint);
-  const pid_t child = fork();
-  LFD_REQUIRE(child >= 0, "gl run: cannot start {}", command[0]);
-  if (child == 0) {
-    close(fds[0]);
-    const char* old = std::getenv("LD_PRELOAD");
-    setenv("LD_PRELOAD", (wrapper + (old && *old ? std::string(":") + old : "")).c_str(), 1);
-    setenv("LFD_GL_SOCKET", std::to_string(fds[1]).c_str(), 1);
-    std::vector<char*> argv;
-    for (const std::string& s : command) argv.push_back(const_cast<char*>(s.c_str()));
-    argv.push_back(nullptr);
-    execvp(argv[0], argv.data());
-    _exit(127);
-  }
+  InterposedProgram program(command, wrapper, {{"LFD_GL_SOCKET", std::to_string(fds[1])}}, fds[0]);
   close(fds[1]);
   GlStateTracker tracker;
   std::string buffer;
@@ -122,14 +111,8 @@ int64_t StreamGlProgram(const std::vector<std::string>& command, const std::stri
       frame_start = kHeader;
     }
   }
-  close(fds[0]);  // the interposer stops; the program is stopped
-  kill(child, SIGTERM);
-  int status = 0;
-  for (int i = 0; i < 100 && waitpid(child, &status, WNOHANG) != child; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  if (waitpid(child, &status, WNOHANG) == 0) {
-    kill(child, SIGKILL);
-    waitpid(child, &status, 0);
-  }
+  close(fds[0]);  // the interposer stops recording; the program is stopped
+  program.Stop();
   return published;
 }
 

@@ -217,7 +217,7 @@ void AddInteractCommands(CLI::App& app) {
     } else {
       ObjectGestureOptions o;
       o.tracking = tracking;
-      ObjectGestures obj(ExtentsBox{Eigen::Vector3d::Constant(-1e4), Eigen::Vector3d::Constant(1e4)}, o);
+      ObjectGestures obj(ExtentsBox::Unbounded(), o);
       for (const LeapFrame& f : rec.frames) {
         const ObjectGestureState& s = obj.Update(f);
         modes[ObjectGestureName(s.mode)] = modes.value(ObjectGestureName(s.mode), 0) + 1;

@@ -76,7 +76,7 @@ void AddInteractLiveCommands(CLI::App& interact) {
     oo.tracking = tracking;
     MapNavigationOptions mo;
     mo.tracking = tracking;
-    ObjectGestures object(ExtentsBox{Eigen::Vector3d::Constant(-1e4), Eigen::Vector3d::Constant(1e4)}, oo);
+    ObjectGestures object(ExtentsBox::Unbounded(), oo);
     MapNavigator map(mo);
     LeapServiceOptions co;
     co.url = l->url;

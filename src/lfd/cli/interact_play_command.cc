@@ -16,6 +16,7 @@
 #include "lfd/interact/leap_recording.h"
 #include "lfd/interact/touch.h"
 #include "lfd/scene/placement.h"
+#include "lfd/scene/ray_tracer.h"
 #include "lfd/scene/scene_json.h"
 #include "lfd/util/error.h"
 #include "lfd/util/file_io.h"
@@ -26,6 +27,10 @@
 
 namespace lfd::cli {
 namespace {
+
+bool SamePlacement(const Sim3d& a, const Sim3d& b) {
+  return a.scale == b.scale && a.rotation.coeffs() == b.rotation.coeffs() && a.translation == b.translation;
+}
 
 struct PlayArgs {
   std::string recording, scene = "tiles", display = "desk", eye, out, states, calibration;
@@ -60,9 +65,7 @@ void RunPlay(const PlayArgs& a) {
   trial.target = 1;
   const Scene scene = tiles ? TilesScene(trial) : LoadScene(a.scene);
   const Sim3d placed = DisplayFromWorld(scene, display);
-  std::vector<Eigen::Vector3d> faces;
-  for (const Eigen::Vector3d& c : trial.tiles) faces.push_back(c + Eigen::Vector3d(0, 0, 2.5));
-  TouchDetector touch(display, faces);
+  TouchDetector touch(display, trial.Faces());
   ObjectGestures gestures(ExtentsBox::OfDisplay(display), go);
 
   const double t0 = recording.frames.front().timestamp_us * 1e-6;
@@ -78,6 +81,8 @@ void RunPlay(const PlayArgs& a) {
   int touches = 0;
   int64_t rays = 0;
   std::optional<int> touched_at;
+  std::optional<RayTracer> tracer;
+  Sim3d traced_with;
   Timer render_time;
   double rendering_s = 0;
   for (int k = 0; k < count; ++k) {
@@ -101,7 +106,12 @@ void RunPlay(const PlayArgs& a) {
     const Sim3d display_from_world = tiles ? placed : PosedDisplayFromWorld(placed, s.pose);
     render_time.Restart();
     int64_t frame_rays = 0;
-    cv::Mat view = RenderInteractiveView(scene, display_from_world, display, emulator, eye, &frame_rays);
+    // The scene is baked again only when the gestures moved it (never for the tiles).
+    if (!tracer || !SamePlacement(display_from_world, traced_with)) {
+      tracer.emplace(scene, display_from_world);
+      traced_with = display_from_world;
+    }
+    cv::Mat view = RenderInteractiveView(*tracer, display, emulator, eye, &frame_rays);
     rendering_s += render_time.ElapsedSeconds();
     rays += frame_rays;
     const bool touching = tiles && touched_at && k - *touched_at < std::max(1, static_cast<int>(a.fps / 2));

@@ -173,7 +173,12 @@ ModuleRenderer::ModuleRenderer(const Display& display) : impl_(std::make_unique<
   glLinkProgram(m.program);
   GLint linked = 0;
   glGetProgramiv(m.program, GL_LINK_STATUS, &linked);
-  LFD_REQUIRE(linked, "gl back end: the shaders do not link");
+  if (!linked) {
+    char log[2048] = {0};
+    glGetProgramInfoLog(m.program, sizeof log, nullptr, log);
+    throw InputError(fmt::format("gl back end: the module shaders do not link ({}); expected GLSL 3.30 on {}", log,
+                                 reinterpret_cast<const char*>(glGetString(GL_RENDERER))));
+  }
   glDeleteShader(vs);
   glDeleteShader(fs);
   glGenVertexArrays(1, &m.vao);

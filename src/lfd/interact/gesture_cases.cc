@@ -1,6 +1,7 @@
 #include "lfd/interact/gesture_cases.h"
 
 #include <cmath>
+#include <optional>
 
 #include <Eigen/Geometry>
 
@@ -132,9 +133,14 @@ SyntheticHandOptions NoisyHands(uint64_t seed) {
 GestureScore ScoreGestureCase(const GestureCase& c, const SyntheticHandOptions& hands, const ObjectGestureOptions& object_options,
                               const MapNavigationOptions& map_options) {
   const std::vector<LeapFrame> frames = SynthesizeHands(c.hands, hands);
-  // Every case is scored by the recogniser its gestures belong to; both are built, one is used.
-  ObjectGestures object(ExtentsBox{Eigen::Vector3d::Constant(-1e4), Eigen::Vector3d::Constant(1e4)}, object_options);
-  MapNavigator map(map_options);
+  // Every case is scored by the recogniser its gestures belong to.
+  std::optional<ObjectGestures> object;
+  std::optional<MapNavigator> map;
+  if (c.map) {
+    map.emplace(map_options);
+  } else {
+    object.emplace(ExtentsBox::Unbounded(), object_options);
+  }
   GestureScore score;
   score.name = c.name;
   int previous = 0;
@@ -144,7 +150,7 @@ GestureScore ScoreGestureCase(const GestureCase& c, const SyntheticHandOptions& 
     const bool reported = !f.hands.empty() && !(before && !before->hands.empty() &&
                                                 before->hands[0].palm_position == f.hands[0].palm_position);
     before = &f;
-    const int mode = c.map ? static_cast<int>(map.Update(f).mode) : static_cast<int>(object.Update(f).mode);
+    const int mode = c.map ? static_cast<int>(map->Update(f).mode) : static_cast<int>(object->Update(f).mode);
     const double t = f.timestamp_us * 1e-6;
     const bool inside = t >= c.from_s && t <= c.to_s;
     if (mode != previous) {
@@ -174,7 +180,7 @@ nlohmann::json RecordingRotation::ToJson() const {
 }
 
 RecordingRotation RotationOfRecording(const std::vector<LeapFrame>& frames, const ObjectGestureOptions& options) {
-  ObjectGestures gestures(ExtentsBox{Eigen::Vector3d::Constant(-1e4), Eigen::Vector3d::Constant(1e4)}, options);
+  ObjectGestures gestures(ExtentsBox::Unbounded(), options);
   RecordingRotation r;
   bool have = false;
   double last_t = 0;

@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 
 #include "lfd/interact/gesture_cases.h"
+#include "lfd/interact/hand_pose.h"
 #include "lfd/interact/leap_recording.h"
 #include "lfd/interact/leap_testing.h"
 #include "lfd/interact/map_navigation.h"
@@ -16,7 +17,7 @@ namespace {
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
-const ExtentsBox kWide{Eigen::Vector3d::Constant(-1e4), Eigen::Vector3d::Constant(1e4)};
+const ExtentsBox kWide = ExtentsBox::Unbounded();
 
 // Hands almost without tremor (a hand with none at all repeats its pose to the bit, which the
 // tracker takes for the device freezing).
@@ -131,26 +132,13 @@ TEST(Gestures, SpinSpeedIsProportionalToTheWristsSpeed) {
   GestureCase spin = ObjectGestureCases()[3];
   double speed[2];
   for (int k = 0; k < 2; ++k) {
-    // The second run turns the wrist half as far in the same time.
+    // The second run turns the wrist half as far in the same time: each key's turn from the
+    // rest pose, halved.
     if (k == 1) {
+      const Eigen::Matrix3d rest = HandBasis(Eigen::Vector3d(0, 0, -1), Eigen::Vector3d(0, -1, 0));
       for (HandKey& key : spin.hands[1].keys) {
-        const Eigen::Matrix3d basis = [&] {
-          Eigen::Matrix3d b;
-          b.col(0) = key.direction;
-          b.col(1) = key.normal;
-          b.col(2) = key.direction.cross(key.normal);
-          return b;
-        }();
-        const Eigen::AngleAxisd aa(basis * Eigen::AngleAxisd(0, Eigen::Vector3d::UnitX()).toRotationMatrix() *
-                                   [] {
-                                     Eigen::Matrix3d rest;
-                                     rest.col(0) = Eigen::Vector3d(0, 0, -1);
-                                     rest.col(1) = Eigen::Vector3d(0, -1, 0);
-                                     rest.col(2) = rest.col(0).cross(rest.col(1));
-                                     return rest;
-                                   }()
-                                       .transpose());
-        const Eigen::Matrix3d half = Eigen::AngleAxisd(aa.angle() / 2, aa.axis()).toRotationMatrix();
+        const Eigen::AngleAxisd turn(HandBasis(key.direction, key.normal) * rest.transpose());
+        const Eigen::Matrix3d half = Eigen::AngleAxisd(turn.angle() / 2, turn.axis()).toRotationMatrix();
         key.direction = half * Eigen::Vector3d(0, 0, -1);
         key.normal = half * Eigen::Vector3d(0, -1, 0);
       }

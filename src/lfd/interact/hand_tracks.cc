@@ -22,6 +22,12 @@ void HandTrackOptions::Check() const {
               "hand tracks: display_from_leap must be finite and invertible");
 }
 
+std::optional<double> PalmDistanceRatio(const HandTrack& a, const HandTrack& b) {
+  const double before = ((a.palm - a.palm_delta) - (b.palm - b.palm_delta)).norm();
+  if (before <= 1.0) return std::nullopt;
+  return (a.palm - b.palm).norm() / before;
+}
+
 HandTracker::HandTracker(const HandTrackOptions& o) : options_(o) {
   o.Check();
   linear_ = o.display_from_leap.leftCols<3>();

@@ -10,6 +10,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include <Eigen/Core>
@@ -50,6 +51,10 @@ struct HandTrack {
   double first_seen_s = 0.0;
   Eigen::Vector3d leap_palm = Eigen::Vector3d::Zero(), leap_direction = Eigen::Vector3d::Zero();  // as the device said
 };
+
+// How much farther apart two hands are than at their previous sighting (both must have
+// moved): the two-hand scale and zoom gestures' factor; nullopt when they were closer than 1 mm.
+std::optional<double> PalmDistanceRatio(const HandTrack& a, const HandTrack& b);
 
 class HandTracker {
  public:

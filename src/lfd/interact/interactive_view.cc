@@ -22,7 +22,7 @@ Scene TilesScene(const TouchTrial& trial) {
     const Eigen::Vector3d& c = trial.tiles[static_cast<size_t>(k)];
     LFD_REQUIRE(c.allFinite(), "touch trial: tile {} centre is not finite", k);
     Mesh tile = MakeBox(k == trial.target ? "target" : "tile " + std::to_string(k), m * c,
-                        m * Eigen::Vector3d(trial.tile_mm, trial.tile_mm, 5.0));
+                        m * Eigen::Vector3d(trial.tile_mm, trial.tile_mm, TouchTrial::kThicknessMm));
     tile.object_id = k + 1;
     tile.colour = k == trial.target ? Eigen::Vector3f(0.9f, 0.12f, 0.1f) : Eigen::Vector3f(0.7f, 0.7f, 0.72f);
     scene.meshes.push_back(std::move(tile));
@@ -70,9 +70,8 @@ void DrawOverlay(cv::Mat& view, const std::optional<Eigen::Vector2d>& tip, bool 
   }
 }
 
-cv::Mat RenderInteractiveView(const Scene& scene, const Sim3d& display_from_world, const Display& display, const Emulator& emulator,
-                              const Eigen::Vector3d& eye, int64_t* rays) {
-  const RayTracer tracer(scene, display_from_world);
+cv::Mat RenderInteractiveView(const RayTracer& tracer, const Display& display, const Emulator& emulator, const Eigen::Vector3d& eye,
+                              int64_t* rays) {
   return emulator.Render(RenderModulesSeenFrom(tracer, display, emulator, eye, rays), eye).image;
 }
 

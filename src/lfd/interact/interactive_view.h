@@ -7,6 +7,7 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
@@ -16,6 +17,7 @@
 #include "lfd/geometry/rigid3.h"
 #include "lfd/interact/leap_calibration.h"
 #include "lfd/interact/object_gestures.h"
+#include "lfd/scene/ray_tracer.h"
 #include "lfd/scene/scene.h"
 
 namespace lfd {
@@ -23,9 +25,16 @@ namespace lfd {
 // One trial of the direct-touch study (thesis 5.4.2): three tiles, centres in display mm, one
 // of them the red target.
 struct TouchTrial {
+  static constexpr double kThicknessMm = 5.0;
   std::array<Eigen::Vector3d, 3> tiles{};
   int target = 0;
-  double tile_mm = 30.0;  // edge of a tile's square face (tiles are 5 mm thick)
+  double tile_mm = 30.0;  // edge of a tile's square face (tiles are kThicknessMm thick)
+  // The centres of the tiles' front faces, what a fingertip touches.
+  std::vector<Eigen::Vector3d> Faces() const {
+    std::vector<Eigen::Vector3d> faces;
+    for (const Eigen::Vector3d& c : tiles) faces.push_back(c + Eigen::Vector3d(0, 0, kThicknessMm / 2));
+    return faces;
+  }
 };
 
 // The tiles as a scene in display millimetres (display_from_world set: metres → mm): grey
@@ -49,9 +58,9 @@ std::optional<Eigen::Vector2d> ViewPixelOf(const Display& display, const Emulato
 // The fingertip as a ring (filled when touching) and a caption in the top-left corner.
 void DrawOverlay(cv::Mat& view, const std::optional<Eigen::Vector2d>& fingertip, bool touching, const std::string& caption);
 
-// One emulated view of `scene` placed by `display_from_world`, from `eye`: only the module
-// columns that eye sees are traced.
-cv::Mat RenderInteractiveView(const Scene& scene, const Sim3d& display_from_world, const Display& display,
-                              const Emulator& emulator, const Eigen::Vector3d& eye, int64_t* rays = nullptr);
+// One emulated view from `eye` of the scene `tracer` was baked with (in the display frame):
+// only the module columns that eye sees are traced.
+cv::Mat RenderInteractiveView(const RayTracer& tracer, const Display& display, const Emulator& emulator, const Eigen::Vector3d& eye,
+                              int64_t* rays = nullptr);
 
 }  // namespace lfd

@@ -95,8 +95,9 @@ TEST(LeapService, ReconnectsWithBackoffWhenTheServiceGoesAwayAndComesBack) {
   ASSERT_TRUE(client.WaitForFrames(20, 10.0)) << client.stats().last_error;
   server.reset();  // the service goes away
   ASSERT_TRUE(Eventually([&] { return !client.stats().connected && client.stats().failed_connects >= 2; }));
+  // What arrived before the service went away is still there for the consumer, taken without waiting.
   std::vector<LeapFrame> taken;
-  EXPECT_GE(client.TakeFrames(&taken), 0u);  // the consumer is never held up meanwhile
+  EXPECT_GE(client.TakeFrames(&taken), 20u);
   const int64_t before = client.stats().frames;
   server = std::make_unique<LeapReplayServer>(Recording(), so);  // and comes back
   ASSERT_TRUE(client.WaitForFrames(before + 20, 10.0)) << client.stats().last_error;

@@ -96,9 +96,9 @@ const MapNavigationState& MapNavigator::Update(const LeapFrame& frame) {
       break;
     case MapGesture::kZoom:
       if (hands.size() == 2 && hands[0].moved && hands[1].moved) {
-        const double before = ((hands[0].palm - hands[0].palm_delta) - (hands[1].palm - hands[1].palm_delta)).norm();
-        const double now = (hands[0].palm - hands[1].palm).norm();
-        if (before > 1.0) camera.zoom = std::clamp(camera.zoom * now / before, options_.min_zoom, options_.max_zoom);
+        if (const auto ratio = PalmDistanceRatio(hands[0], hands[1])) {
+          camera.zoom = std::clamp(camera.zoom * *ratio, options_.min_zoom, options_.max_zoom);
+        }
       }
       break;
   }

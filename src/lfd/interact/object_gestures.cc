@@ -128,9 +128,9 @@ void ObjectGestures::Apply(const std::vector<HandTrack>& hands, double dt) {
       break;
     case ObjectGesture::kScale:
       if (hands.size() == 2 && hands[0].moved && hands[1].moved) {
-        const double before = ((hands[0].palm - hands[0].palm_delta) - (hands[1].palm - hands[1].palm_delta)).norm();
-        const double now = (hands[0].palm - hands[1].palm).norm();
-        if (before > 1.0) pose.scale = std::clamp(pose.scale * now / before, options_.min_scale, options_.max_scale);
+        if (const auto ratio = PalmDistanceRatio(hands[0], hands[1])) {
+          pose.scale = std::clamp(pose.scale * *ratio, options_.min_scale, options_.max_scale);
+        }
       }
       break;
     case ObjectGesture::kSpin:

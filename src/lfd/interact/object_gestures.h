@@ -39,6 +39,8 @@ const char* ObjectGestureName(ObjectGesture g);  // "none", "rotate", "translate
 struct ExtentsBox {
   Eigen::Vector3d min = Eigen::Vector3d::Zero(), max = Eigen::Vector3d::Zero();
   static ExtentsBox OfDisplay(const Display& display);
+  // ±10 m: no bound worth the name (recordings analysed without a display).
+  static ExtentsBox Unbounded() { return {Eigen::Vector3d::Constant(-1e4), Eigen::Vector3d::Constant(1e4)}; }
   Eigen::Vector3d Clamp(const Eigen::Vector3d& p) const { return p.cwiseMax(min).cwiseMin(max); }
 };
 

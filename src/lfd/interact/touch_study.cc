@@ -12,14 +12,8 @@
 namespace lfd {
 namespace {
 
-constexpr double kTileThicknessMm = 5.0;  // TilesScene's boxes
 constexpr double kFingerMm = 80.0;        // synthetic hands' index tip along the hand's direction
 
-std::vector<Eigen::Vector3d> FrontFaces(const TouchTrial& trial) {
-  std::vector<Eigen::Vector3d> faces;
-  for (const Eigen::Vector3d& c : trial.tiles) faces.push_back(c + Eigen::Vector3d(0, 0, kTileThicknessMm / 2));
-  return faces;
-}
 
 uint64_t Mix(uint64_t seed, uint64_t salt) {
   uint64_t z = seed * 0x9E3779B97F4A7C15ull + salt + 0x632BE59BD9B4E019ull;
@@ -93,7 +87,7 @@ void TouchSession::Show(double t) {
   if (next_ >= trials_.size()) return;
   current_ = next_++;
   shown_at_ = t;
-  detector_.emplace(display_, FrontFaces(trials_[*current_].tiles), options_.touch);
+  detector_.emplace(display_, trials_[*current_].tiles.Faces(), options_.touch);
   results_.push_back({trials_[*current_], t, -1.0, 0});
 }
 
@@ -190,7 +184,7 @@ std::vector<LeapFrame> SimulateTouchSession(const std::vector<PlannedTrial>& tri
     }
     const PlannedTrial& trial = trials[k];
     const TouchCondition condition = trial.condition;
-    const Eigen::Vector3d target = FrontFaces(trial.tiles)[static_cast<size_t>(trial.tiles.target)];
+    const Eigen::Vector3d target = trial.tiles.Faces()[static_cast<size_t>(trial.tiles.target)];
     const double depth_sd = condition == TouchCondition::k2D ? p.depth_sd_2d_mm : p.depth_sd_3d_mm;
     const double b = condition == TouchCondition::k2D ? p.fitts_b_2d_s : p.fitts_b_3d_s;
     const double radius = display.SpatialResolutionMm(target.z()) / 2 + study.touch.margin_mm;
