@@ -46,7 +46,7 @@ void BM_RenderModules(benchmark::State& state) {
   static const Display display = LoadDisplayPreset("lfd72");
   const EyeFrame frame = ReplayEyeFrame(Gears(), 0);
   ModuleRenderer renderer(display);
-  renderer.SetTriangles(frame.triangles, MapEyeToDisplay(frame, display), frame.clear_colour);
+  renderer.SetFrame(frame);
   const int modules = static_cast<int>(state.range(0));
   for (auto _ : state) {
     for (int m = 0; m < modules; ++m) benchmark::DoNotOptimize(renderer.Render(modules == 4 ? 34 + m : m));

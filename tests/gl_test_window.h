@@ -1,26 +1,49 @@
 #pragma once
-// The window our GL test programs (gl_hint_app, gl_checker_app) draw into: an X window with a
-// double-buffered RGBA + depth GLX context, current while it lives.
+// The window our GL test programs (gl_hint_app, gl_checker_app, gl_core_model_app) draw into:
+// an X window with a double-buffered RGBA + depth GLX context — legacy, or OpenGL 3.3 core
+// through glXCreateContextAttribsARB — current while it lives.
 #include <GL/gl.h>
 #include <GL/glx.h>
+#include <GL/glxext.h>
 #include <X11/Xlib.h>
 
 #include <cstdio>
 
 class GlTestWindow {
  public:
-  GlTestWindow(int width, int height) {
+  GlTestWindow(int width, int height, bool core = false) {
     dpy_ = XOpenDisplay(nullptr);
     if (!dpy_) return;
     int attributes[] = {GLX_RGBA, GLX_DEPTH_SIZE, 16, GLX_DOUBLEBUFFER, None};
-    XVisualInfo* visual = glXChooseVisual(dpy_, DefaultScreen(dpy_), attributes);
+    const int fb_attributes[] = {GLX_RENDER_TYPE, GLX_RGBA_BIT, GLX_DRAWABLE_TYPE, GLX_WINDOW_BIT, GLX_DOUBLEBUFFER, True,
+                                 GLX_DEPTH_SIZE, 16, GLX_RED_SIZE, 8, GLX_GREEN_SIZE, 8, GLX_BLUE_SIZE, 8, None};
+    GLXFBConfig config = nullptr;
+    XVisualInfo* visual = nullptr;
+    if (core) {
+      int n = 0;
+      GLXFBConfig* configs = glXChooseFBConfig(dpy_, DefaultScreen(dpy_), fb_attributes, &n);
+      if (!configs || n == 0) return;
+      config = configs[0];
+      XFree(configs);
+      visual = glXGetVisualFromFBConfig(dpy_, config);
+    } else {
+      visual = glXChooseVisual(dpy_, DefaultScreen(dpy_), attributes);
+    }
     if (!visual) return;
     XSetWindowAttributes wa{};
     wa.colormap = XCreateColormap(dpy_, RootWindow(dpy_, visual->screen), visual->visual, AllocNone);
     win_ = XCreateWindow(dpy_, RootWindow(dpy_, visual->screen), 0, 0, static_cast<unsigned>(width), static_cast<unsigned>(height), 0,
                          visual->depth, InputOutput, visual->visual, CWColormap, &wa);
     XMapWindow(dpy_, win_);
-    ctx_ = glXCreateContext(dpy_, visual, nullptr, True);
+    if (core) {
+      using CreateContext = GLXContext (*)(Display*, GLXFBConfig, GLXContext, Bool, const int*);
+      const auto create = reinterpret_cast<CreateContext>(glXGetProcAddressARB(reinterpret_cast<const GLubyte*>("glXCreateContextAttribsARB")));
+      const int context_attributes[] = {GLX_CONTEXT_MAJOR_VERSION_ARB, 3, GLX_CONTEXT_MINOR_VERSION_ARB, 3, GLX_CONTEXT_PROFILE_MASK_ARB,
+                                        GLX_CONTEXT_CORE_PROFILE_BIT_ARB, None};
+      if (create) ctx_ = create(dpy_, config, nullptr, True, context_attributes);
+    } else {
+      ctx_ = glXCreateContext(dpy_, visual, nullptr, True);
+    }
     XFree(visual);
     glXMakeCurrent(dpy_, win_, ctx_);
   }

@@ -54,7 +54,7 @@ nlohmann::json Summary(const std::vector<GlFrame>& frames) {
       ++ops[InfoOf(c.op).name];
       vertices += c.op == GlOp::kVertex;
       lists += c.op == GlOp::kNewList;
-      if (c.op == GlOp::kUnsupported) unsupported.push_back(c.name);
+      if (c.op == GlOp::kUnsupported) unsupported.push_back(c.data);
     }
   }
   return {{"frames", frames.size()}, {"vertices", vertices}, {"display_lists", lists}, {"ops", ops}, {"unsupported", unsupported}};
@@ -65,10 +65,8 @@ nlohmann::json Summary(const std::vector<GlFrame>& frames) {
 nlohmann::json RenderModules(const std::vector<GlFrame>& frames, size_t index, const Display& display, std::optional<double> central,
                              const std::string& program, const std::filesystem::path& folder) {
   const EyeFrame frame = ReplayEyeFrame(frames, index);
-  for (const std::string& s : frame.skipped) spdlog::warn("gl back end: frame {}: {} not drawn", frame.index, s);
-  const EyeToDisplay mapping = MapEyeToDisplay(frame, display, central ? central : frame.central_distance);
   ModuleRenderer renderer(display);
-  renderer.SetTriangles(frame.triangles, mapping, frame.clear_colour);
+  const EyeToDisplay mapping = renderer.SetFrame(frame, central);
   std::filesystem::create_directories(folder);
   ProgressReporter progress("gl modules", display.num_modules());
   Timer timer;
@@ -82,6 +80,7 @@ nlohmann::json RenderModules(const std::vector<GlFrame>& frames, size_t index, c
     progress.Advance();
   }
   progress.Done();
+  for (const std::string& s : renderer.skipped()) spdlog::warn("gl back end: frame {}: not drawn: {}", frame.index, s);
   nlohmann::json rows = nlohmann::json::array();
   for (int i = 0; i < 3; ++i) rows.push_back({mapping.display_from_eye(i, 0), mapping.display_from_eye(i, 1), mapping.display_from_eye(i, 2), mapping.display_from_eye(i, 3)});
   const nlohmann::json render = {{"format", "lfd-display-render"},
@@ -92,7 +91,9 @@ nlohmann::json RenderModules(const std::vector<GlFrame>& frames, size_t index, c
                                  {"colour", "module_{module:03d}.png"},
                                  {"depth", "module_{module:03d}.depth.pfm"},
                                  {"depth_unit", "display-space z in mm; +inf where nothing was drawn"},
-                                 {"gl", {{"frame", frame.index}, {"triangles", frame.triangles.size()}, {"central_distance", mapping.central_distance},
+                                 {"gl", {{"frame", frame.index}, {"triangles", frame.triangles.size()}, {"shader_draws", frame.HasShaderDraws()},
+                                         {"central_distance", mapping.central_distance}, {"clip_k", {mapping.clip_kx, mapping.clip_ky}},
+                                         {"not_drawn", renderer.skipped()},
                                          {"display_from_eye", rows}, {"renderer", renderer.renderer()},
                                          {"module_ms", 1000 * rendering / display.num_modules()}}}};
   WriteJsonFile(folder / "render.json", render);

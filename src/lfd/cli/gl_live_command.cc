@@ -147,7 +147,7 @@ void RunGlNode(const NodeArgs& a) {
       const std::vector<GlFrame> frames = ParseGlStream(m->parts[0].bytes, fmt::format("frame {}", m->frame_id));
       const EyeFrame frame = ReplayEyeFrame(frames, 0);
       if (!renderer) renderer.emplace(display);
-      renderer->SetTriangles(frame.triangles, MapEyeToDisplay(frame, display, frame.central_distance), frame.clear_colour);
+      renderer->SetFrame(frame);
       std::vector<cv::Mat> images;
       for (int module = first; module < last; ++module) images.push_back(renderer->Render(module).colour);
       if (ring) ring->Present(*m, first, images);  // for a display driver (lfd cluster ring reads it)

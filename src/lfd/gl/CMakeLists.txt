@@ -1,12 +1,12 @@
 find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
 lfd_add_library(gl
-  SOURCES gl_stream.cc gl_stream_writer.cc gl_replay.cc module_renderer.cc reference_render.cc
+  SOURCES gl_stream.cc gl_stream_writer.cc gl_core_state.cc gl_formats.cc gl_replay.cc shader_draws.cc module_renderer.cc reference_render.cc
   DEPS lfd_scene lfd_display lfd_util Eigen3::Eigen opencv_core OpenGL::OpenGL OpenGL::EGL)
 
 # The interposer preloaded into OpenGL programs: the standard library and libdl only, symbols
 # hidden but the GL/GLX entry points it wraps; built beside the lfd binary, where `lfd gl run`
 # looks for it.
-add_library(lfd_glwrap SHARED glwrap.cc gl_stream_writer.cc)
+add_library(lfd_glwrap SHARED glwrap.cc glwrap_core.cc gl_stream_writer.cc gl_formats.cc)
 target_include_directories(lfd_glwrap PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_compile_options(lfd_glwrap PRIVATE -fvisibility=hidden -fvisibility-inlines-hidden)
 target_link_libraries(lfd_glwrap PRIVATE ${CMAKE_DL_LIBS} Threads::Threads)

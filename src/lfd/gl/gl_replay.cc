@@ -9,6 +9,8 @@
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 
+#include <fmt/format.h>
+
 #include "lfd/util/error.h"
 
 namespace lfd {
@@ -106,8 +108,13 @@ class Replayer {
         Top() = Top() * m;
         break;
       }
+      case GlOp::kViewport:
+        out->viewport = {static_cast<int>(c.u[0]), static_cast<int>(c.u[1]), static_cast<int>(c.u[2]), static_cast<int>(c.u[3])};
+        viewport_ = out->viewport;
+        break;
       case GlOp::kEnable:
       case GlOp::kDisable: {
+        ApplyCore(c, out);
         const bool on = c.op == GlOp::kEnable;
         if (c.u[0] == kLighting) lighting_ = on;
         if (c.u[0] == kNormalize) normalize_ = on;
@@ -166,9 +173,17 @@ class Replayer {
       case GlOp::kCentralDistance:
         central_ = f[0] > 0 ? std::optional<double>(f[0]) : std::nullopt;
         break;
-      case GlOp::kUnsupported: Skip(out, c.name); break;
-      default: break;
+      case GlOp::kUnsupported: Skip(out, c.data); break;
+      default:
+        if (CoreState::Handles(c.op)) ApplyCore(c, out);
+        break;
     }
+  }
+
+  // Core-profile commands go to the GPU replay in order; the state they build persists.
+  void ApplyCore(const GlCommand& c, EyeFrame* out) {
+    core_.Apply(c, fmt::format("gl replay: frame {}", out->index));
+    out->core_commands.push_back(c);
   }
 
   // GL 1.x lighting at one vertex, in eye space (front material; the viewer at infinity).
@@ -248,6 +263,7 @@ class Replayer {
 
   std::vector<Eigen::Matrix4d> stacks_[3];
   int mode_ = 0;
+  std::array<int, 4> viewport_{0, 0, 0, 0};
   std::array<Light, 8> lights_;
   Material material_;
   bool lighting_ = false, normalize_ = false, flat_ = false;
@@ -261,6 +277,8 @@ class Replayer {
 
  public:
   std::optional<double> central_;  // the hint in effect, frame to frame
+  CoreState core_{/*keep_bytes=*/true};
+  const std::array<int, 4>& viewport() const { return viewport_; }
 
   void WriteState(GlStreamWriter* w) const {
     for (const auto& [id, commands] : lists_) {
@@ -303,6 +321,9 @@ class Replayer {
     }
     w->Add(GlOp::kMatrixMode, {static_cast<uint32_t>(0x1700 + mode_)});
     w->Add(GlOp::kCentralDistance, {}, {central_ ? *central_ : 0.0});
+    w->Add(GlOp::kViewport, {static_cast<uint32_t>(viewport_[0]), static_cast<uint32_t>(viewport_[1]), static_cast<uint32_t>(viewport_[2]),
+                             static_cast<uint32_t>(viewport_[3])});
+    core_.Write(w);
   }
 };
 
@@ -319,6 +340,11 @@ void GlStateTracker::Advance(const GlFrame& frame) {
 }
 void GlStateTracker::WriteState(GlStreamWriter* out) const { impl_->replayer.WriteState(out); }
 
+bool EyeFrame::HasShaderDraws() const {
+  return std::any_of(core_commands.begin(), core_commands.end(),
+                     [](const GlCommand& c) { return c.op == GlOp::kDrawArrays || c.op == GlOp::kDrawElements; });
+}
+
 EyeFrame ReplayEyeFrame(const std::vector<GlFrame>& frames, size_t index) {
   LFD_REQUIRE(index < frames.size(), "gl replay: frame {} asked of a stream of {} frames", index, frames.size());
   Replayer replayer;
@@ -326,6 +352,8 @@ EyeFrame ReplayEyeFrame(const std::vector<GlFrame>& frames, size_t index) {
   for (size_t i = 0; i <= index; ++i) {
     EyeFrame frame;
     frame.index = frames[i].index;
+    frame.viewport = replayer.viewport();
+    if (i == index) frame.core_start = std::make_shared<const CoreState>(replayer.core_);
     replayer.Run(frames[i].commands, &frame, 0);
     frame.central_distance = replayer.central_;
     if (i == index) out = std::move(frame);

@@ -15,6 +15,7 @@
 
 #include <Eigen/Core>
 
+#include "lfd/gl/gl_core_state.h"
 #include "lfd/gl/gl_stream.h"
 
 namespace lfd {
@@ -31,6 +32,12 @@ struct EyeFrame {
   Eigen::Vector4f clear_colour = Eigen::Vector4f(0, 0, 0, 0);
   std::optional<double> central_distance;  // the program's hint (lfd_gl_ext.h), when it gave one
   std::vector<std::string> skipped;  // what the replay could not draw (lines, points, unsupported calls), once each
+  // Shader programs (the core profile): the state at the frame's start and the frame's
+  // core-profile commands in order, replayed on the GPU once per module (shader_draws.h).
+  std::shared_ptr<const CoreState> core_start;
+  std::vector<GlCommand> core_commands;
+  bool HasShaderDraws() const;
+  std::array<int, 4> viewport{0, 0, 0, 0};  // the program's last glViewport
 };
 
 // The state a stream has built up to some frame — matrix stacks, lights, material, switches,

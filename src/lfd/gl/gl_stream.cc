@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include "lfd/gl/gl_core_state.h"
 #include "lfd/util/error.h"
 #include "lfd/util/file_io.h"
 
@@ -38,6 +39,7 @@ std::vector<GlFrame> ParseGlStream(std::string_view bytes, const std::string& so
   LFD_REQUIRE(version == kGlStreamVersion, "{}: stream version {}; this lfd reads version {}", source, version, kGlStreamVersion);
   std::vector<GlFrame> frames;
   std::set<uint32_t> lists;            // defined display lists
+  CoreState core(/*keep_bytes=*/false);  // the core profile's ids and sizes
   std::optional<uint32_t> compiling;   // the list being defined
   bool in_frame = false, in_begin = false;
   int depth[3] = {0, 0, 0};  // modelview, projection, texture stacks (pushes beyond the first)
@@ -58,20 +60,23 @@ std::vector<GlFrame> ParseGlStream(std::string_view bytes, const std::string& so
                 bytes.size() - pos);
     GlCommand c;
     c.op = op;
-    if (op == GlOp::kUnsupported) {
-      LFD_REQUIRE(length >= 4, "{}: {}: payload of {} bytes; expected a length and a name", where, info.name, length);
-      const uint32_t n = GetU32(data + pos);
-      LFD_REQUIRE(n <= 64 && length == 4 + n, "{}: {}: a name of {} bytes in a {}-byte payload; expected ≤ 64 bytes filling it", where,
+    const uint32_t fixed = static_cast<uint32_t>(4 * info.u32s + 8 * info.f64s);
+    if (info.blob) {
+      LFD_REQUIRE(length >= fixed + 4, "{}: {}: payload of {} bytes; expected {} and a blob's length", where, info.name, length, fixed);
+      const uint32_t n = GetU32(data + pos + fixed);
+      LFD_REQUIRE(length == fixed + 4 + n, "{}: {}: a blob of {} bytes in a {}-byte payload; expected it to fill the payload", where,
                   info.name, n, length);
-      c.name.assign(bytes.substr(pos + 4, n));
+      LFD_REQUIRE(n <= limits.max_blob_bytes, "{}: {}: a blob of {} bytes, more than the {} one call may carry", where, info.name, n,
+                  limits.max_blob_bytes);
+      LFD_REQUIRE(op != GlOp::kUnsupported || n <= 64, "{}: {}: a name of {} bytes; expected ≤ 64", where, info.name, n);
+      c.data.assign(bytes.substr(pos + fixed + 4, n));
     } else {
-      const uint32_t expected = static_cast<uint32_t>(4 * info.u32s + 8 * info.f64s);
-      LFD_REQUIRE(length == expected, "{}: {}: payload of {} bytes; expected {}", where, info.name, length, expected);
-      for (int i = 0; i < info.u32s; ++i) c.u[static_cast<size_t>(i)] = GetU32(data + pos + 4 * i);
-      for (int i = 0; i < info.f64s; ++i) c.f[static_cast<size_t>(i)] = GetF64(data + pos + 4 * info.u32s + 8 * i);
-      for (int i = 0; i < info.f64s; ++i) {
-        LFD_REQUIRE(std::isfinite(c.f[static_cast<size_t>(i)]), "{}: {}: argument {} is not finite", where, info.name, info.u32s + i + 1);
-      }
+      LFD_REQUIRE(length == fixed, "{}: {}: payload of {} bytes; expected {}", where, info.name, length, fixed);
+    }
+    for (int i = 0; i < info.u32s; ++i) c.u[static_cast<size_t>(i)] = GetU32(data + pos + 4 * i);
+    for (int i = 0; i < info.f64s; ++i) c.f[static_cast<size_t>(i)] = GetF64(data + pos + 4 * info.u32s + 8 * i);
+    for (int i = 0; i < info.f64s; ++i) {
+      LFD_REQUIRE(std::isfinite(c.f[static_cast<size_t>(i)]), "{}: {}: argument {} is not finite", where, info.name, info.u32s + i + 1);
     }
     pos += length;
     // The frame structure and the resources.
@@ -138,6 +143,7 @@ std::vector<GlFrame> ParseGlStream(std::string_view bytes, const std::string& so
         }
         break;
       default:
+        if (CoreState::Handles(op)) core.Apply(c, where);
         break;
     }
     LFD_REQUIRE(frames.back().commands.size() < limits.max_commands_per_frame, "{}: more than {} commands in a frame", where,

@@ -55,21 +55,58 @@ enum class GlOp : uint16_t {
   kDeleteLists = 63,  // u32 first, u32 range
   kCentralDistance = 70,  // f64 distance (lfd_gl_ext.h; ≤ 0: back to the default)
   kUnsupported = 90,  // u32 name length (≤ 64), then the name's bytes: a call the wrapper forwarded but did not record
+  // Core profile (docs/gl.md "Shader programs"). Ids are the program's own names; "blob" is a
+  // u32 byte count and that many bytes, filling the rest of the payload.
+  kBindBuffer = 100,           // u32 target, id
+  kBufferData = 101,           // u32 target, usage, size; blob: empty (uninitialised) or `size` bytes
+  kBufferSubData = 102,        // u32 target, offset; blob
+  kDeleteBuffer = 103,         // u32 id
+  kBindVertexArray = 104,      // u32 id
+  kDeleteVertexArray = 105,    // u32 id
+  kVertexAttribPointer = 106,  // u32 index, size, type, flags (1 normalised, 2 integer), stride, offset
+  kEnableVertexAttribArray = 107,   // u32 index
+  kDisableVertexAttribArray = 108,  // u32 index
+  kVertexAttribDivisor = 109,  // u32 index, divisor
+  kCreateShader = 110,         // u32 id, type
+  kShaderSource = 111,         // u32 id; blob: the source, its strings joined
+  kDeleteShader = 112,         // u32 id
+  kCreateProgram = 113,        // u32 id
+  kAttachShader = 114,         // u32 program, shader
+  kLinkProgram = 115,          // u32 program, linked (0/1); blob: its interface, "attribute|uniform NAME LOCATION" lines
+  kUseProgram = 116,           // u32 program (0: none)
+  kDeleteProgram = 117,        // u32 id
+  kUniform = 118,              // u32 location, type (GL_FLOAT_VEC3, …), count; blob: count × components × 4 bytes (matrices column-major)
+  kActiveTexture = 120,        // u32 unit (GL_TEXTURE0 + i)
+  kBindTexture = 121,          // u32 target, id
+  kTexImage2D = 122,           // u32 target, level, internal format, width, height, format, type, unpack alignment; blob: empty or the pixels
+  kTexSubImage2D = 123,        // u32 target, level, x, y, width, height, format, type, unpack alignment; blob: the pixels
+  kTexParameter = 124,         // u32 target, pname, value
+  kGenerateMipmap = 125,       // u32 target
+  kDeleteTexture = 126,        // u32 id
+  kDrawArrays = 130,           // u32 mode, first, count, instances
+  kDrawElements = 131,         // u32 mode, count, index type, offset, instances
+  kDepthFunc = 140,            // u32 func
+  kDepthMask = 141,            // u32 flag
+  kBlendFunc = 142,            // u32 source RGB, destination RGB, source alpha, destination alpha
+  kCullFace = 143,             // u32 mode
+  kFrontFace = 144,            // u32 mode
+  kBindFramebuffer = 145,      // u32 target, id (draws into a framebuffer of the program's own are not shown)
 };
 
-// The op's name ("glVertex", …) and payload: u32 arguments then f64 arguments; nullptr name
-// for an unknown op.
+// The op's name ("glVertex", …) and payload: u32 arguments then f64 arguments, then a blob
+// when `blob`; nullptr name for an unknown op.
 struct GlOpInfo {
   const char* name;
   int u32s, f64s;
+  bool blob = false;
 };
 GlOpInfo InfoOf(GlOp op);
 
 struct GlCommand {
   GlOp op = GlOp::kFrameEnd;
-  std::array<uint32_t, 4> u{};
+  std::array<uint32_t, 10> u{};
   std::array<double, 16> f{};
-  std::string name;  // kUnsupported
+  std::string data;  // the blob; kUnsupported: the call's name
 };
 
 struct GlFrame {
@@ -83,6 +120,7 @@ class GlStreamWriter {
   GlStreamWriter();  // starts with the header
   void Add(GlOp op, std::initializer_list<uint32_t> u = {}, std::initializer_list<double> f = {});
   void AddUnsupported(std::string_view name);
+  void AddBlob(GlOp op, std::initializer_list<uint32_t> u, const void* data, size_t bytes);  // an op with a blob
   void AddCommand(const struct GlCommand& c);  // as parsed (the op's own arguments)
   const std::vector<uint8_t>& bytes() const { return bytes_; }
   void Clear(bool with_header);  // drop what was written (e.g. after flushing it to a file)
@@ -97,6 +135,8 @@ struct GlStreamLimits {
   size_t max_commands_per_frame = size_t{1} << 24;
   uint32_t max_list_id = 1u << 24;
   int max_matrix_depth = 64;
+  size_t max_blob_bytes = size_t{1} << 28;  // one buffer's, texture's or shader's data
+  uint32_t max_texture_size = 16384;
 };
 
 // The whole stream, checked (see the header comment). `source` names it in errors.

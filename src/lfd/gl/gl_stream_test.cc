@@ -45,7 +45,7 @@ TEST(GlStream, RoundTripsFramesListsAndUnsupportedCalls) {
   EXPECT_EQ(frames[0].commands[3].op, GlOp::kVertex);
   EXPECT_EQ(frames[0].commands[3].f[2], 3.0);
   EXPECT_EQ(static_cast<int32_t>(frames[0].commands[6].u[0]), -5);
-  EXPECT_EQ(frames[0].commands[11].name, "glFogfv");
+  EXPECT_EQ(frames[0].commands[11].data, "glFogfv");
   EXPECT_EQ(frames[1].commands[0].u[0], 1u);  // the list defined in frame 0 is used in frame 1
 }
 

@@ -18,51 +18,33 @@
 namespace lfd {
 namespace {
 
-// The module's HPO projection of a display point P (thesis eq. 2.2 inverted): the screen point
-// S whose rendering ray — from O on the observer line, O_x = α + β·S_x — passes through P, then
-// the module pixel of S (in its display copy `fold`). Depth is the fraction t of the way from
-// O to S at which the ray meets P: nearer the observer, smaller.
-constexpr const char* kVertexShader = R"(#version 330 core
+// The triangles the CPU replay made, already in display mm (lfd_module_position: shader_draws.cc).
+constexpr const char* kVertexHead = R"(#version 330 core
 layout(location = 0) in vec3 position;
 layout(location = 1) in vec4 colour;
-uniform vec3 observer;        // V
-uniform float alpha, beta;    // O_x = alpha + beta * S_x
-uniform float fold_sign, fold_offset;  // S_unfolded.x = fold_sign * S.x + fold_offset
-uniform mat4 pixel_from_display;  // rows 0–2: the module's 3×4 projection
-uniform vec2 size;            // module width, height in pixels
 out vec4 v_colour;
-out vec2 v_screen;
-out float v_z;
+out vec2 lfd_screen;
+out float lfd_z;
+)";
+constexpr const char* kVertexMain = R"(
 void main() {
-  float t = (observer.z - position.z) / observer.z;
   v_colour = colour;
-  v_z = position.z;
-  if (t <= 1e-6) {  // at or behind the observer's plane: not on any rendering ray
-    gl_Position = vec4(0.0, 0.0, -2.0, 1.0);
-    v_screen = vec2(1e9);
-    return;
-  }
-  float sx = (position.x - (1.0 - t) * alpha) / ((1.0 - t) * beta + t);
-  float sy = observer.y + (position.y - observer.y) / t;
-  v_screen = vec2(sx, sy);
-  vec4 h = pixel_from_display * vec4(fold_sign * sx + fold_offset, sy, 0.0, 1.0);
-  vec2 pixel = h.xy / h.z;
-  gl_Position = vec4(2.0 * pixel.x / size.x - 1.0, 1.0 - 2.0 * pixel.y / size.y, clamp(t - 1.0, -1.0, 1.0), 1.0);
+  gl_Position = lfd_module_position(position);
 }
 )";
 
 // Light that reaches the screen in this display copy only (the others are other passes).
 constexpr const char* kFragmentShader = R"(#version 330 core
 in vec4 v_colour;
-in vec2 v_screen;
-in float v_z;
-uniform vec2 half_screen;
+in vec2 lfd_screen;
+in float lfd_z;
+uniform vec2 lfd_half_screen;
 layout(location = 0) out vec4 out_colour;
 layout(location = 1) out float out_z;
 void main() {
-  if (abs(v_screen.x) > half_screen.x || abs(v_screen.y) > half_screen.y) discard;
+  if (abs(lfd_screen.x) > lfd_half_screen.x || abs(lfd_screen.y) > lfd_half_screen.y) discard;
   out_colour = v_colour;
-  out_z = v_z;
+  out_z = lfd_z;
 }
 )";
 
@@ -82,25 +64,36 @@ GLuint Compile(GLenum type, const char* source) {
 
 }  // namespace
 
-EyeToDisplay MapEyeToDisplay(const EyeFrame& frame, const Display& display, std::optional<double> central_distance) {
-  LFD_REQUIRE(!frame.triangles.empty(), "gl back end: frame {} draws no triangles", frame.index);
-  const Eigen::Matrix4d& p = frame.projection;
-  const bool perspective = std::abs(p(3, 2) + 1) < 1e-9 && std::abs(p(3, 3)) < 1e-9;
-  const bool orthographic = std::abs(p(3, 2)) < 1e-9 && std::abs(p(3, 3) - 1) < 1e-9;
+EyeToDisplay MapEyeToDisplay(const EyeFrame& frame, const Display& display, std::optional<double> central_distance,
+                             const std::optional<ClipDepthRange>& shader_depths) {
+  const bool shaders = shader_depths && shader_depths->vertices > 0;
+  LFD_REQUIRE(!frame.triangles.empty() || shaders, "gl back end: frame {} draws no triangles", frame.index);
+  LFD_REQUIRE(!shaders || !shader_depths->all_w_one,
+              "gl back end: frame {}: every vertex its shader programs draw has clip w = 1, an orthographic projection; it has no "
+              "viewpoint to put the observer at, and lfd maps shader programs with a perspective projection (w = the distance in "
+              "front of the eye)",
+              frame.index);
+  const Eigen::Matrix4d& p = frame.triangles.empty() ? Eigen::Matrix4d(Eigen::Matrix4d::Identity()) : frame.projection;
+  const bool orthographic = !frame.triangles.empty() && std::abs(p(3, 2)) < 1e-9 && std::abs(p(3, 3) - 1) < 1e-9;
+  const bool perspective = frame.triangles.empty() || (std::abs(p(3, 2) + 1) < 1e-9 && std::abs(p(3, 3)) < 1e-9);
   LFD_REQUIRE(perspective || orthographic, "gl back end: frame {}'s projection is neither a perspective frustum nor orthographic",
               frame.index);
   // x_ndc = (xs·x + xo·z) / −z, y_ndc likewise (glFrustum's matrix).
   const double xs = p(0, 0), xo = p(0, 2), ys = p(1, 1), yo = p(1, 2);
   double c = central_distance.value_or(0.0);
   if (!central_distance) {
-    Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
+    double near = 1e300, far = -1e300;  // distances in front of the eye, −z
     for (const EyeTriangle& t : frame.triangles) {
       for (const Eigen::Vector3d& v : t.eye) {
-        lo = lo.cwiseMin(v);
-        hi = hi.cwiseMax(v);
+        near = std::min(near, -v.z());
+        far = std::max(far, -v.z());
       }
     }
-    c = -0.5 * (lo.z() + hi.z());
+    if (shaders) {
+      near = std::min(near, shader_depths->near_w);
+      far = std::max(far, shader_depths->far_w);
+    }
+    c = 0.5 * (near + far);
   }
   LFD_REQUIRE(std::isfinite(c) && c > 0, "gl back end: frame {}: the central plane's distance {} is not in front of the eye", frame.index, c);
   // With the observer V at the program's eye, an eye point (x, y, z) at distance d = −z goes to
@@ -112,6 +105,11 @@ EyeToDisplay MapEyeToDisplay(const EyeFrame& frame, const Display& display, std:
   const double hw = display.screen_width_mm() / 2, hh = display.screen_height_mm() / 2;
   EyeToDisplay m;
   m.central_distance = c;
+  // Shader programs: their picture's aspect is their viewport's (the screen's without one).
+  const double aspect = frame.viewport[2] > 0 && frame.viewport[3] > 0 ? static_cast<double>(frame.viewport[2]) / frame.viewport[3] : hw / hh;
+  m.clip_kx = std::min(hw, hh * aspect);
+  m.clip_ky = std::min(hw / aspect, hh);
+  if (frame.triangles.empty()) return m;
   if (orthographic) {
     // x_ndc = xs·x + xo (glOrtho): the view's box as an object on the display, its visible
     // width or height filling the screen (aspect kept), as deep as it is wide (mm per unit
@@ -137,6 +135,8 @@ struct ModuleRenderer::Impl {
   GLsizei count = 0;
   int width = 0, height = 0;
   Eigen::Vector4f clear{0, 0, 0, 0};
+  std::unique_ptr<ShaderDraws> shader_draws;
+  std::vector<std::string> skipped;
   explicit Impl(const Display& d) : display(d) {}
 };
 
@@ -166,7 +166,8 @@ ModuleRenderer::ModuleRenderer(const Display& display) : impl_(std::make_unique<
   LFD_REQUIRE(m.context != EGL_NO_CONTEXT, "gl back end: no OpenGL 3.3 core context (EGL error {:#x})", eglGetError());
   LFD_REQUIRE(eglMakeCurrent(m.egl, EGL_NO_SURFACE, EGL_NO_SURFACE, m.context), "gl back end: cannot make the context current");
 
-  const GLuint vs = Compile(GL_VERTEX_SHADER, kVertexShader), fs = Compile(GL_FRAGMENT_SHADER, kFragmentShader);
+  const std::string vertex_shader = std::string(kVertexHead) + kModuleProjectionGlsl + kVertexMain;
+  const GLuint vs = Compile(GL_VERTEX_SHADER, vertex_shader.c_str()), fs = Compile(GL_FRAGMENT_SHADER, kFragmentShader);
   m.program = glCreateProgram();
   glAttachShader(m.program, vs);
   glAttachShader(m.program, fs);
@@ -199,7 +200,22 @@ ModuleRenderer::ModuleRenderer(const Display& display) : impl_(std::make_unique<
   const GLenum buffers[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
   glDrawBuffers(2, buffers);
   LFD_REQUIRE(glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE, "gl back end: the module framebuffer is incomplete");
+  m.shader_draws = std::make_unique<ShaderDraws>();
 }
+
+EyeToDisplay ModuleRenderer::SetFrame(const EyeFrame& frame, std::optional<double> central_distance) {
+  Impl& m = *impl_;
+  m.shader_draws->SetFrame(frame);
+  std::optional<ClipDepthRange> depths;
+  if (!m.shader_draws->empty()) depths = m.shader_draws->Measure();
+  const EyeToDisplay mapping = MapEyeToDisplay(frame, m.display, central_distance ? central_distance : frame.central_distance, depths);
+  m.shader_draws->SetMapping(mapping.central_distance, mapping.clip_kx, mapping.clip_ky);
+  SetTriangles(frame.triangles, mapping, frame.clear_colour);
+  m.skipped = frame.skipped;
+  return mapping;
+}
+
+const std::vector<std::string>& ModuleRenderer::skipped() const { return impl_->skipped; }
 
 ModuleRenderer::~ModuleRenderer() {
   Impl& m = *impl_;
@@ -211,6 +227,7 @@ ModuleRenderer::~ModuleRenderer() {
     glDeleteBuffers(1, &m.vbo);
     glDeleteVertexArrays(1, &m.vao);
     glDeleteProgram(m.program);
+    m.shader_draws.reset();
     eglMakeCurrent(m.egl, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
     eglDestroyContext(m.egl, m.context);
   }
@@ -255,29 +272,36 @@ ModuleRender ModuleRenderer::Render(int module) {
   glClearBufferfv(GL_COLOR, 0, clear_colour);
   glClearBufferfv(GL_COLOR, 1, nan_z);
   glClear(GL_DEPTH_BUFFER_BIT);
-  glEnable(GL_DEPTH_TEST);
-  glDepthFunc(GL_LESS);
-  glUseProgram(m.program);
-  glBindVertexArray(m.vao);
-  Eigen::Matrix4f h = Eigen::Matrix4f::Zero();
-  h.topRows<3>() = mp.pixel_from_display().cast<float>();
-  h(3, 3) = 1;
-  glUniformMatrix4fv(glGetUniformLocation(m.program, "pixel_from_display"), 1, GL_FALSE, h.data());
-  glUniform3f(glGetUniformLocation(m.program, "observer"), static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z()));
-  glUniform2f(glGetUniformLocation(m.program, "size"), static_cast<float>(m.width), static_cast<float>(m.height));
-  glUniform2f(glGetUniformLocation(m.program, "half_screen"), static_cast<float>(w / 2), static_cast<float>(d.screen_height_mm() / 2));
+  ModulePass pass;
+  pass.observer = v.cast<float>();
+  pass.pixel_from_display.setZero();
+  pass.pixel_from_display.topRows<3>() = mp.pixel_from_display().cast<float>();
+  pass.pixel_from_display(3, 3) = 1;
+  pass.size = Eigen::Vector2f(static_cast<float>(m.width), static_cast<float>(m.height));
+  pass.half_screen = Eigen::Vector2f(static_cast<float>(w / 2), static_cast<float>(d.screen_height_mm() / 2));
+  const bool shader_draws = !m.shader_draws->empty();
   const int max_fold = d.mirrors() ? kMaxMirrorFolds : 0;
   for (int fold = -max_fold; fold <= max_fold; ++fold) {
     // The module (mirrored for this copy) as the emitter E; O_x = (1−η)V_x + η(E_x + (S_x − E_x)k).
     const Eigen::Vector3d e(FoldX(mp.centre().x(), fold, w), mp.centre().y(), mp.centre().z());
     const double k = (v.z() - e.z()) / (0.0 - e.z());
-    const double alpha = (1 - eta) * v.x() + eta * e.x() * (1 - k), beta = eta * k;
-    glUniform1f(glGetUniformLocation(m.program, "alpha"), static_cast<float>(alpha));
-    glUniform1f(glGetUniformLocation(m.program, "beta"), static_cast<float>(beta));
+    pass.alpha = static_cast<float>((1 - eta) * v.x() + eta * e.x() * (1 - k));
+    pass.beta = static_cast<float>(eta * k);
     // UnfoldX: x + fold·W (even folds) or fold·W − x (odd).
-    glUniform1f(glGetUniformLocation(m.program, "fold_sign"), fold % 2 == 0 ? 1.0f : -1.0f);
-    glUniform1f(glGetUniformLocation(m.program, "fold_offset"), static_cast<float>(fold * w));
-    glDrawArrays(GL_TRIANGLES, 0, m.count);
+    pass.fold_sign = fold % 2 == 0 ? 1.0f : -1.0f;
+    pass.fold_offset = static_cast<float>(fold * w);
+    pass.odd_fold = fold % 2 != 0;
+    // The CPU replay's triangles: always depth-tested.
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    glDepthMask(GL_TRUE);
+    glDisable(GL_BLEND);
+    glDisable(GL_CULL_FACE);
+    glUseProgram(m.program);
+    SetModulePassUniforms(m.program, pass);
+    glBindVertexArray(m.vao);
+    if (m.count > 0) glDrawArrays(GL_TRIANGLES, 0, m.count);
+    if (shader_draws) m.shader_draws->Draw(pass, &m.skipped);
   }
   ModuleRender out;
   cv::Mat rgba(m.height, m.width, CV_8UC4);

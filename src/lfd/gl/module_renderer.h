@@ -23,6 +23,7 @@
 
 #include "lfd/display/display.h"
 #include "lfd/gl/gl_replay.h"
+#include "lfd/gl/shader_draws.h"
 
 namespace lfd {
 
@@ -30,11 +31,17 @@ namespace lfd {
 struct EyeToDisplay {
   Eigen::Matrix<double, 3, 4> display_from_eye = Eigen::Matrix<double, 3, 4>::Identity();
   double central_distance = 0.0;  // eye-space distance mapped onto the screen
+  // Shader programs, from clip coordinates (x, y, w): display mm = V·(1 − w/c) + (kx·x, ky·y, 0)/c
+  // (the same rule: w is the distance in front of the eye for a perspective projection).
+  double clip_kx = 0.0, clip_ky = 0.0;
   Eigen::Vector3d Apply(const Eigen::Vector3d& eye) const { return display_from_eye.leftCols<3>() * eye + display_from_eye.col(3); }
 };
 
-// InputError when the frame draws nothing or its projection is not a perspective frustum.
-EyeToDisplay MapEyeToDisplay(const EyeFrame& frame, const Display& display, std::optional<double> central_distance = {});
+// InputError when the frame draws nothing or its projection is not a perspective frustum (or,
+// for the fixed-function pipeline, orthographic). `shader_depths`: where the frame's shader
+// draws lie (ShaderDraws::Measure), which the default central plane takes into account.
+EyeToDisplay MapEyeToDisplay(const EyeFrame& frame, const Display& display, std::optional<double> central_distance = {},
+                             const std::optional<ClipDepthRange>& shader_depths = {});
 
 struct ModuleRender {
   cv::Mat colour;  // CV_8UC3 BGR, the module's resolution, top row first
@@ -50,6 +57,12 @@ class ModuleRenderer {
   ModuleRenderer(const ModuleRenderer&) = delete;
   ModuleRenderer& operator=(const ModuleRenderer&) = delete;
 
+  // The whole frame — the CPU replay's triangles and the shader programs' draws — mapped into
+  // the display (central plane: `central_distance`, else the frame's hint, else its centre's
+  // depth), for every module that follows; returns the mapping.
+  EyeToDisplay SetFrame(const EyeFrame& frame, std::optional<double> central_distance = {});
+  // What the frame could not draw, once each (the replay's and the shader draws').
+  const std::vector<std::string>& skipped() const;
   // The frame's triangles, in display mm, uploaded once for every module that follows.
   void SetTriangles(const std::vector<EyeTriangle>& triangles, const EyeToDisplay& mapping, const Eigen::Vector4f& clear_colour);
   ModuleRender Render(int module);
