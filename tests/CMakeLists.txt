@@ -34,5 +34,5 @@ target_compile_definitions(cli_gl_test PRIVATE GL_HINT_APP="$<TARGET_FILE:gl_hin
 add_dependencies(cli_gl_test lfd_glwrap gl_hint_app gl_checker_app gl_core_model_app)
 target_link_libraries(cli_gl_test PRIVATE lfd_cluster lfd_gl)
 add_test(NAME gl/GlxgearsUnderXvfb
-         COMMAND xvfb-run -a -s "-screen 0 640x480x24" $<TARGET_FILE:cli_gl_test> "--gtest_filter=Cli.GlRun*:Cli.TheWrapper*:Cli.GlHints*:Cli.GlBackEnd*:Cli.GlNode*")
+         COMMAND xvfb-run -a -s "-screen 0 640x480x24" $<TARGET_FILE:cli_gl_test> "--gtest_filter=Cli.GlRun*:Cli.TheWrapper*:Cli.GlHints*:Cli.GlBackEnd*:Cli.GlNode*:Cli.GlCore*")
 set_tests_properties(gl/GlxgearsUnderXvfb PROPERTIES TIMEOUT 400 FAIL_REGULAR_EXPRESSION "SKIPPED|FAILED")

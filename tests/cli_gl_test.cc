@@ -198,6 +198,45 @@ TEST_F(Cli, GlBackEndMatchesTheRayTracerBetterWithSmallerTriangles) {
   EXPECT_LT(dz[1], dz[0] / 8);      // the depth error falls as the square of the size
 }
 
+// Our core-profile program (GLSL 3.30, a textured glTF model in buffers, indexed and instanced,
+// culled and depth-tested) through the wrapper: its module images against the ray tracer's of
+// the same model at the same place — exact at the vertices, so the error falls with the
+// triangles' size — and live, a node renders the same frames from the stream.
+TEST_F(Cli, GlCoreProgramMatchesTheRayTracerBetterWithSmallerTriangles) {
+  if (!std::getenv("DISPLAY")) GTEST_SKIP() << "needs an X server (run under xvfb-run)";
+  const std::string model = std::string(LFD_SHARED_DATA) + "/models/glTF2/BoxTextured-glTF/BoxTextured.gltf";
+  if (!std::filesystem::exists(model)) GTEST_SKIP() << model << " is not here";
+  double psnr[2], dz[2], edges[2];
+  for (int i = 0; i < 2; ++i) {
+    const int k = i == 0 ? 1 : 8;
+    const std::string out = (dir_ / ("core" + std::to_string(k))).string(), drawn = out + ".drawn.json";
+    const Result r = Run("gl run --frames 1 --display lfd72 --out " + out + " -- " + GL_CORE_MODEL_APP + " " + model + " " +
+                         std::to_string(k) + " 100 " + drawn);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_THAT(r.out, HasSubstr("0 unsupported calls"));
+    std::ifstream in(std::filesystem::path(out) / "modules" / "render.json");
+    const auto render = nlohmann::json::parse(in);
+    EXPECT_TRUE(render["gl"]["shader_draws"].get<bool>());
+    EXPECT_NEAR(render["gl"]["central_distance"].get<double>(), 5.0, 0.05);  // the model's centre, 5 units away
+    const Result c = Run("gl compare " + out + " --display lfd72 --modules 0,36,71 --json --drawn " + drawn);
+    ASSERT_EQ(c.code, 0) << c.err;
+    const auto j = nlohmann::json::parse(c.out);
+    EXPECT_EQ(j["triangles"], 2 * 12 * k * k);  // two instances of the cube's 12 triangles, each cut into k²
+    psnr[i] = j["mean_psnr_db"].get<double>();
+    dz[i] = j["mean_abs_dz_mm"].get<double>();
+    edges[i] = j["mean_edge_offset_px"].get<double>();
+  }
+  EXPECT_GT(psnr[0], 17.0);
+  EXPECT_GT(psnr[1], 40.0);  // the texture sampled alike, the geometry within a fraction of a pixel
+  EXPECT_LT(edges[1], 0.1);
+  EXPECT_LT(dz[1], 0.5);
+  EXPECT_LT(dz[1], dz[0] / 30);  // eighth-size triangles: the error falls as the square of their size
+  // A gl run folder's modules are what lfd emulate shows.
+  const Result view = Run("emulate --model optical --modules " + (dir_ / "core8" / "modules").string() + " --display lfd72 --eye 0,0,2500 --out " +
+                          (dir_ / "core8.png").string());
+  EXPECT_EQ(view.code, 0) << view.err;
+}
+
 // Live: glxgears' frames published as it runs, a node that joined before the program started
 // renders its four modules of the frames it gets — each frame arrives with the state it needs —
 // into a folder and a shared-memory ring that a display driver reads while the node runs.

@@ -91,7 +91,7 @@ nlohmann::json RenderModules(const std::vector<GlFrame>& frames, size_t index, c
                                  {"colour", "module_{module:03d}.png"},
                                  {"depth", "module_{module:03d}.depth.pfm"},
                                  {"depth_unit", "display-space z in mm; +inf where nothing was drawn"},
-                                 {"gl", {{"frame", frame.index}, {"triangles", frame.triangles.size()}, {"shader_draws", frame.HasShaderDraws()},
+                                 {"gl", {{"frame", frame.index}, {"triangles", frame.triangles.size() + frame.ShaderTriangleCount()}, {"shader_draws", frame.HasShaderDraws()},
                                          {"central_distance", mapping.central_distance}, {"clip_k", {mapping.clip_kx, mapping.clip_ky}},
                                          {"not_drawn", renderer.skipped()},
                                          {"display_from_eye", rows}, {"renderer", renderer.renderer()},
@@ -159,7 +159,7 @@ void RunGl(const RunArgs& a) {
 }
 
 struct CompareArgs {
-  std::string folder, display = "lfd72";
+  std::string folder, display = "lfd72", drawn, out;
   std::vector<int> modules = {0, 18, 36, 54, 71};
   bool json = false;
 };
@@ -172,17 +172,25 @@ void RunCompare(const CompareArgs& a) {
   const Display display = LoadDisplay(a.display);
   const double central = render.Get("gl").Get("central_distance").AsPositive();
   const EyeFrame frame = ReplayEyeFrame(frames, frames.size() - 1);
-  const EyeToDisplay mapping = MapEyeToDisplay(frame, display, central);
   ModuleRenderer renderer(display);
-  renderer.SetTriangles(frame.triangles, mapping, frame.clear_colour);
-  const Scene scene = SceneOfTriangles(frame, mapping);
+  const EyeToDisplay mapping = renderer.SetFrame(frame, central);
+  // A shader program draws on the GPU: what it drew comes from its own account (--drawn).
+  LFD_REQUIRE(!frame.HasShaderDraws() || !a.drawn.empty(),
+              "gl compare: {}'s frame draws with shader programs; say what it drew with --drawn FILE (gl_core_model_app writes one)", a.folder);
+  const Scene scene = a.drawn.empty() ? SceneOfTriangles(frame, mapping) : SceneOfDrawnModel(ReadDrawnModel(a.drawn), mapping, display, frame.clear_colour);
   const RayTracer tracer(scene, *scene.display_from_world);
   nlohmann::json rows = nlohmann::json::array();
   double psnr = 0, dz = 0, mismatch = 0, edge = 0;
   for (const int m : a.modules) {
     LFD_REQUIRE(m >= 0 && m < display.num_modules(), "gl compare: module {} is not one of {}'s 0…{}", m, display.name(), display.num_modules() - 1);
     const RenderedImage reference = RenderModule(tracer, display, m);
-    const ModuleComparison c = CompareModule(renderer.Render(m), reference.colour, reference.depth, m);
+    const ModuleRender back_end = renderer.Render(m);
+    const ModuleComparison c = CompareModule(back_end, reference.colour, reference.depth, m);
+    if (!a.out.empty()) {
+      std::filesystem::create_directories(a.out);
+      WritePng(std::filesystem::path(a.out) / fmt::format("back_end_{:03d}.png", m), back_end.colour);
+      WritePng(std::filesystem::path(a.out) / fmt::format("ray_traced_{:03d}.png", m), reference.colour);
+    }
     rows.push_back({{"module", m}, {"psnr_db", c.psnr_db}, {"mean_abs_dz_mm", c.mean_abs_dz_mm}, {"max_abs_dz_mm", c.max_abs_dz_mm},
                     {"coverage_mismatch", c.coverage_mismatch}, {"mean_edge_offset_px", c.mean_edge_offset_px}});
     edge += c.mean_edge_offset_px;
@@ -191,7 +199,7 @@ void RunCompare(const CompareArgs& a) {
     mismatch += c.coverage_mismatch;
   }
   const double n = static_cast<double>(a.modules.size());
-  const nlohmann::json out = {{"triangles", frame.triangles.size()}, {"modules", rows}, {"mean_psnr_db", psnr / n},
+  const nlohmann::json out = {{"triangles", frame.triangles.size() + frame.ShaderTriangleCount()}, {"modules", rows}, {"mean_psnr_db", psnr / n},
                               {"mean_abs_dz_mm", dz / n}, {"mean_coverage_mismatch", mismatch / n},
                               {"mean_edge_offset_px", edge / n}};
   if (a.json) {
@@ -200,7 +208,7 @@ void RunCompare(const CompareArgs& a) {
   }
   std::printf("%zu triangles; against the ray tracer over %zu modules: PSNR %.2f dB, mean |dz| %.3f mm, coverage mismatch %.3f%%, "
               "edges %.3f px off\n",
-              frame.triangles.size(), a.modules.size(), psnr / n, dz / n, 100 * mismatch / n, edge / n);
+              out["triangles"].get<size_t>(), a.modules.size(), psnr / n, dz / n, 100 * mismatch / n, edge / n);
 }
 
 }  // namespace
@@ -225,6 +233,10 @@ void AddGlCommands(CLI::App& app) {
   compare->add_option("FOLDER", c->folder, "A `lfd gl run --display` output folder (stream.lfdgl, modules/)")->required();
   compare->add_option("--display", c->display, "The display it was rendered for")->capture_default_str();
   compare->add_option("--modules", c->modules, "Modules to compare")->delimiter(',')->capture_default_str();
+  compare->add_option("--drawn", c->drawn,
+                      "For a shader program's frame: what it drew (JSON: model, projection, instances' eye_from_model, tint — "
+                      "tests/gl_core_model_app writes it), ray-traced at the place the back end maps it to");
+  compare->add_option("--out", c->out, "Also write each module's two images (back_end_NNN.png, ray_traced_NNN.png) here");
   compare->add_flag("--json", c->json, "Print JSON (modules[]: psnr_db, mean_abs_dz_mm, max_abs_dz_mm, coverage_mismatch; means)");
   compare->callback([c] { RunCompare(*c); });
 

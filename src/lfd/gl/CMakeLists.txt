@@ -13,7 +13,7 @@ target_link_libraries(lfd_glwrap PRIVATE ${CMAKE_DL_LIBS} Threads::Threads)
 set_target_properties(lfd_glwrap PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR} OUTPUT_NAME lfd_glwrap)
 
 lfd_add_test(gl gl_test
-  SOURCES gl_stream_test.cc
+  SOURCES gl_stream_test.cc gl_core_state_test.cc
   DEPS lfd_gl)
 
 # A preloaded library cannot carry the sanitizers' runtimes into a program built without them.

@@ -345,6 +345,18 @@ bool EyeFrame::HasShaderDraws() const {
                      [](const GlCommand& c) { return c.op == GlOp::kDrawArrays || c.op == GlOp::kDrawElements; });
 }
 
+size_t EyeFrame::ShaderTriangleCount() const {
+  size_t n = 0;
+  for (const GlCommand& c : core_commands) {
+    if (c.op != GlOp::kDrawArrays && c.op != GlOp::kDrawElements) continue;
+    const uint32_t mode = c.u[0], count = c.op == GlOp::kDrawArrays ? c.u[2] : c.u[1];
+    const uint32_t instances = c.op == GlOp::kDrawArrays ? c.u[3] : c.u[4];
+    const size_t per = mode == kTriangles ? count / 3 : (mode == kTriangleStrip || mode == kTriangleFan) && count >= 3 ? count - 2 : 0;
+    n += per * instances;
+  }
+  return n;
+}
+
 EyeFrame ReplayEyeFrame(const std::vector<GlFrame>& frames, size_t index) {
   LFD_REQUIRE(index < frames.size(), "gl replay: frame {} asked of a stream of {} frames", index, frames.size());
   Replayer replayer;

@@ -37,6 +37,7 @@ struct EyeFrame {
   std::shared_ptr<const CoreState> core_start;
   std::vector<GlCommand> core_commands;
   bool HasShaderDraws() const;
+  size_t ShaderTriangleCount() const;  // triangles the shader draws ask for (instances included)
   std::array<int, 4> viewport{0, 0, 0, 0};  // the program's last glViewport
 };
 

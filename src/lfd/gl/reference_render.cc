@@ -5,7 +5,9 @@
 
 #include <opencv2/core.hpp>
 
+#include "lfd/scene/model_loading.h"
 #include "lfd/util/error.h"
+#include "lfd/util/json.h"
 
 namespace lfd {
 
@@ -31,6 +33,60 @@ Scene SceneOfTriangles(const EyeFrame& frame, const EyeToDisplay& mapping) {
     const int base = static_cast<int>(m.positions.size());
     for (const Eigen::Vector3d& v : t.eye) m.positions.push_back(mapping.Apply(v).cast<float>());
     m.triangles.emplace_back(base, base + 1, base + 2);
+  }
+  scene.display_from_world = Sim3d(1.0, Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero());
+  scene.roi.extents = Eigen::Vector3d::Constant(1000.0);
+  return scene;
+}
+
+DrawnModel ReadDrawnModel(const std::filesystem::path& file) {
+  const JsonValue j = JsonValue::Load(file);
+  j.ExpectOnlyKeys({"model", "projection", "tint", "instances"});
+  DrawnModel d;
+  d.model = j.Get("model").AsString();
+  const auto matrix = [](const JsonValue& v) {
+    const std::array<double, 16> a = v.AsDoubleArray<16>();
+    return Eigen::Matrix4d(Eigen::Map<const Eigen::Matrix4d>(a.data()));  // column-major
+  };
+  d.projection = matrix(j.Get("projection"));
+  if (j.Has("tint")) d.tint = Eigen::Vector3d(j.Get("tint").AsDoubleArray<3>().data()).cast<float>();
+  for (const JsonValue& m : j.Get("instances").Elements()) d.eye_from_model.push_back(matrix(m));
+  LFD_REQUIRE(!d.eye_from_model.empty(), "{}: instances: expected at least one eye_from_model", file.string());
+  return d;
+}
+
+Eigen::Matrix<double, 3, 4> ShaderDisplayFromEye(const EyeToDisplay& mapping, const Eigen::Matrix4d& projection, const Display& display) {
+  // P = V·(1 − w/c) + (kx·x, ky·y, 0)/c with (x, y, ·, w) = projection · eye.
+  const Eigen::Vector3d v = display.observer();
+  const double c = mapping.central_distance;
+  Eigen::Matrix<double, 3, 4> m = -v * projection.row(3) / c;
+  m.col(3) += v;
+  m.row(0) += mapping.clip_kx * projection.row(0) / c;
+  m.row(1) += mapping.clip_ky * projection.row(1) / c;
+  return m;
+}
+
+Scene SceneOfDrawnModel(const DrawnModel& drawn, const EyeToDisplay& mapping, const Display& display, const Eigen::Vector4f& clear_colour) {
+  Scene model;
+  LoadModel(drawn.model, Eigen::Affine3d::Identity(), 1, model);
+  Scene scene;
+  scene.name = "drawn " + drawn.model;
+  scene.lighting.ambient = 1.0;
+  scene.lighting.diffuse = 0.0;
+  scene.background = clear_colour.head<3>();
+  scene.textures = model.textures;
+  const Eigen::Matrix<double, 3, 4> display_from_eye = ShaderDisplayFromEye(mapping, drawn.projection, display);
+  for (size_t i = 0; i < drawn.eye_from_model.size(); ++i) {
+    for (const Mesh& mesh : model.meshes) {
+      Mesh m = mesh;
+      m.name = mesh.name + " #" + std::to_string(i);
+      m.object_id = static_cast<int>(i) + 1;
+      m.colour = mesh.colour.cwiseProduct(drawn.tint);
+      const Eigen::Matrix<double, 3, 4> display_from_object = display_from_eye * drawn.eye_from_model[i] * mesh.world_from_object.matrix();
+      for (Eigen::Vector3f& p : m.positions) p = (display_from_object * p.cast<double>().homogeneous()).cast<float>();
+      m.world_from_object = Eigen::Affine3d::Identity();
+      scene.meshes.push_back(std::move(m));
+    }
   }
   scene.display_from_world = Sim3d(1.0, Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero());
   scene.roi.extents = Eigen::Vector3d::Constant(1000.0);

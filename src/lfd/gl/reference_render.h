@@ -4,6 +4,8 @@
 // pixel's rendering ray — the exact image of those flat triangles, where the back end draws
 // each triangle with straight edges between exactly projected vertices.
 
+#include <filesystem>
+#include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -19,6 +21,24 @@ namespace lfd {
 // colour, shaded with their colours as they are (ambient 1, no diffuse); background the
 // program's clear colour.
 Scene SceneOfTriangles(const EyeFrame& frame, const EyeToDisplay& mapping);
+
+// What a shader program of ours says it drew (gl_core_model_app's DRAWN.json): a model file,
+// the program's projection, and each instance's eye_from_model.
+struct DrawnModel {
+  std::string model;
+  Eigen::Matrix4d projection = Eigen::Matrix4d::Identity();
+  std::vector<Eigen::Matrix4d> eye_from_model;
+  Eigen::Vector3f tint = Eigen::Vector3f::Ones();
+};
+DrawnModel ReadDrawnModel(const std::filesystem::path& file);  // InputError naming the file and field
+
+// The display_from_eye the shader mapping (clip coordinates → display mm) amounts to for a
+// program with this projection: affine in eye space, as clip coordinates are.
+Eigen::Matrix<double, 3, 4> ShaderDisplayFromEye(const EyeToDisplay& mapping, const Eigen::Matrix4d& projection, const Display& display);
+
+// The drawn model, each instance placed in the display as the back end maps the program's
+// draws, unlit (its texture times the tint); background the program's clear colour.
+Scene SceneOfDrawnModel(const DrawnModel& drawn, const EyeToDisplay& mapping, const Display& display, const Eigen::Vector4f& clear_colour);
 
 struct ModuleComparison {
   int module = 0;
