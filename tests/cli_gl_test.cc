@@ -235,6 +235,28 @@ TEST_F(Cli, GlCoreProgramMatchesTheRayTracerBetterWithSmallerTriangles) {
   const Result view = Run("emulate --model optical --modules " + (dir_ / "core8" / "modules").string() + " --display lfd72 --eye 0,0,2500 --out " +
                           (dir_ / "core8.png").string());
   EXPECT_EQ(view.code, 0) << view.err;
+  // Live: every message carries the buffers, texture, shaders and uniforms it needs.
+  const std::string endpoint = "ipc://" + (dir_ / "core.ipc").string(), node_out = (dir_ / "core_node").string();
+  ASSERT_EQ(std::system((std::string(LFD_BINARY) + " gl node --endpoint " + endpoint + " --display lfd72 --node 9 --count 2 --idle-ms 8000 --out " +
+                         node_out + " >" + (dir_ / "core_node.txt").string() + " 2>&1 &")
+                            .c_str()),
+            0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const Result live = Run("gl run --stream " + endpoint + " --frames 400 --seconds 30 -- " + GL_CORE_MODEL_APP + " " + model + " 8 100000");
+  ASSERT_EQ(live.code, 0) << live.err;
+  for (int i = 0; i < 300 && !std::filesystem::exists(dir_ / "core_node" / "node.json"); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ASSERT_TRUE(std::filesystem::exists(dir_ / "core_node" / "node.json")) << "the node did not finish";
+  std::ifstream node_json(dir_ / "core_node" / "node.json");
+  const auto node = nlohmann::json::parse(node_json);
+  EXPECT_EQ(node["frames"], 2);
+  EXPECT_EQ(node["rejected"], 0);
+  // The node's module 36 of a live frame is the offline one: the program draws the same every frame.
+  const cv::Mat live_module = cv::imread((dir_ / "core_node" / "frame_0001" / "module_036.png").string());
+  const cv::Mat offline = cv::imread((dir_ / "core8" / "modules" / "module_036.png").string());
+  ASSERT_FALSE(live_module.empty());
+  EXPECT_GT(cv::PSNR(live_module, offline), 45.0);
 }
 
 // Live: glxgears' frames published as it runs, a node that joined before the program started

@@ -48,16 +48,22 @@ std::filesystem::path WrapperLibrary() {
 nlohmann::json Summary(const std::vector<GlFrame>& frames) {
   std::map<std::string, int64_t> ops;
   std::vector<std::string> unsupported;
-  int64_t vertices = 0, lists = 0;
+  int64_t vertices = 0, lists = 0, draws = 0, programs = 0, resource_bytes = 0;
   for (const GlFrame& f : frames) {
     for (const GlCommand& c : f.commands) {
       ++ops[InfoOf(c.op).name];
       vertices += c.op == GlOp::kVertex;
       lists += c.op == GlOp::kNewList;
+      draws += c.op == GlOp::kDrawArrays || c.op == GlOp::kDrawElements;
+      programs += c.op == GlOp::kLinkProgram;
+      if (c.op == GlOp::kBufferData || c.op == GlOp::kBufferSubData || c.op == GlOp::kTexImage2D || c.op == GlOp::kTexSubImage2D) {
+        resource_bytes += static_cast<int64_t>(c.data.size());
+      }
       if (c.op == GlOp::kUnsupported) unsupported.push_back(c.data);
     }
   }
-  return {{"frames", frames.size()}, {"vertices", vertices}, {"display_lists", lists}, {"ops", ops}, {"unsupported", unsupported}};
+  return {{"frames", frames.size()}, {"vertices", vertices}, {"display_lists", lists}, {"shader_draws", draws}, {"programs_linked", programs},
+          {"buffer_and_texture_bytes", resource_bytes}, {"ops", ops}, {"unsupported", unsupported}};
 }
 
 // Frame `index` of a stream re-rendered for every module of the display, into `folder` in
@@ -153,9 +159,10 @@ void RunGl(const RunArgs& a) {
   }
   WriteJsonFile(folder.path() / "stream.json", summary);
   folder.Commit();
-  std::printf("%s: %zu frames of %s recorded (%lld vertices, %lld display lists, %zu unsupported calls)\n", a.out.c_str(), frames.size(),
+  std::printf("%s: %zu frames of %s recorded (%lld vertices, %lld display lists, %lld shader draws, %zu unsupported calls)\n", a.out.c_str(), frames.size(),
               a.command[0].c_str(), static_cast<long long>(summary["vertices"].get<int64_t>()),
-              static_cast<long long>(summary["display_lists"].get<int64_t>()), summary["unsupported"].size());
+              static_cast<long long>(summary["display_lists"].get<int64_t>()), static_cast<long long>(summary["shader_draws"].get<int64_t>()),
+              summary["unsupported"].size());
 }
 
 struct CompareArgs {
@@ -244,15 +251,17 @@ void AddGlCommands(CLI::App& app) {
   auto json = std::make_shared<bool>(false);
   CLI::App* info = gl->add_subcommand("info", "What a recorded stream holds (checked as the back end reads it)");
   info->add_option("STREAM", *file, "A stream.lfdgl")->required();
-  info->add_flag("--json", *json, "Print JSON (frames, vertices, display_lists, ops, unsupported)");
+  info->add_flag("--json", *json, "Print JSON (frames, vertices, display_lists, shader_draws, programs_linked, buffer_and_texture_bytes, ops, unsupported)");
   info->callback([file, json] {
     const nlohmann::json s = Summary(ReadGlStream(*file));
     if (*json) {
       std::printf("%s\n", s.dump(2).c_str());
       return;
     }
-    std::printf("%s: %d frames, %lld vertices, %lld display lists\n", file->c_str(), s["frames"].get<int>(),
-                static_cast<long long>(s["vertices"].get<int64_t>()), static_cast<long long>(s["display_lists"].get<int64_t>()));
+    std::printf("%s: %d frames, %lld vertices, %lld display lists, %lld shader draws, %lld programs linked, %lld bytes of buffers and textures\n",
+                file->c_str(), s["frames"].get<int>(), static_cast<long long>(s["vertices"].get<int64_t>()),
+                static_cast<long long>(s["display_lists"].get<int64_t>()), static_cast<long long>(s["shader_draws"].get<int64_t>()),
+                static_cast<long long>(s["programs_linked"].get<int64_t>()), static_cast<long long>(s["buffer_and_texture_bytes"].get<int64_t>()));
   });
 }
 
