@@ -4,10 +4,33 @@
 # frame to a file, interleaved so that drift in the machine's load hits both.
 #
 #   bench/gl_overhead.sh [BUILD_DIR] [ROUNDS] [SECONDS]
+#   bench/gl_overhead.sh BUILD_DIR ROUNDS FRAMES core MODEL.gltf [K]
+#     our core-profile program instead (tests/gl_core_model_app: FRAMES frames of MODEL cut K × K)
 set -euo pipefail
 build=${1:-build}
 rounds=${2:-3}
 seconds=${3:-5}
+if [ "${4:-}" = core ]; then
+  app=$(cd "$build" && pwd)/tests/gl_core_model_app
+  wrapper=$(cd "$build" && pwd)/liblfd_glwrap.so
+  model=${5:?the core mode needs a glTF model}
+  k=${6:-8}
+  frames=$seconds
+  work=$(mktemp -d)
+  trap 'rm -rf "$work"' EXIT
+  core_fps() {  # the program prints "… (F frames/s)" when it is done
+    xvfb-run -a env "$@" "$app" "$model" "$k" "$frames" 2>/dev/null | sed -n 's/.*(\([0-9.]*\) frames\/s).*/\1/p'
+  }
+  for r in $(seq "$rounds"); do
+    plain=$(core_fps LFD_NONE=1)
+    recorded=$(core_fps LD_PRELOAD="$wrapper" LFD_GL_STREAM="$work/s.lfdgl" LFD_GL_FRAMES=100000000)
+    size=$(du -k "$work/s.lfdgl.partial" 2>/dev/null | cut -f1)
+    rm -f "$work"/s.lfdgl*
+    awk -v p="$plain" -v q="$recorded" -v kb="${size:-0}" -v r="$r" -v n="$frames" \
+      'BEGIN {printf "round %d: gl_core_model_app %.0f frames/s alone, %.0f recording every frame (%.1f%% slower; %d KB written for %d frames)\n", r, p, q, 100 * (1 - q / p), kb, n}'
+  done
+  exit 0
+fi
 wrapper=$(cd "$build" && pwd)/liblfd_glwrap.so
 [ -f "$wrapper" ] || { echo "no $wrapper (build the lfd_glwrap target)" >&2; exit 1; }
 work=$(mktemp -d)

@@ -14,6 +14,7 @@
 #include "lfd/cluster/stream_coding.h"
 #include "lfd/display/display_geometry.h"
 #include "lfd/display/display_json.h"
+#include "lfd/gl/gl_replay.h"
 #include "lfd/gl/gl_stream.h"
 #include "lfd/interact/calibration_session.h"
 #include "lfd/interact/leap_calibration.h"
@@ -201,8 +202,12 @@ void FeedLeapFrame(std::string_view bytes) {
   FindDwells(recording.frames);
 }
 
-// A recorded OpenGL command stream (gl/gl_stream.h), as the back end reads it.
-void FeedGlStream(std::string_view bytes) { ParseGlStream(bytes, "stream.lfdgl"); }
+// A recorded OpenGL command stream (gl/gl_stream.h), as the back end reads it, then its last
+// frame replayed on the CPU (the fixed-function pipeline and the core state with its bytes).
+void FeedGlStream(std::string_view bytes) {
+  const std::vector<GlFrame> frames = ParseGlStream(bytes, "stream.lfdgl");
+  if (!frames.empty()) ReplayEyeFrame(frames, frames.size() - 1);
+}
 
 // The interaction's JSON files: a Leap calibration, then a touch-study answer file.
 void FeedInteractJson(std::string_view bytes) {

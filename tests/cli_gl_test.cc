@@ -175,7 +175,9 @@ TEST_F(Cli, GlHintsPutTheProgramsCentreOnTheScreen) {
 }
 
 // The back end against the ray tracer on the same triangles (our checkerboard program): edges
-// within a pixel at any tessellation, the depth error falling with the triangles' size.
+// within a pixel at any tessellation, and the depth of a flat triangle exact — it is
+// interpolated with the module's own horizontal perspective, and the board is turned about
+// the vertical.
 TEST_F(Cli, GlBackEndMatchesTheRayTracerBetterWithSmallerTriangles) {
   if (!std::getenv("DISPLAY")) GTEST_SKIP() << "needs an X server (run under xvfb-run)";
   double dz[2], psnr[2];
@@ -194,8 +196,9 @@ TEST_F(Cli, GlBackEndMatchesTheRayTracerBetterWithSmallerTriangles) {
     psnr[i] = j["mean_psnr_db"].get<double>();
   }
   EXPECT_GT(psnr[0], 35.0);
-  EXPECT_GT(psnr[1], psnr[0] + 6);  // quarter-size triangles
-  EXPECT_LT(dz[1], dz[0] / 8);      // the depth error falls as the square of the size
+  EXPECT_GT(psnr[1], psnr[0] + 6);  // quarter-size triangles: their edges' straight-line error
+  EXPECT_LT(dz[0], 0.01);
+  EXPECT_LT(dz[1], 0.01);
 }
 
 // Our core-profile program (GLSL 3.30, a textured glTF model in buffers, indexed and instanced,

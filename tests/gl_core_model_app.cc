@@ -19,6 +19,7 @@
 #include <GL/glx.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <cstdio>
@@ -244,12 +245,16 @@ int main(int argc, char** argv) {
     }
     std::ofstream(argv[4]) << drawn.dump(1) << "\n";
   }
+  const auto start = std::chrono::steady_clock::now();
   for (int frame = 0; frame < frames; ++frame) {
     glClearColor(0.1f, 0.1f, 0.15f, 1);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     draw(GL_TRIANGLES, static_cast<GLsizei>(model.indices.size()), GL_UNSIGNED_INT, nullptr, 2);
     window.Swap();
   }
-  std::printf("gl_core_model_app: %d frames of %zu triangles × 2\n", frames, model.indices.size() / 3);
+  glFinish();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf("gl_core_model_app: %d frames of %zu triangles × 2 in %.3f s (%.1f frames/s)\n", frames, model.indices.size() / 3, seconds,
+              frames / seconds);
   return 0;
 }

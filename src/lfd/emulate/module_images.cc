@@ -23,7 +23,10 @@ void CheckModuleImages(const ModuleImages& images, const Display& display, const
   }
 }
 
-ModuleImages LoadModuleImages(const std::filesystem::path& folder, const Display& display) {
+ModuleImages LoadModuleImages(const std::filesystem::path& given, const Display& display) {
+  // A command's output folder that keeps its module images in modules/ (lfd gl run --out) is taken as that folder.
+  const bool nested = !std::filesystem::exists(given / "module_000.png") && std::filesystem::exists(given / "modules" / "module_000.png");
+  const std::filesystem::path folder = nested ? given / "modules" : given;
   const auto render_json = folder / "render.json";
   if (std::filesystem::exists(render_json)) {
     const JsonValue j = JsonValue::Load(render_json);

@@ -18,7 +18,8 @@ struct ModuleImages {
 
 // Reads module_000.png … for every module of `display`. Throws InputError naming the file
 // when one is missing, unreadable or not the module's resolution, and when the folder's
-// render.json names another display or module range.
+// render.json names another display or module range. A folder whose images are in its
+// modules/ subfolder (what `lfd gl run --out` writes) is read from there.
 ModuleImages LoadModuleImages(const std::filesystem::path& folder, const Display& display);
 
 // Checks images already in memory (same rules as LoadModuleImages).

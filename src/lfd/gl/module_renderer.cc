@@ -12,6 +12,8 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/LU>
+
 #include "lfd/display/display_geometry.h"
 #include "lfd/util/error.h"
 
@@ -23,7 +25,6 @@ constexpr const char* kVertexHead = R"(#version 330 core
 layout(location = 0) in vec3 position;
 layout(location = 1) in vec4 colour;
 out vec4 v_colour;
-out vec2 lfd_screen;
 out float lfd_z;
 )";
 constexpr const char* kVertexMain = R"(
@@ -34,15 +35,15 @@ void main() {
 )";
 
 // Light that reaches the screen in this display copy only (the others are other passes).
-constexpr const char* kFragmentShader = R"(#version 330 core
+constexpr const char* kFragmentHead = R"(#version 330 core
 in vec4 v_colour;
-in vec2 lfd_screen;
 in float lfd_z;
-uniform vec2 lfd_half_screen;
 layout(location = 0) out vec4 out_colour;
 layout(location = 1) out float out_z;
+)";
+constexpr const char* kFragmentMain = R"(
 void main() {
-  if (abs(lfd_screen.x) > lfd_half_screen.x || abs(lfd_screen.y) > lfd_half_screen.y) discard;
+  if (lfd_misses_screen()) discard;
   out_colour = v_colour;
   out_z = lfd_z;
 }
@@ -167,7 +168,8 @@ ModuleRenderer::ModuleRenderer(const Display& display) : impl_(std::make_unique<
   LFD_REQUIRE(eglMakeCurrent(m.egl, EGL_NO_SURFACE, EGL_NO_SURFACE, m.context), "gl back end: cannot make the context current");
 
   const std::string vertex_shader = std::string(kVertexHead) + kModuleProjectionGlsl + kVertexMain;
-  const GLuint vs = Compile(GL_VERTEX_SHADER, vertex_shader.c_str()), fs = Compile(GL_FRAGMENT_SHADER, kFragmentShader);
+  const std::string fragment_shader = std::string(kFragmentHead) + kScreenTestGlsl + kFragmentMain;
+  const GLuint vs = Compile(GL_VERTEX_SHADER, vertex_shader.c_str()), fs = Compile(GL_FRAGMENT_SHADER, fragment_shader.c_str());
   m.program = glCreateProgram();
   glAttachShader(m.program, vs);
   glAttachShader(m.program, fs);
@@ -277,6 +279,9 @@ ModuleRender ModuleRenderer::Render(int module) {
   pass.pixel_from_display.setZero();
   pass.pixel_from_display.topRows<3>() = mp.pixel_from_display().cast<float>();
   pass.pixel_from_display(3, 3) = 1;
+  Eigen::Matrix3d pixel_from_screen;  // the module's projection of the plane z = 0 (its x, y and constant columns)
+  pixel_from_screen << mp.pixel_from_display().col(0), mp.pixel_from_display().col(1), mp.pixel_from_display().col(3);
+  pass.screen_from_pixel = pixel_from_screen.inverse().cast<float>();
   pass.size = Eigen::Vector2f(static_cast<float>(m.width), static_cast<float>(m.height));
   pass.half_screen = Eigen::Vector2f(static_cast<float>(w / 2), static_cast<float>(d.screen_height_mm() / 2));
   const bool shader_draws = !m.shader_draws->empty();

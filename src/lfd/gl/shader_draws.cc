@@ -30,17 +30,28 @@ uniform vec2 lfd_size;
 vec4 lfd_module_position(vec3 p) {
   float t = (lfd_observer.z - p.z) / lfd_observer.z;
   lfd_z = p.z;
-  if (t <= 1e-6) {  // at or behind the observer's plane: not on any rendering ray
-    lfd_screen = vec2(1e9);
-    return vec4(0.0, 0.0, -2.0, 1.0);
-  }
+  if (t <= 1e-6) return vec4(0.0, 0.0, -2.0, 1.0);  // at or behind the observer's plane: not on any rendering ray
   float sx = (p.x - (1.0 - t) * lfd_alpha) / ((1.0 - t) * lfd_beta + t);
   float sy = lfd_observer.y + (p.y - lfd_observer.y) / t;
-  lfd_screen = vec2(sx, sy);
   vec4 h = lfd_pixel_from_display * vec4(lfd_fold_sign * sx + lfd_fold_offset, sy, 0.0, 1.0);
   vec2 pixel = h.xy / h.z;
-  float w = t * abs(h.z);
+  float w = ((1.0 - t) * lfd_beta + t) * abs(h.z);
   return vec4(2.0 * pixel.x / lfd_size.x - 1.0, 1.0 - 2.0 * pixel.y / lfd_size.y, clamp(t - 1.0, -1.0, 1.0), 1.0) * w;
+}
+)";
+
+// A fragment's light reaches the screen through this display copy only if its module pixel's
+// ray meets the screen plane there: the pixel (gl_FragCoord, rows from the top) back onto the
+// screen through the inverse of the module's projection of the plane z = 0, then folded back.
+const char* const kScreenTestGlsl = R"(
+uniform mat3 lfd_screen_from_pixel;
+uniform vec2 lfd_half_screen;
+uniform float lfd_fold_sign, lfd_fold_offset;
+uniform vec2 lfd_size;
+bool lfd_misses_screen() {
+  vec3 s = lfd_screen_from_pixel * vec3(gl_FragCoord.x, lfd_size.y - gl_FragCoord.y, 1.0);
+  vec2 unfolded = s.xy / s.z;
+  return abs(lfd_fold_sign * (unfolded.x - lfd_fold_offset)) > lfd_half_screen.x || abs(unfolded.y) > lfd_half_screen.y;
 }
 )";
 
@@ -54,6 +65,7 @@ void SetModulePassUniforms(unsigned program, const ModulePass& p) {
   glUniformMatrix4fv(at("lfd_pixel_from_display"), 1, GL_FALSE, p.pixel_from_display.data());
   glUniform2f(at("lfd_size"), p.size.x(), p.size.y());
   glUniform2f(at("lfd_half_screen"), p.half_screen.x(), p.half_screen.y());
+  glUniformMatrix3fv(at("lfd_screen_from_pixel"), 1, GL_FALSE, p.screen_from_pixel.data());
 }
 
 namespace {
@@ -150,7 +162,6 @@ void UploadUniform(GLint at, const CoreUniform& v) {
 }
 
 constexpr const char* kVertexDeclarations = R"(out vec4 lfd_clip;
-out vec2 lfd_screen;
 out float lfd_z;
 uniform vec3 lfd_map;  // kx/c, ky/c, 1/c
 uniform int lfd_measure;
@@ -164,14 +175,12 @@ void main() {
   gl_Position = lfd_module_position(lfd_observer * (1.0 - c.w * lfd_map.z) + vec3(lfd_map.x * c.x, lfd_map.y * c.y, 0.0));
 }
 )";
-constexpr const char* kFragmentDeclarations = R"(in vec2 lfd_screen;
-in float lfd_z;
-uniform vec2 lfd_half_screen;
+constexpr const char* kFragmentDeclarations = R"(in float lfd_z;
 out float lfd_out_z;
 )";
 constexpr const char* kFragmentMain = R"(
 void main() {
-  if (abs(lfd_screen.x) > lfd_half_screen.x || abs(lfd_screen.y) > lfd_half_screen.y) discard;
+  if (lfd_misses_screen()) discard;
   lfd_program_main();
   lfd_out_z = lfd_z;
 }
@@ -180,12 +189,12 @@ void main() {
 }  // namespace
 
 std::string ShaderDraws::RewriteVertexShader(const std::string& source) {
-  // The projection function goes after the program's source (it needs lfd_screen and lfd_z).
+  // The projection function goes after the program's source (it needs lfd_z).
   return Rewrite(source, "vertex", kVertexDeclarations, (std::string(kModuleProjectionGlsl) + kVertexMain).c_str());
 }
 
 std::string ShaderDraws::RewriteFragmentShader(const std::string& source) {
-  return Rewrite(source, "fragment", kFragmentDeclarations, kFragmentMain);
+  return Rewrite(source, "fragment", kFragmentDeclarations, (std::string(kScreenTestGlsl) + kFragmentMain).c_str());
 }
 
 struct ShaderDraws::Impl {

@@ -36,13 +36,15 @@ struct ModulePass {
   Eigen::Vector3f observer;
   float alpha = 0, beta = 1, fold_sign = 1, fold_offset = 0;
   Eigen::Matrix4f pixel_from_display = Eigen::Matrix4f::Identity();
+  Eigen::Matrix3f screen_from_pixel = Eigen::Matrix3f::Identity();  // the inverse of pixel_from_display on z = 0
   Eigen::Vector2f size, half_screen;
   bool odd_fold = false;  // a mirror image: the winding flips
 };
 
 // The GLSL both paths project with: lfd_module_position(display point) → gl_Position, with
-// lfd_screen and lfd_z set (declared by the includer).
+// lfd_z set (declared by the includer); and the fragments' test lfd_misses_screen().
 extern const char* const kModuleProjectionGlsl;
+extern const char* const kScreenTestGlsl;
 // Sets kModuleProjectionGlsl's uniforms on `program` (current).
 void SetModulePassUniforms(unsigned program, const ModulePass& pass);
 
