@@ -61,6 +61,25 @@ TEST_F(Cli, DisplayPlotWritesPng) {
   EXPECT_EQ(std::string(magic + 1, 3), "PNG");
 }
 
+// A true display to calibrate against (issue 15): every module off the design by a seed, the
+// design missing its screen hit points by pixels to tens of pixels; the file loads everywhere.
+TEST_F(Cli, DisplayPerturbWritesATrueDisplay) {
+  const auto file = dir_ / "true.json";
+  const Result r = Run("display perturb lfd72 --seed 4 --out " + file.string() + " --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_GT(j["rms_px"].get<double>(), 5.0);
+  EXPECT_GT(j["worst_module_rms_px"].get<double>(), 10.0);
+  EXPECT_EQ(j["module_rms_px"].size(), 72u);
+  const Result info = Run("display info " + file.string() + " --json");
+  ASSERT_EQ(info.code, 0) << info.err;
+  EXPECT_EQ(nlohmann::json::parse(info.out)["modules"], 72);
+  const Result bad = Run("display perturb lfd72 --rotation-deg -2 --out " + (dir_ / "bad.json").string());
+  EXPECT_NE(bad.code, 0);
+  EXPECT_THAT(bad.err, HasSubstr("rotation_deg is -2"));
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "bad.json"));
+}
+
 TEST_F(Cli, RigInfo) {
   const Result arc = Run("rig info arc180 --json");
   ASSERT_EQ(arc.code, 0) << arc.err;
