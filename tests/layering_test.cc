@@ -21,6 +21,7 @@ const std::map<std::string, std::set<std::string>> kMayInclude = {
     {"geometry", {"util"}},
     {"display", {"geometry", "util"}},
     {"capture", {"geometry", "util"}},
+    {"calibrate", {"display", "capture", "geometry", "util"}},
     {"scene", {"display", "capture", "geometry", "util"}},
     {"lightfield", {"display", "capture", "geometry", "util"}},
     {"retarget", {"lightfield", "display", "capture", "geometry", "util"}},
@@ -29,7 +30,7 @@ const std::map<std::string, std::set<std::string>> kMayInclude = {
     {"cluster", {"retarget", "transmit", "lightfield", "display", "capture", "geometry", "util"}},
     {"interact", {"emulate", "retarget", "scene", "lightfield", "display", "capture", "geometry", "util"}},
     {"gl", {"scene", "display", "capture", "geometry", "util"}},
-    {"cli", {"gl", "interact", "cluster", "emulate", "retarget", "transmit", "scene", "lightfield", "display", "capture", "geometry", "util"}},
+    {"cli", {"calibrate", "gl", "interact", "cluster", "emulate", "retarget", "transmit", "scene", "lightfield", "display", "capture", "geometry", "util"}},
 };
 
 TEST(Layering, NoLibraryIncludesALayerAboveItsOwn) {

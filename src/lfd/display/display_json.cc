@@ -92,8 +92,9 @@ GeneratedModules GeneratedFromJson(const JsonValue& j, double screen_width_mm) {
 }  // namespace
 
 Display DisplayFromJson(const JsonValue& json) {
+  // "calibration": what `lfd display calibrate` says of how it made the modules (a record, not read).
   json.ExpectOnlyKeys({"name", "description", "screen", "modules", "mirrors", "observer", "eta",
-                       "comfortable_depth_mm", "nodes"});
+                       "comfortable_depth_mm", "nodes", "calibration"});
   DisplayDescription d;
   d.name = json.Has("name") ? json.Get("name").AsString() : "display";
   if (json.Has("description")) d.description = json.Get("description").AsString();
