@@ -6,6 +6,7 @@
 #include <Eigen/QR>
 #include <fmt/format.h>
 #include <opencv2/calib3d.hpp>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "lfd/util/error.h"
@@ -221,6 +222,13 @@ DisplayCalibrationResult CalibrateDisplay(const Display& design, const Camera& c
   o.Check();
   DisplayCalibrationResult result;
   result.modules.resize(static_cast<size_t>(design.num_modules()));
+  // One module a thread: OpenCV's own threads inside the detector would only contend with ours.
+  const int opencv_threads = cv::getNumThreads();
+  cv::setNumThreads(1);
+  struct Restore {
+    int n;
+    ~Restore() { cv::setNumThreads(n); }
+  } restore{opencv_threads};
   // The flat field: the brightest, point by point, of the mirror photographs of the modules
   // whose light all lands directly.
   std::vector<double> flat;
@@ -254,18 +262,37 @@ DisplayCalibrationResult CalibrateDisplay(const Display& design, const Camera& c
         LFD_REQUIRE(board, "module {}: no checkerboard photograph in {}", m, (folder / "photos.json").string());
         const std::string file = (folder / board->file).string();
         const cv::Mat photo = ReadImage(folder / board->file, cv::IMREAD_GRAYSCALE);
-        std::vector<cv::Point2f> found;
-        LFD_REQUIRE(cv::findChessboardCornersSB(photo, board->board.InnerCorners(), found, cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY),
-                    "module {}: {}: the {}×{}-corner checkerboard was not found", m, file, board->board.InnerCorners().width,
-                    board->board.InnerCorners().height);
         std::vector<cv::Point2f> expected = board->board.Corners();
-        // OpenCV may list the corners from the other end: take the order the design predicts.
         const ModuleProjection& dm = design.module(m);
         const auto design_screen = [&](const cv::Point2f& u) {
           const Eigen::Vector3d dir = dm.DirectionOfPixel(Eigen::Vector2d(u.x, u.y));
           const double t = -dm.centre().z() / dir.z();
           return Eigen::Vector2d(dm.centre().x() + t * dir.x(), dm.centre().y() + t * dir.y());
         };
+        // The detector looks where the design puts the board (its outer squares and a margin
+        // for how far the design may be off): the time it takes grows with the area.
+        cv::Rect search;
+        for (const cv::Point2f& u : {cv::Point2f(board->board.x0, board->board.y0),
+                                     cv::Point2f(board->board.x0 + board->board.squares_x * board->board.square_px, board->board.y0),
+                                     cv::Point2f(board->board.x0, board->board.y0 + board->board.squares_y * board->board.square_px),
+                                     cv::Point2f(board->board.x0 + board->board.squares_x * board->board.square_px,
+                                                 board->board.y0 + board->board.squares_y * board->board.square_px)}) {
+          const Eigen::Vector2d s = design_screen(u);
+          if (const auto px = camera.Project(Eigen::Vector3d(s.x(), s.y(), 0.0))) {
+            const cv::Rect point(static_cast<int>(px->x()), static_cast<int>(px->y()), 1, 1);
+            search = search.area() == 0 ? point : (search | point);
+          }
+        }
+        const int margin = 40 + static_cast<int>(0.08 * std::max(search.width, search.height));
+        search = cv::Rect(search.x - margin, search.y - margin, search.width + 2 * margin, search.height + 2 * margin) &
+                 cv::Rect(0, 0, photo.cols, photo.rows);
+        if (search.area() == 0) search = cv::Rect(0, 0, photo.cols, photo.rows);
+        std::vector<cv::Point2f> found;
+        LFD_REQUIRE(cv::findChessboardCornersSB(photo(search), board->board.InnerCorners(), found, cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY),
+                    "module {}: {}: the {}×{}-corner checkerboard was not found", m, file, board->board.InnerCorners().width,
+                    board->board.InnerCorners().height);
+        for (cv::Point2f& f : found) f += cv::Point2f(static_cast<float>(search.x), static_cast<float>(search.y));
+        // OpenCV may list the corners from the other end: take the order the design predicts.
         std::vector<Eigen::Vector2d> screen;
         for (const cv::Point2f& f : found) {
           const auto s = ScreenPointOf(camera, Eigen::Vector2d(f.x + 0.5, f.y + 0.5));  // OpenCV's pixel centres are integers

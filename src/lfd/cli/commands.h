@@ -21,6 +21,7 @@ class UsageError : public std::runtime_error {
 };
 
 void AddDisplayCommands(CLI::App& app);
+void AddDisplayCalibrationCommands(CLI::App& display);  // `lfd display patterns`, `simulate-photos`, `calibrate`
 void AddRigCommands(CLI::App& app);
 void AddSceneCommands(CLI::App& app);
 void AddEmulateCommands(CLI::App& app);

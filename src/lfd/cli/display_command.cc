@@ -104,6 +104,7 @@ void AddDisplayCommands(CLI::App& app) {
                   e.worst_module_rms_px);
     }
   });
+  AddDisplayCalibrationCommands(*display);
 }
 
 }  // namespace lfd::cli
