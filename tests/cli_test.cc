@@ -80,6 +80,41 @@ TEST_F(Cli, DisplayPerturbWritesATrueDisplay) {
   EXPECT_FALSE(std::filesystem::exists(dir_ / "bad.json"));
 }
 
+// The calibration's commands end to end on two modules: patterns, photographs simulated
+// through a true display, the calibration against it; a photograph gone is named and its
+// module keeps the design.
+TEST_F(Cli, DisplayCalibrationFromSimulatedPhotos) {
+  const auto truth = dir_ / "true.json", photos = dir_ / "photos", patterns = dir_ / "patterns", out = dir_ / "calibrated.json";
+  ASSERT_EQ(Run("display perturb lfd72 --seed 2 --out " + truth.string()).code, 0);
+  const Result p = Run("display patterns lfd72 --out " + patterns.string());
+  ASSERT_EQ(p.code, 0) << p.err;
+  EXPECT_TRUE(std::filesystem::exists(patterns / "checkerboard" / "module_036.png"));
+  EXPECT_TRUE(std::filesystem::exists(patterns / "mirror" / "module_071.png"));
+  EXPECT_TRUE(std::filesystem::exists(patterns / "photos.json"));
+  const Result s = Run("display simulate-photos --display " + truth.string() + " --modules 35:37 --out " + photos.string());
+  ASSERT_EQ(s.code, 0) << s.err;
+  EXPECT_THAT(s.out, HasSubstr("4 photographs of modules 35…36"));
+  const Result c = Run("display calibrate --photos " + photos.string() + " --out " + out.string() + " --truth " + truth.string() + " --json");
+  ASSERT_EQ(c.code, 0) << c.err;
+  const auto j = nlohmann::json::parse(c.out);
+  EXPECT_EQ(j["calibrated"], 2);
+  EXPECT_EQ(j["fallback_modules"].size(), 70u);
+  for (const int m : {35, 36}) {
+    EXPECT_TRUE(j["per_module"][m]["calibrated"].get<bool>());
+    EXPECT_LT(j["per_module"][m]["rms_px"].get<double>(), 0.1);
+  }
+  EXPECT_THAT(j["per_module"][0]["why"].get<std::string>(), HasSubstr("module 0: no checkerboard photograph"));
+  ASSERT_EQ(Run("display info " + out.string()).code, 0);
+  // A photograph missing: its module falls back, named; the other is calibrated.
+  std::filesystem::remove(photos / "module_036_checkerboard.png");
+  const Result missing = Run("display calibrate --photos " + photos.string() + " --out " + out.string() + " --json");
+  ASSERT_EQ(missing.code, 0) << missing.err;
+  const auto k = nlohmann::json::parse(missing.out);
+  EXPECT_EQ(k["calibrated"], 1);
+  EXPECT_THAT(k["per_module"][36]["why"].get<std::string>(), HasSubstr("module_036_checkerboard.png"));
+  EXPECT_THAT(missing.err, HasSubstr("module_036_checkerboard.png"));
+}
+
 TEST_F(Cli, RigInfo) {
   const Result arc = Run("rig info arc180 --json");
   ASSERT_EQ(arc.code, 0) << arc.err;

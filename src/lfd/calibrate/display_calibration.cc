@@ -212,6 +212,20 @@ std::pair<bool, bool> DetectMirrors(const std::vector<double>& profile, const st
   return {left >= 4, right >= 4};  // 8 mm of twice the light
 }
 
+std::pair<bool, bool> MirroredSides(const Display& display, int m) {
+  const ModuleProjection& p = display.module(m);
+  const double hw = display.screen_width_mm() / 2;
+  bool left = false, right = false;
+  for (int u = 0; u < p.width(); ++u) {
+    const Eigen::Vector3d d = p.DirectionOfPixel(Eigen::Vector2d(u + 0.5, p.height() / 2.0));
+    if (d.z() <= 0) continue;
+    const double x = p.centre().x() - p.centre().z() / d.z() * d.x();
+    left = left || (x < -hw && x > -3 * hw);
+    right = right || (x > hw && x < 3 * hw);
+  }
+  return {display.mirrors() && left, display.mirrors() && right};
+}
+
 bool AllLightDirect(const Display& design, int m) {
   const CheckerboardLayout l = CheckerboardFor(design, m, PatternOptions{1 << 3, 0, 3});
   return l.first_column == 0 && l.last_column == design.module(m).width();

@@ -85,6 +85,9 @@ std::vector<double> ScreenProfile(const cv::Mat& photo, const Camera& camera, co
 // vignetting: where the light arrives twice (directly and reflected) the ratio is ~2. A
 // reflected strip is found where the flat field has light (lfd72: all but the outer 14 mm).
 std::pair<bool, bool> DetectMirrors(const std::vector<double>& profile, const std::vector<double>& flat_field);
+// Which side mirrors a display's geometry sends module m's light to (and back onto the screen):
+// some viewport column's ray, at the middle row, meets the screen plane beyond that side.
+std::pair<bool, bool> MirroredSides(const Display& display, int m);
 // True when all of module m's columns land directly by the design (a flat-field module).
 bool AllLightDirect(const Display& design, int m);
 

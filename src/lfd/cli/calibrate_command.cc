@@ -176,12 +176,21 @@ void AddDisplayCalibrationCommands(CLI::App& display) {
     if (!ca->truth.empty()) {
       const Display truth = LoadDisplay(ca->truth);
       const HitPointError calibrated_error = ScreenHitPointError(truth, calibrated), design_error = ScreenHitPointError(truth, design);
+      int agree = 0;
+      nlohmann::json disagree = nlohmann::json::array();
+      for (const ModuleCalibration& c : result.modules) {
+        const auto [left, right] = MirroredSides(truth, c.module);
+        if (left == c.mirrored_left && right == c.mirrored_right) ++agree;
+        else disagree.push_back({{"module", c.module}, {"true", {left, right}}, {"found", {c.mirrored_left, c.mirrored_right}}});
+      }
+      summary["mirrors"] = {{"agree", agree}, {"disagree", disagree}};
       summary["hit_points"] = {{"calibrated_rms_px", calibrated_error.rms_px_all}, {"calibrated_worst_module", calibrated_error.worst_module},
                                {"calibrated_worst_module_rms_px", calibrated_error.worst_module_rms_px},
                                {"design_rms_px", design_error.rms_px_all}, {"design_worst_module_rms_px", design_error.worst_module_rms_px}};
-      against = fmt::format("; against {}: screen hit points {:.3f} module pixels RMS (worst module {}: {:.3f}), the design {:.2f} (worst {:.2f})",
+      against = fmt::format("; against {}: screen hit points {:.3f} module pixels RMS (worst module {}: {:.3f}), the design {:.2f} (worst {:.2f}); "
+                            "mirrored viewports as the truth has them for {} of {} modules",
                             ca->truth, calibrated_error.rms_px_all, calibrated_error.worst_module, calibrated_error.worst_module_rms_px,
-                            design_error.rms_px_all, design_error.worst_module_rms_px);
+                            design_error.rms_px_all, design_error.worst_module_rms_px, agree, design.num_modules());
     }
     if (ca->json) {
       std::printf("%s\n", summary.dump(2).c_str());
