@@ -39,6 +39,7 @@ struct EmulateOptions {
   std::string retarget = "none", retarget_options;  // blur model: the scene as retargeted
   int width = 0, height = 0;   // 0: the 2D-equivalent size
   int sweep_eyes = 0;          // > 0: that many eyes along the observer line
+  bool any_display = false;    // module images made for another display of the same modules
   double kernel_width = 0.0;   // in angular resolutions; 0: the display's
 };
 
@@ -62,7 +63,7 @@ void RunEmulate(const EmulateOptions& o) {
       o.sweep_eyes > 0 ? ObserverLineEyes(d, o.sweep_eyes)
                        : std::vector<Eigen::Vector3d>{o.eye.empty() ? d.observer() : ParseVector3("--eye", o.eye)};
   ModuleImages images;
-  if (optical) images = LoadModuleImages(o.modules_folder, d);
+  if (optical) images = LoadModuleImages(o.modules_folder, d, o.any_display);
   std::optional<Scene> scene;
   std::optional<RayTracer> tracer;
   std::optional<SceneRetarget> retarget;
@@ -138,6 +139,9 @@ void AddEmulateCommands(CLI::App& app) {
   CLI::App* emulate = app.add_subcommand("emulate", "Show what an eye in front of the display sees");
   emulate->add_option("--display", o->display, "Display preset or JSON file")->required();
   emulate->add_option("--modules", o->modules_folder, "Folder of module images (optical model)");
+  emulate->add_flag("--any-display", o->any_display,
+                    "Show module images made for another display of the same modules (e.g. for a display's design or calibration) "
+                    "through this one");
   emulate->add_option("--eye", o->eye, "Eye position x,y,z in display mm (default: the central observer)");
   emulate->add_option("--out", o->out, "Output PNG; with --sweep an .mp4 file or a folder")->required();
   emulate->add_option("--sweep", o->sweep_eyes, "Render N eyes along the observer line (a parallax animation)")

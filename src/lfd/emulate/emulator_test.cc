@@ -278,6 +278,7 @@ TEST_F(ModuleFolder, LoadChecksFilesSizesAndDisplay) {
   other.generated.reset();
   EXPECT_THAT(testing::InputErrorMessage([&] { LoadModuleImages(dir_ / "m", Display(other)); }),
               HasSubstr("made for display \"tiny\""));
+  EXPECT_EQ(LoadModuleImages(dir_ / "m", Display(other), /*any_display=*/true).images.size(), 4u);  // asked for
   cv::imwrite((dir_ / "m" / "module_002.png").string(), cv::Mat(5, 5, CV_8UC3, cv::Scalar(1, 2, 3)));
   EXPECT_THAT(testing::InputErrorMessage([&] { LoadModuleImages(dir_ / "m", tiny); }), HasSubstr("module_002.png"));
   std::filesystem::remove(dir_ / "m" / "module_003.png");

@@ -23,14 +23,14 @@ void CheckModuleImages(const ModuleImages& images, const Display& display, const
   }
 }
 
-ModuleImages LoadModuleImages(const std::filesystem::path& given, const Display& display) {
+ModuleImages LoadModuleImages(const std::filesystem::path& given, const Display& display, bool any_display) {
   // A command's output folder that keeps its module images in modules/ (lfd gl run --out) is taken as that folder.
   const bool nested = !std::filesystem::exists(given / "module_000.png") && std::filesystem::exists(given / "modules" / "module_000.png");
   const std::filesystem::path folder = nested ? given / "modules" : given;
   const auto render_json = folder / "render.json";
   if (std::filesystem::exists(render_json)) {
     const JsonValue j = JsonValue::Load(render_json);
-    if (j.Has("display") && j.Get("display").AsString() != display.name()) {
+    if (!any_display && j.Has("display") && j.Get("display").AsString() != display.name()) {
       j.Get("display").FailMessage(fmt::format("the module images were made for display \"{}\", not \"{}\"",
                                                j.Get("display").AsString(), display.name()));
     }

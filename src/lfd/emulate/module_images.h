@@ -20,7 +20,10 @@ struct ModuleImages {
 // when one is missing, unreadable or not the module's resolution, and when the folder's
 // render.json names another display or module range. A folder whose images are in its
 // modules/ subfolder (what `lfd gl run --out` writes) is read from there.
-ModuleImages LoadModuleImages(const std::filesystem::path& folder, const Display& display);
+// `any_display`: images made for another display of the same modules are shown through this
+// one all the same (what a display shows when its module images were made for a wrong model
+// of it: calibration's end-to-end check, docs/calibration.md).
+ModuleImages LoadModuleImages(const std::filesystem::path& folder, const Display& display, bool any_display = false);
 
 // Checks images already in memory (same rules as LoadModuleImages).
 void CheckModuleImages(const ModuleImages& images, const Display& display, const std::string& source);
