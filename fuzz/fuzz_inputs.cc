@@ -14,6 +14,7 @@
 #include "lfd/cluster/stream_coding.h"
 #include "lfd/display/display_geometry.h"
 #include "lfd/display/display_json.h"
+#include "lfd/calibrate/display_calibration.h"
 #include "lfd/gl/gl_replay.h"
 #include "lfd/gl/gl_stream.h"
 #include "lfd/interact/calibration_session.h"
@@ -209,6 +210,9 @@ void FeedGlStream(std::string_view bytes) {
   if (!frames.empty()) ReplayEyeFrame(frames, frames.size() - 1);
 }
 
+// A calibration's photos.json (calibrate/display_calibration.h).
+void FeedCalibrationPhotos(std::string_view bytes) { PhotoManifest::FromJson(JsonValue::Parse(std::string(bytes), "photos.json")); }
+
 // The interaction's JSON files: a Leap calibration, then a touch-study answer file.
 void FeedInteractJson(std::string_view bytes) {
   const std::string text(bytes);
@@ -246,6 +250,7 @@ const std::vector<FuzzTarget>& FuzzTargets() {
       {"leap_frame", "Leap service message and Leap recording, the recording through the gestures (interact/)", FeedLeapFrame},
       {"interact_json", "Leap calibration JSON and touch-study answer file (interact/)", FeedInteractJson},
       {"gl_stream", "OpenGL command stream recorded by liblfd_glwrap.so (gl/)", FeedGlStream},
+      {"calibration_photos", "display calibration photos.json (calibrate/)", FeedCalibrationPhotos},
       {"stream_message", "frame message through a node's stream decoder (cluster/stream_coding.h)", FeedStreamMessage},
       {"retarget_json", "retargeting function (--retarget FILE.json, retarget.json)", FeedRetargetJson},
       {"frame_message", "front end → render node frame message", FeedFrameMessage},
