@@ -88,7 +88,7 @@ TEST(ModuleFit, DropsOutlierCorners) {
 
 // Photographs simulated through the true geometry, calibrated back: the outer modules (whose
 // light a side mirror returns) and a central one.
-TEST(DisplayCalibration, SimulatedPhotosCalibrateToATenthOfAPixel) {
+TEST(DisplayCalibration, SimulatedPhotosCalibrateToAQuarterPixel) {
   const Display design = LoadDisplayPreset("lfd72"), truth = Truth(5);
   const Camera camera = DefaultCalibrationCamera(design);
   const auto dir = std::filesystem::temp_directory_path() / ("lfd_calibration_test_" + std::to_string(::getpid()));
