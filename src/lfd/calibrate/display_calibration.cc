@@ -209,7 +209,11 @@ std::pair<bool, bool> DetectMirrors(const std::vector<double>& profile, const st
     if (flat[i] < 0.4 * top) continue;  // no flat field here
     if (profile[i] > 1.5 * flat[i]) (2 * i < profile.size() ? left : right) += 1;
   }
-  return {left >= 4, right >= 4};  // 8 mm of twice the light
+  // A reflected strip too narrow for the flat field (at the screen's very edge) still shows as
+  // the module's light reaching the edge: light that gets there goes on into the mirror.
+  const double own = *std::max_element(profile.begin(), profile.end());
+  const bool at_left_edge = own > 0 && profile.front() > 0.25 * own, at_right_edge = own > 0 && profile.back() > 0.25 * own;
+  return {left >= 4 || at_left_edge, right >= 4 || at_right_edge};  // 8 mm of twice the light, or light at the edge
 }
 
 std::pair<bool, bool> MirroredSides(const Display& display, int m) {

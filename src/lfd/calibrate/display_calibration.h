@@ -82,8 +82,9 @@ std::vector<double> ScreenProfile(const cv::Mat& photo, const Camera& camera, co
 // Which side mirrors send a module's light back onto the screen, from its mirror-pattern
 // photograph's profile against a flat field — the brightest of the photographs of modules
 // whose light, by the design, all lands directly — at the same screen points, under the same
-// vignetting: where the light arrives twice (directly and reflected) the ratio is ~2. A
-// reflected strip is found where the flat field has light (lfd72: all but the outer 14 mm).
+// vignetting: where the light arrives twice (directly and reflected) the ratio is ~2; and a
+// reflected strip too narrow for that (lfd72's flat field misses the outer 14 mm) shows as the
+// module's light reaching the screen's edge, which it only does on its way into the mirror.
 std::pair<bool, bool> DetectMirrors(const std::vector<double>& profile, const std::vector<double>& flat_field);
 // Which side mirrors a display's geometry sends module m's light to (and back onto the screen):
 // some viewport column's ray, at the middle row, meets the screen plane beyond that side.
