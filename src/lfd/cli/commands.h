@@ -34,7 +34,8 @@ void AddRetargetCommands(CLI::App& app);
 void AddRetargetStudyCommand(CLI::App& study);  // `lfd study retargeting`
 void AddClusterCommands(CLI::App& app);         // `lfd frontend`, `lfd node`, `lfd cluster run`
 void AddInteractCommands(CLI::App& app);        // `lfd interact info`, `gestures`, …
-void AddGlCommands(CLI::App& app);              // `lfd gl run`, `lfd gl info`
+void AddGlCommands(CLI::App& app);
+void AddServeCommands(CLI::App& app);          // `lfd serve`              // `lfd gl run`, `lfd gl info`
 void AddInteractLiveCommands(CLI::App& interact);  // `lfd interact serve`, `lfd interact live`
 void AddInteractPlayCommand(CLI::App& interact);   // `lfd interact play`
 void AddInteractStudyCommand(CLI::App& interact);  // `lfd interact touch-study`

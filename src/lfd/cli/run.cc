@@ -49,6 +49,7 @@ int Run(int argc, char** argv) {
   AddClusterCommands(app);
   AddInteractCommands(app);
   AddGlCommands(app);
+  AddServeCommands(app);
 
   try {
     app.parse(argc, argv);
