@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs every Debian 12 package lfd needs to build, test and benchmark.
+# Installs every Debian 12 package lfd needs to build, test and benchmark, and the browser
+# test's npm package.
 # Idempotent and non-interactive: safe to run again; does nothing when all is present.
 set -euo pipefail
 
@@ -16,6 +17,7 @@ packages=(
   libglfw3-dev libgl-dev libopengl-dev libegl-dev libegl-mesa0 libgl1-mesa-dri xvfb xauth mesa-utils
   iproute2
   libcpp-httplib-dev libwebsocketpp-dev libasio-dev
+  chromium nodejs npm
   clang-14 libclang-rt-14-dev libfuzzer-14-dev
 )
 
@@ -26,13 +28,19 @@ for p in "${packages[@]}"; do
   fi
 done
 
-if [ ${#missing[@]} -eq 0 ]; then
-  exit 0
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "install-deps: installing ${missing[*]}" >&2
+  sudo_cmd=()
+  if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi
+  export DEBIAN_FRONTEND=noninteractive
+  "${sudo_cmd[@]}" apt-get update -q
+  "${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
 fi
 
-echo "install-deps: installing ${missing[*]}" >&2
-sudo_cmd=()
-if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi
-export DEBIAN_FRONTEND=noninteractive
-"${sudo_cmd[@]}" apt-get update -q
-"${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
+# The browser test's one npm package (playwright-core, pinned by tests/browser/package-lock.json;
+# it drives Debian's Chromium and downloads no browser), into tests/browser/node_modules.
+root=$(cd "$(dirname "$0")/.." && pwd)
+if [ ! -f "$root/tests/browser/node_modules/playwright-core/package.json" ]; then
+  echo "install-deps: npm ci in tests/browser" >&2
+  (cd "$root/tests/browser" && npm ci --no-audit --no-fund --loglevel=error)
+fi

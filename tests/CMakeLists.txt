@@ -36,3 +36,10 @@ target_link_libraries(cli_gl_test PRIVATE lfd_cluster lfd_gl)
 add_test(NAME gl/GlxgearsUnderXvfb
          COMMAND xvfb-run -a -s "-screen 0 640x480x24" $<TARGET_FILE:cli_gl_test> "--gtest_filter=Cli.GlRun*:Cli.TheWrapper*:Cli.GlHints*:Cli.GlBackEnd*:Cli.GlNode*:Cli.GlCore*")
 set_tests_properties(gl/GlxgearsUnderXvfb PROPERTIES TIMEOUT 400 FAIL_REGULAR_EXPRESSION "SKIPPED|FAILED")
+
+# The viewer in a real browser (docs/api.md): playwright-core (tests/browser, installed by
+# scripts/install-deps.sh) driving Debian's Chromium headless against `lfd serve`; screenshots
+# in build/browser/.
+add_test(NAME browser/ViewerPlaywright
+         COMMAND node ${CMAKE_SOURCE_DIR}/tests/browser/viewer_test.mjs $<TARGET_FILE:lfd> ${CMAKE_BINARY_DIR}/browser)
+set_tests_properties(browser/ViewerPlaywright PROPERTIES TIMEOUT 300)

@@ -23,18 +23,30 @@ function drawTop() {
   const c = $('top'), g = c.getContext('2d'), d = displays.find((x) => x.name === $('display').value);
   g.clearRect(0, 0, c.width, c.height);
   if (!d) return;
-  const w = d.screen_mm[0], far = 4200, s = c.width / (2.2 * w), cx = c.width / 2;
-  const zy = (z) => c.height - 20 - (z + 1700) * (c.height - 40) / (far + 1700);
+  const w = d.screen_mm[0], near = d.module_z_mm * 1.1, far = +$('eye-z').max, s = c.width / (2.2 * w), cx = c.width / 2;
+  const zy = (z) => c.height - 20 - (z - near) * (c.height - 40) / (far - near);
   g.strokeStyle = '#8cf'; g.lineWidth = 3;
   g.beginPath(); g.moveTo(cx - s * w / 2, zy(0)); g.lineTo(cx + s * w / 2, zy(0)); g.stroke();
   g.strokeStyle = '#556'; g.lineWidth = 1;
-  g.beginPath(); g.moveTo(cx - s * w / 2, zy(0)); g.lineTo(cx - s * w / 2, zy(-1600)); g.moveTo(cx + s * w / 2, zy(0)); g.lineTo(cx + s * w / 2, zy(-1600)); g.stroke();
+  g.beginPath(); g.moveTo(cx - s * w / 2, zy(0)); g.lineTo(cx - s * w / 2, zy(d.module_z_mm)); g.moveTo(cx + s * w / 2, zy(0)); g.lineTo(cx + s * w / 2, zy(d.module_z_mm)); g.stroke();
   g.fillStyle = '#fc6';
-  for (let i = 0; i < d.modules; ++i) g.fillRect(cx - s * w / 2 + (i + 0.5) * s * w / d.modules - 1, zy(-1585) - 1, 2, 2);
+  for (let i = 0; i < d.modules; ++i) g.fillRect(cx - s * w / 2 + (i + 0.5) * s * w / d.modules - 1, zy(d.module_z_mm) - 1, 2, 2);
   g.strokeStyle = '#667'; g.setLineDash([4, 4]);
   g.beginPath(); g.moveTo(0, zy(d.observer_mm[2])); g.lineTo(c.width, zy(d.observer_mm[2])); g.stroke(); g.setLineDash([]);
   const e = eye();
   g.fillStyle = '#f55'; g.beginPath(); g.arc(cx + s * e.x, zy(e.z), 5, 0, 7); g.fill();
+}
+
+// The eye's range for the display: sideways over the screen's width, from half to 1.6 times the observer's distance.
+function fitEye() {
+  const d = displays.find((x) => x.name === $('display').value);
+  if (!d) return;
+  const x = $('eye-x'), z = $('eye-z'), w = Math.round(d.screen_mm[0]);
+  x.min = -w; x.max = w; x.step = Math.max(1, Math.round(w / 80)); x.value = Math.round(d.observer_mm[0]);
+  z.min = Math.round(d.observer_mm[2] / 2); z.max = Math.round(1.6 * d.observer_mm[2]); z.step = Math.max(1, Math.round(d.observer_mm[2] / 50));
+  z.value = Math.round(d.observer_mm[2]);
+  $('eye-x-value').textContent = x.value; $('eye-z-value').textContent = z.value;
+  drawTop();
 }
 
 async function showView() {
@@ -49,6 +61,7 @@ async function showView() {
     $('view').src = URL.createObjectURL(blob);
     $('latency').textContent = ms ? '(' + ms + ' ms)' : '';
     $('truth').src = '/api/jobs/' + job.job + '/truth.png?' + eyeQuery();
+    await new Promise((r) => { $('truth').onload = r; $('truth').onerror = r; });
     const m = await api('/api/jobs/' + job.job + '/metrics?' + eyeQuery());
     if (mine === pending) $('metrics').textContent = 'PSNR ' + m.psnr_db.toFixed(2) + ' dB, SSIM ' + m.ssim.toFixed(3);
     showError('');
@@ -90,7 +103,7 @@ async function start() {
     displays = await api('/api/displays');
     for (const d of displays) $('display').add(new Option(d.name + ' — ' + d.description, d.name, false, d.name === 'lfd72'));
     for (const s of await api('/api/scenes')) $('scene').add(new Option(s, s, false, s === 'default'));
-    drawTop();
+    fitEye();
   } catch (e) { showError(e.message); }
 }
 
@@ -98,11 +111,11 @@ for (const id of ['eye-x', 'eye-z']) {
   $(id).addEventListener('input', () => { $(id + '-value').textContent = $(id).value; showView(); });
 }
 document.addEventListener('keydown', (ev) => {
-  const step = { ArrowLeft: ['eye-x', -20], ArrowRight: ['eye-x', 20], ArrowUp: ['eye-z', -50], ArrowDown: ['eye-z', 50] }[ev.key];
+  const step = { ArrowLeft: ['eye-x', -1], ArrowRight: ['eye-x', 1], ArrowUp: ['eye-z', -1], ArrowDown: ['eye-z', 1] }[ev.key];
   if (!step || ev.target.tagName === 'SELECT') return;
-  const s = $(step[0]); s.value = +s.value + step[1]; s.dispatchEvent(new Event('input')); ev.preventDefault();
+  const s = $(step[0]); s.value = +s.value + step[1] * +s.step; s.dispatchEvent(new Event('input')); ev.preventDefault();
 });
 $('render').addEventListener('click', render);
-$('display').addEventListener('change', drawTop);
+$('display').addEventListener('change', fitEye);
 $('depth').addEventListener('change', showThumbs);
 start();

@@ -190,7 +190,8 @@ struct ViewerServer::Impl {
       for (const std::string& name : DisplayPresetNames()) {
         const Display d = LoadDisplayPreset(name);
         list.push_back({{"name", name}, {"description", d.description()}, {"modules", d.num_modules()},
-                        {"screen_mm", {d.screen_width_mm(), d.screen_height_mm()}}, {"observer_mm", {d.observer().x(), d.observer().y(), d.observer().z()}}});
+                        {"screen_mm", {d.screen_width_mm(), d.screen_height_mm()}}, {"observer_mm", {d.observer().x(), d.observer().y(), d.observer().z()}},
+                        {"module_z_mm", d.module(0).centre().z()}});
       }
       Reply(res, 200, list);
     }));
