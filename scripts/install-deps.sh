@@ -17,7 +17,7 @@ packages=(
   libglfw3-dev libgl-dev libopengl-dev libegl-dev libegl-mesa0 libgl1-mesa-dri xvfb xauth mesa-utils
   iproute2
   libcpp-httplib-dev libwebsocketpp-dev libasio-dev
-  chromium nodejs npm
+  chromium
   clang-14 libclang-rt-14-dev libfuzzer-14-dev
 )
 
@@ -27,6 +27,11 @@ for p in "${packages[@]}"; do
     missing+=("$p")
   fi
 done
+
+# Node and npm for the browser test: Debian's, unless the machine already has them (a Node
+# distribution with its own npm conflicts with Debian's npm package).
+command -v node >/dev/null 2>&1 || missing+=(nodejs)
+command -v npm >/dev/null 2>&1 || missing+=(npm)
 
 if [ ${#missing[@]} -gt 0 ]; then
   echo "install-deps: installing ${missing[*]}" >&2
