@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include <nlohmann/json.hpp>
 
@@ -220,6 +221,15 @@ TEST_F(Cli, DemoWritesSummaryAndPlot) {
   EXPECT_THAT(r.out, HasSubstr("1066×600"));
   EXPECT_THAT(r.out, HasSubstr("PSNR (dB)"));
   const auto summary = nlohmann::json::parse(std::ifstream(dir_ / "demo" / "summary.json"));
+  // The report: a page that shows the pictures the demo wrote and its figures, and metrics.json.
+  EXPECT_THAT(r.out, HasSubstr("/index.html"));
+  std::ifstream report_in(dir_ / "demo" / "index.html");
+  const std::string report((std::istreambuf_iterator<char>(report_in)), {});
+  for (const char* part : {"display_geometry.png", "eyes/eye_2_truth_vs_plain_vs_all_in_focus.png", "retarget/curves.png",
+                           "reduction/masks.png", "parallax.mp4", "Timings per stage", "plain_conversion.mean_vs_truth.psnr"}) {
+    EXPECT_THAT(report, HasSubstr(part));
+  }
+  EXPECT_EQ(nlohmann::json::parse(std::ifstream(dir_ / "demo" / "metrics.json")), summary);
   ASSERT_EQ(summary["emulated_vs_pinhole"].size(), 5u);
   for (const auto& eye : summary["emulated_vs_pinhole"]) EXPECT_GT(eye["psnr"].get<double>(), 25.0);
   // Plain conversion of the linear18 capture on the observer line (thesis 2.7.3): 18 cameras

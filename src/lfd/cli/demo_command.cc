@@ -15,6 +15,7 @@
 
 #include "lfd/capture/rig_json.h"
 #include "lfd/cli/commands.h"
+#include "lfd/cli/demo_report.h"
 #include "lfd/display/display_json.h"
 #include "lfd/display/display_plot.h"
 #include "lfd/display/display_summary.h"
@@ -334,6 +335,7 @@ struct DemoRun {
     for (const Eigen::Vector3d& eye : ObserverLineEyes(d, 50)) frames.push_back(emulator.Render(images, eye).image);
     WriteMp4(dir / "parallax.mp4", frames, 25.0);
     WriteJsonFile(dir / "summary.json", summary);
+    WriteDemoReport(dir, summary);
     output.Commit();
     std::printf("\ncapture: %zu cameras of %s in %.2f s -> %s/capture\n", rig.cameras.size(), rig.name.c_str(),
                 capture_s, shown.c_str());
@@ -349,8 +351,9 @@ struct DemoRun {
     std::printf("wrote %s: display.txt, display.json, display_geometry.png, view_centre.png, converted/, "
                 "all_in_focus/ (with the central module's depth found | true), eyes/ (pinhole | emulated, truth | plain, "
                 "truth | plain | all-in-focus), retarget/ (curves, histograms, analysis, the adaptive modules), "
-                "reduction/masks.png, parallax.mp4, summary.json\n",
+                "reduction/masks.png, parallax.mp4, summary.json, metrics.json\n",
                 shown.c_str());
+    std::printf("report: %s/index.html\n", shown.c_str());
   }
 
   // What the steps share.
