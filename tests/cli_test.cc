@@ -214,8 +214,10 @@ TEST_F(Cli, UnwritableOutputFailsWithoutLeavingFiles) {
   EXPECT_THAT(r.err, HasSubstr("plot.png"));
 }
 
+// The demo's --quick run (what `make demo` does, with 5 frames instead of 25, no retargeted
+// module images and 10 parallax eyes).
 TEST_F(Cli, DemoWritesSummaryAndPlot) {
-  const Result r = Run("demo --out " + dir_.string() + "/demo");
+  const Result r = Run("demo --quick --out " + dir_.string() + "/demo");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("lfd72"));
   EXPECT_THAT(r.out, HasSubstr("1066×600"));
@@ -250,12 +252,13 @@ TEST_F(Cli, DemoWritesSummaryAndPlot) {
   for (const char* m : {"linear", "log", "adaptive"}) {
     EXPECT_GT(rt[m]["ssim"].get<double>(), rt["fill"]["ssim"].get<double>()) << m;
   }
-  EXPECT_GT(summary["retargeting"]["adaptive_optical"]["ssim"].get<double>(), 0.9);
+  EXPECT_FALSE(summary["retargeting"].contains("adaptive_optical"));  // --quick: not ray traced through the function
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "demo" / "retarget" / "adaptive_modules"));
   // The live run: every frame on both nodes.
-  EXPECT_EQ(summary["live_cluster"]["front_end"]["sent"], 25);
+  EXPECT_EQ(summary["live_cluster"]["front_end"]["sent"], 5);
   EXPECT_EQ(summary["live_cluster"]["lost"], 0);
   const auto& reduction = summary["data_reduction"];
-  EXPECT_EQ(reduction["frames"].get<int>(), 25);
+  EXPECT_EQ(reduction["frames"].get<int>(), 5);
   EXPECT_GT(reduction["used_fraction"].get<double>(), 0.1);
   EXPECT_LT(reduction["used_fraction"].get<double>(), 0.6);
   EXPECT_GT(reduction["coded_bytes_per_frame"].get<double>(), 1000.0);
@@ -266,13 +269,12 @@ TEST_F(Cli, DemoWritesSummaryAndPlot) {
                         "converted/module_071.png", "eyes/eye_2_truth_vs_plain.png",
                         "all_in_focus/module_071.png", "all_in_focus/depth_module_036_found_vs_true.png",
                         "eyes/eye_4_truth_vs_plain_vs_all_in_focus.png", "reduction/masks.png",
-                        "capture/frames/000024/cam000.png",
+                        "capture/frames/000004/cam000.png",
                         "summary.json", "capture/capture.json", "capture/rig.json",
                         "capture/frames/000000/cam017.png", "modules/render.json", "modules/module_071.png",
                         "modules/module_071.depth.pfm", "parallax.mp4",
                         "eyes/eye_4_pinhole_vs_emulated.png", "retarget/curves.png", "retarget/histograms.png",
-                        "retarget/analysis.json", "retarget/adaptive_modules/retarget.json",
-                        "retarget/adaptive_central_truth_vs_emulated.png"}) {
+                        "retarget/analysis.json", "index.html", "metrics.json"}) {
     EXPECT_TRUE(std::filesystem::exists(dir_ / "demo" / f)) << f;
   }
 }

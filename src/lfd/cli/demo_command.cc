@@ -56,6 +56,7 @@ struct DemoOptions {
   std::string display = "lfd72";
   std::string scene = "default";
   std::string rig = "linear18";
+  bool quick = false;  // a reduced run (tests): 5 frames, no retargeted module images, 10 parallax eyes
 };
 
 // One run of the demo: its steps in order, sharing what earlier steps made. The whole output
@@ -77,8 +78,8 @@ struct DemoRun {
     ParallaxAndSummary();
   }
 
-  // One GOP of frames, so the coded size per frame is an I frame and its P frames.
-  static constexpr int kFrames = 25;
+  // One GOP of frames, so the coded size per frame is an I frame and its P frames (--quick: 5).
+  int Frames() const { return o.quick ? 5 : 25; }
 
   void DisplayAndScene() {
       std::printf("%s", DisplaySummaryText(d).c_str());
@@ -94,9 +95,9 @@ struct DemoRun {
   void RenderTruth() {
     Timer timer;
     rig = PlaceRigOnObserverLine(LoadRig(o.rig), scene, d);
-    WriteRigCapture(scene, rig, kFrames, dir / "capture");
+    WriteRigCapture(scene, rig, Frames(), dir / "capture");
     capture_s = timer.ElapsedSeconds();
-    summary["capture"] = {{"rig", rig.name}, {"cameras", rig.cameras.size()}, {"frames", kFrames},
+    summary["capture"] = {{"rig", rig.name}, {"cameras", rig.cameras.size()}, {"frames", Frames()},
                           {"placement", "cameras on the observer line"}, {"folder", "capture"}, {"seconds", capture_s}};
 
     timer.Restart();
@@ -266,24 +267,26 @@ struct DemoRun {
     }
     WritePng(dir / "retarget" / "curves.png", PlotRetargetCurves(ranges, curves, &saliency));
     WritePng(dir / "retarget" / "histograms.png", PlotDepthHistograms(ranges, saliency, curves));
-    WriteDisplayRender(scene, d, 0, d.num_modules(), dir / "retarget" / "adaptive_modules", &*adaptive);
-    const cv::Mat view = Emulator(d).Render(LoadModuleImages(dir / "retarget" / "adaptive_modules", d), d.observer()).image;
-    const ImageMetrics optical = CompareImages(ref.placed[0], view);
-    WritePng(dir / "retarget" / "adaptive_central_truth_vs_emulated.png", ImageGrid({ref.placed[0], view}, 2, 0));
-    std::printf("  adaptive, optical emulator: %.4f / %.2f (%d modules traced through the function)\n", optical.ssim,
-                optical.rmse, d.num_modules());
     summary["retargeting"] = {{"scene_depth_range", {ranges.scene_far, ranges.scene_near}},
                               {"table_4_1_blur_model", row},
-                              {"adaptive_optical", {{"ssim", optical.ssim}, {"rmse", optical.rmse}}},
-                              {"folder", "retarget"},
-                              {"seconds", timer.ElapsedSeconds()}};
+                              {"folder", "retarget"}};
+    if (!o.quick) {
+      WriteDisplayRender(scene, d, 0, d.num_modules(), dir / "retarget" / "adaptive_modules", &*adaptive);
+      const cv::Mat view = Emulator(d).Render(LoadModuleImages(dir / "retarget" / "adaptive_modules", d), d.observer()).image;
+      const ImageMetrics optical = CompareImages(ref.placed[0], view);
+      WritePng(dir / "retarget" / "adaptive_central_truth_vs_emulated.png", ImageGrid({ref.placed[0], view}, 2, 0));
+      std::printf("  adaptive, optical emulator: %.4f / %.2f (%d modules traced through the function)\n", optical.ssim,
+                  optical.rmse, d.num_modules());
+      summary["retargeting"]["adaptive_optical"] = {{"ssim", optical.ssim}, {"rmse", optical.rmse}};
+    }
+    summary["retargeting"]["seconds"] = timer.ElapsedSeconds();
   }
 
   void DataReduction() {
     // What of the capture has to travel (thesis 3.6): usage masks, the packed raw 3D frames,
     // H.264 coded.
     const CaptureCodingReport coding =
-        EncodeCapture(d, *capture, display_from_world, PackMode::kMask, 0, kFrames, H264Options());
+        EncodeCapture(d, *capture, display_from_world, PackMode::kMask, 0, Frames(), H264Options());
     std::vector<cv::Mat> masks;
     for (const cv::Mat& m : coding.usage.display.masks) {
       cv::Mat half;
@@ -293,7 +296,7 @@ struct DemoRun {
   WritePng(dir / "reduction" / "masks.png", ImageGrid(masks, 6));
   summary["data_reduction"] = CaptureCodingJson(coding, d, capture->rig);
   summary["data_reduction"]["masks_picture"] = "reduction/masks.png";
-  std::printf("\ndata reduction for %s → %s over %d frames\n", rig.name.c_str(), d.name().c_str(), kFrames);
+  std::printf("\ndata reduction for %s → %s over %d frames\n", rig.name.c_str(), d.name().c_str(), Frames());
   std::printf("  camera pixels used     %.1f%% (%d of %zu views)\n", 100 * coding.usage.display.UsedFraction(),
               coding.usage.display.ViewsUsed(), rig.cameras.size());
   std::printf("  raw multiview frame    %.2f MB, packed %.2f MB, JPEG %.3f MB\n", coding.raw_bytes_per_frame_full / 1e6,
@@ -332,7 +335,7 @@ struct DemoRun {
   void ParallaxAndSummary() {
     const Emulator emulator(d);
     std::vector<cv::Mat> frames;
-    for (const Eigen::Vector3d& eye : ObserverLineEyes(d, 50)) frames.push_back(emulator.Render(images, eye).image);
+    for (const Eigen::Vector3d& eye : ObserverLineEyes(d, o.quick ? 10 : 50)) frames.push_back(emulator.Render(images, eye).image);
     WriteMp4(dir / "parallax.mp4", frames, 25.0);
     WriteJsonFile(dir / "summary.json", summary);
     WriteDemoReport(dir, summary);
@@ -386,6 +389,7 @@ void AddDemoCommand(CLI::App& app) {
   demo->add_option("--display", o->display, "Display preset or JSON file")->capture_default_str();
   demo->add_option("--scene", o->scene, "Scene")->capture_default_str();
   demo->add_option("--rig", o->rig, "Capture rig preset or JSON file")->capture_default_str();
+  demo->add_flag("--quick", o->quick, "A reduced run: 5 frames, no retargeted module images, 10 parallax eyes (what the tests run)");
   demo->callback([o] { DemoRun(*o).Run(); });
 }
 
