@@ -225,6 +225,7 @@ TEST_F(Cli, DemoWritesSummaryAndPlot) {
   const auto summary = nlohmann::json::parse(std::ifstream(dir_ / "demo" / "summary.json"));
   // The report: a page that shows the pictures the demo wrote and its figures, and metrics.json.
   EXPECT_THAT(r.out, HasSubstr("/index.html"));
+  EXPECT_THAT(r.out, HasSubstr("all-in-focus conversion vs truth, mean PSNR (dB)"));  // the metrics table at the end
   std::ifstream report_in(dir_ / "demo" / "index.html");
   const std::string report((std::istreambuf_iterator<char>(report_in)), {});
   for (const char* part : {"display_geometry.png", "eyes/eye_2_truth_vs_plain_vs_all_in_focus.png", "retarget/curves.png",

@@ -356,7 +356,40 @@ struct DemoRun {
                 "truth | plain | all-in-focus), retarget/ (curves, histograms, analysis, the adaptive modules), "
                 "reduction/masks.png, parallax.mp4, summary.json, metrics.json\n",
                 shown.c_str());
+    PrintMetricsTable();
     std::printf("report: %s/index.html\n", shown.c_str());
+  }
+
+  // The run's figures in one table at the end (all of them are in summary.json and the report).
+  void PrintMetricsTable() const {
+    const auto number = [](const nlohmann::json& j, std::initializer_list<const char*> path) -> std::optional<double> {
+      const nlohmann::json* at = &j;
+      for (const char* k : path) {
+        if (!at->is_object() || !at->contains(k)) return std::nullopt;
+        at = &(*at)[k];
+      }
+      return at->is_number() ? std::optional<double>(at->get<double>()) : std::nullopt;
+    };
+    std::printf("\n%-52s %s\n", "metric", "value");
+    const auto row = [&](const char* name, std::optional<double> v, const char* format) {
+      if (v) std::printf("%-52s %s\n", name, fmt::format(fmt::runtime(format), *v).c_str());
+    };
+    if (summary.contains("emulated_vs_pinhole") && !summary["emulated_vs_pinhole"].empty()) {
+      double psnr = 0;
+      for (const auto& e : summary["emulated_vs_pinhole"]) psnr += e.value("psnr", 0.0);
+      row("emulated vs ray-traced truth, mean PSNR (dB)", psnr / static_cast<double>(summary["emulated_vs_pinhole"].size()), "{:.2f}");
+    }
+    row("plain conversion vs truth, mean PSNR (dB)", number(summary, {"plain_conversion", "mean_vs_truth", "psnr"}), "{:.2f}");
+    row("all-in-focus conversion vs truth, mean PSNR (dB)", number(summary, {"all_in_focus_conversion", "mean_vs_truth", "psnr"}), "{:.2f}");
+    for (const char* m : {"fill", "linear", "adaptive"}) {
+      row(fmt::format("retargeting {}, central view SSIM (blur model)", m).c_str(),
+          number(summary, {"retargeting", "table_4_1_blur_model", m, "ssim"}), "{:.4f}");
+    }
+    if (const auto used = number(summary, {"data_reduction", "used_fraction"})) row("camera pixels the display uses (%)", 100 * *used, "{:.1f}");
+    row("H.264 coded bytes per frame", number(summary, {"data_reduction", "coded_bytes_per_frame"}), "{:.0f}");
+    row("end-to-end PSNR after coding (dB)", number(summary, {"data_reduction", "end_to_end_psnr_db"}), "{:.2f}");
+    row("live cluster: frames sent", number(summary, {"live_cluster", "front_end", "sent"}), "{:.0f}");
+    row("live cluster: frames lost", number(summary, {"live_cluster", "lost"}), "{:.0f}");
   }
 
   // What the steps share.
