@@ -43,10 +43,9 @@ void BM_ReplayEyeFrame(benchmark::State& state) {
 }
 BENCHMARK(BM_ReplayEyeFrame)->Unit(benchmark::kMicrosecond);
 
-// One node of lfd72 (4 modules of 800×600), and the whole display (72), re-rendered.
-void BM_RenderModules(benchmark::State& state) {
+// A frame re-rendered for one node of lfd72 (4 modules of 800×600: 34–37) or the whole display (72).
+void RenderModulesOf(benchmark::State& state, const EyeFrame& frame) {
   static const Display display = LoadDisplayPreset("lfd72");
-  const EyeFrame frame = ReplayEyeFrame(Gears(), 0);
   ModuleRenderer renderer(display);
   renderer.SetFrame(frame);
   const int modules = static_cast<int>(state.range(0));
@@ -56,6 +55,8 @@ void BM_RenderModules(benchmark::State& state) {
   state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.SetLabel(renderer.renderer());
 }
+
+void BM_RenderModules(benchmark::State& state) { RenderModulesOf(state, ReplayEyeFrame(Gears(), 0)); }
 BENCHMARK(BM_RenderModules)->Arg(4)->Arg(72)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // A core-profile frame like tests/gl_core_model_app's: GLSL 3.30 shaders, a k × k grid of
@@ -130,18 +131,7 @@ void BM_ReplayCoreFrame(benchmark::State& state) {
 BENCHMARK(BM_ReplayCoreFrame)->Unit(benchmark::kMicrosecond);
 
 // The core frame (k = 32: 4,096 triangles a frame) for a node of lfd72 and the whole display.
-void BM_RenderCoreModules(benchmark::State& state) {
-  static const Display display = LoadDisplayPreset("lfd72");
-  const EyeFrame frame = ReplayEyeFrame(CoreFrames(32), 0);
-  ModuleRenderer renderer(display);
-  renderer.SetFrame(frame);
-  const int modules = static_cast<int>(state.range(0));
-  for (auto _ : state) {
-    for (int m = 0; m < modules; ++m) benchmark::DoNotOptimize(renderer.Render(modules == 4 ? 34 + m : m));
-  }
-  state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
-  state.SetLabel(renderer.renderer());
-}
+void BM_RenderCoreModules(benchmark::State& state) { RenderModulesOf(state, ReplayEyeFrame(CoreFrames(32), 0)); }
 BENCHMARK(BM_RenderCoreModules)->Arg(4)->Arg(72)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace

@@ -88,11 +88,12 @@ TEST(ModuleFit, DropsOutlierCorners) {
 
 // Photographs simulated through the true geometry, calibrated back: the outer modules (whose
 // light a side mirror returns) and a central one.
-TEST(DisplayCalibration, SimulatedPhotosCalibrateToAQuarterPixel) {
+class DisplayCalibration : public testing::TempDirTest {};
+
+TEST_F(DisplayCalibration, SimulatedPhotosCalibrateToAQuarterPixel) {
   const Display design = LoadDisplayPreset("lfd72"), truth = Truth(5);
   const Camera camera = DefaultCalibrationCamera(design);
-  const auto dir = std::filesystem::temp_directory_path() / ("lfd_calibration_test_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
+  const std::filesystem::path& dir = dir_;  // the fixture's own folder, removed by it
   PhotoManifest manifest;
   manifest.design = "lfd72";
   manifest.camera = "camera.json";
@@ -139,7 +140,6 @@ TEST(DisplayCalibration, SimulatedPhotosCalibrateToAQuarterPixel) {
   const DisplayCalibrationResult missing = CalibrateDisplay(design, camera, manifest, dir, CalibrationOptions{});
   EXPECT_FALSE(missing.modules[71].calibrated);
   EXPECT_THAT(missing.modules[71].why, HasSubstr("module_71_checkerboard.png"));
-  std::filesystem::remove_all(dir);
 }
 
 TEST(PhotoManifest, RefusesWhatItCannotRead) {

@@ -70,6 +70,12 @@ double NumberParameter(const httplib::Request& req, const std::string& name, dou
   return v;
 }
 
+// The eye of a view request (display mm): x, y, z, each defaulting to the central observer's.
+Eigen::Vector3d EyeOf(const httplib::Request& req, const Display& display) {
+  const Eigen::Vector3d o = display.observer();
+  return {NumberParameter(req, "x", o.x(), -1e5, 1e5), NumberParameter(req, "y", o.y(), -1e5, 1e5), NumberParameter(req, "z", o.z(), 1.0, 1e5)};
+}
+
 int IntegerOf(const std::string& text, const std::string& name, int lo, int hi) {
   int v = 0;
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
@@ -246,9 +252,7 @@ struct ViewerServer::Impl {
     // The emulated view from an eye (display mm); the eye defaults to the central observer.
     server.Get(R"(/api/jobs/([^/]+)/view\.png)", Guard([this](const httplib::Request& req, httplib::Response& res) {
       const auto job = Done(JobOf(req));
-      const Eigen::Vector3d o = job->display.observer();
-      const Eigen::Vector3d eye(NumberParameter(req, "x", o.x(), -1e5, 1e5), NumberParameter(req, "y", o.y(), -1e5, 1e5),
-                                NumberParameter(req, "z", o.z(), 1.0, 1e5));
+      const Eigen::Vector3d eye = EyeOf(req, job->display);
       Timer timer;
       const cv::Mat view = job->emulator->Render(job->images, eye).image;
       res.set_header("X-Lfd-View-Ms", fmt::format("{:.1f}", 1000 * timer.ElapsedSeconds()));
@@ -257,17 +261,13 @@ struct ViewerServer::Impl {
     // What the same eye sees of the scene itself (the ray-traced truth), at the view's size.
     server.Get(R"(/api/jobs/([^/]+)/truth\.png)", Guard([this](const httplib::Request& req, httplib::Response& res) {
       const auto job = Done(JobOf(req));
-      const Eigen::Vector3d o = job->display.observer();
-      const Eigen::Vector3d eye(NumberParameter(req, "x", o.x(), -1e5, 1e5), NumberParameter(req, "y", o.y(), -1e5, 1e5),
-                                NumberParameter(req, "z", o.z(), 1.0, 1e5));
+      const Eigen::Vector3d eye = EyeOf(req, job->display);
       ReplyPng(res, RenderView(*job->tracer, job->display, eye, job->emulator->width(), job->emulator->height()).colour);
     }));
     // The view against the truth from the same eye: PSNR and SSIM.
     server.Get(R"(/api/jobs/([^/]+)/metrics)", Guard([this](const httplib::Request& req, httplib::Response& res) {
       const auto job = Done(JobOf(req));
-      const Eigen::Vector3d o = job->display.observer();
-      const Eigen::Vector3d eye(NumberParameter(req, "x", o.x(), -1e5, 1e5), NumberParameter(req, "y", o.y(), -1e5, 1e5),
-                                NumberParameter(req, "z", o.z(), 1.0, 1e5));
+      const Eigen::Vector3d eye = EyeOf(req, job->display);
       const cv::Mat view = job->emulator->Render(job->images, eye).image;
       const cv::Mat truth = RenderView(*job->tracer, job->display, eye, job->emulator->width(), job->emulator->height()).colour;
       const ImageMetrics m = CompareImages(view, truth);

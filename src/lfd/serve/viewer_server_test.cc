@@ -140,15 +140,15 @@ TEST_F(Viewer, AJobsViewFollowsTheEyeForManyClientsAtOnce) {
   EXPECT_GE(good, 8);
 }
 
-TEST(ViewerOptions, RefusesAFolderOfSomeoneElsesFiles) {
-  const auto dir = std::filesystem::temp_directory_path() / ("lfd_serve_test_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
+class ViewerOptions : public testing::TempDirTest {};
+
+TEST_F(ViewerOptions, RefusesAFolderOfSomeoneElsesFiles) {
+  const std::filesystem::path& dir = dir_;  // the fixture's own folder, removed by it
   std::ofstream(dir / "mine.txt") << "not lfd's";
   ServeOptions o;
   o.work = dir;
   EXPECT_THAT(testing::InputErrorMessage([&] { ViewerServer s(o); }), HasSubstr(dir.string()));
   EXPECT_TRUE(std::filesystem::exists(dir / "mine.txt"));
-  std::filesystem::remove_all(dir);
   o.port = 70000;
   EXPECT_THAT(testing::InputErrorMessage([&] { o.Check(); }), HasSubstr("--port 70000"));
 }
