@@ -1,5 +1,7 @@
-// The lfd viewer (docs/api.md): lists displays and scenes, starts a render job, polls it, and
-// shows the emulated view for the eye the sliders and arrow keys set, beside the ray-traced truth.
+// The lfd viewer (docs/api.md): lists displays, scenes, captures and rigs, starts a job (a
+// method and a retargeting mode), polls it, and shows the emulated view for the eye the sliders
+// and arrow keys set, beside the ray-traced truth; module images, depth maps, usage masks and
+// the retargeting function's plots below.
 'use strict';
 const $ = (id) => document.getElementById(id);
 let job = null, displays = [], pending = 0;
@@ -60,6 +62,7 @@ async function showView() {
     if (mine !== pending) return;  // a newer eye is on its way
     $('view').src = URL.createObjectURL(blob);
     $('latency').textContent = ms ? '(' + ms + ' ms)' : '';
+    if (!job.has_truth) { showError(''); return; }
     $('truth').src = '/api/jobs/' + job.job + '/truth.png?' + eyeQuery();
     await new Promise((r) => { $('truth').onload = r; $('truth').onerror = r; });
     const m = await api('/api/jobs/' + job.job + '/metrics?' + eyeQuery());
@@ -68,32 +71,67 @@ async function showView() {
   } catch (e) { showError(e.message); }
 }
 
+// Five module images (or their depth maps), or the cameras' usage masks.
 function showThumbs() {
   const t = $('thumbs'); t.innerHTML = '';
   if (!job) return;
-  const n = job.modules, kind = $('depth').checked ? 'depth' : 'modules';
-  for (const m of [0, Math.floor(n / 4), Math.floor(n / 2), Math.floor(3 * n / 4), n - 1]) {
+  const masks = $('masks').checked && job.cameras > 0;
+  const n = masks ? job.cameras : job.modules, kind = masks ? 'masks' : ($('depth').checked && job.has_depth ? 'depth' : 'modules');
+  const picks = masks && n <= 18 ? [...Array(n).keys()] : [0, 1, 2, 3, 4].map((k) => Math.floor(k * (n - 1) / 4));
+  for (const m of new Set(picks)) {
     const img = document.createElement('img');
     img.src = '/api/jobs/' + job.job + '/' + kind + '/' + m + '.png';
-    img.title = 'module ' + m;
+    img.title = (masks ? 'camera ' : 'module ') + m;
+    img.className = kind;
     t.appendChild(img);
   }
+  $('depth').disabled = !job.has_depth;
+  $('masks').disabled = !(job.cameras > 0);
+  const s = job.seconds || {};
+  $('timings').textContent = Object.keys(s).map((k) => k.replace('_', ' ') + ' ' + s[k].toFixed(1) + ' s').join(', ');
+}
+
+function showRetargeting() {
+  const on = job && job.retarget !== 'none';
+  $('retargeting').hidden = !on;
+  if (!on) return;
+  $('curves').src = '/api/jobs/' + job.job + '/retarget/curves.png';
+  $('histograms').src = '/api/jobs/' + job.job + '/retarget/histograms.png';
+}
+
+function jobQuery() {
+  const q = new URLSearchParams({ display: $('display').value, method: $('method').value, retarget: $('retarget').value });
+  const source = $('scene').value;
+  if (source.startsWith('capture:')) q.set('capture', source.slice(8)); else q.set('scene', source);
+  if ($('method').value !== 'ray-traced' && !source.startsWith('capture:')) q.set('rig', $('rig').value);
+  return q.toString();
+}
+
+function fitForm() {
+  const capture = $('scene').value.startsWith('capture:');
+  $('method').options[0].disabled = capture;
+  if (capture && $('method').value === 'ray-traced') $('method').value = 'plain';
+  $('retarget').disabled = $('method').value === 'plain';
+  if ($('retarget').disabled) $('retarget').value = 'none';
+  $('rig-label').hidden = capture || $('method').value === 'ray-traced';
 }
 
 async function render() {
   showError('');
   try {
-    job = await api('/api/jobs?display=' + encodeURIComponent($('display').value) + '&scene=' + encodeURIComponent($('scene').value), { method: 'POST' });
+    job = await api('/api/jobs?' + jobQuery(), { method: 'POST' });
     while (job.state === 'running') {
       $('progress').max = job.modules; $('progress').value = job.modules_done;
-      $('status').textContent = 'rendering ' + job.modules_done + ' / ' + job.modules + ' modules';
+      $('status').textContent = job.stage + ': ' + job.modules_done + ' / ' + job.modules + ' modules';
       await new Promise((r) => setTimeout(r, 300));
       job = await api('/api/jobs/' + job.job);
     }
     $('progress').value = $('progress').max;
     if (job.state === 'failed') throw new Error(job.error);
-    $('status').textContent = job.scene + ' on ' + job.display;
+    $('status').textContent = (job.scene || job.capture) + ' on ' + job.display + ' (' + job.method + (job.retarget !== 'none' ? ', ' + job.retarget + ' retargeting' : '') + ')';
+    $('truth-figure').hidden = !job.has_truth;
     showThumbs();
+    showRetargeting();
     await showView();
   } catch (e) { showError(e.message); }
 }
@@ -102,8 +140,18 @@ async function start() {
   try {
     displays = await api('/api/displays');
     for (const d of displays) $('display').add(new Option(d.name + ' — ' + d.description, d.name, false, d.name === 'lfd72'));
-    for (const s of await api('/api/scenes')) $('scene').add(new Option(s, s, false, s === 'default'));
+    const scenes = document.createElement('optgroup'); scenes.label = 'built-in scenes';
+    for (const s of await api('/api/scenes')) scenes.appendChild(new Option(s, s, false, s === 'default'));
+    $('scene').appendChild(scenes);
+    const captures = await api('/api/captures');
+    if (captures.length) {
+      const g = document.createElement('optgroup'); g.label = 'captures in the work folder';
+      for (const c of captures) g.appendChild(new Option(c.capture + ' (' + c.cameras + ' cameras)', 'capture:' + c.capture));
+      $('scene').appendChild(g);
+    }
+    for (const r of await api('/api/rigs')) $('rig').add(new Option(r.name + ' (' + r.cameras + ' cameras)', r.name, false, r.name === 'linear18'));
     fitEye();
+    fitForm();
   } catch (e) { showError(e.message); }
 }
 
@@ -112,10 +160,13 @@ for (const id of ['eye-x', 'eye-z']) {
 }
 document.addEventListener('keydown', (ev) => {
   const step = { ArrowLeft: ['eye-x', -1], ArrowRight: ['eye-x', 1], ArrowUp: ['eye-z', -1], ArrowDown: ['eye-z', 1] }[ev.key];
-  if (!step || ev.target.tagName === 'SELECT') return;
+  if (!step || ev.target.tagName === 'SELECT' || ev.target.tagName === 'INPUT' && ev.target.type !== 'range') return;
   const s = $(step[0]); s.value = +s.value + step[1] * +s.step; s.dispatchEvent(new Event('input')); ev.preventDefault();
 });
 $('render').addEventListener('click', render);
 $('display').addEventListener('change', fitEye);
-$('depth').addEventListener('change', showThumbs);
+$('depth').addEventListener('change', () => { if ($('depth').checked) $('masks').checked = false; showThumbs(); });
+$('masks').addEventListener('change', () => { if ($('masks').checked) $('depth').checked = false; showThumbs(); });
+$('method').addEventListener('change', fitForm);
+$('scene').addEventListener('change', fitForm);
 start();

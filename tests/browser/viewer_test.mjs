@@ -1,8 +1,9 @@
 // The viewer's browser test (docs/api.md): playwright-core drives Debian's Chromium, headless,
 // against `lfd serve` on 127.0.0.1 — load the page, render `layers`, move the eye slider from
 // left to right, check the emulated view changes the way parallax says (its shift between the
-// eyes has the sign of the ray-traced truth's), and that a bad parameter shows an error on the
-// page. Screenshots go to OUT_DIR.
+// eyes has the sign of the ray-traced truth's), that linear retargeting shows its curve and
+// histograms and plain conversion its cameras' usage masks, and that a bad parameter shows an
+// error on the page. Screenshots go to OUT_DIR.
 //
 //   node tests/browser/viewer_test.mjs LFD_BINARY OUT_DIR
 import { chromium } from 'playwright-core';
@@ -37,7 +38,7 @@ try {
   await page.selectOption('#display', 'desk');
   await page.selectOption('#scene', 'layers');
   await page.click('#render');
-  await page.waitForFunction(() => document.getElementById('status').textContent === 'layers on desk');
+  await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('layers on desk (ray-traced'));
   await page.waitForFunction(() => document.getElementById('metrics').textContent.startsWith('PSNR'));
   await page.screenshot({ path: join(out, 'viewer_rendered.png'), fullPage: true });
 
@@ -82,6 +83,25 @@ try {
   console.log('shift between the eyes: emulated view ' + shifts.view + ' px, ray-traced truth ' + shifts.truth + ' px');
   if (shifts.truth === 0) fail('the truth shows no parallax to compare with');
   else if (Math.sign(shifts.view) !== Math.sign(shifts.truth)) fail('the view shifts ' + shifts.view + ' px, the truth ' + shifts.truth + ' px');
+
+  // Retargeting: the function's curve and the depth histograms appear.
+  const loaded = (id) => page.waitForFunction((i) => { const img = document.getElementById(i); return img.complete && img.naturalWidth > 0; }, id);
+  await page.selectOption('#retarget', 'linear');
+  await page.click('#render');
+  await page.waitForFunction(() => document.getElementById('status').textContent.includes('linear retargeting'));
+  await loaded('curves');
+  await loaded('histograms');
+  await page.screenshot({ path: join(out, 'viewer_retargeting.png'), fullPage: true });
+
+  // Plain conversion of the scene captured with linear18: the usage masks of its cameras.
+  await page.selectOption('#method', 'plain');
+  if (await page.$eval('#retarget', (s) => s.value) !== 'none') fail('plain conversion left a retargeting mode selected');
+  await page.click('#render');
+  await page.waitForFunction(() => document.getElementById('status').textContent.includes('(plain'));
+  await page.check('#masks');
+  await page.waitForFunction(() => { const m = [...document.querySelectorAll('#thumbs img.masks')]; return m.length === 18 && m.every((i) => i.complete && i.naturalWidth > 0); });
+  await page.screenshot({ path: join(out, 'viewer_masks.png'), fullPage: true });
+  console.log('retargeting plots and 18 usage masks shown');
 
   // A bad parameter: the page says what is wrong.
   await page.$eval('#display', (s) => s.add(new Option('no-such-display', 'no-such-display', false, true)));

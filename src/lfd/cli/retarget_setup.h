@@ -1,60 +1,17 @@
 #pragma once
-// What `--retarget` means for the commands that take it (scene render-display / render-view,
-// convert, retarget analyze, the study and the demo): a mode, computed for the scene or the
-// capture, or a retarget.json written by an earlier command (so a conversion and its ground
-// truth can share one function).
+// `--retarget MODE|FILE.json` and `--retarget-options FILE` for the commands that take them
+// (scene render-display / render-view, convert, retarget analyze, the study and the demo);
+// what they mean is lfd/retarget/scene_retarget.h.
 
-#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
-#include "lfd/display/display.h"
-#include "lfd/lightfield/capture_frames.h"
-#include "lfd/retarget/capture_retarget.h"
-#include "lfd/retarget/retarget_function.h"
-#include "lfd/scene/scene.h"
+#include "lfd/retarget/scene_retarget.h"
 
 namespace lfd::cli {
 
-struct RetargetChoice {
-  RetargetMode mode = RetargetMode::kNone;
-  std::optional<DepthRetarget> given;  // from a retarget.json
-  RetargetOptions options;
-  bool active() const { return mode != RetargetMode::kNone || given.has_value(); }
-};
-
 // Adds --retarget MODE|FILE.json and --retarget-options FILE to a subcommand.
 void AddRetargetOptions(CLI::App* command, std::string* retarget, std::string* options_file);
-
-// `value`: none | fill | linear | log | adaptive | FILE.json (a retarget.json, or an analysis
-// JSON with a "retarget" member); `options_file`: RetargetOptions as JSON, or empty.
-RetargetChoice ParseRetargetChoice(const std::string& value, const std::string& options_file);
-
-struct SceneRetarget {
-  RetargetMode mode = RetargetMode::kNone;
-  RetargetRanges ranges;
-  std::optional<RetargetResult> result;  // none: the scene keeps today's placement
-  const DepthRetarget* retarget() const { return result ? &result->retarget : nullptr; }
-};
-
-// The scene's placed depth range (its region of interest at the screen-filling scale).
-RetargetRanges SceneRetargetRanges(const Scene& scene, const Display& display);
-
-// Saliency of a synthetic scene: the ray-traced views of the central and two lateral modules
-// of the placed scene at `frame` (what the front end estimates from cameras, here exact).
-DepthSaliency SceneSaliency(const Scene& scene, const Display& display, const RetargetRanges& ranges,
-                            const SaliencyOptions& options, int frame = 0);
-
-// The function for a synthetic scene: adaptive measures saliency on the ray-traced views of
-// the central and two lateral modules of the placed scene at `frame` (what the front end
-// estimates from cameras, here exact).
-SceneRetarget RetargetScene(const Scene& scene, const Display& display, const RetargetChoice& choice, int frame = 0);
-
-// A capture's retargeting geometry (its region of interest placed at the screen-filling
-// scale); InputError naming `capture_name` when the capture has no region of interest or an
-// explicit display_from_world.
-CaptureRetargetGeometry CaptureRetargetGeometryOf(const Display& display, const CaptureFolder& capture,
-                                                  const std::string& capture_name);
 
 }  // namespace lfd::cli

@@ -27,8 +27,8 @@ find_library(LFD_HTTPLIB cpp-httplib REQUIRED)
 find_path(LFD_HTTPLIB_INCLUDE httplib.h REQUIRED)
 
 lfd_add_library(serve
-  SOURCES viewer_server.cc web_assets.cc
-  DEPS lfd_emulate lfd_scene lfd_display lfd_util nlohmann_json::nlohmann_json ${LFD_HTTPLIB} Threads::Threads)
+  SOURCES viewer_server.cc viewer_job.cc web_assets.cc
+  DEPS lfd_emulate lfd_transmit lfd_retarget lfd_lightfield lfd_capture lfd_scene lfd_display lfd_util nlohmann_json::nlohmann_json ${LFD_HTTPLIB} Threads::Threads)
 target_include_directories(lfd_serve PUBLIC ${LFD_HTTPLIB_INCLUDE})
 
 lfd_add_test(serve serve_test

@@ -11,22 +11,18 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "lfd/capture/rig_json.h"
 #include "lfd/display/display_json.h"
-#include "lfd/emulate/emulator.h"
 #include "lfd/emulate/metrics.h"
-#include "lfd/emulate/module_images.h"
+#include "lfd/lightfield/capture_frames.h"
 #include "lfd/scene/builtin_scenes.h"
-#include "lfd/scene/placement.h"
-#include "lfd/scene/ray_tracer.h"
-#include "lfd/scene/renderers.h"
-#include "lfd/scene/scene_json.h"
+#include "lfd/serve/api_error.h"
+#include "lfd/serve/viewer_job.h"
 #include "lfd/serve/web_assets.h"
-#include "lfd/util/depth_picture.h"
 #include "lfd/util/error.h"
 #include "lfd/util/file_io.h"
 #include "lfd/util/image_io.h"
 #include "lfd/util/log.h"
-#include "lfd/util/timer.h"
 
 // Last: its system headers define macros (res) that Eigen's headers would trip on.
 #include <httplib.h>
@@ -40,12 +36,6 @@ void ServeOptions::Check() const {
 }
 
 namespace {
-
-// A request the API cannot take: HTTP `status` with {"error", "parameter"}.
-struct BadRequest {
-  int status;
-  std::string parameter, message;
-};
 
 void Reply(httplib::Response& res, int status, const nlohmann::json& body) {
   res.status = status;
@@ -64,9 +54,9 @@ double NumberParameter(const httplib::Request& req, const std::string& name, dou
   double v = 0;
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
   if (ec != std::errc() || end != text.data() + text.size() || !std::isfinite(v)) {
-    throw BadRequest{400, name, fmt::format("{}={:.40}: expected a number", name, text)};
+    throw ApiError{400, name, fmt::format("{}={:.40}: expected a number", name, text)};
   }
-  if (v < lo || v > hi) throw BadRequest{400, name, fmt::format("{}={}: expected {}…{}", name, v, lo, hi)};
+  if (v < lo || v > hi) throw ApiError{400, name, fmt::format("{}={}: expected {}…{}", name, v, lo, hi)};
   return v;
 }
 
@@ -80,70 +70,69 @@ int IntegerOf(const std::string& text, const std::string& name, int lo, int hi) 
   int v = 0;
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
   if (ec != std::errc() || end != text.data() + text.size() || v < lo || v > hi) {
-    throw BadRequest{400, name, fmt::format("{} \"{:.40}\": expected an integer {}…{}", name, text, lo, hi)};
+    throw ApiError{400, name, fmt::format("{} \"{:.40}\": expected an integer {}…{}", name, text, lo, hi)};
   }
   return v;
 }
 
-struct Job {
-  int id = 0;
-  std::string display_name, scene_name;
-  Display display;
-  Scene scene;
-  std::filesystem::path folder;
-  std::atomic<int> done{0};
-  std::atomic<bool> cancel{false};
-  std::atomic<int> state{0};  // 0 running, 1 done, 2 failed
-  std::string error;
-  std::vector<cv::Mat> depth;
-  ModuleImages images;
-  std::unique_ptr<Emulator> emulator;
-  std::unique_ptr<RayTracer> tracer;
-  std::mutex mutex;  // images, depth, error while running
-  std::thread worker;
-
-  Job(int i, std::string d, std::string s, Display dd, Scene sc, std::filesystem::path f)
-      : id(i), display_name(std::move(d)), scene_name(std::move(s)), display(std::move(dd)), scene(std::move(sc)), folder(std::move(f)) {}
-
-  nlohmann::json Status() const {
-    static const char* states[] = {"running", "done", "failed"};
-    nlohmann::json j = {{"job", id}, {"display", display_name}, {"scene", scene_name}, {"state", states[state.load()]},
-                        {"modules_done", done.load()}, {"modules", display.num_modules()}};
-    if (state == 2) j["error"] = error;
-    return j;
+// A capture folder a job may read: a relative path inside the work folder, with no ".." and no
+// link out of it, holding a capture.json. Checked after the URL is decoded.
+std::filesystem::path CaptureFolderOf(const std::filesystem::path& work, const std::string& name) {
+  const std::filesystem::path p(name);
+  const auto refuse = [&](const std::string& why) { return ApiError{400, "capture", fmt::format("capture \"{:.80}\": {}", name, why)}; };
+  if (name.empty() || p.is_absolute() || name.find('\\') != std::string::npos) throw refuse("expected a folder inside the work folder, relative to it");
+  for (const auto& part : p) {
+    if (part == ".." || part == ".") throw refuse("expected a path without . or .. in it");
   }
+  std::error_code ec;
+  const std::filesystem::path root = std::filesystem::canonical(work, ec);
+  const std::filesystem::path folder = std::filesystem::weakly_canonical(work / p, ec);
+  const auto [r, f] = std::mismatch(root.begin(), root.end(), folder.begin(), folder.end());
+  if (ec || r != root.end()) throw refuse("it leads out of the work folder");
+  if (!std::filesystem::is_regular_file(folder / "capture.json", ec)) throw refuse("not a capture folder (no capture.json there)");
+  return folder;
+}
 
-  void Run(int view_width) {
-    try {
-      tracer = std::make_unique<RayTracer>(scene, DisplayFromWorld(scene, display), 0);
-      std::filesystem::create_directories(folder);
-      images.images.resize(static_cast<size_t>(display.num_modules()));
-      depth.resize(static_cast<size_t>(display.num_modules()));
-      for (int m = 0; m < display.num_modules() && !cancel; ++m) {
-        RenderedImage r = RenderModule(*tracer, display, m);
-        WritePng(folder / fmt::format("module_{:03d}.png", m), r.colour);
-        {
-          std::lock_guard<std::mutex> lock(mutex);
-          images.images[static_cast<size_t>(m)] = std::move(r.colour);
-          depth[static_cast<size_t>(m)] = std::move(r.depth);
-        }
-        ++done;
-      }
-      if (cancel) throw InputError("cancelled: the server is stopping");
-      EmulatorOptions o;
-      if (view_width > 0) {
-        o.width = view_width;
-        o.height = static_cast<int>(std::lround(view_width * display.screen_height_mm() / display.screen_width_mm()));
-      }
-      emulator = std::make_unique<Emulator>(display, o);
-      state = 1;
-    } catch (const std::exception& e) {
-      std::lock_guard<std::mutex> lock(mutex);
-      error = e.what();
-      state = 2;
-    }
+std::string ParameterOr(const httplib::Request& req, const char* name, const std::string& fallback) {
+  return req.has_param(name) ? req.get_param_value(name) : fallback;
+}
+
+void RequireOneOf(const std::string& value, const std::vector<std::string>& allowed, const char* name, const char* where) {
+  if (std::find(allowed.begin(), allowed.end(), value) == allowed.end()) {
+    throw ApiError{400, name, fmt::format("{} \"{:.40}\": expected {}", name, value, where)};
   }
-};
+}
+
+// POST /api/jobs's parameters, each checked before anything starts.
+JobRequest JobRequestOf(const httplib::Request& req, const std::filesystem::path& work) {
+  JobRequest q;
+  q.display = ParameterOr(req, "display", q.display);
+  RequireOneOf(q.display, DisplayPresetNames(), "display", "one of the presets (GET /api/displays)");
+  q.capture = ParameterOr(req, "capture", "");
+  q.scene = ParameterOr(req, "scene", q.capture.empty() ? q.scene : "");
+  if (!q.capture.empty() && !q.scene.empty()) throw ApiError{400, "capture", "give a scene or a capture folder, not both"};
+  if (q.capture.empty()) {
+    RequireOneOf(q.scene, BuiltinSceneNames(), "scene", "a built-in scene (GET /api/scenes)");
+  } else {
+    q.capture_folder = CaptureFolderOf(work, q.capture);
+  }
+  q.rig = ParameterOr(req, "rig", q.rig);
+  RequireOneOf(q.rig, RigPresetNames(), "rig", "a rig preset (GET /api/rigs)");
+  const std::string method = ParameterOr(req, "method", q.capture.empty() ? "ray-traced" : "plain");
+  const auto m = ParseJobMethod(method);
+  if (!m) throw ApiError{400, "method", fmt::format("method \"{:.40}\": expected ray-traced, plain or all-in-focus", method)};
+  q.method = *m;
+  if (q.method == JobMethod::kRayTraced && !q.capture.empty()) {
+    throw ApiError{400, "method", "method ray-traced: a capture folder has no scene to trace; expected plain or all-in-focus"};
+  }
+  const std::string retarget = ParameterOr(req, "retarget", "none");
+  RequireOneOf(retarget, {"none", "fill", "linear", "log", "adaptive"}, "retarget", "none, fill, linear, log or adaptive");
+  q.retarget = ParseRetargetMode(retarget, "retarget");
+  if (q.retarget != RetargetMode::kNone && q.method == JobMethod::kPlain) {
+    throw ApiError{400, "retarget", fmt::format("retarget {}: retargeting needs depth along the rays; expected method ray-traced or all-in-focus", retarget)};
+  }
+  return q;
+}
 
 }  // namespace
 
@@ -151,30 +140,25 @@ struct ViewerServer::Impl {
   ServeOptions options;
   httplib::Server server;
   std::mutex jobs_mutex;
-  std::map<int, std::shared_ptr<Job>> jobs;
+  std::map<int, std::shared_ptr<ViewerJob>> jobs;
   int next_job = 1;
   int bound_port = 0;
 
-  std::shared_ptr<Job> JobOf(const httplib::Request& req) {
+  std::shared_ptr<ViewerJob> JobOf(const httplib::Request& req) {
     const int id = IntegerOf(req.matches[1], "job", 1, 1 << 30);
     std::lock_guard<std::mutex> lock(jobs_mutex);
     const auto it = jobs.find(id);
-    if (it == jobs.end()) throw BadRequest{404, "job", fmt::format("job {} does not exist", id)};
+    if (it == jobs.end()) throw ApiError{404, "job", fmt::format("job {} does not exist", id)};
     return it->second;
   }
 
-  static std::shared_ptr<Job> Done(std::shared_ptr<Job> job) {
-    if (job->state != 1) throw BadRequest{409, "job", fmt::format("job {} is {}", job->id, job->state == 0 ? "still rendering" : "failed: " + job->error)};
-    return job;
-  }
-
-  // Every handler: a BadRequest or an InputError is the client's, anything else ours.
+  // Every handler: an ApiError or an InputError is the client's, anything else ours.
   template <typename F>
   httplib::Server::Handler Guard(F&& f) {
     return [f](const httplib::Request& req, httplib::Response& res) {
       try {
         f(req, res);
-      } catch (const BadRequest& b) {
+      } catch (const ApiError& b) {
         Reply(res, b.status, {{"error", b.message}, {"parameter", b.parameter}});
       } catch (const InputError& e) {
         Reply(res, 400, {{"error", e.what()}});
@@ -183,6 +167,14 @@ struct ViewerServer::Impl {
         Reply(res, 500, {{"error", std::string("internal error: ") + e.what()}});
       }
     };
+  }
+
+  // GET /api/jobs/{job}/<what>/{index}.png: a picture per module or camera (the job checks the index).
+  void IndexedPng(const std::string& what, const char* index_name, cv::Mat (ViewerJob::*picture)(int) const) {
+    server.Get("/api/jobs/([^/]+)/" + what + R"(/([^/]+)\.png)", Guard([this, index_name, picture](const httplib::Request& req, httplib::Response& res) {
+      const auto job = JobOf(req);
+      ReplyPng(res, ((*job).*picture)(IntegerOf(req.matches[2], index_name, 0, 1 << 20)));
+    }));
   }
 
   void Routes() {
@@ -202,6 +194,29 @@ struct ViewerServer::Impl {
       Reply(res, 200, list);
     }));
     server.Get("/api/scenes", Guard([](const httplib::Request&, httplib::Response& res) { Reply(res, 200, BuiltinSceneNames()); }));
+    server.Get("/api/rigs", Guard([](const httplib::Request&, httplib::Response& res) {
+      nlohmann::json list = nlohmann::json::array();
+      for (const std::string& name : RigPresetNames()) list.push_back({{"name", name}, {"cameras", LoadRigPreset(name).cameras.size()}});
+      Reply(res, 200, list);
+    }));
+    // Capture folders in the work folder (a job's own capture, or one put there): job inputs.
+    server.Get("/api/captures", Guard([this](const httplib::Request&, httplib::Response& res) {
+      nlohmann::json list = nlohmann::json::array();
+      std::error_code ec;
+      for (auto it = std::filesystem::recursive_directory_iterator(options.work, ec); !ec && it != std::filesystem::recursive_directory_iterator(); it.increment(ec)) {
+        if (it.depth() >= 3) it.disable_recursion_pending();
+        const std::filesystem::path& p = it->path();
+        if (p.filename() != "capture.json" || it->is_symlink()) continue;
+        const std::string name = std::filesystem::relative(p.parent_path(), options.work).generic_string();
+        if (name.find("/.") != std::string::npos || name.starts_with(".")) continue;  // a staging folder
+        try {
+          list.push_back({{"capture", name}, {"cameras", OpenCapture(p.parent_path()).rig.cameras.size()}});
+        } catch (const std::exception& e) {
+          spdlog::warn("serve: {} is not a capture lfd can read: {}", name, e.what());
+        }
+      }
+      Reply(res, 200, list);
+    }));
     server.Get("/api/jobs", Guard([this](const httplib::Request&, httplib::Response& res) {
       nlohmann::json list = nlohmann::json::array();
       std::lock_guard<std::mutex> lock(jobs_mutex);
@@ -209,72 +224,52 @@ struct ViewerServer::Impl {
       Reply(res, 200, list);
     }));
     server.Post("/api/jobs", Guard([this](const httplib::Request& req, httplib::Response& res) {
-      const std::string display_name = req.has_param("display") ? req.get_param_value("display") : "lfd72";
-      const std::string scene_name = req.has_param("scene") ? req.get_param_value("scene") : "default";
-      // Presets and built-in scenes only: a client names nothing on this machine's disk.
-      const auto presets = DisplayPresetNames();
-      if (std::find(presets.begin(), presets.end(), display_name) == presets.end()) {
-        throw BadRequest{400, "display", fmt::format("display \"{:.40}\": expected one of the presets (GET /api/displays)", display_name)};
-      }
-      const auto scenes = BuiltinSceneNames();
-      if (std::find(scenes.begin(), scenes.end(), scene_name) == scenes.end()) {
-        throw BadRequest{400, "scene", fmt::format("scene \"{:.40}\": expected a built-in scene (GET /api/scenes)", scene_name)};
-      }
-      std::shared_ptr<Job> job;
+      const JobRequest request = JobRequestOf(req, options.work);
+      std::shared_ptr<ViewerJob> job;
       {
         std::lock_guard<std::mutex> lock(jobs_mutex);
-        if (jobs.size() >= 64) throw BadRequest{429, "job", "64 jobs already; restart the server for more"};
+        if (jobs.size() >= 64) throw ApiError{429, "job", "64 jobs already; restart the server for more"};
         const int id = next_job++;
-        job = std::make_shared<Job>(id, display_name, scene_name, LoadDisplayPreset(display_name), MakeBuiltinScene(scene_name),
-                                    options.work / fmt::format("job_{:03d}", id));
+        job = std::make_shared<ViewerJob>(id, request, options.work / fmt::format("job_{:03d}", id), options.view_width);
         jobs[id] = job;
       }
-      const int view_width = options.view_width;
-      job->worker = std::thread([job, view_width] { job->Run(view_width); });
+      job->Start();
       Reply(res, 200, job->Status());
     }));
     server.Get(R"(/api/jobs/([^/]+))", Guard([this](const httplib::Request& req, httplib::Response& res) { Reply(res, 200, JobOf(req)->Status()); }));
-    server.Get(R"(/api/jobs/([^/]+)/modules/([^/]+)\.png)", Guard([this](const httplib::Request& req, httplib::Response& res) {
-      const auto job = JobOf(req);
-      const int m = IntegerOf(req.matches[2], "module", 0, job->display.num_modules() - 1);
-      if (m >= job->done) throw BadRequest{409, "module", fmt::format("module {} of job {} is not rendered yet", m, job->id)};
-      std::lock_guard<std::mutex> lock(job->mutex);
-      ReplyPng(res, job->images.images[static_cast<size_t>(m)]);
-    }));
-    server.Get(R"(/api/jobs/([^/]+)/depth/([^/]+)\.png)", Guard([this](const httplib::Request& req, httplib::Response& res) {
-      const auto job = JobOf(req);
-      const int m = IntegerOf(req.matches[2], "module", 0, job->display.num_modules() - 1);
-      if (m >= job->done) throw BadRequest{409, "module", fmt::format("module {} of job {} is not rendered yet", m, job->id)};
-      const double range = std::max(job->display.comfortable_front_mm(), job->display.comfortable_back_mm());
-      std::lock_guard<std::mutex> lock(job->mutex);
-      ReplyPng(res, DepthPicture(job->depth[static_cast<size_t>(m)], range, -range));
-    }));
+    IndexedPng("modules", "module", &ViewerJob::ModuleImage);
+    IndexedPng("depth", "module", &ViewerJob::DepthMap);
+    IndexedPng("masks", "camera", &ViewerJob::UsageMask);
+    server.Get(R"(/api/jobs/([^/]+)/retarget)", Guard([this](const httplib::Request& req, httplib::Response& res) { Reply(res, 200, JobOf(req)->Retargeting()); }));
+    server.Get(R"(/api/jobs/([^/]+)/retarget/curves\.png)", Guard([this](const httplib::Request& req, httplib::Response& res) { ReplyPng(res, JobOf(req)->RetargetCurves()); }));
+    server.Get(R"(/api/jobs/([^/]+)/retarget/histograms\.png)", Guard([this](const httplib::Request& req, httplib::Response& res) { ReplyPng(res, JobOf(req)->RetargetHistograms()); }));
     // The emulated view from an eye (display mm); the eye defaults to the central observer.
     server.Get(R"(/api/jobs/([^/]+)/view\.png)", Guard([this](const httplib::Request& req, httplib::Response& res) {
-      const auto job = Done(JobOf(req));
-      const Eigen::Vector3d eye = EyeOf(req, job->display);
-      Timer timer;
-      const cv::Mat view = job->emulator->Render(job->images, eye).image;
-      res.set_header("X-Lfd-View-Ms", fmt::format("{:.1f}", 1000 * timer.ElapsedSeconds()));
-      ReplyPng(res, view);
+      const auto job = JobOf(req);
+      const ViewerJob::View view = job->EmulatedView(EyeOf(req, job->display()));
+      res.set_header("X-Lfd-View-Ms", fmt::format("{:.1f}", view.milliseconds));
+      ReplyPng(res, view.image);
     }));
     // What the same eye sees of the scene itself (the ray-traced truth), at the view's size.
     server.Get(R"(/api/jobs/([^/]+)/truth\.png)", Guard([this](const httplib::Request& req, httplib::Response& res) {
-      const auto job = Done(JobOf(req));
-      const Eigen::Vector3d eye = EyeOf(req, job->display);
-      ReplyPng(res, RenderView(*job->tracer, job->display, eye, job->emulator->width(), job->emulator->height()).colour);
+      const auto job = JobOf(req);
+      ReplyPng(res, job->Truth(EyeOf(req, job->display())));
     }));
     // The view against the truth from the same eye: PSNR and SSIM.
     server.Get(R"(/api/jobs/([^/]+)/metrics)", Guard([this](const httplib::Request& req, httplib::Response& res) {
-      const auto job = Done(JobOf(req));
-      const Eigen::Vector3d eye = EyeOf(req, job->display);
-      const cv::Mat view = job->emulator->Render(job->images, eye).image;
-      const cv::Mat truth = RenderView(*job->tracer, job->display, eye, job->emulator->width(), job->emulator->height()).colour;
-      const ImageMetrics m = CompareImages(view, truth);
+      const auto job = JobOf(req);
+      const Eigen::Vector3d eye = EyeOf(req, job->display());
+      const ImageMetrics m = CompareImages(job->EmulatedView(eye).image, job->Truth(eye));
       Reply(res, 200, {{"psnr_db", m.psnr_db}, {"ssim", m.ssim}, {"eye_mm", {eye.x(), eye.y(), eye.z()}}});
     }));
     server.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
-      if (res.status == 404 && res.body.empty()) Reply(res, 404, {{"error", fmt::format("no such path: {:.80}", req.path)}});
+      if (!res.body.empty()) return;
+      if (res.status == 404) {
+        Reply(res, 404, {{"error", fmt::format("no such path: {:.80}", req.path)}});
+      } else {
+        // httplib's own refusals (a POST without Content-Length, a malformed request line).
+        Reply(res, res.status, {{"error", fmt::format("HTTP {}: the request is malformed (a POST needs a Content-Length, e.g. curl -d '')", res.status)}});
+      }
     });
   }
 };
@@ -298,10 +293,8 @@ ViewerServer::ViewerServer(const ServeOptions& options) : impl_(std::make_unique
 ViewerServer::~ViewerServer() {
   Stop();
   std::lock_guard<std::mutex> lock(impl_->jobs_mutex);
-  for (auto& [id, job] : impl_->jobs) {
-    job->cancel = true;
-    if (job->worker.joinable()) job->worker.join();
-  }
+  for (auto& [id, job] : impl_->jobs) job->Cancel();
+  impl_->jobs.clear();  // each waits for its work
 }
 
 void ViewerServer::Bind() {

@@ -44,10 +44,11 @@ class Viewer : public testing::TempDirTest {
     return c;
   }
   // A finished job of `scene` on the desk display (small and quick).
-  nlohmann::json RenderedJob(const std::string& scene) {
+  nlohmann::json RenderedJob(const std::string& scene) { return FinishedJob("display=desk&scene=" + scene); }
+  nlohmann::json FinishedJob(const std::string& query) {
     auto c = Client();
-    auto r = c.Post(("/api/jobs?display=desk&scene=" + scene).c_str());
-    EXPECT_TRUE(r && r->status == 200);
+    auto r = c.Post(("/api/jobs?" + query).c_str());
+    EXPECT_TRUE(r && r->status == 200) << query << ": " << (r ? r->body : "no answer");
     nlohmann::json job = nlohmann::json::parse(r->body);
     for (int i = 0; i < 600 && job["state"] == "running"; ++i) {
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
@@ -82,6 +83,7 @@ TEST_F(Viewer, ServesThePageAndRefusesWhatIsNotThere) {
   auto displays = nlohmann::json::parse(c.Get("/api/displays")->body);
   EXPECT_GE(displays.size(), 10u);
   EXPECT_THAT(c.Get("/api/scenes")->body, HasSubstr("layers"));
+  EXPECT_THAT(c.Get("/api/rigs")->body, HasSubstr("{\"cameras\":18,\"name\":\"linear18\"}"));
   // Bad parameters: 400 naming the parameter, and nothing is started.
   for (const auto& [query, parameter] : std::vector<std::pair<std::string, std::string>>{
            {"display=nope", "display"}, {"display=../../etc/passwd", "display"}, {"scene=%2e%2e%2fscene.json", "scene"}}) {
@@ -121,14 +123,15 @@ TEST_F(Viewer, AJobsViewFollowsTheEyeForManyClientsAtOnce) {
     EXPECT_EQ(r->status, 400) << query;
     EXPECT_EQ(nlohmann::json::parse(r->body)["parameter"], parameter) << query;
   }
-  // Eight clients, each asking for views of its own eyes for at most 5 s.
+  // Eight clients hammering the view endpoint, each with its own eyes, for 30 s (at most 400
+  // views each); every view is the size asked for.
   std::atomic<int> good{0}, bad{0};
   std::vector<std::thread> clients;
-  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
   for (int k = 0; k < 8; ++k) {
     clients.emplace_back([&, k] {
       auto client = Client();
-      for (int i = 0; i < 20 && std::chrono::steady_clock::now() < until; ++i) {
+      for (int i = 0; i < 400 && std::chrono::steady_clock::now() < until; ++i) {
         auto r = client.Get((base + "/view.png?x=" + std::to_string(-200 + 50 * k) + "&z=600").c_str());
         const bool ok = r && r->status == 200 && Png(r->body).cols == 320;
         (ok ? good : bad) += 1;
@@ -138,6 +141,85 @@ TEST_F(Viewer, AJobsViewFollowsTheEyeForManyClientsAtOnce) {
   for (std::thread& t : clients) t.join();
   EXPECT_EQ(bad, 0);
   EXPECT_GE(good, 8);
+}
+
+std::string ParameterOf(const httplib::Result& r) {
+  return r && !r->body.empty() ? nlohmann::json::parse(r->body).value("parameter", "") : "";
+}
+
+// Method, retargeting, rig and capture folder are checked before a job starts; a capture folder
+// must lie inside the work folder, however it is spelled or linked.
+TEST_F(Viewer, RefusesBadJobParametersAndCapturesOutsideTheWorkFolder) {
+  const std::filesystem::path outside = dir_ / "outside";
+  std::filesystem::create_directories(outside);
+  std::ofstream(outside / "capture.json") << "{}";
+  std::filesystem::create_directory_symlink(outside, dir_ / "work" / "link");
+  std::filesystem::create_directories(dir_ / "work" / "empty");
+  auto c = Client();
+  for (const auto& [query, parameter] : std::vector<std::pair<std::string, std::string>>{
+           {"method=foo", "method"}, {"retarget=zig", "retarget"}, {"rig=nope", "rig"}, {"rig=../rig.json", "rig"},
+           {"method=plain&retarget=linear", "retarget"}, {"capture=../outside", "capture"},
+           {"capture=%2e%2e%2foutside", "capture"}, {"capture=" + outside.string(), "capture"}, {"capture=link", "capture"},
+           {"capture=empty", "capture"}, {"capture=.", "capture"}, {"capture=empty%2f..%2f..%2foutside", "capture"},
+           {"capture=link&scene=layers", "capture"}, {"capture=%252e%252e%252foutside", "capture"}}) {
+    auto r = c.Post(("/api/jobs?display=desk&" + query).c_str());
+    ASSERT_TRUE(r) << query;
+    EXPECT_EQ(r->status, 400) << query << ": " << r->body;
+    EXPECT_EQ(ParameterOf(r), parameter) << query << ": " << r->body;
+  }
+  EXPECT_EQ(nlohmann::json::parse(c.Get("/api/jobs")->body).size(), 0u);
+  EXPECT_EQ(nlohmann::json::parse(c.Get("/api/captures")->body).size(), 0u);  // not through the link
+}
+
+// Plain conversion of the scene captured with linear18: module images and usage masks, no
+// depth and no retargeting; then its capture, listed, converted again as a capture folder
+// gives the same images and has no truth.
+TEST_F(Viewer, PlainConversionServesUsageMasksAndItsCaptureIsAJobInput) {
+  const nlohmann::json job = FinishedJob("display=desk&scene=layers&method=plain");
+  EXPECT_EQ(job["cameras"], 18);
+  const std::string base = "/api/jobs/" + std::to_string(job["job"].get<int>());
+  auto c = Client();
+  auto mask = c.Get((base + "/masks/9.png").c_str());
+  ASSERT_EQ(mask->status, 200);
+  const cv::Mat m = cv::imdecode(std::vector<uint8_t>(mask->body.begin(), mask->body.end()), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(m.type(), CV_8U);
+  EXPECT_GT(cv::countNonZero(m), 0);                       // the central camera is read …
+  EXPECT_LT(cv::countNonZero(m), m.rows * m.cols);         // … not all of it
+  EXPECT_EQ(ParameterOf(c.Get((base + "/masks/18.png").c_str())), "camera");
+  EXPECT_EQ(c.Get((base + "/depth/0.png").c_str())->status, 409);
+  EXPECT_EQ(c.Get((base + "/retarget").c_str())->status, 409);
+  EXPECT_GT(nlohmann::json::parse(c.Get((base + "/metrics").c_str())->body)["psnr_db"].get<double>(), 14.0);
+
+  const nlohmann::json captures = nlohmann::json::parse(c.Get("/api/captures")->body);
+  ASSERT_EQ(captures.size(), 1u) << captures.dump();
+  EXPECT_EQ(captures[0]["capture"], "job_001/capture");
+  const nlohmann::json again = FinishedJob("display=desk&capture=job_001/capture");
+  EXPECT_EQ(again["method"], "plain");
+  EXPECT_EQ(again["has_truth"], false);
+  const std::string other = "/api/jobs/" + std::to_string(again["job"].get<int>());
+  EXPECT_EQ(c.Get((other + "/modules/5.png").c_str())->body, c.Get((base + "/modules/5.png").c_str())->body);
+  EXPECT_EQ(c.Get((other + "/truth.png").c_str())->status, 409);
+  EXPECT_EQ(c.Get((other + "/view.png").c_str())->status, 200);
+  EXPECT_EQ(c.Post("/api/jobs?display=desk&capture=job_001/capture&method=ray-traced")->status, 400);
+}
+
+// Linear retargeting of the ray-traced light field: its function as JSON and its plots; the
+// view against the truth traced through the same function.
+TEST_F(Viewer, ARetargetedJobServesItsFunctionAndPlots) {
+  const nlohmann::json job = FinishedJob("display=desk&scene=layers&retarget=linear");
+  const std::string base = "/api/jobs/" + std::to_string(job["job"].get<int>());
+  auto c = Client();
+  const nlohmann::json f = nlohmann::json::parse(c.Get((base + "/retarget").c_str())->body);
+  EXPECT_EQ(f["mode"], "linear");
+  ASSERT_TRUE(f.contains("retarget") && f.contains("histogram")) << f.dump();
+  // The placed range goes onto the display's budget.
+  EXPECT_NEAR(f["clusters"][0]["display_from"].get<double>(), f["display_depth_range"][0].get<double>(), 1e-6);
+  for (const char* plot : {"/retarget/curves.png", "/retarget/histograms.png"}) {
+    auto r = c.Get((base + plot).c_str());
+    ASSERT_EQ(r->status, 200) << plot;
+    EXPECT_GT(Png(r->body).cols, 300) << plot;
+  }
+  EXPECT_GT(nlohmann::json::parse(c.Get((base + "/metrics").c_str())->body)["psnr_db"].get<double>(), 20.0);
 }
 
 class ViewerOptions : public testing::TempDirTest {};
