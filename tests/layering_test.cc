@@ -30,7 +30,7 @@ const std::map<std::string, std::set<std::string>> kMayInclude = {
     {"cluster", {"retarget", "transmit", "lightfield", "display", "capture", "geometry", "util"}},
     {"interact", {"emulate", "retarget", "scene", "lightfield", "display", "capture", "geometry", "util"}},
     {"gl", {"scene", "display", "capture", "geometry", "util"}},
-    {"serve", {"emulate", "retarget", "scene", "lightfield", "display", "capture", "geometry", "util"}},
+    {"serve", {"emulate", "retarget", "transmit", "scene", "lightfield", "display", "capture", "geometry", "util"}},
     {"cli", {"serve", "calibrate", "gl", "interact", "cluster", "emulate", "retarget", "transmit", "scene", "lightfield", "display", "capture", "geometry", "util"}},
 };
 

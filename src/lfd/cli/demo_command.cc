@@ -44,6 +44,7 @@
 #include "lfd/util/image_grid.h"
 #include "lfd/util/json.h"
 #include "lfd/util/log.h"
+#include "lfd/util/progress.h"
 #include "lfd/util/timer.h"
 
 namespace lfd::cli {
@@ -111,10 +112,28 @@ struct DemoRun {
                  dir / "view_centre.depth.pfm");
   }
 
+  // Nine module images across the display and their ray-traced depth, for the report.
+  void ModuleSheets() {
+    std::vector<cv::Mat> colour, depth;
+    const double range = std::max(d.comfortable_front_mm(), d.comfortable_back_mm());
+    for (int k = 0; k < 9; ++k) {
+      const int m = k * (d.num_modules() - 1) / 8;
+      cv::Mat small;
+      cv::resize(images.images[static_cast<size_t>(m)], small, cv::Size(), 0.25, 0.25, cv::INTER_AREA);
+      colour.push_back(small);
+      const cv::Mat z = ReadImage(dir / "modules" / fmt::format("module_{:03d}.depth.pfm", m), cv::IMREAD_UNCHANGED);
+      cv::resize(DepthPicture(z, range, -range), small, cv::Size(), 0.25, 0.25, cv::INTER_NEAREST);
+      depth.push_back(small);
+    }
+    WritePng(dir / "modules_sheet.png", ImageGrid(colour, 3));
+    WritePng(dir / "depth_sheet.png", ImageGrid(depth, 3));
+  }
+
   void EmulatedEyes() {
     // What five eyes along the observer line see on the display (emulated from the module
     // images just written), beside the ray-traced pinhole views from the same eyes.
     images = LoadModuleImages(dir / "modules", d);
+    ModuleSheets();
     reference.emplace(MakeQualityReference(scene, d, ConversionQualityOptions(), &images));
     const QualityReference& reference = *this->reference;
     nlohmann::json eyes = nlohmann::json::array();
@@ -146,7 +165,13 @@ struct DemoRun {
     timer.Restart();
     ModuleImages converted;
     converted.images.resize(static_cast<size_t>(d.num_modules()));
-    for (int m = 0; m < d.num_modules(); ++m) plan.Convert(m, frame0, &converted.images[static_cast<size_t>(m)]);
+    {
+      ProgressReporter progress("plain conversion", d.num_modules());
+      for (int m = 0; m < d.num_modules(); ++m) {
+        plan.Convert(m, frame0, &converted.images[static_cast<size_t>(m)]);
+        progress.Advance();
+      }
+    }
     convert_s = timer.ElapsedSeconds();
     {
       StagingFolder staging(dir / "converted");
@@ -197,11 +222,14 @@ struct DemoRun {
     {
       StagingFolder staging(dir / "all_in_focus");
       DepthSweepResult r;
+      ProgressReporter progress("all-in-focus conversion", d.num_modules());
       for (int m = 0; m < d.num_modules(); ++m) {
         converter.Convert(m, &r);
         converted.images[static_cast<size_t>(m)] = r.colour.clone();
         if (m == centre) centre_depth = r.depth.clone();
+        progress.Advance();
       }
+      progress.Done();
       aif_convert_s = timer.ElapsedSeconds();
       for (int m = 0; m < d.num_modules(); ++m) {
         WritePng(staging.path() / fmt::format("module_{:03d}.png", m), converted.images[static_cast<size_t>(m)]);

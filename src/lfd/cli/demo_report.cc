@@ -45,30 +45,94 @@ void Flatten(const nlohmann::json& j, const std::string& path, std::vector<std::
 }
 
 struct Picture {
-  const char* file;
-  const char* caption;
+  std::string file, caption;
 };
+
+std::string EyeText(const nlohmann::json& eye) {
+  if (!eye.contains("eye_mm") || eye["eye_mm"].size() != 3) return "eye";
+  return fmt::format("eye ({:.0f}, {:.0f}, {:.0f}) mm", eye["eye_mm"][0].get<double>(), eye["eye_mm"][1].get<double>(),
+                     eye["eye_mm"][2].get<double>());
+}
+
+std::string Scores(const nlohmann::json& j) {
+  if (!j.is_object() || !j.contains("psnr") || !j.contains("ssim")) return "";
+  return fmt::format("{:.2f} dB, SSIM {:.3f}", j["psnr"].get<double>(), j["ssim"].get<double>());
+}
+
+const nlohmann::json& At(const nlohmann::json& j, std::initializer_list<const char*> path) {
+  static const nlohmann::json missing;
+  const nlohmann::json* at = &j;
+  for (const char* k : path) {
+    if (!at->is_object() || !at->contains(k)) return missing;
+    at = &(*at)[k];
+  }
+  return *at;
+}
+
+// The report's sections: each picture the demo wrote, captioned with its figures.
+std::vector<std::pair<std::string, std::vector<Picture>>> Sections(const std::filesystem::path& folder, const nlohmann::json& summary) {
+  std::vector<std::pair<std::string, std::vector<Picture>>> sections;
+  sections.push_back({"The display", {{"display_geometry.png", "top view: screen, modules, mirrors, observer line and rays"}}});
+  sections.push_back({"Ray-traced truth",
+                      {{"view_centre.png", "the scene from the central observer (pinhole through the screen)"},
+                       {"modules_sheet.png", "nine of the display's module images, left to right, ray traced along their rendering rays"},
+                       {"depth_sheet.png", "their depth (turbo: near red, far blue, over ± the comfortable depth)"}}});
+  std::vector<Picture> eyes, conversion;
+  const nlohmann::json& truth_eyes = At(summary, {"emulated_vs_pinhole"});
+  const nlohmann::json& plain_eyes = At(summary, {"plain_conversion", "eyes"});
+  const nlohmann::json& aif_eyes = At(summary, {"all_in_focus_conversion", "eyes"});
+  for (size_t k = 0; k < truth_eyes.size(); ++k) {
+    const nlohmann::json& e = truth_eyes[k];
+    eyes.push_back({fmt::format("eyes/eye_{}_pinhole_vs_emulated.png", k),
+                    fmt::format("{}: pinhole | emulated from the ray-traced module images — {:.2f} dB, SSIM {:.3f}", EyeText(e),
+                                e.value("psnr", 0.0), e.value("ssim", 0.0))});
+    if (k < plain_eyes.size() && k < aif_eyes.size()) {
+      conversion.push_back({fmt::format("eyes/eye_{}_truth_vs_plain_vs_all_in_focus.png", k),
+                            fmt::format("{}: emulated truth | plain ({}) | all-in-focus ({})", EyeText(e), Scores(plain_eyes[k]["vs_truth"]),
+                                        Scores(aif_eyes[k]["vs_truth"]))});
+    }
+  }
+  sections.push_back({"Emulated views beside the truth", eyes});
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(folder / "all_in_focus", ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.starts_with("depth_module_")) conversion.push_back({"all_in_focus/" + name, "the central module's depth: found by all-in-focus | true"});
+  }
+  sections.push_back({"Conversion: plain and all-in-focus, against the truth", conversion});
+  const nlohmann::json& row = At(summary, {"retargeting", "table_4_1_blur_model"});
+  std::string table_row;
+  for (const auto& [mode, v] : row.items()) table_row += fmt::format("{}{} SSIM {:.4f}", table_row.empty() ? "" : ", ", mode, v.value("ssim", 0.0));
+  sections.push_back({"Depth retargeting",
+                      {{"retarget/curves.png", "retargeting functions: linear, log, adaptive (shading: saliency)"},
+                       {"retarget/histograms.png", "the scene's depth histogram, then after each function"},
+                       {"retarget/adaptive_central_truth_vs_emulated.png", "adaptive retargeting, central eye: placed truth | emulated"},
+                       {"", "central view through the s(z) blur model (thesis Table 4.1): " + table_row}}});
+  const nlohmann::json& optical = At(summary, {"retargeting", "adaptive_optical"});
+  if (optical.is_object()) {
+    sections.back().second.push_back({"", fmt::format("adaptive, the module images traced through the function and emulated: SSIM {:.4f}, RMSE {:.2f}",
+                                                      optical.value("ssim", 0.0), optical.value("rmse", 0.0))});
+  }
+  const nlohmann::json& used = At(summary, {"data_reduction", "used_fraction"});
+  sections.push_back({"Data reduction",
+                      {{"reduction/masks.png", used.is_number() ? fmt::format("usage masks: the display reads {:.1f}% of the camera pixels", 100 * used.get<double>())
+                                                                : "usage masks: which camera pixels the display uses"}}});
+  const nlohmann::json& live = At(summary, {"live_cluster"});
+  if (live.is_object() && live.contains("nodes")) {
+    std::vector<Picture> lines;
+    for (const auto& n : live["nodes"]) {
+      const nlohmann::json& median = At(n, {"latency", "median_ms"});
+      lines.push_back({"", fmt::format("node {}: {} frames rendered, {} lost, latency median {}", n.value("node", 0), n.value("rendered", 0),
+                                       n.value("lost", 0), median.is_number() ? fmt::format("{:.0f} ms", median.get<double>()) : "—")});
+    }
+    sections.push_back({"Live cluster: a front end and two render nodes", lines});
+  }
+  return sections;
+}
 
 }  // namespace
 
 void WriteDemoReport(const std::filesystem::path& folder, const nlohmann::json& summary) {
-  const std::vector<std::pair<const char*, std::vector<Picture>>> sections = {
-      {"The display", {{"display_geometry.png", "top view: screen, modules, mirrors, observer line and rays"}}},
-      {"Ray-traced truth", {{"view_centre.png", "the scene from the central observer (pinhole through the screen)"}}},
-      {"Emulated views beside the truth",
-       {{"eyes/eye_0_pinhole_vs_emulated.png", "leftmost eye: pinhole | emulated from the ray-traced module images"},
-        {"eyes/eye_2_pinhole_vs_emulated.png", "central eye"},
-        {"eyes/eye_4_pinhole_vs_emulated.png", "rightmost eye"}}},
-      {"Conversion: plain and all-in-focus",
-       {{"eyes/eye_2_truth_vs_plain.png", "central eye: truth | plain conversion"},
-        {"eyes/eye_2_truth_vs_plain_vs_all_in_focus.png", "central eye: truth | plain | all-in-focus"},
-        {"all_in_focus/depth_module_036_found_vs_true.png", "central module's depth: found by all-in-focus | true"}}},
-      {"Depth retargeting",
-       {{"retarget/curves.png", "retargeting functions (none, linear, adaptive)"},
-        {"retarget/histograms.png", "the scene's depth histogram and saliency"},
-        {"retarget/adaptive_central_truth_vs_emulated.png", "adaptive retargeting, central eye: truth | emulated"}}},
-      {"Data reduction", {{"reduction/masks.png", "usage masks: which camera pixels the display uses"}}},
-  };
+  const auto sections = Sections(folder, summary);
   std::string html = R"(<!doctype html>
 <html lang="en"><head><meta charset="utf-8"><title>lfd demo report</title>
 <style>
@@ -87,6 +151,10 @@ td.v { font-family: ui-monospace, monospace; }
   for (const auto& [title, pictures] : sections) {
     std::string figures;
     for (const Picture& p : pictures) {
+      if (p.file.empty()) {
+        figures += fmt::format("<p>{}</p>\n", Escape(p.caption));
+        continue;
+      }
       if (!std::filesystem::exists(folder / p.file)) continue;
       figures += fmt::format("<figure><img src=\"{}\" alt=\"{}\"><figcaption>{}</figcaption></figure>\n", p.file, Escape(p.caption), Escape(p.caption));
     }

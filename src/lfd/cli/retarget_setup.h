@@ -1,13 +1,13 @@
 #pragma once
 // `--retarget MODE|FILE.json` and `--retarget-options FILE` for the commands that take them
 // (scene render-display / render-view, convert, retarget analyze, the study and the demo);
-// what they mean is lfd/retarget/scene_retarget.h.
+// what they mean is lfd/emulate/scene_retarget.h.
 
 #include <string>
 
 #include <CLI/CLI.hpp>
 
-#include "lfd/retarget/scene_retarget.h"
+#include "lfd/emulate/scene_retarget.h"
 
 namespace lfd::cli {
 

@@ -14,7 +14,7 @@
 #include "lfd/lightfield/conversion_table.h"
 #include "lfd/lightfield/plain_converter.h"
 #include "lfd/retarget/retarget_plots.h"
-#include "lfd/retarget/scene_retarget.h"
+#include "lfd/emulate/scene_retarget.h"
 #include "lfd/scene/builtin_scenes.h"
 #include "lfd/scene/placement.h"
 #include "lfd/scene/ray_tracer.h"

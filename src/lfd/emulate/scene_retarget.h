@@ -1,8 +1,9 @@
 #pragma once
-// Retargeting set up for a synthetic scene or a capture (what `--retarget` means for the
-// commands that take it, and for `lfd serve`'s jobs): a mode, computed for the scene or the
+// Retargeting set up for a synthetic scene or a capture — what `--retarget` means for the
+// commands that take it and for `lfd serve`'s jobs: a mode, computed for the scene or the
 // capture, or a retarget.json written earlier (so a conversion and its ground truth can share
-// one function).
+// one function). Here, beside the ray tracer, not in lfd_retarget, which a render node links
+// without Embree.
 
 #include <optional>
 #include <string>

@@ -1,4 +1,4 @@
-#include "lfd/retarget/scene_retarget.h"
+#include "lfd/emulate/scene_retarget.h"
 
 #include "lfd/display/placement.h"
 #include "lfd/scene/placement.h"
