@@ -6,6 +6,16 @@ function(lfd_add_library name)
   target_link_libraries(lfd_${name} PUBLIC ${ARG_DEPS})
 endfunction()
 
+# lfd_light_optimisation(TARGET): -O1 for code that orchestrates rather than computes (the
+# command line, the tests' bodies): it spends most of its compile time optimising CLI11,
+# nlohmann::json and GoogleTest templates at -O3 for nothing (a third of the build's CPU time,
+# docs/performance.md "Build"); the hot loops it calls live in the libraries, which keep -O3.
+function(lfd_light_optimisation target)
+  if(NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
+    target_compile_options(${target} PRIVATE -O1)
+  endif()
+endfunction()
+
 # lfd_add_test(SUBSYSTEM NAME SOURCES ... DEPS ...): a GoogleTest executable whose tests are
 # registered in CTest as SUBSYSTEM/Suite.Test.
 function(lfd_add_test subsystem name)
@@ -15,6 +25,7 @@ function(lfd_add_test subsystem name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gmock GTest::gtest_main)
+  lfd_light_optimisation(${name})
   target_compile_definitions(${name} PRIVATE
     LFD_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     LFD_SHARED_DATA_DIR="${LFD_SHARED_DATA_DIR}")

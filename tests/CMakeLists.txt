@@ -1,5 +1,5 @@
 # End-to-end tests over the `lfd` command line.
-foreach(t cli_test cli_output_test cli_retarget_test cli_cluster_test cli_interact_test cli_gl_test)
+foreach(t cli_test cli_output_test cli_retarget_test cli_cluster_test cli_interact_test cli_gl_test cli_serve_test)
   lfd_add_test(cli ${t} SOURCES ${t}.cc DEPS lfd_util nlohmann_json::nlohmann_json opencv_videoio opencv_imgcodecs)
   target_compile_definitions(${t} PRIVATE LFD_BINARY="$<TARGET_FILE:lfd>" LFD_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
   target_include_directories(${t} PRIVATE ${CMAKE_SOURCE_DIR})
@@ -11,6 +11,9 @@ lfd_add_test(fuzz fuzz_regression_test SOURCES fuzz_regression_test.cc DEPS lfd_
 
 # docs/architecture.md's layer order holds.
 lfd_add_test(architecture layering_test SOURCES layering_test.cc DEPS lfd_util)
+
+# The serve test talks HTTP to the server it starts.
+target_link_libraries(cli_serve_test PRIVATE PkgConfig::HTTPLIB Threads::Threads)
 
 # The interaction tests write synthetic Leap recordings for the commands to play.
 target_link_libraries(cli_interact_test PRIVATE lfd_interact)

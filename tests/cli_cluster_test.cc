@@ -20,13 +20,13 @@
 #include <nlohmann/json.hpp>
 
 #include "tests/cli_fixture.h"
-
-extern char** environ;
+#include "tests/cli_process.h"
 
 namespace {
 
 using ::testing::HasSubstr;
 using lfd::testing::Cli;
+using lfd::testing::Process;
 using lfd::testing::Result;
 using lfd::testing::kTinyDisplay;
 using lfd::testing::kTinyRig;
@@ -45,54 +45,6 @@ class LiveCli : public Cli {
                   " --on-observer-line " + display + " --out " + cap).code, 0);
   }
   std::string display, cap, data, control;
-};
-
-// An `lfd` process in the background, its stdout to a file: what a cluster's front end and
-// nodes are, so that one can be killed (SIGKILL, no clean-up) and started again.
-class Process {
- public:
-  Process(const std::string& args, const std::filesystem::path& out) : out_(out) {
-    std::vector<std::string> argv = {LFD_BINARY};
-    std::istringstream in(args);
-    for (std::string a; in >> a;) argv.push_back(a);
-    std::vector<char*> c;
-    for (std::string& a : argv) c.push_back(a.data());
-    c.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_addopen(&actions, 2, (out.string() + ".err").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    EXPECT_EQ(posix_spawn(&pid_, LFD_BINARY, &actions, nullptr, c.data(), environ), 0);
-    posix_spawn_file_actions_destroy(&actions);
-  }
-  ~Process() {
-    if (pid_ > 0) Kill();
-  }
-  void Kill() {
-    ::kill(pid_, SIGKILL);
-    Wait();
-  }
-  int Wait() {
-    int status = 0;
-    if (pid_ > 0) waitpid(pid_, &status, 0);
-    pid_ = -1;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
-  nlohmann::json Json() const {
-    std::ifstream in(out_);
-    const std::string text((std::istreambuf_iterator<char>(in)), {});
-    try {
-      return nlohmann::json::parse(text);
-    } catch (const std::exception&) {
-      std::ifstream err(out_.string() + ".err");
-      ADD_FAILURE() << "not JSON: " << text << "\nstderr: " << std::string((std::istreambuf_iterator<char>(err)), {});
-      return {};
-    }
-  }
-
- private:
-  pid_t pid_ = -1;
-  std::filesystem::path out_;
 };
 
 void Sleep(int ms) { std::this_thread::sleep_for(std::chrono::milliseconds(ms)); }

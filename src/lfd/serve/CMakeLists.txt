@@ -22,14 +22,16 @@ ${web_body}};
 }  // namespace lfd
 " @ONLY)
 
-# Debian builds cpp-httplib as a library (libcpp-httplib-dev: no CMake package, a .so).
-find_library(LFD_HTTPLIB cpp-httplib REQUIRED)
-find_path(LFD_HTTPLIB_INCLUDE httplib.h REQUIRED)
+# Debian builds cpp-httplib as a library (libcpp-httplib-dev: no CMake package, a .so and a
+# pkg-config file). Its Cflags matter: the .so is built with OpenSSL, zlib and Brotli support,
+# which change the layout of httplib's classes, so every file that includes httplib.h must see
+# the same CPPHTTPLIB_* macros (PkgConfig::HTTPLIB carries them) or it corrupts memory.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
 
 lfd_add_library(serve
   SOURCES viewer_server.cc viewer_job.cc web_assets.cc
-  DEPS lfd_emulate lfd_transmit lfd_retarget lfd_lightfield lfd_capture lfd_scene lfd_display lfd_util nlohmann_json::nlohmann_json ${LFD_HTTPLIB} Threads::Threads)
-target_include_directories(lfd_serve PUBLIC ${LFD_HTTPLIB_INCLUDE})
+  DEPS lfd_emulate lfd_transmit lfd_retarget lfd_lightfield lfd_capture lfd_scene lfd_display lfd_util nlohmann_json::nlohmann_json PkgConfig::HTTPLIB Threads::Threads)
 
 lfd_add_test(serve serve_test
   SOURCES viewer_server_test.cc
