@@ -229,7 +229,9 @@ TEST_F(Cli, DemoWritesSummaryAndPlot) {
   std::ifstream report_in(dir_ / "demo" / "index.html");
   const std::string report((std::istreambuf_iterator<char>(report_in)), {});
   for (const char* part : {"display_geometry.png", "eyes/eye_2_truth_vs_plain_vs_all_in_focus.png", "retarget/curves.png",
-                           "reduction/masks.png", "parallax.mp4", "Timings per stage", "plain_conversion.mean_vs_truth.psnr"}) {
+                           "reduction/masks.png", "parallax.mp4", "Timings per stage", "plain_conversion.mean_vs_truth.psnr",
+                           "modules_sheet.png", "depth_sheet.png", "retarget/histograms.png", "eyes/eye_4_pinhole_vs_emulated.png",
+                           "eye (0, 0, 2500) mm: emulated truth | plain (", "Live cluster", "frames rendered, 0 lost", "KB a frame"}) {
     EXPECT_THAT(report, HasSubstr(part));
   }
   EXPECT_EQ(nlohmann::json::parse(std::ifstream(dir_ / "demo" / "metrics.json")), summary);

@@ -116,6 +116,12 @@ std::vector<std::pair<std::string, std::vector<Picture>>> Sections(const std::fi
   sections.push_back({"Data reduction",
                       {{"reduction/masks.png", used.is_number() ? fmt::format("usage masks: the display reads {:.1f}% of the camera pixels", 100 * used.get<double>())
                                                                 : "usage masks: which camera pixels the display uses"}}});
+  const nlohmann::json& coded = At(summary, {"data_reduction", "coded_bytes_per_frame"});
+  const nlohmann::json& psnr = At(summary, {"data_reduction", "end_to_end_psnr_db"});
+  if (coded.is_number() && psnr.is_number()) {
+    sections.back().second.push_back({"", fmt::format("the used pixels packed and H.264 coded: {:.1f} KB a frame, {:.2f} dB end to end after decoding and conversion",
+                                                      coded.get<double>() / 1e3, psnr.get<double>())});
+  }
   const nlohmann::json& live = At(summary, {"live_cluster"});
   if (live.is_object() && live.contains("nodes")) {
     std::vector<Picture> lines;
