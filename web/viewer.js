@@ -60,9 +60,15 @@ async function showView() {
     const ms = r.headers.get('x-lfd-view-ms');
     const blob = await r.blob();
     if (mine !== pending) return;  // a newer eye is on its way
+    const old = $('view').src;
     $('view').src = URL.createObjectURL(blob);
+    if (old.startsWith('blob:')) URL.revokeObjectURL(old);
     $('latency').textContent = ms ? '(' + ms + ' ms)' : '';
     if (!job.has_truth) { showError(''); return; }
+    // The truth and its metrics (SSIM: ~0.65 s on lfd72) once the eye rests, so that a drag
+    // asks the server for views only.
+    await new Promise((r) => setTimeout(r, 200));
+    if (mine !== pending) return;
     $('truth').src = '/api/jobs/' + job.job + '/truth.png?' + eyeQuery();
     await new Promise((r) => { $('truth').onload = r; $('truth').onerror = r; });
     const m = await api('/api/jobs/' + job.job + '/metrics?' + eyeQuery());
