@@ -124,6 +124,9 @@ function fitForm() {
 
 async function render() {
   showError('');
+  // Nothing of the previous job stays beside the new one.
+  for (const id of ['view', 'truth']) $(id).removeAttribute('src');
+  $('metrics').textContent = ''; $('latency').textContent = '';
   try {
     job = await api('/api/jobs?' + jobQuery(), { method: 'POST' });
     while (job.state === 'running') {

@@ -91,6 +91,7 @@ try {
   await page.waitForFunction(() => document.getElementById('status').textContent.includes('linear retargeting'));
   await loaded('curves');
   await loaded('histograms');
+  await page.waitForFunction(() => document.getElementById('metrics').textContent.startsWith('PSNR'));
   await page.screenshot({ path: join(out, 'viewer_retargeting.png'), fullPage: true });
 
   // Plain conversion of the scene captured with linear18: the usage masks of its cameras.
