@@ -6,8 +6,8 @@
 namespace lfd {
 
 std::string WebAsset(const std::string& name) {
-  for (const WebAssetFile& f : kWebAssets) {
-    if (name == f.name) return f.text;
+  for (const EmbeddedFile& f : kWebAssets) {
+    if (name == f.name) return std::string(f.text);
   }
   throw InputError("web/" + name + " is not part of this lfd");
 }

@@ -16,7 +16,7 @@ std::vector<std::string> PresetNames(std::span<const EmbeddedPreset> presets) {
 JsonValue ParsePreset(std::span<const EmbeddedPreset> presets, const std::string& name,
                       std::string_view kind) {
   for (const auto& p : presets) {
-    if (p.name == name) return JsonValue::Parse(p.json, "preset " + name);
+    if (p.name == name) return JsonValue::Parse(p.text, "preset " + name);
   }
   std::string known;
   for (const auto& n : PresetNames(presets)) known += (known.empty() ? "" : ", ") + n;

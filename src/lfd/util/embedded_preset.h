@@ -1,6 +1,6 @@
 #pragma once
-// Presets shipped as JSON files and compiled into the binary (cmake/lfd_helpers.cmake writes
-// the arrays), so that `lfd` finds them wherever it runs.
+// Files compiled into the binary (cmake/lfd_helpers.cmake lfd_embed_files writes the arrays),
+// so that `lfd` finds them wherever it runs: the presets shipped as JSON, the viewer's page.
 
 #include <span>
 #include <string>
@@ -11,10 +11,11 @@
 
 namespace lfd {
 
-struct EmbeddedPreset {
-  std::string_view name;
-  std::string_view json;
+struct EmbeddedFile {
+  std::string_view name;  // a preset's file stem; a web asset's file name
+  std::string_view text;
 };
+using EmbeddedPreset = EmbeddedFile;
 
 // Names of the presets, sorted.
 std::vector<std::string> PresetNames(std::span<const EmbeddedPreset> presets);
