@@ -20,7 +20,7 @@ ASAN_CMAKE = cmake -S . -B $(ASAN_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInf
 ASAN_FAST_TARGETS = fuzz_targets fuzz_regression_test layering_test util_test geometry_test display_test \
 	capture_test calibrate_test scene_test lightfield_test retarget_test transmit_test cluster_test interact_test gl_test \
 	serve_test
-ASAN_FAST_TESTS = ^((util|geometry|display|capture|scene|lightfield|retarget|transmit|cluster|interact|fuzz|architecture)/|calibrate/(ModuleFit|PhotoManifest)|gl/(Gl(Stream|Replay|CoreState)|ShaderDraws)|serve/(Viewer\.(ServesThePage|RefusesBad)|ViewerOptions))
+ASAN_FAST_TESTS = ^((util|geometry|display|capture|scene|lightfield|retarget|transmit|cluster|interact|fuzz|architecture)/|calibrate/(ModuleFit|PhotoManifest)|gl/(Gl(Stream|Replay|CoreState)|ShaderDraws)|serve/(Viewer\.(ServesThePage|RefusesBad|Garbage)|ViewerOptions))
 ASAN_SLOW_TESTS = PlainConversion.ScreenPlane|PlainConversion.TableAndOnTheFly|UsageMasks.NodesUseFewer|AllInFocus.RecoversTexturedPlanes|AllInFocus.KeepsTheOcclusionEdge|AllInFocus.SameInputGivesBitIdentical
 ASAN_ENV = ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	LSAN_OPTIONS=suppressions=$(CURDIR)/scripts/lsan.supp

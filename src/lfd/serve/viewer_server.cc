@@ -37,9 +37,11 @@ void ServeOptions::Check() const {
 
 namespace {
 
+// Errors quote what the client sent, which need not be UTF-8: invalid bytes become U+FFFD
+// instead of an exception that would take the server down.
 void Reply(httplib::Response& res, int status, const nlohmann::json& body) {
   res.status = status;
-  res.set_content(body.dump(), "application/json");
+  res.set_content(body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace), "application/json");
 }
 
 void ReplyPng(httplib::Response& res, const cv::Mat& image) {

@@ -3,7 +3,13 @@
 #include <atomic>
 #include <fstream>
 #include <chrono>
+#include <random>
 #include <thread>
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -220,6 +226,61 @@ TEST_F(Viewer, ARetargetedJobServesItsFunctionAndPlots) {
     EXPECT_GT(Png(r->body).cols, 300) << plot;
   }
   EXPECT_GT(nlohmann::json::parse(c.Get((base + "/metrics").c_str())->body)["psnr_db"].get<double>(), 20.0);
+}
+
+// Garbage: random paths and parameters (URL-encoded random bytes) on every endpoint, by GET and
+// POST, and raw bytes that are not HTTP at all. Every request is answered with a client error
+// (never 500, never a crash), nothing outside the work folder appears, and the server still
+// serves the page afterwards.
+TEST_F(Viewer, GarbageRequestsGetClientErrorsAndTheServerKeepsServing) {
+  std::mt19937 rng(20261215);
+  const auto random_text = [&](int max_length) {
+    std::string t;
+    const int n = std::uniform_int_distribution<int>(0, max_length)(rng);
+    for (int i = 0; i < n; ++i) t += static_cast<char>(std::uniform_int_distribution<int>(0, 255)(rng));
+    return t;
+  };
+  const std::vector<std::string> paths = {"/api/jobs", "/api/jobs/1", "/api/jobs/1/view.png", "/api/jobs/1/masks/0.png",
+                                          "/api/jobs/1/retarget", "/api/jobs/1/retarget/curves.png", "/api/captures",
+                                          "/api/jobs/1/modules/0.png", "/api/jobs/1/metrics", "/api/rigs"};
+  const std::vector<std::string> names = {"display", "scene", "capture", "method", "retarget", "rig", "x", "y", "z"};
+  auto c = Client();
+  int answered = 0;
+  for (int i = 0; i < 300; ++i) {
+    std::string path = paths[rng() % paths.size()];
+    if (rng() % 3 == 0) path += "/" + httplib::detail::encode_query_param(random_text(12));
+    std::string query;
+    for (int k = 0, n = static_cast<int>(rng() % 4); k < n; ++k) {
+      query += (k ? "&" : "?") + names[rng() % names.size()] + "=" + httplib::detail::encode_query_param(random_text(16));
+    }
+    // A valid-looking job now and then, so that the job endpoints see garbage beside a real job.
+    if (i == 0) query = "?display=desk&scene=layers";
+    auto r = rng() % 2 ? c.Post((path + query).c_str()) : c.Get((path + query).c_str());
+    ASSERT_TRUE(r) << path << query;
+    EXPECT_LT(r->status, 500) << path << query << ": " << r->body;
+    if (r->status >= 400) EXPECT_TRUE(nlohmann::json::accept(r->body)) << path << query << ": " << r->body;
+    ++answered;
+  }
+  EXPECT_EQ(answered, 300);
+  // Raw bytes that are not HTTP, on fresh connections.
+  for (int i = 0; i < 20; ++i) {
+    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+    ASSERT_GE(fd, 0);
+    sockaddr_in address{};
+    address.sin_family = AF_INET;
+    address.sin_port = htons(static_cast<uint16_t>(server_->port()));
+    address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    ASSERT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address)), 0);
+    const std::string bytes = random_text(2000) + (i % 2 ? "\r\n\r\n" : "");
+    EXPECT_GE(::send(fd, bytes.data(), bytes.size(), MSG_NOSIGNAL), 0);
+    ::close(fd);
+  }
+  for (const auto& entry : std::filesystem::directory_iterator(dir_)) {
+    EXPECT_EQ(entry.path().filename(), "work") << "written outside the work folder: " << entry.path();
+  }
+  auto page = c.Get("/");
+  ASSERT_TRUE(page);
+  EXPECT_EQ(page->status, 200);
 }
 
 class ViewerOptions : public testing::TempDirTest {};
