@@ -8,8 +8,9 @@ endfunction()
 
 # lfd_light_optimisation(TARGET): -O1 for code that orchestrates rather than computes (the
 # command line, the tests' bodies): it spends most of its compile time optimising CLI11,
-# nlohmann::json and GoogleTest templates at -O3 for nothing (a third of the build's CPU time,
-# docs/performance.md "Build"); the hot loops it calls live in the libraries, which keep -O3.
+# nlohmann::json and GoogleTest templates at -O3 for nothing (about half the build's CPU time,
+# docs/performance.md "Build and CI"); the hot loops it calls live in the libraries, which keep
+# -O3.
 function(lfd_light_optimisation target)
   if(NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
     target_compile_options(${target} PRIVATE -O1)

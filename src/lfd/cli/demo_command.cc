@@ -219,6 +219,7 @@ struct DemoRun {
     converted.images.resize(static_cast<size_t>(d.num_modules()));
     const int centre = d.num_modules() / 2;
     cv::Mat centre_depth;
+    std::string depth_picture;
     {
       StagingFolder staging(dir / "all_in_focus");
       DepthSweepResult r;
@@ -235,9 +236,9 @@ struct DemoRun {
         WritePng(staging.path() / fmt::format("module_{:03d}.png", m), converted.images[static_cast<size_t>(m)]);
       }
       const cv::Mat true_depth = ReadImage(dir / "modules" / fmt::format("module_{:03d}.depth.pfm", centre), cv::IMREAD_UNCHANGED);
+      depth_picture = fmt::format("depth_module_{:03d}_found_vs_true.png", centre);
       const double near = converter.depth_max_mm(), far = converter.depth_min_mm();
-      WritePng(staging.path() / fmt::format("depth_module_{:03d}_found_vs_true.png", centre),
-               ImageGrid({DepthPicture(centre_depth, near, far), DepthPicture(true_depth, near, far)}, 2, 0));
+      WritePng(staging.path() / depth_picture, ImageGrid({DepthPicture(centre_depth, near, far), DepthPicture(true_depth, near, far)}, 2, 0));
       staging.Commit();
     }
     const ViewScores aif = ScoreModuleImages(d, converted, reference, ConversionQualityOptions());
@@ -258,6 +259,7 @@ struct DemoRun {
     summary["all_in_focus_conversion"] = {
         {"convert_s_including_plans", aif_convert_s},
         {"folder", "all_in_focus"},
+        {"depth_picture", "all_in_focus/" + depth_picture},
         {"options", AllInFocusOptionsToJson(converter.options(), d)},
         {"mean_vs_truth", {{"psnr", aif.mean_vs_truth.psnr_db}, {"ssim", aif.mean_vs_truth.ssim}}},
         {"eyes", eyes}};
@@ -391,12 +393,8 @@ struct DemoRun {
   // The run's figures in one table at the end (all of them are in summary.json and the report).
   void PrintMetricsTable() const {
     const auto number = [](const nlohmann::json& j, std::initializer_list<const char*> path) -> std::optional<double> {
-      const nlohmann::json* at = &j;
-      for (const char* k : path) {
-        if (!at->is_object() || !at->contains(k)) return std::nullopt;
-        at = &(*at)[k];
-      }
-      return at->is_number() ? std::optional<double>(at->get<double>()) : std::nullopt;
+      const nlohmann::json& at = SummaryAt(j, path);
+      return at.is_number() ? std::optional<double>(at.get<double>()) : std::nullopt;
     };
     std::printf("\n%-52s %s\n", "metric", "value");
     const auto row = [&](const char* name, std::optional<double> v, const char* format) {

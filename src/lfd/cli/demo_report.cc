@@ -59,18 +59,8 @@ std::string Scores(const nlohmann::json& j) {
   return fmt::format("{:.2f} dB, SSIM {:.3f}", j["psnr"].get<double>(), j["ssim"].get<double>());
 }
 
-const nlohmann::json& At(const nlohmann::json& j, std::initializer_list<const char*> path) {
-  static const nlohmann::json missing;
-  const nlohmann::json* at = &j;
-  for (const char* k : path) {
-    if (!at->is_object() || !at->contains(k)) return missing;
-    at = &(*at)[k];
-  }
-  return *at;
-}
-
 // The report's sections: each picture the demo wrote, captioned with its figures.
-std::vector<std::pair<std::string, std::vector<Picture>>> Sections(const std::filesystem::path& folder, const nlohmann::json& summary) {
+std::vector<std::pair<std::string, std::vector<Picture>>> Sections(const nlohmann::json& summary) {
   std::vector<std::pair<std::string, std::vector<Picture>>> sections;
   sections.push_back({"The display", {{"display_geometry.png", "top view: screen, modules, mirrors, observer line and rays"}}});
   sections.push_back({"Ray-traced truth",
@@ -78,9 +68,9 @@ std::vector<std::pair<std::string, std::vector<Picture>>> Sections(const std::fi
                        {"modules_sheet.png", "nine of the display's module images, left to right, ray traced along their rendering rays"},
                        {"depth_sheet.png", "their depth (turbo: near red, far blue, over ± the comfortable depth)"}}});
   std::vector<Picture> eyes, conversion;
-  const nlohmann::json& truth_eyes = At(summary, {"emulated_vs_pinhole"});
-  const nlohmann::json& plain_eyes = At(summary, {"plain_conversion", "eyes"});
-  const nlohmann::json& aif_eyes = At(summary, {"all_in_focus_conversion", "eyes"});
+  const nlohmann::json& truth_eyes = SummaryAt(summary, {"emulated_vs_pinhole"});
+  const nlohmann::json& plain_eyes = SummaryAt(summary, {"plain_conversion", "eyes"});
+  const nlohmann::json& aif_eyes = SummaryAt(summary, {"all_in_focus_conversion", "eyes"});
   for (size_t k = 0; k < truth_eyes.size(); ++k) {
     const nlohmann::json& e = truth_eyes[k];
     eyes.push_back({fmt::format("eyes/eye_{}_pinhole_vs_emulated.png", k),
@@ -93,13 +83,10 @@ std::vector<std::pair<std::string, std::vector<Picture>>> Sections(const std::fi
     }
   }
   sections.push_back({"Emulated views beside the truth", eyes});
-  std::error_code ec;
-  for (const auto& entry : std::filesystem::directory_iterator(folder / "all_in_focus", ec)) {
-    const std::string name = entry.path().filename().string();
-    if (name.starts_with("depth_module_")) conversion.push_back({"all_in_focus/" + name, "the central module's depth: found by all-in-focus | true"});
-  }
+  const nlohmann::json& depth_picture = SummaryAt(summary, {"all_in_focus_conversion", "depth_picture"});
+  if (depth_picture.is_string()) conversion.push_back({depth_picture.get<std::string>(), "the central module's depth: found by all-in-focus | true"});
   sections.push_back({"Conversion: plain and all-in-focus, against the truth", conversion});
-  const nlohmann::json& row = At(summary, {"retargeting", "table_4_1_blur_model"});
+  const nlohmann::json& row = SummaryAt(summary, {"retargeting", "table_4_1_blur_model"});
   std::string table_row;
   for (const auto& [mode, v] : row.items()) table_row += fmt::format("{}{} SSIM {:.4f}", table_row.empty() ? "" : ", ", mode, v.value("ssim", 0.0));
   sections.push_back({"Depth retargeting",
@@ -107,26 +94,26 @@ std::vector<std::pair<std::string, std::vector<Picture>>> Sections(const std::fi
                        {"retarget/histograms.png", "the scene's depth histogram, then after each function"},
                        {"retarget/adaptive_central_truth_vs_emulated.png", "adaptive retargeting, central eye: placed truth | emulated"},
                        {"", "central view through the s(z) blur model (thesis Table 4.1): " + table_row}}});
-  const nlohmann::json& optical = At(summary, {"retargeting", "adaptive_optical"});
+  const nlohmann::json& optical = SummaryAt(summary, {"retargeting", "adaptive_optical"});
   if (optical.is_object()) {
     sections.back().second.push_back({"", fmt::format("adaptive, the module images traced through the function and emulated: SSIM {:.4f}, RMSE {:.2f}",
                                                       optical.value("ssim", 0.0), optical.value("rmse", 0.0))});
   }
-  const nlohmann::json& used = At(summary, {"data_reduction", "used_fraction"});
+  const nlohmann::json& used = SummaryAt(summary, {"data_reduction", "used_fraction"});
   sections.push_back({"Data reduction",
                       {{"reduction/masks.png", used.is_number() ? fmt::format("usage masks: the display reads {:.1f}% of the camera pixels", 100 * used.get<double>())
                                                                 : "usage masks: which camera pixels the display uses"}}});
-  const nlohmann::json& coded = At(summary, {"data_reduction", "coded_bytes_per_frame"});
-  const nlohmann::json& psnr = At(summary, {"data_reduction", "end_to_end_psnr_db"});
+  const nlohmann::json& coded = SummaryAt(summary, {"data_reduction", "coded_bytes_per_frame"});
+  const nlohmann::json& psnr = SummaryAt(summary, {"data_reduction", "end_to_end_psnr_db"});
   if (coded.is_number() && psnr.is_number()) {
     sections.back().second.push_back({"", fmt::format("the used pixels packed and H.264 coded: {:.1f} KB a frame, {:.2f} dB end to end after decoding and conversion",
                                                       coded.get<double>() / 1e3, psnr.get<double>())});
   }
-  const nlohmann::json& live = At(summary, {"live_cluster"});
+  const nlohmann::json& live = SummaryAt(summary, {"live_cluster"});
   if (live.is_object() && live.contains("nodes")) {
     std::vector<Picture> lines;
     for (const auto& n : live["nodes"]) {
-      const nlohmann::json& median = At(n, {"latency", "median_ms"});
+      const nlohmann::json& median = SummaryAt(n, {"latency", "median_ms"});
       lines.push_back({"", fmt::format("node {}: {} frames rendered, {} lost, latency median {}", n.value("node", 0), n.value("rendered", 0),
                                        n.value("lost", 0), median.is_number() ? fmt::format("{:.0f} ms", median.get<double>()) : "—")});
     }
@@ -137,8 +124,18 @@ std::vector<std::pair<std::string, std::vector<Picture>>> Sections(const std::fi
 
 }  // namespace
 
+const nlohmann::json& SummaryAt(const nlohmann::json& summary, std::initializer_list<const char*> path) {
+  static const nlohmann::json missing;
+  const nlohmann::json* at = &summary;
+  for (const char* k : path) {
+    if (!at->is_object() || !at->contains(k)) return missing;
+    at = &(*at)[k];
+  }
+  return *at;
+}
+
 void WriteDemoReport(const std::filesystem::path& folder, const nlohmann::json& summary) {
-  const auto sections = Sections(folder, summary);
+  const auto sections = Sections(summary);
   std::string html = R"(<!doctype html>
 <html lang="en"><head><meta charset="utf-8"><title>lfd demo report</title>
 <style>

@@ -29,10 +29,14 @@ RetargetRanges SceneRetargetRanges(const Scene& scene, const Display& display) {
 
 DepthSaliency SceneSaliency(const Scene& scene, const Display& display, const RetargetRanges& ranges,
                             const SaliencyOptions& options, int frame) {
-  const RayTracer tracer(scene, PlacedFromWorld(scene, display), frame);
+  return SceneSaliency(RayTracer(scene, PlacedFromWorld(scene, display), frame), display, ranges, options);
+}
+
+DepthSaliency SceneSaliency(const RayTracer& placed_tracer, const Display& display, const RetargetRanges& ranges,
+                            const SaliencyOptions& options) {
   std::vector<SaliencyView> views;
   for (int m : SaliencyModules(display)) {
-    RenderedImage r = RenderModule(tracer, display, m);
+    RenderedImage r = RenderModule(placed_tracer, display, m);
     views.push_back({r.colour, r.depth});
   }
   return MeasureSaliency(views, ranges.scene_far, ranges.scene_near, display.observer().z(), options);

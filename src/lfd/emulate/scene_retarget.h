@@ -12,6 +12,7 @@
 #include "lfd/lightfield/capture_frames.h"
 #include "lfd/retarget/capture_retarget.h"
 #include "lfd/retarget/retarget_function.h"
+#include "lfd/scene/ray_tracer.h"
 #include "lfd/scene/scene.h"
 
 namespace lfd {
@@ -41,6 +42,10 @@ RetargetRanges SceneRetargetRanges(const Scene& scene, const Display& display);
 // of the placed scene at `frame` (what the front end estimates from cameras, here exact).
 DepthSaliency SceneSaliency(const Scene& scene, const Display& display, const RetargetRanges& ranges,
                             const SaliencyOptions& options, int frame = 0);
+// The same from a tracer already baked in the placed frame (PlacedFromWorld), for a caller
+// that traces more through it.
+DepthSaliency SceneSaliency(const RayTracer& placed_tracer, const Display& display, const RetargetRanges& ranges,
+                            const SaliencyOptions& options);
 
 // The function for a synthetic scene; adaptive measures its saliency with SceneSaliency.
 SceneRetarget RetargetScene(const Scene& scene, const Display& display, const RetargetChoice& choice, int frame = 0);

@@ -99,11 +99,9 @@ struct ViewerJob::State {
     if (cancel) throw InputError("cancelled: the server is stopping");
   }
 
-  // The retargeting function of the mode with the saliency measured on `views` (the
-  // histogram plots need it for every mode, the function only for adaptive).
-  void Retarget(const RetargetRanges& r, const std::vector<SaliencyView>& views) {
-    const DepthSaliency saliency =
-        MeasureSaliency(views, r.scene_far, r.scene_near, display.observer().z(), retarget_options.saliency);
+  // The retargeting function of the mode, keeping the saliency whatever the mode (the
+  // histogram plots need it; the function only for adaptive).
+  void Retarget(const RetargetRanges& r, const DepthSaliency& saliency) {
     RetargetResult result = MakeRetarget(request.retarget, display, r, saliency, retarget_options);
     result.saliency = saliency;
     ranges = r;
@@ -116,15 +114,10 @@ struct ViewerJob::State {
     if (request.retarget != RetargetMode::kNone) {
       Stage("measuring saliency");
       Timer timer;
-      const RetargetRanges r = SceneRetargetRanges(s, display);
-      const RayTracer placed(s, PlacedFromWorld(s, display), 0);
-      std::vector<SaliencyView> views;
-      for (int m : SaliencyModules(display)) {
-        RenderedImage v = RenderModule(placed, display, m);
-        views.push_back({v.colour, v.depth});
-      }
-      Retarget(r, views);
+      // One tracer in the placed frame: the saliency views, the module images, the truth.
       truth_tracer = std::make_unique<RayTracer>(s, PlacedFromWorld(s, display), 0);
+      const RetargetRanges r = SceneRetargetRanges(s, display);
+      Retarget(r, SceneSaliency(*truth_tracer, display, r, retarget_options.saliency));
       truth_retargeting.retarget = &retarget->retarget;
       Took("retargeting", timer.ElapsedSeconds());
     } else {
@@ -162,7 +155,8 @@ struct ViewerJob::State {
       Stage("measuring saliency");
       timer.Restart();
       const CaptureRetargetGeometry g = CaptureRetargetGeometryOf(display, capture, capture_name);
-      Retarget(g.ranges, CaptureSaliencyViews(g, frame, aif_options.sweep));
+      Retarget(g.ranges, MeasureSaliency(CaptureSaliencyViews(g, frame, aif_options.sweep), g.ranges.scene_far,
+                                         g.ranges.scene_near, display.observer().z(), retarget_options.saliency));
       geometry.display_from_world = g.placed_from_world;
       if (scene) {
         truth_tracer = std::make_unique<RayTracer>(*scene, g.placed_from_world, 0);

@@ -128,8 +128,11 @@ JobRequest JobRequestOf(const httplib::Request& req, const std::filesystem::path
     throw ApiError{400, "method", "method ray-traced: a capture folder has no scene to trace; expected plain or all-in-focus"};
   }
   const std::string retarget = ParameterOr(req, "retarget", "none");
-  RequireOneOf(retarget, {"none", "fill", "linear", "log", "adaptive"}, "retarget", "none, fill, linear, log or adaptive");
-  q.retarget = ParseRetargetMode(retarget, "retarget");
+  try {
+    q.retarget = ParseRetargetMode(retarget, "retarget");
+  } catch (const InputError& e) {
+    throw ApiError{400, "retarget", e.what()};
+  }
   if (q.retarget != RetargetMode::kNone && q.method == JobMethod::kPlain) {
     throw ApiError{400, "retarget", fmt::format("retarget {}: retargeting needs depth along the rays; expected method ray-traced or all-in-focus", retarget)};
   }

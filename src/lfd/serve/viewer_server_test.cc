@@ -245,7 +245,7 @@ TEST_F(Viewer, GarbageRequestsGetClientErrorsAndTheServerKeepsServing) {
                                           "/api/jobs/1/modules/0.png", "/api/jobs/1/metrics", "/api/rigs"};
   const std::vector<std::string> names = {"display", "scene", "capture", "method", "retarget", "rig", "x", "y", "z"};
   auto c = Client();
-  int answered = 0;
+  int client_errors = 0;
   for (int i = 0; i < 300; ++i) {
     std::string path = paths[rng() % paths.size()];
     if (rng() % 3 == 0) path += "/" + httplib::detail::encode_query_param(random_text(12));
@@ -258,10 +258,12 @@ TEST_F(Viewer, GarbageRequestsGetClientErrorsAndTheServerKeepsServing) {
     auto r = rng() % 2 ? c.Post((path + query).c_str()) : c.Get((path + query).c_str());
     ASSERT_TRUE(r) << path << query;
     EXPECT_LT(r->status, 500) << path << query << ": " << r->body;
-    if (r->status >= 400) EXPECT_TRUE(nlohmann::json::accept(r->body)) << path << query << ": " << r->body;
-    ++answered;
+    if (r->status >= 400) {
+      EXPECT_TRUE(nlohmann::json::accept(r->body)) << path << query << ": " << r->body;
+      ++client_errors;
+    }
   }
-  EXPECT_EQ(answered, 300);
+  EXPECT_GT(client_errors, 200) << client_errors << " of 300";  // garbage is refused, not taken for a job or a picture
   // Raw bytes that are not HTTP, on fresh connections.
   for (int i = 0; i < 20; ++i) {
     const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
