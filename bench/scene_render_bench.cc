@@ -57,6 +57,17 @@ void BM_RenderModule(benchmark::State& state) {
   SetNumThreads(0);
 }
 
+// The ground truth's module image: s×s rays a pixel averaged (PixelSampling), both cores.
+// Against BM_RenderModule/threads:2 it costs s² + (s even) traces of the same rays.
+void BM_RenderModuleSampled(benchmark::State& state) {
+  Fixture& f = Get();
+  const PixelSampling sampling{static_cast<int>(state.range(0))};
+  for (auto _ : state) benchmark::DoNotOptimize(RenderModule(f.tracer, f.display, 36, {}, sampling).colour.data);
+  const int rays_a_pixel = sampling.per_axis * sampling.per_axis + (sampling.per_axis % 2 == 0 ? 1 : 0);
+  state.counters["rays_per_s"] =
+      benchmark::Counter(800.0 * 600.0 * rays_a_pixel * state.iterations(), benchmark::Counter::kIsRate);
+}
+
 // All 72 modules of lfd72 (34.6 M rays), images kept one at a time.
 void BM_RenderWholeDisplay(benchmark::State& state) {
   Fixture& f = Get();
@@ -80,6 +91,7 @@ void BM_BuildScene(benchmark::State& state) {
 
 BENCHMARK(BM_TraceShadedRays)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_RenderModule)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RenderModuleSampled)->ArgName("per_axis")->Arg(2)->Arg(3)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_RenderWholeDisplay)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 BENCHMARK(BM_BuildScene)->Unit(benchmark::kMillisecond)->UseRealTime();
 

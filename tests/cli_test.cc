@@ -310,6 +310,14 @@ TEST_F(Cli, SceneRendersWriteTheirOutputs) {
   ASSERT_EQ(capture.code, 0) << capture.err;
   EXPECT_TRUE(std::filesystem::exists(dir_ / "cap" / "frames" / "000001" / "cam002.depth.pfm"));
   EXPECT_THAT(capture.err, HasSubstr("render-rig: 100%"));  // progress lines when not a terminal
+  // Ground truth averages 3×3 rays a pixel unless told otherwise; both files say so.
+  EXPECT_EQ(nlohmann::json::parse(lfd::ReadTextFile(dir_ / "cap" / "capture.json"))["pixel_samples"], 9);
+  EXPECT_EQ(nlohmann::json::parse(lfd::ReadTextFile(dir_ / "node1" / "render.json"))["pixel_samples"], 9);
+  ASSERT_EQ(Run("scene render-display --scene layers --display " + display + " --node 1 --pixel-samples 1 --out " +
+                (dir_ / "node1_point").string())
+                .code,
+            0);
+  EXPECT_EQ(nlohmann::json::parse(lfd::ReadTextFile(dir_ / "node1_point" / "render.json"))["pixel_samples"], 1);
 }
 
 TEST_F(Cli, SceneBadInput) {
@@ -328,6 +336,8 @@ TEST_F(Cli, SceneBadInput) {
        "5:99"},
       {"scene info " + (dir_ / "missing.obj").string(), 1, "missing.obj"},
       {"scene info nosuchscene", 1, "unknown scene"},
+      {"scene render-display --scene layers --display " + display + " --pixel-samples 0 --out x", 2, "--pixel-samples"},
+      {"scene render-rig --scene layers --rig lin --pixel-samples 9 --out x", 2, "--pixel-samples"},
       {"scene render-display --scene layers --display " + display + " --out " + WriteFile("f", "x") + "/out", 1,
        "f/out"},
   };

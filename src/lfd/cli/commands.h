@@ -34,8 +34,8 @@ void AddRetargetCommands(CLI::App& app);
 void AddRetargetStudyCommand(CLI::App& study);  // `lfd study retargeting`
 void AddClusterCommands(CLI::App& app);         // `lfd frontend`, `lfd node`, `lfd cluster run`
 void AddInteractCommands(CLI::App& app);        // `lfd interact info`, `gestures`, …
-void AddGlCommands(CLI::App& app);
-void AddServeCommands(CLI::App& app);          // `lfd serve`              // `lfd gl run`, `lfd gl info`
+void AddGlCommands(CLI::App& app);             // `lfd gl run`, `lfd gl info`
+void AddServeCommands(CLI::App& app);           // `lfd serve`
 void AddInteractLiveCommands(CLI::App& interact);  // `lfd interact serve`, `lfd interact live`
 void AddInteractPlayCommand(CLI::App& interact);   // `lfd interact play`
 void AddInteractStudyCommand(CLI::App& interact);  // `lfd interact touch-study`
@@ -48,6 +48,10 @@ void RequireExtension(const std::string& option, const std::string& path, const 
 
 // "a:b" → [a, b); UsageError naming `option` otherwise.
 std::pair<int, int> ParseRange(const std::string& option, const std::string& text);
+
+// --pixel-samples S: rays a pixel side whose mean is a ray-traced pixel's colour
+// (renderers.h PixelSampling), 1 … PixelSampling::kMaxPerAxis, default what *per_axis holds.
+void AddPixelSamplesOption(CLI::App* command, int* per_axis);
 
 // "x,y,z" → a vector; UsageError naming `option` otherwise.
 Eigen::Vector3d ParseVector3(const std::string& option, const std::string& text);

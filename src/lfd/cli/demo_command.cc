@@ -58,6 +58,7 @@ struct DemoOptions {
   std::string scene = "default";
   std::string rig = "linear18";
   bool quick = false;  // a reduced run (tests): 5 frames, no retargeted module images, 10 parallax eyes
+  int pixel_samples = PixelSampling::kGroundTruthPerAxis;  // rays a pixel side in every ray-traced picture
 };
 
 // One run of the demo: its steps in order, sharing what earlier steps made. The whole output
@@ -66,6 +67,13 @@ struct DemoOptions {
 struct DemoRun {
   explicit DemoRun(const DemoOptions& options)
       : o(options), output(options.out), dir(output.path()), shown(output.target()), d(LoadDisplay(o.display)) {}
+
+  PixelSampling Sampling() const { return PixelSampling{o.pixel_samples}; }
+  ConversionQualityOptions Quality() const {
+    ConversionQualityOptions q;
+    q.pixel_samples = o.pixel_samples;
+    return q;
+  }
 
   void Run() {
     DisplayAndScene();
@@ -96,20 +104,22 @@ struct DemoRun {
   void RenderTruth() {
     Timer timer;
     rig = PlaceRigOnObserverLine(LoadRig(o.rig), scene, d);
-    WriteRigCapture(scene, rig, Frames(), dir / "capture");
+    WriteRigCapture(scene, rig, Frames(), dir / "capture", Sampling());
     capture_s = timer.ElapsedSeconds();
     summary["capture"] = {{"rig", rig.name}, {"cameras", rig.cameras.size()}, {"frames", Frames()},
                           {"placement", "cameras on the observer line"}, {"folder", "capture"}, {"seconds", capture_s}};
 
     timer.Restart();
-    WriteDisplayRender(scene, d, 0, d.num_modules(), dir / "modules");
+    WriteDisplayRender(scene, d, 0, d.num_modules(), dir / "modules", nullptr, Sampling());
     modules_s = timer.ElapsedSeconds();
     for (int m = 0; m < d.num_modules(); ++m) rays += 1.0 * d.module(m).width() * d.module(m).height();
-    summary["module_images"] = {{"modules", d.num_modules()}, {"rays", rays}, {"folder", "modules"},
+    rays *= o.pixel_samples * o.pixel_samples;
+    summary["module_images"] = {{"modules", d.num_modules()}, {"rays", rays},
+                                {"pixel_samples", o.pixel_samples * o.pixel_samples}, {"folder", "modules"},
                                 {"seconds_including_file_writes", modules_s}};
 
     WriteEyeView(scene, d, d.observer(), d.equivalent_width(), d.equivalent_height(), dir / "view_centre.png",
-                 dir / "view_centre.depth.pfm");
+                 dir / "view_centre.depth.pfm", nullptr, Sampling());
   }
 
   // Nine module images across the display and their ray-traced depth, for the report.
@@ -134,7 +144,7 @@ struct DemoRun {
     // images just written), beside the ray-traced pinhole views from the same eyes.
     images = LoadModuleImages(dir / "modules", d);
     ModuleSheets();
-    reference.emplace(MakeQualityReference(scene, d, ConversionQualityOptions(), &images));
+    reference.emplace(MakeQualityReference(scene, d, Quality(), &images));
     const QualityReference& reference = *this->reference;
     nlohmann::json eyes = nlohmann::json::array();
     std::printf("\nemulated ray-traced module images against pinhole views\n%-24s %10s %8s\n", "eye (mm)", "PSNR (dB)",
@@ -180,7 +190,7 @@ struct DemoRun {
       }
       staging.Commit();
   }
-  const ViewScores plain = ScoreModuleImages(d, converted, reference, ConversionQualityOptions());
+  const ViewScores plain = ScoreModuleImages(d, converted, reference, Quality());
   plain_scores = plain;
   nlohmann::json plain_eyes = nlohmann::json::array();
   std::printf("\nplain conversion of the %s capture (%zu cameras), emulated\n%-24s %12s %8s %14s %8s\n",
@@ -241,7 +251,7 @@ struct DemoRun {
       WritePng(staging.path() / depth_picture, ImageGrid({DepthPicture(centre_depth, near, far), DepthPicture(true_depth, near, far)}, 2, 0));
       staging.Commit();
     }
-    const ViewScores aif = ScoreModuleImages(d, converted, reference, ConversionQualityOptions());
+    const ViewScores aif = ScoreModuleImages(d, converted, reference, Quality());
     nlohmann::json eyes = nlohmann::json::array();
     std::printf("\nall-in-focus conversion of the same frame (depth along every display ray), emulated\n%-24s %12s %8s "
                 "%14s %8s\n",
@@ -301,7 +311,7 @@ struct DemoRun {
                               {"table_4_1_blur_model", row},
                               {"folder", "retarget"}};
     if (!o.quick) {
-      WriteDisplayRender(scene, d, 0, d.num_modules(), dir / "retarget" / "adaptive_modules", &*adaptive);
+      WriteDisplayRender(scene, d, 0, d.num_modules(), dir / "retarget" / "adaptive_modules", &*adaptive, Sampling());
       const cv::Mat view = Emulator(d).Render(LoadModuleImages(dir / "retarget" / "adaptive_modules", d), d.observer()).image;
       const ImageMetrics optical = CompareImages(ref.placed[0], view);
       WritePng(dir / "retarget" / "adaptive_central_truth_vs_emulated.png", ImageGrid({ref.placed[0], view}, 2, 0));
@@ -372,8 +382,8 @@ struct DemoRun {
     output.Commit();
     std::printf("\ncapture: %zu cameras of %s in %.2f s -> %s/capture\n", rig.cameras.size(), rig.name.c_str(),
                 capture_s, shown.c_str());
-    std::printf("module images: %d modules (%.1f M rays) in %.2f s with file writes -> %s/modules\n",
-                d.num_modules(), rays / 1e6, modules_s, shown.c_str());
+    std::printf("module images: %d modules (%.1f M rays, %d a pixel) in %.2f s with file writes -> %s/modules\n",
+                d.num_modules(), rays / 1e6, o.pixel_samples * o.pixel_samples, modules_s, shown.c_str());
     std::printf("plain conversion: table for %d modules in %.2f s (%.0f MB; with its gather plan %.2f s), one "
                 "frame converted in %.3f s (%.1f ms per module)\n",
                 d.num_modules(), table_s, table->bytes() / 1e6, table_total_s, convert_s,
@@ -448,6 +458,7 @@ void AddDemoCommand(CLI::App& app) {
   demo->add_option("--display", o->display, "Display preset or JSON file")->capture_default_str();
   demo->add_option("--scene", o->scene, "Scene")->capture_default_str();
   demo->add_option("--rig", o->rig, "Capture rig preset or JSON file")->capture_default_str();
+  AddPixelSamplesOption(demo, &o->pixel_samples);
   demo->add_flag("--quick", o->quick, "A reduced run: 5 frames, no retargeted module images, 10 parallax eyes (what the tests run)");
   demo->callback([o] { DemoRun(*o).Run(); });
 }

@@ -75,7 +75,8 @@ void RunEmulate(const EmulateOptions& o) {
   auto render = [&](const Eigen::Vector3d& eye) {
     if (optical) return emulator.Render(images, eye).image;
     const RenderedImage view =
-        RenderView(*tracer, d, eye, emulator.width(), emulator.height(), RetargetedTracing{retarget->retarget()});
+        RenderView(*tracer, d, eye, emulator.width(), emulator.height(), RetargetedTracing{retarget->retarget()},
+                   PixelSampling::GroundTruth());
     BlurModelOptions blur;
     blur.horizontal_only = o.blur_axes == "horizontal";
     return ApplyDepthBlur(view.colour, view.depth, d, blur);

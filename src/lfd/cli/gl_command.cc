@@ -190,7 +190,7 @@ void RunCompare(const CompareArgs& a) {
   double psnr = 0, dz = 0, mismatch = 0, edge = 0;
   for (const int m : a.modules) {
     LFD_REQUIRE(m >= 0 && m < display.num_modules(), "gl compare: module {} is not one of {}'s 0…{}", m, display.name(), display.num_modules() - 1);
-    const RenderedImage reference = RenderModule(tracer, display, m);
+    const RenderedImage reference = RenderModule(tracer, display, m);  // one ray a pixel, as GL rasterises
     const ModuleRender back_end = renderer.Render(m);
     const ModuleComparison c = CompareModule(back_end, reference.colour, reference.depth, m);
     if (!a.out.empty()) {

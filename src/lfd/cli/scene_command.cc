@@ -39,6 +39,15 @@ Eigen::Vector3d ParseVector3(const std::string& option, const std::string& text)
   return v;
 }
 
+void AddPixelSamplesOption(CLI::App* command, int* per_axis) {
+  command
+      ->add_option("--pixel-samples", *per_axis,
+                   "Rays per pixel side averaged into its colour (a box filter over the pixel, as a camera or "
+                   "projector pixel integrates; 1: the centre ray alone)")
+      ->check(CLI::Range(1, PixelSampling::kMaxPerAxis))
+      ->capture_default_str();
+}
+
 void AddSceneCommands(CLI::App& app) {
   CLI::App* scene = app.add_subcommand("scene", "Scenes and the ray tracer (ground truth)");
   scene->require_subcommand(1);
@@ -66,6 +75,7 @@ void AddSceneCommands(CLI::App& app) {
   struct RigArgs {
     std::string scene, rig, out, observer_line;
     int frames = 1;
+    PixelSampling sampling = PixelSampling::GroundTruth();
   };
   auto rig_args = std::make_shared<RigArgs>();
   CLI::App* rig = scene->add_subcommand("render-rig", "Ray-trace every camera of a rig into a capture folder");
@@ -78,6 +88,7 @@ void AddSceneCommands(CLI::App& app) {
   rig->add_option("--on-observer-line", rig_args->observer_line,
                   "Display (preset or JSON): stand the cameras on its observer line, the scene placed in it as "
                   "for its module images (default: the camera centroid at the scene's viewpoint)");
+  AddPixelSamplesOption(rig, &rig_args->sampling.per_axis);
   rig->callback([rig_args] {
     ScopedTimer timer("scene render-rig");
     const Scene s = LoadScene(rig_args->scene);
@@ -85,13 +96,14 @@ void AddSceneCommands(CLI::App& app) {
     const Rig placed = rig_args->observer_line.empty()
                            ? PlaceRigInScene(loaded, s)
                            : PlaceRigOnObserverLine(loaded, s, LoadDisplay(rig_args->observer_line));
-    WriteRigCapture(s, placed, rig_args->frames, rig_args->out);
+    WriteRigCapture(s, placed, rig_args->frames, rig_args->out, rig_args->sampling);
     spdlog::info("wrote {} ({} cameras × {} frames)", rig_args->out, placed.cameras.size(), rig_args->frames);
   });
 
   struct DisplayArgs {
     std::string scene, display, out, modules, retarget = "none", retarget_options;
     int node = -1;
+    PixelSampling sampling = PixelSampling::GroundTruth();
   };
   auto display_args = std::make_shared<DisplayArgs>();
   CLI::App* render_display = scene->add_subcommand(
@@ -104,6 +116,7 @@ void AddSceneCommands(CLI::App& app) {
       ->check(CLI::NonNegativeNumber)
       ->excludes(modules);
   AddRetargetOptions(render_display, &display_args->retarget, &display_args->retarget_options);
+  AddPixelSamplesOption(render_display, &display_args->sampling.per_axis);
   render_display->callback([display_args] {
     ScopedTimer timer("scene render-display");
     const Display d = LoadDisplay(display_args->display);
@@ -113,13 +126,14 @@ void AddSceneCommands(CLI::App& app) {
     const Scene scene = LoadScene(display_args->scene);
     const SceneRetarget r =
         RetargetScene(scene, d, ParseRetargetChoice(display_args->retarget, display_args->retarget_options));
-    WriteDisplayRender(scene, d, first, last, display_args->out, r.retarget());
+    WriteDisplayRender(scene, d, first, last, display_args->out, r.retarget(), display_args->sampling);
     spdlog::info("wrote {} (modules {}:{})", display_args->out, first, last);
   });
 
   struct ViewArgs {
     std::string scene, display, eye, out, depth_out, retarget = "none", retarget_options;
     int width = 0, height = 0;
+    PixelSampling sampling = PixelSampling::GroundTruth();
   };
   auto view_args = std::make_shared<ViewArgs>();
   CLI::App* view = scene->add_subcommand("render-view", "Ray-trace a pinhole view from an eye through the screen");
@@ -133,6 +147,7 @@ void AddSceneCommands(CLI::App& app) {
   view->add_option("--height", view_args->height, "Height in pixels (default: the 2D-equivalent height)")
       ->check(CLI::Range(1, 16384));
   AddRetargetOptions(view, &view_args->retarget, &view_args->retarget_options);
+  AddPixelSamplesOption(view, &view_args->sampling.per_axis);
   view->callback([view_args] {
     RequireExtension("--out", view_args->out, ".png");
     if (!view_args->depth_out.empty()) RequireExtension("--depth-out", view_args->depth_out, ".pfm");
@@ -142,7 +157,7 @@ void AddSceneCommands(CLI::App& app) {
     const int h = view_args->height > 0 ? view_args->height : d.equivalent_height();
     const Scene scene = LoadScene(view_args->scene);
     const SceneRetarget r = RetargetScene(scene, d, ParseRetargetChoice(view_args->retarget, view_args->retarget_options));
-    WriteEyeView(scene, d, eye, w, h, view_args->out, view_args->depth_out, r.retarget());
+    WriteEyeView(scene, d, eye, w, h, view_args->out, view_args->depth_out, r.retarget(), view_args->sampling);
     spdlog::info("wrote {} ({}×{})", view_args->out, w, h);
   });
 }

@@ -118,18 +118,24 @@ modules from linear18 — takes about 0.65 s on this machine's two cores (1.55 f
 issue's target is 5), 47% of it in the finest level's choice among coarse depths; the
 brute-force sweep with the same cost is 11× slower per module.
 
-## What limits the picture
+## Pixels are areas (what limited the picture)
 
-The colour rule at the ray tracer's *true* depth is the ceiling of any depth estimate: its row
-in the tables below. On `default` from linear18 it is below 30 dB at every eye, and the
-estimate reaches it: the rest is camera resolution. linear18's 640×480 cameras with 55° field
-of view see the 1594 mm screen from 2.5 m at about 3.9 mm a pixel, against the modules' 1.85
-mm; the ground's texture has texels far finer than either, so both captures and truth are
-point samples of a texture no pixel resolves, which no blend of camera pixels predicts.
-Downsampling the emulated truth itself by 2.6 and back up scores 29.3 dB. With the same rig
-at 1280×960 all-in-focus reaches 30.2 / 30.5 dB at the central and lateral (x = 184 mm) eyes,
-plain 26.3 / 28.2 dB (`lfd scene render-rig` with a copy of linear18 at 1280×960, then
-`lfd convert`, `lfd emulate` and `lfd compare` as ../shared/acceptance/all-in-focus.sh does).
+Every ray-traced picture here — the cameras' images and the module images the truth is made
+of — averages 3×3 rays over each pixel (`--pixel-samples`, renderers.h `PixelSampling`): a
+camera pixel integrates the light over its area and a projector pixel emits over its own.
+Until 2026-12-15 a pixel was one ray through its centre. The ground's texture has texels far
+finer than a pixel (linear18's 640×480 cameras with 55° field of view see the 1594 mm screen
+from 2.5 m at about 3.9 mm a pixel, against the modules' 1.85 mm), and point samples alias it
+into noise that no blend of camera pixels predicts. With one ray a pixel, the colour rule at
+the ray tracer's *true* depth — the ceiling of any depth estimate — scored 27.47 dB (mean of
+the five eyes) on `default`, all-in-focus 27.80 dB and plain 26.65 dB: no estimate could
+reach 30 dB. With pixels as areas the same conversion scores 30.91 / 31.01 dB at the central
+and lateral (x = 184 mm) eyes, plain 27.85 / 29.71 dB (../shared/acceptance/all-in-focus.sh);
+2×2 rays a pixel give 30.16 / 30.32 dB, 4×4 31.10 / 31.25 dB (`--pixel-samples` on both
+`lfd scene render-rig` and `render-display`, 2026-12-15). The colour rule at the true depth
+is still the ceiling (its row in the tables below); the rest is camera resolution. Fewer
+cameras per ray do not sharpen the colour: with one ray a pixel, `"cameras"` 2, 3 and 4
+scored 27.44, 27.73 and 27.73 dB at the central eye.
 )md";
 
 struct StudyOptions {
@@ -140,13 +146,14 @@ struct StudyOptions {
   std::vector<int> aif_counts = {4, 6, 9, 12};  // camera counts of the camera-count study (plain: 5×)
   std::string data = "../shared/data";
   bool quick = false;  // fewer eyes, no SSIM, no camera-count study (for tests)
+  int pixel_samples = PixelSampling::kGroundTruthPerAxis;  // rays a pixel side in every ray-traced picture
 };
 
 
-std::vector<cv::Mat> Capture(const Scene& scene, const Rig& rig) {
+std::vector<cv::Mat> Capture(const Scene& scene, const Rig& rig, const PixelSampling& sampling) {
   const RayTracer tracer(scene, Sim3d());
   std::vector<cv::Mat> images;
-  for (const Camera& c : rig.cameras) images.push_back(RenderCamera(tracer, c).colour);
+  for (const Camera& c : rig.cameras) images.push_back(RenderCamera(tracer, c, sampling).colour);
   return images;
 }
 
@@ -271,14 +278,14 @@ struct Study {
     const Scene scene = LoadScene(name);
     const Rig rig = PlaceRigOnObserverLine(LoadRig(o.rig), scene, d);
     const ConversionGeometry g{&d, &rig, DisplayFromWorld(scene, d)};
-    const std::vector<cv::Mat> cameras = Capture(scene, rig);
+    const std::vector<cv::Mat> cameras = Capture(scene, rig, PixelSampling{o.pixel_samples});
     // The truth: every module traced, with its depth.
     ModuleImages truth;
     std::vector<cv::Mat> truth_depth;
     {
       const RayTracer tracer(scene, g.display_from_world);
       for (int m = 0; m < d.num_modules(); ++m) {
-        RenderedImage r = RenderModule(tracer, d, m);
+        RenderedImage r = RenderModule(tracer, d, m, {}, PixelSampling{o.pixel_samples});
         truth.images.push_back(r.colour);
         truth_depth.push_back(r.depth);
       }
@@ -286,6 +293,7 @@ struct Study {
     ConversionQualityOptions q;
     q.eyes = o.quick ? 3 : 5;
     q.ssim = !o.quick;
+    q.pixel_samples = o.pixel_samples;
     const QualityReference reference = MakeQualityReference(scene, d, q, &truth);
     const AllInFocusOptions options;
     ModuleImages oracle;  // the colour rule at the ray tracer's depth
@@ -453,6 +461,7 @@ struct Study {
     const Scene scene = LoadScene(o.scenes.front());
     ConversionQualityOptions q;
     q.ssim = false;
+    q.pixel_samples = o.pixel_samples;
     const QualityReference reference = MakeQualityReference(scene, d, q);
     md += "## Camera count\n\nScene " + scene.name +
           ", 640×480 cameras spread over the display's field of view on the observer line; mean PSNR (dB) of five "
@@ -468,7 +477,7 @@ struct Study {
         const Rig rig = SpanningLinearRig(d, n, 640, 480);
         const Rig placed = PlaceRigOnObserverLine(rig, scene, d);
         const ConversionGeometry g{&d, &placed, DisplayFromWorld(scene, d)};
-        const std::vector<cv::Mat> cameras = Capture(scene, placed);
+        const std::vector<cv::Mat> cameras = Capture(scene, placed, PixelSampling{o.pixel_samples});
         const ModuleImages images = aif ? RunAllInFocus(g, cameras, 0, d.num_modules(), AllInFocusOptions()).images
                                         : RunPlain(g, cameras);
         return ScoreModuleImages(d, images, reference, q).mean_vs_truth.psnr_db;
@@ -589,6 +598,7 @@ void AddStudyCommands(CLI::App& app) {
   aif->add_option("--counts", o->aif_counts, "Camera counts of the camera-count study")->capture_default_str();
   aif->add_option("--data", o->data, "The shared data folder (hci/, middlebury/)")->capture_default_str();
   aif->add_flag("--quick", o->quick, "Three eyes, no SSIM, no camera-count study");
+  AddPixelSamplesOption(aif, &o->pixel_samples);
   aif->callback([o] {
     RequireReplaceableOutputFolder(o->out);
     Study(*o).Run();

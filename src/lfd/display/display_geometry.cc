@@ -77,12 +77,12 @@ std::optional<Ray> RenderingRayOfPixel(const Display& display, int module,
 }
 
 int RenderingRaysOfRow(const Display& display, int module, int v, int u_begin, int u_end, Ray* rays,
-                       int* columns) {
+                       int* columns, const Eigen::Vector2d& within) {
   const ModuleProjection& m = display.module(module);
   int n = 0;
   ScreenHit hit;
   for (int u = u_begin; u < u_end; ++u) {
-    Eigen::Vector2d pixel(u + 0.5, v + 0.5);
+    Eigen::Vector2d pixel(u + within.x(), v + within.y());
     if (m.has_warp()) pixel = m.warp().Invert(pixel, m.width(), m.height());
     if (!LandOnScreen(display, m.centre(), m.DirectionOfIdealPixel(pixel.x(), pixel.y()), hit)) continue;
     rays[n] = RenderingRay(display, hit);

@@ -51,9 +51,10 @@ std::optional<Ray> RenderingRayOfPixel(const Display& display, int module,
 
 // The rendering rays of pixels (u + ½, v + ½), u in [u_begin, u_end), of one module row: the
 // hot-loop form of RenderingRayOfPixel (same results). Writes the rays of the pixels whose
-// light reaches the screen to `rays` and their u to `columns`; returns how many.
+// light reaches the screen to `rays` and their u to `columns`; returns how many. `within`
+// moves the sample inside each pixel (u + within.x, v + within.y): the supersampled renders.
 int RenderingRaysOfRow(const Display& display, int module, int v, int u_begin, int u_end, Ray* rays,
-                       int* columns);
+                       int* columns, const Eigen::Vector2d& within = Eigen::Vector2d(0.5, 0.5));
 
 // The polyline the light of a module pixel follows from the module to the screen, with one
 // point per mirror reflection (for plots and tests).

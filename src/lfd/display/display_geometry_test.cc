@@ -98,6 +98,26 @@ TEST(DisplayGeometry, RenderingRayStartsOnObserverLineAndPassesThroughScreenPoin
   }
 }
 
+// The row form at a point inside each pixel (pixel sampling) is the per-pixel form there.
+TEST(DisplayGeometry, RowRaysAtAPointInsideThePixelAreThePixelsRays) {
+  for (const Display& display : AllDisplays()) {
+    const int module = display.num_modules() / 2;
+    const int v = display.module(module).height() / 3;
+    for (const Eigen::Vector2d within : {Eigen::Vector2d(0.5, 0.5), Eigen::Vector2d(1.0 / 6, 5.0 / 6), Eigen::Vector2d(0.9, 0.1)}) {
+      Ray rays[64];
+      int columns[64];
+      const int n = RenderingRaysOfRow(display, module, v, 100, 164, rays, columns, within);
+      ASSERT_GT(n, 0) << display.name();
+      for (int i = 0; i < n; ++i) {
+        const auto one = RenderingRayOfPixel(display, module, Eigen::Vector2d(columns[i], v) + within);
+        ASSERT_TRUE(one) << display.name() << " column " << columns[i];
+        EXPECT_LT((one->origin - rays[i].origin).norm(), 1e-9) << display.name() << " column " << columns[i];
+        EXPECT_LT((one->direction - rays[i].direction).norm(), 1e-12) << display.name() << " column " << columns[i];
+      }
+    }
+  }
+}
+
 TEST(DisplayGeometry, FullParallaxOriginIsWhereEmittedRayMeetsObserverLine) {
   const Display display = LoadDisplayPreset("lfd72");
   ForRandomPixels(display, 500, 2, [&](int, const Eigen::Vector2d&, const ScreenHit& hit) {

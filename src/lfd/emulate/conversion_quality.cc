@@ -46,6 +46,8 @@ std::vector<double> CameraAngles(const Rig& placed, const Sim3d& display_from_wo
 
 void ConversionQualityOptions::Check() const {
   LFD_REQUIRE(eyes >= 1 && eyes <= 1000, "eyes: expected 1…1000, got {}", eyes);
+  LFD_REQUIRE(pixel_samples >= 1 && pixel_samples <= PixelSampling::kMaxPerAxis,
+              "pixel_samples: expected 1…{} rays a pixel side, got {}", PixelSampling::kMaxPerAxis, pixel_samples);
 }
 
 Rig SpanningLinearRig(const Display& display, int count, int width, int height) {
@@ -67,7 +69,7 @@ QualityReference MakeQualityReference(const Scene& scene, const Display& display
   const RayTracer tracer(scene, DisplayFromWorld(scene, display));
   ModuleImages traced;
   if (truth == nullptr) {
-    for (int m = 0; m < display.num_modules(); ++m) traced.images.push_back(RenderModule(tracer, display, m).colour);
+    for (int m = 0; m < display.num_modules(); ++m) traced.images.push_back(RenderModule(tracer, display, m, {}, options.sampling()).colour);
     truth = &traced;
   }
   const Emulator emulator(display);
@@ -75,7 +77,7 @@ QualityReference MakeQualityReference(const Scene& scene, const Display& display
   r.eyes = ObserverLineEyes(display, options.eyes);
   for (const Eigen::Vector3d& eye : r.eyes) {
     r.emulated_truth.push_back(emulator.Render(*truth, eye).image);
-    r.pinhole.push_back(RenderView(tracer, display, eye, emulator.width(), emulator.height()).colour);
+    r.pinhole.push_back(RenderView(tracer, display, eye, emulator.width(), emulator.height(), {}, options.sampling()).colour);
   }
   return r;
 }
@@ -118,7 +120,7 @@ RigQuality MeasurePlainConversion(const Scene& scene, const Display& display, co
   Timer timer;
   const RayTracer world_tracer(scene, Sim3d(), 0);
   std::vector<cv::Mat> frame;
-  for (const Camera& c : placed.cameras) frame.push_back(RenderCamera(world_tracer, c).colour);
+  for (const Camera& c : placed.cameras) frame.push_back(RenderCamera(world_tracer, c, options.sampling()).colour);
   q.capture_s = timer.ElapsedSeconds();
 
   timer.Restart();

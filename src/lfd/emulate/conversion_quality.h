@@ -18,6 +18,7 @@
 #include "lfd/display/display.h"
 #include "lfd/emulate/metrics.h"
 #include "lfd/emulate/module_images.h"
+#include "lfd/scene/renderers.h"
 #include "lfd/scene/scene.h"
 
 namespace lfd {
@@ -27,6 +28,10 @@ struct ConversionQualityOptions {
   int eyes = 5;
   // SSIM costs about 0.5 s per 1066×600 pair on two cores; false leaves it at 0.
   bool ssim = true;
+  // Rays per pixel side of every ray-traced picture: cameras, module images and pinhole
+  // views (renderers.h PixelSampling; the ground truth's 3 by default).
+  int pixel_samples = PixelSampling::kGroundTruthPerAxis;
+  PixelSampling sampling() const { return PixelSampling{pixel_samples}; }
   void Check() const;
 };
 

@@ -40,7 +40,7 @@ CaptureFolder CaptureFromJson(const JsonValue& j, const std::filesystem::path& f
   c.folder = folder;
   // Every key lfd writes, and no other: a typo ("vidoe") must not silently mean image frames.
   j.ExpectOnlyKeys({"format", "version", "scene", "frames", "cameras", "rig", "colour", "depth", "depth_unit",
-                    "video", "placement"});
+                    "video", "placement", "pixel_samples"});
   if (!j.Has("format") || j.Get("format").AsString() != "lfd-capture") {
     j.FailMessage("not an lfd capture (expected \"format\": \"lfd-capture\")");
   }
@@ -61,6 +61,7 @@ CaptureFolder CaptureFromJson(const JsonValue& j, const std::filesystem::path& f
   for (const char* key : {"scene", "depth", "depth_unit"}) {
     if (j.Has(key)) j.Get(key).AsString();
   }
+  if (j.Has("pixel_samples")) j.Get("pixel_samples").AsPositiveInt();  // informative: rays a pixel averages
   c.colour_pattern = kDefaultColourPattern;
   if (j.Has("colour")) {
     const JsonValue colour = j.Get("colour");

@@ -165,6 +165,9 @@ TEST_F(TableFiles, CaptureFolderErrorsNameTheFile) {
   };
   EXPECT_THAT(with("vidoe", "videos/{camera}.mp4"), HasSubstr("vidoe"));
   EXPECT_THAT(with("frames", 0), HasSubstr("frames"));
+  EXPECT_EQ(nlohmann::json::parse(good)["pixel_samples"], 1);  // the library's default: one ray a pixel
+  EXPECT_THAT(with("pixel_samples", 0), HasSubstr("pixel_samples"));
+  EXPECT_THAT(with("pixel_samples", "nine"), HasSubstr("pixel_samples"));
   EXPECT_THAT(with("cameras", {"cam000", "cam001"}), HasSubstr("cameras"));
   EXPECT_THAT(with("cameras", {"cam000", "cam001", "camXXX"}), HasSubstr("cameras[2]"));
   EXPECT_THAT(with("colour", "frames/{camera}.png"), HasSubstr("colour"));

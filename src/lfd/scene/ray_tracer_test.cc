@@ -4,6 +4,8 @@
 
 #include <cstring>
 
+#include <opencv2/imgproc.hpp>
+
 #include "lfd/capture/rig.h"
 #include "lfd/display/display_geometry.h"
 #include "lfd/display/display_json.h"
@@ -136,6 +138,44 @@ TEST(RayTracer, RenderIsBitIdenticalAcrossRunsAndThreadCounts) {
   double lo, hi;
   cv::minMaxLoc(a.depth, &lo, &hi, nullptr, nullptr, cv::Mat(a.depth == a.depth));
   EXPECT_LT(lo, hi);
+}
+
+// s×s pixel sampling is the box filter of a point-sampled render at s× the resolution: the
+// sample points of pixel (u, v) are the centres of pixels (s·u + i, s·v + j) there. Depth
+// stays the centre ray's, and the result does not depend on the thread count.
+TEST(RayTracer, PixelSamplingIsTheBoxFilterOfAFinerRender) {
+  const Scene scene = MakeBuiltinScene("default");  // its ground texture is finer than these pixels
+  const RayTracer tracer(scene, Sim3d());
+  Camera cam;
+  cam.width = 160;
+  cam.height = 120;
+  cam.K = IntrinsicsFromFov(cam.width, cam.height, 55.0);
+  cam.camera_from_world = LookAt(scene.viewpoint, scene.roi.centre);
+  Camera fine = cam;
+  fine.width *= 3;
+  fine.height *= 3;
+  fine.K.topRows(2) *= 3.0;
+  const RenderedImage point = RenderCamera(tracer, cam);
+  const RenderedImage sampled = RenderCamera(tracer, cam, PixelSampling{3});
+  cv::Mat box;
+  cv::resize(RenderCamera(tracer, fine).colour, box, cv::Size(cam.width, cam.height), 0, 0, cv::INTER_AREA);
+  cv::Mat difference;
+  cv::absdiff(sampled.colour, box, difference);
+  double worst = 0;
+  cv::minMaxLoc(difference.reshape(1), nullptr, &worst);
+  EXPECT_LE(worst, 1.0) << "a sampled pixel differs from the mean of its 3×3 fine pixels (8-bit rounding)";
+  cv::absdiff(sampled.colour, point.colour, difference);
+  EXPECT_GT(cv::mean(difference)[0], 1.0) << "point and box-filtered samples of a fine texture should differ";
+  ASSERT_EQ(std::memcmp(point.depth.data, sampled.depth.data, point.depth.total() * point.depth.elemSize()), 0);
+
+  SetNumThreads(1);
+  const RenderedImage one_thread = RenderCamera(tracer, cam, PixelSampling{3});
+  SetNumThreads(0);
+  EXPECT_EQ(std::memcmp(one_thread.colour.data, sampled.colour.data, sampled.colour.total() * 3), 0);
+
+  for (int bad : {0, -1, PixelSampling::kMaxPerAxis + 1}) {
+    EXPECT_THROW(RenderCamera(tracer, cam, PixelSampling{bad}), InputError) << bad;
+  }
 }
 
 TEST(RayTracer, MissesReturnBackgroundAndInfiniteDepth) {

@@ -63,7 +63,8 @@ Rig PlaceRigOnObserverLine(const Rig& rig, const Scene& scene, const Display& di
   return placed;
 }
 
-void WriteRigCapture(const Scene& scene, const Rig& placed_rig, int frames, const std::filesystem::path& out) {
+void WriteRigCapture(const Scene& scene, const Rig& placed_rig, int frames, const std::filesystem::path& out,
+                     const PixelSampling& sampling) {
   LFD_REQUIRE(frames >= 1 && frames <= 100000, "--frames: expected 1…100000, got {}", frames);
   StagingFolder staging(out);
   ProgressReporter progress("render-rig", static_cast<int64_t>(frames) * placed_rig.cameras.size());
@@ -77,7 +78,7 @@ void WriteRigCapture(const Scene& scene, const Rig& placed_rig, int frames, cons
     ParallelFor(static_cast<int64_t>(placed_rig.cameras.size()), 1, [&](int64_t begin, int64_t end, int) {
       for (int64_t c = begin; c < end; ++c) {
         const Camera& camera = placed_rig.cameras[static_cast<size_t>(c)];
-        const RenderedImage image = RenderCamera(tracer, camera);
+        const RenderedImage image = RenderCamera(tracer, camera, sampling);
         WritePng(folder / (camera.name + ".png"), image.colour);
         WritePfm(folder / (camera.name + ".depth.pfm"), image.depth);
         progress.Advance();
@@ -95,13 +96,15 @@ void WriteRigCapture(const Scene& scene, const Rig& placed_rig, int frames, cons
                  {"colour", "frames/{frame:06d}/{camera}.png"},
                  {"depth", "frames/{frame:06d}/{camera}.depth.pfm"},
                  {"depth_unit", "camera-frame z in the rig's world unit (m); +inf where nothing was hit"},
+                 {"pixel_samples", sampling.per_axis * sampling.per_axis},
                  {"placement", PlacementJson(scene)}});
   progress.Done();
   staging.Commit();
 }
 
 void WriteDisplayRender(const Scene& scene, const Display& display, int first, int last,
-                        const std::filesystem::path& out, const DepthRetarget* retarget) {
+                        const std::filesystem::path& out, const DepthRetarget* retarget,
+                        const PixelSampling& sampling) {
   LFD_REQUIRE(first >= 0 && last <= display.num_modules() && first < last,
               "--modules {}:{}: expected a range within 0:{} (display {} has {} modules)", first, last,
               display.num_modules(), display.name(), display.num_modules());
@@ -116,7 +119,7 @@ void WriteDisplayRender(const Scene& scene, const Display& display, int first, i
   ParallelFor(last - first, 1, [&](int64_t begin, int64_t end, int) {
     for (int64_t i = begin; i < end; ++i) {
       const int m = first + static_cast<int>(i);
-      const RenderedImage image = RenderModule(tracer, display, m, tracing);
+      const RenderedImage image = RenderModule(tracer, display, m, tracing, sampling);
       WritePng(staging.path() / fmt::format("module_{:03d}.png", m), image.colour);
       WritePfm(staging.path() / fmt::format("module_{:03d}.depth.pfm", m), image.depth);
       progress.Advance();
@@ -130,7 +133,8 @@ void WriteDisplayRender(const Scene& scene, const Display& display, int first, i
                            {"colour", "module_{module:03d}.png"},
                            {"depth", "module_{module:03d}.depth.pfm"},
                            {"depth_unit", "display-space z in mm; +inf where nothing was hit; NaN where the "
-                                          "module pixel's light misses the screen"}};
+                                          "module pixel's light misses the screen"},
+                           {"pixel_samples", sampling.per_axis * sampling.per_axis}};
   if (retarget) {
     render["placed_from_world"] = Sim3ToJson(frame_from_world);
     render["retarget"] = "retarget.json";
@@ -145,9 +149,9 @@ void WriteDisplayRender(const Scene& scene, const Display& display, int first, i
 
 void WriteEyeView(const Scene& scene, const Display& display, const Eigen::Vector3d& eye, int width,
                   int height, const std::filesystem::path& png, const std::filesystem::path& depth_out,
-                  const DepthRetarget* retarget) {
+                  const DepthRetarget* retarget, const PixelSampling& sampling) {
   const RayTracer tracer(scene, retarget ? PlacedFromWorld(scene, display) : DisplayFromWorld(scene, display), 0);
-  const RenderedImage image = RenderView(tracer, display, eye, width, height, RetargetedTracing{retarget});
+  const RenderedImage image = RenderView(tracer, display, eye, width, height, RetargetedTracing{retarget}, sampling);
   WritePng(png, image.colour);
   if (!depth_out.empty()) WritePfm(depth_out, image.depth);
 }

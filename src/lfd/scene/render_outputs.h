@@ -10,6 +10,7 @@
 #include "lfd/capture/rig.h"
 #include "lfd/display/depth_retarget.h"
 #include "lfd/display/display.h"
+#include "lfd/scene/renderers.h"
 #include "lfd/scene/scene.h"
 
 namespace lfd {
@@ -28,8 +29,9 @@ Rig PlaceRigOnObserverLine(const Rig& rig, const Scene& scene, const Display& di
 
 // Renders every camera of `placed_rig` over `frames` frames (the scene's objects move along
 // their motion paths) into `out`: capture.json, rig.json, frames/NNNNNN/<camera>.png and
-// <camera>.depth.pfm.
-void WriteRigCapture(const Scene& scene, const Rig& placed_rig, int frames, const std::filesystem::path& out);
+// <camera>.depth.pfm. Colours average `sampling`'s rays per pixel (renderers.h PixelSampling).
+void WriteRigCapture(const Scene& scene, const Rig& placed_rig, int frames, const std::filesystem::path& out,
+                     const PixelSampling& sampling = {});
 
 // Renders modules [first, last) of `display` along their rendering rays into `out`:
 // render.json, module_NNN.png and module_NNN.depth.pfm. One module is held in memory at a time.
@@ -37,12 +39,13 @@ void WriteRigCapture(const Scene& scene, const Rig& placed_rig, int frames, cons
 // every ray followed through the retargeting (renderers.h RetargetedTracing): exact ground
 // truth of the retargeted light field, depth in display z; retarget.json holds the function.
 void WriteDisplayRender(const Scene& scene, const Display& display, int first, int last,
-                        const std::filesystem::path& out, const DepthRetarget* retarget = nullptr);
+                        const std::filesystem::path& out, const DepthRetarget* retarget = nullptr,
+                        const PixelSampling& sampling = {});
 
 // A pinhole view from `eye` (display mm) through the screen, written as PNG (and the depth
 // as PFM when depth_out is not empty); through `retarget` as above.
 void WriteEyeView(const Scene& scene, const Display& display, const Eigen::Vector3d& eye, int width,
                   int height, const std::filesystem::path& png, const std::filesystem::path& depth_out,
-                  const DepthRetarget* retarget = nullptr);
+                  const DepthRetarget* retarget = nullptr, const PixelSampling& sampling = {});
 
 }  // namespace lfd

@@ -127,7 +127,7 @@ struct ViewerJob::State {
     Timer timer;
     for (int m = 0; m < display.num_modules(); ++m) {
       ThrowIfCancelled();
-      RenderedImage r = RenderModule(*truth_tracer, display, m, truth_retargeting);
+      RenderedImage r = RenderModule(*truth_tracer, display, m, truth_retargeting, PixelSampling{request.pixel_samples});
       Keep(m, std::move(r.colour), std::move(r.depth));
     }
     Took("modules", timer.ElapsedSeconds());
@@ -141,7 +141,8 @@ struct ViewerJob::State {
       Stage(fmt::format("capturing the scene with {}", request.rig));
       capture_folder = folder / "capture";
       capture_name = "the scene's capture";
-      WriteRigCapture(*scene, PlaceRigOnObserverLine(LoadRigPreset(request.rig), *scene, display), 1, capture_folder);
+      WriteRigCapture(*scene, PlaceRigOnObserverLine(LoadRigPreset(request.rig), *scene, display), 1, capture_folder,
+                      PixelSampling{request.pixel_samples});
       Took("capture", timer.ElapsedSeconds());
     }
     ThrowIfCancelled();
@@ -272,6 +273,7 @@ nlohmann::json ViewerJob::Status() const {
   if (s.scene) j["scene"] = q.scene;
   if (!q.capture.empty()) j["capture"] = q.capture;
   if (s.scene && q.method != JobMethod::kRayTraced) j["rig"] = q.rig;
+  if (s.scene) j["pixel_samples"] = q.pixel_samples * q.pixel_samples;
   std::lock_guard<std::mutex> lock(s.mutex);
   j["stage"] = s.stage;
   j["seconds"] = s.seconds;
@@ -364,7 +366,9 @@ cv::Mat ViewerJob::Truth(const Eigen::Vector3d& eye) const {
   if (!s.truth_tracer) {
     throw ApiError{409, "job", fmt::format("job {} converts the capture folder {}: there is no scene to ray-trace", id_, s.request.capture)};
   }
-  return RenderView(*s.truth_tracer, s.display, eye, s.emulator->width(), s.emulator->height(), s.truth_retargeting).colour;
+  return RenderView(*s.truth_tracer, s.display, eye, s.emulator->width(), s.emulator->height(), s.truth_retargeting,
+                    PixelSampling{s.request.pixel_samples})
+      .colour;
 }
 
 }  // namespace lfd

@@ -19,6 +19,7 @@
 
 #include "lfd/display/display.h"
 #include "lfd/retarget/retarget_function.h"
+#include "lfd/scene/renderers.h"
 
 namespace lfd {
 
@@ -35,6 +36,9 @@ struct JobRequest {
   std::string rig = "linear18";          // the rig preset a scene is captured with (plain, all-in-focus)
   JobMethod method = JobMethod::kRayTraced;
   RetargetMode retarget = RetargetMode::kNone;
+  // Rays a pixel side in the scene's ray-traced pictures: the capture, the module images of
+  // ray-traced jobs and the truth (renderers.h PixelSampling).
+  int pixel_samples = PixelSampling::kGroundTruthPerAxis;
 };
 
 class ViewerJob {

@@ -167,7 +167,9 @@ TEST_F(Viewer, RefusesBadJobParametersAndCapturesOutsideTheWorkFolder) {
            {"method=plain&retarget=linear", "retarget"}, {"capture=../outside", "capture"},
            {"capture=%2e%2e%2foutside", "capture"}, {"capture=" + outside.string(), "capture"}, {"capture=link", "capture"},
            {"capture=empty", "capture"}, {"capture=.", "capture"}, {"capture=empty%2f..%2f..%2foutside", "capture"},
-           {"capture=link&scene=layers", "capture"}, {"capture=%252e%252e%252foutside", "capture"}}) {
+           {"capture=link&scene=layers", "capture"}, {"capture=%252e%252e%252foutside", "capture"},
+           {"pixel_samples=0", "pixel_samples"}, {"pixel_samples=9", "pixel_samples"}, {"pixel_samples=2x", "pixel_samples"},
+           {"pixel_samples=", "pixel_samples"}, {"pixel_samples=-1", "pixel_samples"}}) {
     auto r = c.Post(("/api/jobs?display=desk&" + query).c_str());
     ASSERT_TRUE(r) << query;
     EXPECT_EQ(r->status, 400) << query << ": " << r->body;
@@ -183,6 +185,7 @@ TEST_F(Viewer, RefusesBadJobParametersAndCapturesOutsideTheWorkFolder) {
 TEST_F(Viewer, PlainConversionServesUsageMasksAndItsCaptureIsAJobInput) {
   const nlohmann::json job = FinishedJob("display=desk&scene=layers&method=plain");
   EXPECT_EQ(job["cameras"], 18);
+  EXPECT_EQ(job["pixel_samples"], 9);  // the ground truth's 3×3 by default
   const std::string base = "/api/jobs/" + std::to_string(job["job"].get<int>());
   auto c = Client();
   auto mask = c.Get((base + "/masks/9.png").c_str());
@@ -207,12 +210,15 @@ TEST_F(Viewer, PlainConversionServesUsageMasksAndItsCaptureIsAJobInput) {
   EXPECT_EQ(c.Get((other + "/truth.png").c_str())->status, 409);
   EXPECT_EQ(c.Get((other + "/view.png").c_str())->status, 200);
   EXPECT_EQ(c.Post("/api/jobs?display=desk&capture=job_001/capture&method=ray-traced")->status, 400);
+  EXPECT_EQ(c.Post("/api/jobs?display=desk&capture=job_001/capture&pixel_samples=2")->status, 400);
 }
 
 // Linear retargeting of the ray-traced light field: its function as JSON and its plots; the
 // view against the truth traced through the same function.
 TEST_F(Viewer, ARetargetedJobServesItsFunctionAndPlots) {
-  const nlohmann::json job = FinishedJob("display=desk&scene=layers&retarget=linear");
+  // One ray a pixel: tracing through the function is the slow part, and sampling is not tested here.
+  const nlohmann::json job = FinishedJob("display=desk&scene=layers&retarget=linear&pixel_samples=1");
+  EXPECT_EQ(job["pixel_samples"], 1);
   const std::string base = "/api/jobs/" + std::to_string(job["job"].get<int>());
   auto c = Client();
   const nlohmann::json f = nlohmann::json::parse(c.Get((base + "/retarget").c_str())->body);
