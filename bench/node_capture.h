@@ -26,7 +26,8 @@ struct NodeCapture {
   std::vector<cv::Mat> cameras;
   NodeCapture() {
     const RayTracer tracer(scene, Sim3d());
-    for (const Camera& c : rig.cameras) cameras.push_back(RenderCamera(tracer, c).colour);
+    // The ground truth's capture (3×3 rays a pixel), as `lfd scene render-rig` writes it.
+    for (const Camera& c : rig.cameras) cameras.push_back(RenderCamera(tracer, c, PixelSampling::GroundTruth()).colour);
   }
 };
 

@@ -110,6 +110,7 @@ function jobQuery() {
   const source = $('scene').value;
   if (source.startsWith('capture:')) q.set('capture', source.slice(8)); else q.set('scene', source);
   if ($('method').value !== 'ray-traced' && !source.startsWith('capture:')) q.set('rig', $('rig').value);
+  if (!source.startsWith('capture:')) q.set('pixel_samples', $('pixel-samples').value);
   return q.toString();
 }
 
@@ -120,6 +121,7 @@ function fitForm() {
   $('retarget').disabled = $('method').value === 'plain';
   if ($('retarget').disabled) $('retarget').value = 'none';
   $('rig-label').hidden = capture || $('method').value === 'ray-traced';
+  $('samples-label').hidden = capture;  // a capture folder's job ray-traces nothing
 }
 
 async function render() {

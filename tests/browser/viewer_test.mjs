@@ -87,7 +87,10 @@ try {
   // Retargeting: the function's curve and the depth histograms appear.
   const loaded = (id) => page.waitForFunction((i) => { const img = document.getElementById(i); return img.complete && img.naturalWidth > 0; }, id);
   await page.selectOption('#retarget', 'linear');
+  await page.selectOption('#pixel-samples', '1');  // one ray a pixel: tracing through the function is the slow part
+  const posted = page.waitForRequest((r) => r.method() === 'POST' && r.url().includes('/api/jobs'));
   await page.click('#render');
+  if (!(await posted).url().includes('pixel_samples=1')) fail('the job was not asked for one ray a pixel');
   await page.waitForFunction(() => document.getElementById('status').textContent.includes('linear retargeting'));
   await loaded('curves');
   await loaded('histograms');

@@ -311,7 +311,8 @@ struct DemoRun {
                               {"table_4_1_blur_model", row},
                               {"folder", "retarget"}};
     if (!o.quick) {
-      WriteDisplayRender(scene, d, 0, d.num_modules(), dir / "retarget" / "adaptive_modules", &*adaptive, Sampling());
+      // One ray a pixel, as MakeRetargetReference's truth and docs/retargeting.md's figures.
+      WriteDisplayRender(scene, d, 0, d.num_modules(), dir / "retarget" / "adaptive_modules", &*adaptive);
       const cv::Mat view = Emulator(d).Render(LoadModuleImages(dir / "retarget" / "adaptive_modules", d), d.observer()).image;
       const ImageMetrics optical = CompareImages(ref.placed[0], view);
       WritePng(dir / "retarget" / "adaptive_central_truth_vs_emulated.png", ImageGrid({ref.placed[0], view}, 2, 0));

@@ -95,7 +95,7 @@ rendering ray, the convention of `lfd scene render-display`'s truth.
 | `levels` | 4 | pyramid levels (1: every plane at full resolution — the brute-force reference) |
 | `planes` | 128 | depth planes at full resolution; level l has planes/2^l (≥ 2 at the coarsest) |
 | `finest_level` | 1 | the finest level searched; finer ones choose among their coarse neighbours' depths |
-| `refine_radius` | 2 | planes tried on either side of each candidate centre at every finer level |
+| `refine_radius` | 3 | planes tried on either side of each candidate centre at every finer level |
 | `census_width`, `census_height` | 7, 7 | census window, odd sides, at most 64 neighbours |
 | `luminance_weight`, `census_weight` | 1, 1 | α, β |
 | `luminance_lambda`, `census_lambda` | 10, 16 | λ_L (grey levels), λ_C (bits) |
@@ -105,7 +105,10 @@ rendering ray, the convention of `lfd scene render-display`'s truth.
 | `depth_min_mm`, `depth_max_mm` | −back, +front comfortable depth | the swept display-space range |
 
 The defaults were chosen on `default`'s node 8 and three modules of `layers` against the ray
-tracer's truth (emulated PSNR first, bad-ray rate second). Tried and measured worse, so not kept:
+tracer's truth (emulated PSNR first, bad-ray rate second); `refine_radius` went from 2 to 3
+when the captures began to average each pixel's area (bad-ray rate on node 9 28.1% → 22.9%,
+below the brute-force sweep's 24.8%, at the same node time; `levels` 3 instead gave 22.0% but
+cost 9% more). Tried and measured worse, so not kept:
 occlusion handling by the cameras on one side of the ray alone (Kang, Szeliski & Chai 2001:
 −0.5 dB on default, −1 dB on layers, the two-camera halves match too weakly), a smoothness
 cost towards the coarse depth, sharper (Gaussian) and blurrier (pyramid level 1) colour
@@ -133,9 +136,11 @@ reach 30 dB. With pixels as areas the same conversion scores 30.91 / 31.01 dB at
 and lateral (x = 184 mm) eyes, plain 27.85 / 29.71 dB (../shared/acceptance/all-in-focus.sh);
 2×2 rays a pixel give 30.16 / 30.32 dB, 4×4 31.10 / 31.25 dB (`--pixel-samples` on both
 `lfd scene render-rig` and `render-display`, 2026-12-15). The colour rule at the true depth
-is still the ceiling (its row in the tables below); the rest is camera resolution. Fewer
-cameras per ray do not sharpen the colour: with one ray a pixel, `"cameras"` 2, 3 and 4
-scored 27.44, 27.73 and 27.73 dB at the central eye.
+is no longer above the estimate (its row in the tables below): the true depth belongs to a
+pixel's centre ray, while the sweep picks the depth at which the cameras agree over the
+pixel's area, and scores up to 0.6 dB above it. The rest is camera resolution: 3.9 mm camera
+pixels against 1.85 mm module pixels. Fewer cameras per ray do not sharpen the colour: with one ray a pixel, `"cameras"` 2, 3 and 4 scored 27.44,
+27.73 and 27.73 dB at the central eye.
 )md";
 
 struct StudyOptions {

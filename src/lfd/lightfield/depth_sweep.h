@@ -53,8 +53,11 @@ struct DepthSweepOptions {
   // searches at full resolution; 1 costs a quarter and looks the same on the display (the
   // colour barely depends on small depth errors, docs/all-in-focus.md).
   int finest_level = 1;
-  // Planes tried on either side of each candidate centre at every finer level.
-  int refine_radius = 2;
+  // Planes tried on either side of each candidate centre at every finer level. 3: on captures
+  // that average each pixel's area, ±2 lost thin structure that the coarse levels miss
+  // (bad-ray rate 28.1% against 22.9% on default's node 9, brute force 24.8%), at about the
+  // same node time (level 1 costs more, level 0 less).
+  int refine_radius = 3;
   // Census window (odd sides, at most 64 bits: width·height − 1 ≤ 64).
   int census_width = 7, census_height = 7;
   // Cost weights α, β and robust scales λ_L (grey levels), λ_C (bits). With λ_C ≈ a third of the
