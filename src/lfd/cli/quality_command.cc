@@ -69,6 +69,7 @@ struct QualityOptions {
   std::vector<int> counts;  // linear rigs spanning the FOV with these camera counts
   int eyes = 5;
   bool no_ssim = false, json = false;
+  int pixel_samples = PixelSampling::kGroundTruthPerAxis;  // rays a pixel side in every ray-traced picture
 };
 
 // WxH of 16…4095 pixels (the conversion tables' limit); UsageError otherwise.
@@ -96,6 +97,7 @@ void RunQuality(const QualityOptions& o) {
   ConversionQualityOptions options;
   options.eyes = o.eyes;
   options.ssim = !o.no_ssim;
+  options.pixel_samples = o.pixel_samples;
   options.Check();
 
   std::optional<StagingFolder> staging;
@@ -191,6 +193,7 @@ void AddQualityCommand(CLI::App& app) {
       ->capture_default_str();
   q->add_option("--eyes", a->eyes, "Eyes along the observer line")->check(CLI::Range(1, 100))->capture_default_str();
   q->add_flag("--no-ssim", a->no_ssim, "PSNR only (SSIM costs about 0.5 s per view)");
+  AddPixelSamplesOption(q, &a->pixel_samples);
   q->add_flag("--json", a->json, "Print one JSON object");
   q->add_option("--out", a->out_folder,
                 "Folder for quality.json and every eye's views (truth, pinhole, each rig's conversion)");

@@ -117,9 +117,9 @@ disparities between neighbouring views) coarse levels lose the fine structure: t
 or a full-resolution sweep do best (the HCI table below).
 
 Speed (docs/performance.md, `bench/all_in_focus_bench`): one render node's frame — four lfd72
-modules from linear18 — takes about 0.65 s on this machine's two cores (1.55 frames/s; the
-issue's target is 5), 47% of it in the finest level's choice among coarse depths; the
-brute-force sweep with the same cost is 11× slower per module.
+modules from linear18 — takes about 0.57 s on this machine's two cores (1.77 frames/s; the
+issue's target is 5), 46% of it in the finest level's choice among coarse depths; the
+brute-force sweep with the same cost is 12.7× slower per module.
 
 ## Pixels are areas (what limited the picture)
 
@@ -130,12 +130,13 @@ Until 2026-12-15 a pixel was one ray through its centre. The ground's texture ha
 finer than a pixel (linear18's 640×480 cameras with 55° field of view see the 1594 mm screen
 from 2.5 m at about 3.9 mm a pixel, against the modules' 1.85 mm), and point samples alias it
 into noise that no blend of camera pixels predicts. With one ray a pixel, the colour rule at
-the ray tracer's *true* depth — the ceiling of any depth estimate — scored 27.47 dB (mean of
-the five eyes) on `default`, all-in-focus 27.80 dB and plain 26.65 dB: no estimate could
-reach 30 dB. With pixels as areas the same conversion scores 30.91 / 31.01 dB at the central
+the ray tracer's *true* depth (the same blend of cameras, at the depth of each pixel's centre)
+scored 27.47 dB (mean of the five eyes) on `default`, all-in-focus 27.80 dB and plain 26.65 dB: no estimate could
+reach 30 dB. With pixels as areas the same conversion scores 30.95 / 31.06 dB at the central
 and lateral (x = 184 mm) eyes, plain 27.85 / 29.71 dB (../shared/acceptance/all-in-focus.sh);
-2×2 rays a pixel give 30.16 / 30.32 dB, 4×4 31.10 / 31.25 dB (`--pixel-samples` on both
-`lfd scene render-rig` and `render-display`, 2026-12-15). The colour rule at the true depth
+with `refine_radius` 2, 2×2 rays a pixel gave 30.16 / 30.32 dB, 3×3 30.91 / 31.01 dB and 4×4
+31.10 / 31.25 dB (`--pixel-samples` on both `lfd scene render-rig` and `render-display`,
+2026-12-15). The colour rule at the true depth
 is no longer above the estimate (its row in the tables below): the true depth belongs to a
 pixel's centre ray, while the sweep picks the depth at which the cameras agree over the
 pixel's area, and scores up to 0.6 dB above it. The rest is camera resolution: 3.9 mm camera

@@ -35,7 +35,7 @@ struct RetargetedTracing {
 // and a projector pixel emits over its own; one ray through the centre point-samples instead,
 // and texture finer than a pixel aliases into noise that no neighbouring pixel predicts (on
 // `default` from linear18 that noise alone kept every conversion below 28 dB against the
-// truth: docs/all-in-focus.md "What limits the picture"). s×s stratified points, a box
+// truth: docs/all-in-focus.md "Pixels are areas"). s×s stratified points, a box
 // filter over the pixel, model the integration. Depth stays the centre ray's, so depth truth
 // and usage do not depend on the sampling.
 struct PixelSampling {
