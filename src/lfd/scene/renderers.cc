@@ -80,7 +80,7 @@ RenderedImage RenderPixels(const RayTracer& tracer, int width, int height, const
     Ray rays[kTile];
     int columns[kTile];
     Hit hits[kTile];
-    Eigen::Vector3f sum[kTile];
+    Eigen::Vector3f sum[kTile], centre[kTile];
     int count[kTile];
     bool has_ray[kTile];
     for (int y = tile.y0; y < tile.y1; ++y) {
@@ -99,12 +99,13 @@ RenderedImage RenderPixels(const RayTracer& tracer, int width, int height, const
         const Hit& h = hits[i];
         const int k = columns[i] - tile.x0;
         has_ray[k] = true;
-        sum[k] = h.colour;
+        sum[k] = centre[k] = h.colour;
         count[k] = 1;
         depth[columns[i]] = h.hit() ? depth_of(h) : std::numeric_limits<float>::infinity();
       }
       // Box-filtered colour over s×s stratified points (the centre one included when s is
-      // odd); points whose light misses the screen are left out of the mean.
+      // odd); points whose light misses the screen are left out of the mean, and a pixel
+      // whose points all miss keeps its centre's colour.
       if (s > 1) {
         const bool centre_is_a_point = s % 2 == 1;
         if (!centre_is_a_point) {
@@ -126,8 +127,8 @@ RenderedImage RenderPixels(const RayTracer& tracer, int width, int height, const
         }
       }
       for (int k = 0; k < tile.x1 - tile.x0; ++k) {
-        if (!has_ray[k] || count[k] == 0) continue;
-        const Eigen::Vector3f c = sum[k] / static_cast<float>(count[k]);
+        if (!has_ray[k]) continue;
+        const Eigen::Vector3f c = count[k] > 0 ? Eigen::Vector3f(sum[k] / static_cast<float>(count[k])) : centre[k];
         colour[tile.x0 + k] = cv::Vec3b(ToByte(c.z()), ToByte(c.y()), ToByte(c.x()));
       }
     }
