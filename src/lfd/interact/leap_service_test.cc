@@ -26,10 +26,10 @@ std::vector<LeapFrame> Recording(double seconds = 2.0) {
 
 std::string Url(int port) { return "ws://127.0.0.1:" + std::to_string(port) + "/v6.json"; }
 
-// Polls until `done` or ~20 s (the suite runs tests side by side on two cores).
+// Polls until `done` or ~`seconds` (the suite runs tests side by side on two cores).
 template <typename F>
-bool Eventually(F done) {
-  for (int i = 0; i < 2000; ++i) {
+bool Eventually(F done, int seconds = 20) {
+  for (int i = 0; i < 100 * seconds; ++i) {
     if (done()) return true;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
@@ -71,7 +71,9 @@ TEST(LeapService, GarbageIsRefusedAndTheStreamGoesOn) {
   LeapServiceOptions co;
   co.url = Url(server.port());
   LeapServiceClient client(co);
-  ASSERT_TRUE(Eventually([&] { return client.stats().malformed >= 18; })) << client.stats().last_error;  // every kind twice
+  // Every kind twice. Up to 60 s: under ASan, beside other tests on both cores, the two 10 MB
+  // messages alone have taken over 20 s to cross (3 s alone, 9 s beside two busy loops).
+  ASSERT_TRUE(Eventually([&] { return client.stats().malformed >= 18; }, 60)) << client.stats().last_error;
   const LeapServiceStats s = client.stats();
   EXPECT_EQ(s.connects, 1);
   EXPECT_EQ(s.disconnects, 0);
