@@ -22,9 +22,10 @@ void LeapReplayOptions::Check() const {
   LFD_REQUIRE(port >= 0 && port <= 65535, "leap replay: port {} must be 0…65535", port);
   LFD_REQUIRE(std::isfinite(rate_hz) && rate_hz >= 0 && rate_hz <= 100000, "leap replay: rate_hz {} must be 0…100000", rate_hz);
   LFD_REQUIRE(garbage_every >= 0, "leap replay: garbage_every {} must be ≥ 0", garbage_every);
+  LFD_REQUIRE(oversized_bytes <= size_t{64} << 20, "leap replay: oversized_bytes {} must be at most 64 MB", oversized_bytes);
 }
 
-std::string LeapGarbageMessage(int64_t index) {
+std::string LeapGarbageMessage(int64_t index, size_t oversized_bytes) {
   switch (index % 9) {
     case 0: return "{\"id\": 1, \"timestamp\": ";  // cut short: not JSON
     case 1: return R"({"id": "seven", "timestamp": 1, "hands": [], "pointables": []})";  // a string id
@@ -36,8 +37,8 @@ std::string LeapGarbageMessage(int64_t index) {
       for (int i = 0; i < 5000; ++i) s += fmt::format("{}{{\"id\": {}}}", i ? "," : "", i);
       return s + "]}";
     }
-    case 4:  // 10 MB
-      return R"({"id": 4, "timestamp": 4, "hands": [], "pointables": [], "pad": ")" + std::string(10 << 20, 'x') + "\"}";
+    case 4:  // 10 MB by default
+      return R"({"id": 4, "timestamp": 4, "hands": [], "pointables": [], "pad": ")" + std::string(oversized_bytes, 'x') + "\"}";
     case 5: return R"({"id": 5, "hands": []})";  // no timestamp
     case 6: return std::string("\x00\xff\xfe binary", 10);  // sent as a binary message
     case 7: return "[1, 2, 3]";
@@ -101,7 +102,7 @@ struct LeapReplayServer::Impl {
       ++position;
       if (options.garbage_every > 0 && position % options.garbage_every == 0) {
         const int64_t kind = garbage;
-        Broadcast(LeapGarbageMessage(kind), kind % 9 == 6 ? websocketpp::frame::opcode::binary : websocketpp::frame::opcode::text);
+        Broadcast(LeapGarbageMessage(kind, options.oversized_bytes), kind % 9 == 6 ? websocketpp::frame::opcode::binary : websocketpp::frame::opcode::text);
         std::lock_guard<std::mutex> lock(mutex);
         ++garbage;
       }

@@ -21,6 +21,10 @@ struct LeapReplayOptions {
   double rate_hz = 0.0;     // 0: the frames' own timestamps
   bool loop = true;         // after the last frame, the first again (ids and timestamps keep rising)
   int garbage_every = 0;    // > 0: after every this many frames, one garbage message (cycling through kinds)
+  // The oversized garbage message's size: past the client's 1 MB frame limit (LeapFrameLimits)
+  // and, by default, far past it. Tests under sanitizers use less: a 10 MB message costs them
+  // tens of seconds beside other tests.
+  size_t oversized_bytes = size_t{10} << 20;
   void Check() const;
 };
 
@@ -46,6 +50,6 @@ class LeapReplayServer {
 
 // The garbage the server mixes in, one kind per index (cycling): what a broken service or a
 // hostile peer could send.
-std::string LeapGarbageMessage(int64_t index);
+std::string LeapGarbageMessage(int64_t index, size_t oversized_bytes = size_t{10} << 20);
 
 }  // namespace lfd

@@ -60,20 +60,21 @@ TEST(LeapService, ReceivesTheServicesFramesInOrderAndAsksForThemInTheBackground)
   EXPECT_THAT(server.received(), Contains(R"({"focused": true})"));
 }
 
-// Malformed JSON, wrong types, NaN, 5,000 hands, a 10 MB message, a missing timestamp, binary,
+// Malformed JSON, wrong types, NaN, 5,000 hands, a 2 MB message, a missing timestamp, binary,
 // an array, an empty message: each refused and counted, the same connection goes on.
 TEST(LeapService, GarbageIsRefusedAndTheStreamGoesOn) {
   LeapReplayOptions so;
   so.port = 0;
   so.rate_hz = 300;
-  so.garbage_every = 20;  // every kind in 0.6 s: 10 MB of it, a load a loaded machine keeps up with
+  so.garbage_every = 20;  // every kind in 0.6 s
+  // Over the 1 MB frame limit, as the default 10 MB is; under ASan beside other tests a 10 MB
+  // message took over 20 s to cross, and this test waited on two of them.
+  so.oversized_bytes = size_t{2} << 20;
   LeapReplayServer server(Recording(), so);
   LeapServiceOptions co;
   co.url = Url(server.port());
   LeapServiceClient client(co);
-  // Every kind twice. Up to 60 s: under ASan, beside other tests on both cores, the two 10 MB
-  // messages alone have taken over 20 s to cross (3 s alone, 9 s beside two busy loops).
-  ASSERT_TRUE(Eventually([&] { return client.stats().malformed >= 18; }, 60)) << client.stats().last_error;
+  ASSERT_TRUE(Eventually([&] { return client.stats().malformed >= 18; }, 60)) << client.stats().last_error;  // every kind twice
   const LeapServiceStats s = client.stats();
   EXPECT_EQ(s.connects, 1);
   EXPECT_EQ(s.disconnects, 0);
