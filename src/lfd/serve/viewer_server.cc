@@ -137,13 +137,8 @@ JobRequest JobRequestOf(const httplib::Request& req, const std::filesystem::path
     throw ApiError{400, "retarget", fmt::format("retarget {}: retargeting needs depth along the rays; expected method ray-traced or all-in-focus", retarget)};
   }
   if (req.has_param("pixel_samples")) {
-    const std::string text = req.get_param_value("pixel_samples");
-    const auto bad = [&] {
-      return ApiError{400, "pixel_samples", fmt::format("pixel_samples \"{:.40}\": expected rays a pixel side, 1 … {}", text, PixelSampling::kMaxPerAxis)};
-    };
-    if (text.empty() || text.size() > 1 || text[0] < '1' || text[0] > '0' + PixelSampling::kMaxPerAxis) throw bad();
     if (!q.capture.empty()) throw ApiError{400, "pixel_samples", "pixel_samples: a capture folder's job ray-traces nothing"};
-    q.pixel_samples = text[0] - '0';
+    q.pixel_samples = IntegerOf(req.get_param_value("pixel_samples"), "pixel_samples", 1, PixelSampling::kMaxPerAxis);
   }
   return q;
 }
