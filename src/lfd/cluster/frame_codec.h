@@ -11,6 +11,7 @@
 
 #include "lfd/capture/rig.h"
 #include "lfd/cluster/frame_message.h"
+#include "lfd/util/json.h"
 
 namespace lfd {
 
@@ -36,7 +37,17 @@ FrameMessage EncodeMultiviewFrame(const Rig& rig, const std::vector<cv::Mat>& ca
                                   int64_t capture_time_ns, const FrameCodingOptions& options);
 
 // The camera images of a message, in rig order; InputError naming the frame and part when a
-// part is missing, repeated, undecodable or not its camera's size.
+// part is missing, repeated, undecodable or not its camera's size, or naming the field when
+// the layout is not CheckMultiviewLayout's.
 std::vector<cv::Mat> DecodeMultiviewFrame(const Rig& rig, const FrameMessage& message);
+// A whole-cameras message's layout JSON, checked as strictly as capture.json: an object of
+// "kind": "cameras", "rig" (a string), "sizes" (one [width, height] per rig camera, integers,
+// each its camera's size) and an optional "session"; any other key is named. InputError
+// "frame N layout: <field>: …".
+void CheckMultiviewLayout(const Rig& rig, const FrameMessage& message);
+
+// A stream session id as the layout JSON carries it: 16 lower-case hexadecimal digits
+// (stream_coding.h); InputError naming the field otherwise.
+uint64_t ParseStreamSession(const JsonValue& session);
 
 }  // namespace lfd

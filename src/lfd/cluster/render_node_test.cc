@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
+#include <zlib.h>
 
 #include "lfd/capture/rig_json.h"
 #include "lfd/cluster/frame_transport.h"
@@ -13,6 +14,9 @@
 #include "lfd/display/display_json.h"
 #include "lfd/retarget/retarget_function.h"
 #include "lfd/util/error.h"
+#include "lfd/util/log.h"
+#include "lfd/util/testing.h"
+#include "lfd/util/timer.h"
 
 namespace lfd {
 namespace {
@@ -46,7 +50,9 @@ TEST(RenderNode, EveryFrameOverIpcRendersExactlyWhatDirectConversionGives) {
     ASSERT_TRUE(m.has_value()) << "frame " << f << " lost";
     ASSERT_EQ(m->frame_id, static_cast<uint64_t>(f));
     NodeFrameTimings timings;
+    Timer wall;
     const std::vector<cv::Mat> modules = *render_node.Render(*m, &timings);
+    const double wall_s = wall.ElapsedSeconds();
     const std::vector<cv::Mat> cams = RandomCameras(t.rig, f);
     ASSERT_EQ(modules.size(), 2u);
     double lit = 0;
@@ -57,7 +63,10 @@ TEST(RenderNode, EveryFrameOverIpcRendersExactlyWhatDirectConversionGives) {
       lit += cv::countNonZero(expected.reshape(1)) / static_cast<double>(expected.total() * 3);
     }
     EXPECT_GT(lit / 2, 0.3) << "the modules should read the cameras, not be black";
-    EXPECT_GE(timings.decode_s, 0.0);
+    // Both stages were timed (a PNG frame takes time to decode), and within the call's own time.
+    EXPECT_GT(timings.decode_s, 0.0);
+    EXPECT_GT(timings.convert_s, 0.0);
+    EXPECT_LE(timings.decode_s + timings.convert_s, wall_s);
     ++rendered;
   }
   EXPECT_EQ(rendered, frames);
@@ -147,6 +156,47 @@ TEST(RenderNode, AFrameWithoutTheRigsCamerasIsRefusedByName) {
   m.parts.pop_back();
   EXPECT_THROW(node.Render(m), InputError);
   EXPECT_THROW(RenderNode(t.display, 9, t.rig, t.display_from_world), InputError);
+}
+
+
+// A node goes on past frames it cannot show — a whole-cameras layout with unknown keys and sizes
+// [[1e308,-1]] (rendered before), a PNG part declaring 100000×100000 (a raw OpenCV assertion
+// before, naming no camera) — each counted as failed and logged by name, libpng silent, and
+// renders the good frame after them.
+TEST(RenderNode, ANodeRefusesBadLayoutsAndOversizedPartsByNameAndGoesOn) {
+  const Tiny t;
+  RenderNode node(t.display, 1, t.rig, t.display_from_world);
+  const std::string endpoint = lfd::testing::IpcEndpoint("bad-layouts");
+  FramePublisherOptions po;
+  po.send_high_water_mark = 100;
+  FramePublisher pub(endpoint, po);
+  FrameSubscriber sub(endpoint, "display");
+  const FrameCodingOptions png{FrameCodec::kPng, 90};
+  lfd::testing::JoinStream(pub, sub, EncodeMultiviewFrame(t.rig, RandomCameras(t.rig, 0), ~uint64_t{0}, 0, png));
+  FrameMessage bad_layout = EncodeMultiviewFrame(t.rig, RandomCameras(t.rig, 1), 1, 0, png);
+  bad_layout.layout_json = R"({"kind": "cameras", "rig": "tiny", "sizes": [[1e308, -1]], "wat": true})";
+  FrameMessage huge = EncodeMultiviewFrame(t.rig, RandomCameras(t.rig, 2), 2, 0, png);
+  std::string& bytes = huge.parts[1].bytes;
+  for (int k = 0; k < 4; ++k) bytes[16 + static_cast<size_t>(k)] = bytes[20 + static_cast<size_t>(k)] = static_cast<char>(100000u >> (24 - 8 * k));
+  const uint32_t crc = static_cast<uint32_t>(crc32(0, reinterpret_cast<const Bytef*>(bytes.data() + 12), 17));
+  for (int k = 0; k < 4; ++k) bytes[29 + static_cast<size_t>(k)] = static_cast<char>(crc >> (24 - 8 * k));
+  pub.Publish(bad_layout);
+  pub.Publish(huge);
+  pub.Publish(EncodeMultiviewFrame(t.rig, RandomCameras(t.rig, 3), 3, 0, png));
+  NodeRunOptions o;
+  o.frames = 1;
+  o.newest = false;  // every frame, so that each bad one is seen
+  o.idle_timeout = milliseconds(60000);
+  InitLogging(Verbosity::kNormal);  // the node's log to stderr, as lfd node has it
+  ::testing::internal::CaptureStderr();
+  const NodeReport r = RunNode(node, sub, o);
+  const std::string log = ::testing::internal::GetCapturedStderr();
+  EXPECT_EQ(r.failed, 2u) << log;
+  EXPECT_EQ(r.rendered, 1u);
+  EXPECT_EQ(r.last_frame, 3u);
+  EXPECT_NE(log.find("frame 1 layout: wat: unknown field"), std::string::npos) << log;
+  EXPECT_NE(log.find("frame 2: camera cam001 png part declares a 100000×100000 image, expected 64×48"), std::string::npos) << log;
+  EXPECT_EQ(log.find("libpng"), std::string::npos) << log;
 }
 
 }  // namespace

@@ -143,36 +143,51 @@ StreamDecoder::~StreamDecoder() = default;
 
 StreamDecoder::Header StreamDecoder::ReadHeader(const FrameMessage& m) {
   const JsonValue j = JsonValue::Parse(m.layout_json, fmt::format("frame {} layout", m.frame_id));
+  if (!j.IsObject()) j.Fail("an object");
   Header h;
   h.kind = j.Get("kind").AsString();
   if (h.kind != "cameras" && h.kind != "packed") j.Get("kind").Fail("\"cameras\" or \"packed\"");
+  // The whole layout is checked before anything is kept from it (a bad message must not look
+  // like a new session).
+  if (h.kind == "cameras") {
+    CheckMultiviewLayout(rig_, m);
+  } else {
+    j.ExpectOnlyKeys({"kind", "session", "codec", "keyframe", "pack"});
+    h.keyframe = j.Get("keyframe").AsBool();
+    const JsonValue codec = j.Get("codec");
+    const std::string name = codec.AsString();
+    if (name != "raw" && name != "jpeg" && name != "png" && name != "h264") codec.Fail("\"raw\", \"jpeg\", \"png\" or \"h264\"");
+    h.h264 = name == FrameCodecName(FrameCodec::kH264);
+    for (size_t k = 0; k < m.parts.size(); ++k) {
+      LFD_REQUIRE(name == FrameCodecName(m.parts[k].codec), "frame {}: part {} is {}, the layout says codec {}", m.frame_id, k,
+                  FrameCodecName(m.parts[k].codec), name);
+    }
+  }
+  std::optional<PackLayout> new_layout;  // a packing other than the one kept
+  if (h.kind == "packed" && j.Get("pack").raw() != layout_pack_) {
+    PackLayout l = PackLayout::FromJson(j.Get("pack"));
+    LFD_REQUIRE(l.cameras.size() == rig_.cameras.size(), "frame {}: the packed layout has {} cameras, rig {} has {}",
+                m.frame_id, l.cameras.size(), rig_.name, rig_.cameras.size());
+    for (size_t c = 0; c < l.cameras.size(); ++c) {
+      LFD_REQUIRE(l.cameras[c].width == rig_.cameras[c].width && l.cameras[c].height == rig_.cameras[c].height,
+                  "frame {}: the packed layout's camera {} is {}×{}, rig {} says {}×{}", m.frame_id,
+                  rig_.cameras[c].name, l.cameras[c].width, l.cameras[c].height, rig_.name, rig_.cameras[c].width,
+                  rig_.cameras[c].height);
+    }
+    new_layout.emplace(std::move(l));
+  }
   // A message without a session (a version-1 sender before sessions) counts as session 0.
-  const uint64_t session = j.Has("session") ? std::strtoull(j.Get("session").AsString().c_str(), nullptr, 16) : 0;
+  const uint64_t session = j.Has("session") ? ParseStreamSession(j.Get("session")) : 0;
   if (session != session_ || sessions_ == 0) {
     session_ = session;
     ++sessions_;
     h264_in_step_ = false;
   }
-  if (h.kind == "packed") {
-    j.ExpectOnlyKeys({"kind", "session", "codec", "keyframe", "pack"});
-    h.keyframe = j.Get("keyframe").AsBool();
-    h.h264 = j.Get("codec").AsString() == FrameCodecName(FrameCodec::kH264);
-    const nlohmann::json& pack = j.Get("pack").raw();
-    if (pack != layout_pack_) {
-      PackLayout l = PackLayout::FromJson(j.Get("pack"));
-      LFD_REQUIRE(l.cameras.size() == rig_.cameras.size(), "frame {}: the packed layout has {} cameras, rig {} has {}",
-                  m.frame_id, l.cameras.size(), rig_.name, rig_.cameras.size());
-      for (size_t c = 0; c < l.cameras.size(); ++c) {
-        LFD_REQUIRE(l.cameras[c].width == rig_.cameras[c].width && l.cameras[c].height == rig_.cameras[c].height,
-                    "frame {}: the packed layout's camera {} is {}×{}, rig {} says {}×{}", m.frame_id,
-                    rig_.cameras[c].name, l.cameras[c].width, l.cameras[c].height, rig_.name, rig_.cameras[c].width,
-                    rig_.cameras[c].height);
-      }
-      layout_.emplace(std::move(l));
-      layout_pack_ = pack;
-      cameras_.clear();  // made again at the new layout's first frame
-      h264_in_step_ = false;  // a new packing is a new picture size
-    }
+  if (new_layout) {
+    layout_.emplace(std::move(*new_layout));
+    layout_pack_ = j.Get("pack").raw();
+    cameras_.clear();  // made again at the new layout's first frame
+    h264_in_step_ = false;  // a new packing is a new picture size
   }
   return h;
 }

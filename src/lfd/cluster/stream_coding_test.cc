@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
+
 #include <opencv2/imgproc.hpp>
+#include <zlib.h>
 
 #include "lfd/cluster/node_testing.h"
 
@@ -11,6 +14,7 @@
 #include "lfd/lightfield/conversion_table.h"
 #include "lfd/lightfield/plain_converter.h"
 #include "lfd/util/error.h"
+#include "lfd/util/testing.h"
 
 namespace lfd {
 namespace {
@@ -152,6 +156,56 @@ TEST(StreamCoding, BrokenStreamMessagesAreRefusedByName) {
   h.codec = FrameCodec::kH264;
   EXPECT_THROW(h.Check(), InputError);
   EXPECT_THROW(ParseStreamReduction("half"), InputError);
+}
+
+
+// Every field of a stream message's layout is checked, for whole cameras and packed frames
+// alike, before the decoder keeps anything of it (a refused message is no new session), and a
+// packed region's PNG declaring 100000×100000 is named by its camera.
+TEST(StreamCoding, LayoutsAreCheckedWholeBeforeAnythingIsKept) {
+  const Tiny t;
+  StreamCodingOptions o;
+  o.codec = FrameCodec::kPng;
+  StreamEncoder whole(t.rig, PlanStreams(&t.display, t.rig, t.display_from_world, StreamReduction::kNone, 0)[0], o, 0xab);
+  o.reduction = StreamReduction::kNode;
+  StreamEncoder packed(t.rig, PlanStreams(&t.display, t.rig, t.display_from_world, StreamReduction::kNode, 0)[1], o, 0xab);
+  const FrameMessage cameras = whole.Encode(RandomCameras(t.rig, 1), 4, 0), regions = packed.Encode(RandomCameras(t.rig, 1), 5, 0);
+  StreamDecoder dec(t.rig);
+  auto refused = [&](const FrameMessage& m) { return lfd::testing::InputErrorMessage([&] { dec.Decode(m); }); };
+  auto edited = [](FrameMessage m, const std::function<void(nlohmann::json&)>& edit) {
+    nlohmann::json j = nlohmann::json::parse(m.layout_json);
+    edit(j);
+    m.layout_json = j.dump();
+    return m;
+  };
+  // Whole cameras: the frame, unknown keys and sizes [[1e308,-1]].
+  EXPECT_NE(refused(edited(cameras, [](nlohmann::json& j) { j["sizes"] = {{1e308, -1}}; j["extra"] = 1; })).find("frame 4 layout: extra: unknown field"),
+            std::string::npos);
+  EXPECT_NE(refused(edited(cameras, [](nlohmann::json& j) { j["sizes"][0] = {1e308, -1}; })).find("frame 4 layout: sizes[0][0]: expected an integer"),
+            std::string::npos);
+  EXPECT_NE(refused(edited(cameras, [](nlohmann::json& j) { j["session"] = "not hex at all!!"; })).find("frame 4 layout: session: expected a session id"),
+            std::string::npos);
+  // Packed: unknown keys, an unknown codec, parts of another codec than the layout says.
+  EXPECT_NE(refused(edited(regions, [](nlohmann::json& j) { j["pack"]["scale"] = 2; })).find("pack.scale: unknown field"), std::string::npos);
+  EXPECT_NE(refused(edited(regions, [](nlohmann::json& j) { j["codec"] = "gif"; })).find("codec: expected \"raw\", \"jpeg\", \"png\" or \"h264\""),
+            std::string::npos);
+  EXPECT_NE(refused(edited(regions, [](nlohmann::json& j) { j["codec"] = "jpeg"; })).find("part 0 is png, the layout says codec jpeg"),
+            std::string::npos);
+  EXPECT_NE(refused(edited(regions, [](nlohmann::json& j) { j["pack"]["width"] = 1e308; })).find("pack.width"), std::string::npos);
+  EXPECT_EQ(dec.sessions(), 0u) << "a refused message was kept as a session";
+  // A region's PNG declaring 100000×100000 (its IHDR CRC made right), named by camera.
+  FrameMessage huge = regions;
+  std::string& png = huge.parts[0].bytes;
+  for (int k = 0; k < 4; ++k) png[16 + static_cast<size_t>(k)] = png[20 + static_cast<size_t>(k)] = static_cast<char>(100000u >> (24 - 8 * k));
+  const uint32_t crc = static_cast<uint32_t>(crc32(0, reinterpret_cast<const Bytef*>(png.data() + 12), 17));
+  for (int k = 0; k < 4; ++k) png[29 + static_cast<size_t>(k)] = static_cast<char>(crc >> (24 - 8 * k));
+  const std::string camera = t.rig.cameras[regions.parts[0].camera].name;
+  EXPECT_NE(refused(huge).find("frame 5: camera " + camera + " region png part declares a 100000×100000 image"), std::string::npos)
+      << refused(huge);
+  // The good ones still decode.
+  EXPECT_TRUE(dec.Decode(cameras).has_value());
+  EXPECT_TRUE(dec.Decode(regions).has_value());
+  EXPECT_EQ(dec.sessions(), 1u);
 }
 
 }  // namespace
