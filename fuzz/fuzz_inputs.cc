@@ -33,7 +33,7 @@
 #include "lfd/transmit/frame_packing.h"
 #include "lfd/util/check.h"
 #include "lfd/util/error.h"
-#include "lfd/util/file_io.h"
+#include "lfd/util/output_files.h"
 #include "lfd/util/image_io.h"
 #include "lfd/util/json.h"
 #include "lfd/util/log.h"

@@ -5,11 +5,14 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <set>
 
 #include "tests/cli_fixture.h"
+#include "tests/cli_process.h"
 
 namespace {
 
@@ -71,14 +74,25 @@ class CliOutput : public Cli {
     const Result written = run(fresh);
     ASSERT_EQ(written.code, 0) << written.err;
     ASSERT_TRUE(fs::exists(fresh / ".lfd-output"));
-    EXPECT_THAT(Slurp(fresh / ".lfd-output"), HasSubstr("command: lfd "));
+    EXPECT_THAT(Slurp(fresh / ".lfd-output"), HasSubstr("\"command\": \"lfd "));
 
-    // lfd's own folder is replaced whole: a file left in it from before is gone.
-    std::ofstream(fresh / "stale.png") << "old";
+    // lfd's own folder is replaced whole when it holds only what its marker lists (a listed
+    // file the user changed included) ...
+    const std::set<std::string> written_files = Listing(fresh);
+    const fs::path listed = dir_ / "fresh" / *std::find_if(written_files.begin(), written_files.end(), [&](const std::string& f) {
+      return fs::is_regular_file(fresh / f) && f != ".lfd-output";
+    });
+    std::ofstream(listed) << "changed";
     const Result again = run(fresh);
     ASSERT_EQ(again.code, 0) << again.err;
-    EXPECT_FALSE(fs::exists(fresh / "stale.png"));
+    EXPECT_NE(Slurp(listed), "changed");
     EXPECT_TRUE(fs::exists(fresh / ".lfd-output"));
+    // ... but a file the user dropped into it is never deleted (issue 26 item 2): refused by name.
+    std::ofstream(fresh / "notes.txt") << "mine";
+    const Result with_notes = run(fresh);
+    EXPECT_EQ(with_notes.code, 1) << with_notes.err;
+    EXPECT_THAT(with_notes.err, HasSubstr("notes.txt"));
+    EXPECT_EQ(Slurp(fresh / "notes.txt"), "mine");
 
     // An empty folder is fine.
     const fs::path empty = dir_ / "empty";
@@ -152,6 +166,124 @@ TEST_F(CliOutput, DemoRefusesAUserFolderAtOnce) {
   EXPECT_THAT(r.err, HasSubstr(user.string()));
   EXPECT_EQ(Listing(user), std::set<std::string>{"notes.txt"});
   EXPECT_EQ(r.out, "");  // refused before the display summary was printed
+}
+
+// Issue 26 item 1: `cp -a cap capcopy; lfd convert … --capture capcopy --out capcopy` exited 0
+// and replaced the capture with module images. Every command refuses an output that is,
+// contains or lies inside one of its inputs, before any work, and touches nothing.
+TEST_F(CliOutput, AnOutputIsNeverAnInputInsideOneOrAroundOne) {
+  MakeInputs();
+  const std::set<std::string> capture_before = Listing(capture());
+  const std::string convert = "convert --method plain --display " + display_ + " --capture " + capture() + " --modules 0:1 --out ";
+  for (const std::string& out : {capture(), capture() + "/", capture() + "/frames/mods", dir_.string()}) {
+    SCOPED_TRACE(out);
+    const Result r = Run(convert + out);
+    EXPECT_EQ(r.code, 1) << r.err;
+    EXPECT_THAT(r.err, HasSubstr("--out"));
+    EXPECT_THAT(r.err, HasSubstr("an output is never an input"));
+    if (out != dir_.string()) EXPECT_THAT(r.err, HasSubstr("--capture"));  // dir_ holds the display file too
+    EXPECT_EQ(r.out, "");
+  }
+  EXPECT_EQ(Listing(capture()), capture_before);
+  // The same through a symbolic link to the capture.
+  fs::create_directory_symlink(capture(), dir_ / "alias");
+  EXPECT_EQ(Run(convert + (dir_ / "alias").string()).code, 1);
+  EXPECT_EQ(Listing(capture()), capture_before);
+  // Module images into their own input folder; a file output onto its input; a display file.
+  const std::set<std::string> modules_before = Listing(modules());
+  const Result emulate = Run("emulate --display " + display_ + " --modules " + modules() + " --eye 0,0,400 --out " +
+                             modules() + "/view.png");
+  EXPECT_EQ(emulate.code, 1) << emulate.err;
+  EXPECT_THAT(emulate.err, HasSubstr("lies inside the input"));
+  EXPECT_EQ(Listing(modules()), modules_before);
+  const Result plot = Run("display plot " + display_ + " --out " + display_);
+  EXPECT_NE(plot.code, 0) << plot.err;
+  EXPECT_EQ(Slurp(display_), lfd::testing::kTinyDisplay);
+  // Apart from its inputs it works.
+  EXPECT_EQ(Run(convert + (dir_ / "converted").string()).code, 0);
+}
+
+// Issue 26 item 3: `render-display --out WORK` onto a viewer's work folder deleted its jobs and
+// the user's captures; a command replaces only a folder of its own kind.
+TEST_F(CliOutput, AFolderOfAnotherKindIsNeverReplaced) {
+  MakeInputs();
+  const std::set<std::string> capture_before = Listing(capture());
+  const Result onto_capture = Run("scene render-display --scene layers --display " + display_ + " --out " + capture());
+  EXPECT_EQ(onto_capture.code, 1) << onto_capture.err;
+  EXPECT_THAT(onto_capture.err, HasSubstr("another kind"));
+  EXPECT_THAT(onto_capture.err, HasSubstr("\"capture\""));
+  EXPECT_EQ(Listing(capture()), capture_before);
+  // Module images from a render and from a conversion are the same kind.
+  EXPECT_EQ(Run("convert --method plain --display " + display_ + " --capture " + capture() + " --out " + modules()).code, 0);
+}
+
+// `--out ''` rendered everything and then failed to move it into place: refused first.
+TEST_F(CliOutput, AnEmptyOutputIsRefusedBeforeAnyWork) {
+  for (const std::string& command : {"scene render-display --scene layers --display " + display_ + " --out ''",
+                                     "scene render-view --scene layers --display " + display_ + " --eye 0,0,400 --out ''",
+                                     "reduce analyze --display " + display_ + " --rig " + rig_ + " --masks-out ''"}) {
+    SCOPED_TRACE(command);
+    const Result r = Run(command);
+    EXPECT_EQ(r.code, 2) << r.err;
+    EXPECT_THAT(r.err, HasSubstr("expected a path, got an empty string"));
+    EXPECT_EQ(r.out, "");
+  }
+  for (const auto& e : fs::directory_iterator(dir_)) EXPECT_THAT(e.path().filename().string(), ::testing::Not(HasSubstr(".tmp-")));
+}
+
+// Issue 26 item 4: SIGINT, SIGTERM or kill -9 of a render left `.X.tmp-PID-…` (up to 185 MB)
+// forever. SIGINT and SIGTERM remove the run's staging; after kill -9 the next run into the
+// same target removes it.
+class CliInterrupt : public CliOutput {
+ protected:
+  // Starts a render of many modules into `out` and waits until its staging holds a module.
+  std::unique_ptr<lfd::testing::Process> StartRender(const fs::path& out) {
+    const std::string big_display = WriteFile("big.json", R"({"name": "big", "screen": {"width_mm": 160, "height_mm": 90},
+      "modules": {"generate": {"count": 200, "resolution": [320, 180], "fov_deg": 40, "angular_resolution_deg": 0.1}},
+      "observer": {"distance_mm": 400}, "nodes": {"modules_per_node": 8}})");
+    auto p = std::make_unique<lfd::testing::Process>(
+        "scene render-display --scene layers --display " + big_display + " --threads 1 --out " + out.string(), dir_ / "render.log");
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+    while (StagingOf(out).empty() || !fs::exists(StagingOf(out).front() / "module_000.png")) {
+      if (std::chrono::steady_clock::now() > deadline) {
+        ADD_FAILURE() << "no module image staged within 120 s: " << Slurp(dir_ / "render.log.err");
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));  // polling the condition, not timing
+    }
+    return p;
+  }
+  std::vector<fs::path> StagingOf(const fs::path& out) {
+    std::vector<fs::path> found;
+    for (const auto& e : fs::directory_iterator(out.parent_path())) {
+      if (e.path().filename().string().starts_with("." + out.filename().string() + ".tmp-")) found.push_back(e.path());
+    }
+    return found;
+  }
+};
+
+TEST_F(CliInterrupt, SigintAndSigtermRemoveTheRunsStaging) {
+  for (const int signal : {SIGTERM, SIGINT}) {
+    SCOPED_TRACE(signal);
+    const fs::path out = dir_ / "X";
+    auto render = StartRender(out);
+    ASSERT_EQ(StagingOf(out).size(), 1u);
+    render->Signal(signal);
+    EXPECT_EQ(render->WaitFor(60), -1);  // ended by the signal, as a shell expects
+    EXPECT_EQ(StagingOf(out), std::vector<fs::path>{});
+    EXPECT_FALSE(fs::exists(out));
+  }
+}
+
+TEST_F(CliInterrupt, TheNextRunRemovesAKilledRunsStaging) {
+  const fs::path out = dir_ / "X";
+  auto render = StartRender(out);
+  render->Kill();  // SIGKILL: no chance to clean up
+  ASSERT_EQ(StagingOf(out).size(), 1u);
+  const Result next = Run("scene render-display --scene layers --display " + display_ + " --out " + out.string());
+  ASSERT_EQ(next.code, 0) << next.err;
+  EXPECT_EQ(StagingOf(out), std::vector<fs::path>{});
+  EXPECT_TRUE(fs::exists(out / "module_000.png"));
 }
 
 }  // namespace

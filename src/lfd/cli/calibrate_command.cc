@@ -12,7 +12,7 @@
 #include "lfd/display/display_json.h"
 #include "lfd/display/display_perturbation.h"
 #include "lfd/util/error.h"
-#include "lfd/util/file_io.h"
+#include "lfd/util/output_files.h"
 #include "lfd/util/image_io.h"
 #include "lfd/util/log.h"
 #include "lfd/util/progress.h"
@@ -73,7 +73,7 @@ void AddDisplayCalibrationCommands(CLI::App& display) {
     pa->patterns.Check();
     const Display design = LoadDisplay(pa->display);
     const PhotoManifest manifest = ManifestFor(pa->display, design, pa->patterns);
-    StagingFolder staging(pa->out);
+    StagingFolder staging(pa->out, output_kind::kCalibrationPatterns);
     std::filesystem::create_directories(staging.path() / "checkerboard");
     std::filesystem::create_directories(staging.path() / "mirror");
     for (const CalibrationPhoto& p : manifest.photos) {
@@ -116,7 +116,7 @@ void AddDisplayCalibrationCommands(CLI::App& display) {
                 design.num_modules());
     PhotoManifest manifest = ManifestFor(sa->design, design, sa->patterns);
     std::erase_if(manifest.photos, [&](const CalibrationPhoto& p) { return p.module < first || p.module >= last; });
-    StagingFolder staging(sa->out);
+    StagingFolder staging(sa->out, output_kind::kCalibrationPhotos);
     ScopedTimer timer("simulate-photos");
     ProgressReporter progress("photographs", static_cast<int64_t>(manifest.photos.size()));
     for (const CalibrationPhoto& p : manifest.photos) {

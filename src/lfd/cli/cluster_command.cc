@@ -19,7 +19,7 @@
 #include "lfd/transmit/usage_masks.h"
 #include "lfd/transmit/video_coding.h"
 #include "lfd/util/error.h"
-#include "lfd/util/file_io.h"
+#include "lfd/util/output_files.h"
 #include "lfd/util/log.h"
 
 namespace lfd::cli {
@@ -237,7 +237,7 @@ void AddClusterCommands(CLI::App& app) {
     o.newest = !n->all_frames;
     o.deadline = std::chrono::milliseconds(n->deadline_ms);
     if (!n->out.empty()) {
-      staging.emplace(n->out);
+      staging.emplace(n->out, output_kind::kNodeFrames);
       folder.emplace(staging->path());
       o.presenters.push_back(&*folder);
     }
@@ -295,7 +295,7 @@ void AddClusterCommands(CLI::App& app) {
     const CaptureFolder capture = OpenCapture(c->capture);
     CaptureFrameSource source(capture, c->preload);
     std::optional<StagingFolder> staging;
-    if (!c->out.empty()) staging.emplace(c->out);
+    if (!c->out.empty()) staging.emplace(c->out, output_kind::kNodeFrames);
     ClusterRunOptions o;
     o.nodes = c->nodes;
     o.endpoint = c->endpoint;
@@ -347,7 +347,7 @@ void AddClusterCommands(CLI::App& app) {
     }
     std::printf("newest frame %llu\n", static_cast<unsigned long long>(f->frame_id));
     if (ring->second.empty()) return;
-    StagingFolder staging(ring->second);
+    StagingFolder staging(ring->second, output_kind::kModuleImages);
     for (size_t k = 0; k < f->modules.size(); ++k) {
       WritePng(staging.path() / fmt::format("module_{:03d}.png", g.first_module + static_cast<int>(k)), f->modules[k]);
     }

@@ -14,7 +14,7 @@
 #include "lfd/lightfield/plain_converter.h"
 #include "lfd/retarget/capture_retarget.h"
 #include "lfd/util/error.h"
-#include "lfd/util/file_io.h"
+#include "lfd/util/output_files.h"
 #include "lfd/util/image_io.h"
 #include "lfd/util/json.h"
 #include "lfd/util/log.h"
@@ -56,7 +56,7 @@ void AddConvertCommand(CLI::App& app) {
     const RetargetChoice retarget_choice = ParseRetargetChoice(a->retarget, a->retarget_options);
     LFD_REQUIRE(aif || !retarget_choice.active(),
                 "--retarget needs depth along the rays: use it with --method all-in-focus");
-    RequireReplaceableOutputFolder(a->out);  // refused before the table is built
+    RequireReplaceableOutputFolder(a->out, output_kind::kModuleImages);  // refused before the table is built
     if (!a->depth_out.empty()) {
       // Two staged folders at one place (or one inside the other) would replace each other.
       const auto out = std::filesystem::weakly_canonical(std::filesystem::absolute(a->out));
@@ -68,7 +68,7 @@ void AddConvertCommand(CLI::App& app) {
       LFD_REQUIRE(!inside(out, depth) && !inside(depth, out),
                   "--depth-out {} and --out {}: expected two separate folders, neither inside the other",
                   a->depth_out, a->out);
-      RequireReplaceableOutputFolder(a->depth_out);
+      RequireReplaceableOutputFolder(a->depth_out, output_kind::kDepthMaps);
     }
     const AllInFocusOptions aif_options =
         a->options.empty() ? AllInFocusOptions() : AllInFocusOptionsFromJson(JsonValue::Load(a->options));
@@ -117,9 +117,9 @@ void AddConvertCommand(CLI::App& app) {
     }
     std::optional<GatherPlan> plan;  // the table laid out for the gather: the per-frame path
     if (table) plan.emplace(*table, capture.rig);
-    StagingFolder staging(a->out);
+    StagingFolder staging(a->out, output_kind::kModuleImages);
     std::optional<StagingFolder> depth_staging;
-    if (!a->depth_out.empty()) depth_staging.emplace(a->depth_out);
+    if (!a->depth_out.empty()) depth_staging.emplace(a->depth_out, output_kind::kDepthMaps);
     DepthSweepResult swept;
     ProgressReporter progress("convert", static_cast<int64_t>(f1 - f0) * (last - first));
     CaptureFrameReader reader(capture);

@@ -39,7 +39,7 @@
 #include "lfd/scene/render_outputs.h"
 #include "lfd/scene/scene_json.h"
 #include "lfd/transmit/capture_coding.h"
-#include "lfd/util/file_io.h"
+#include "lfd/util/output_files.h"
 #include "lfd/util/depth_picture.h"
 #include "lfd/util/image_grid.h"
 #include "lfd/util/json.h"
@@ -66,7 +66,7 @@ struct DemoOptions {
 // folder lfd did not write is refused before any work.
 struct DemoRun {
   explicit DemoRun(const DemoOptions& options)
-      : o(options), output(options.out), dir(output.path()), shown(output.target()), d(LoadDisplay(o.display)) {}
+      : o(options), output(options.out, output_kind::kDemo), dir(output.path()), shown(output.target()), d(LoadDisplay(o.display)) {}
 
   PixelSampling Sampling() const { return PixelSampling{o.pixel_samples}; }
   ConversionQualityOptions Quality() const {
@@ -184,7 +184,7 @@ struct DemoRun {
     }
     convert_s = timer.ElapsedSeconds();
     {
-      StagingFolder staging(dir / "converted");
+      StagingFolder staging(dir / "converted", output_kind::kModuleImages);
       for (int m = 0; m < d.num_modules(); ++m) {
         WritePng(staging.path() / fmt::format("module_{:03d}.png", m), converted.images[static_cast<size_t>(m)]);
       }
@@ -231,7 +231,7 @@ struct DemoRun {
     cv::Mat centre_depth;
     std::string depth_picture;
     {
-      StagingFolder staging(dir / "all_in_focus");
+      StagingFolder staging(dir / "all_in_focus", output_kind::kModuleImages);
       DepthSweepResult r;
       ProgressReporter progress("all-in-focus conversion", d.num_modules());
       for (int m = 0; m < d.num_modules(); ++m) {

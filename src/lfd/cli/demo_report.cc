@@ -5,7 +5,7 @@
 
 #include <fmt/format.h>
 
-#include "lfd/util/file_io.h"
+#include "lfd/util/output_files.h"
 #include "lfd/util/json.h"
 
 namespace lfd::cli {

@@ -17,7 +17,7 @@
 #include "lfd/scene/renderers.h"
 #include "lfd/scene/scene_json.h"
 #include "lfd/util/error.h"
-#include "lfd/util/file_io.h"
+#include "lfd/util/output_files.h"
 #include "lfd/util/image_io.h"
 #include "lfd/util/log.h"
 #include "lfd/util/progress.h"
@@ -51,7 +51,7 @@ void RunEmulate(const EmulateOptions& o) {
   if (o.sweep_eyes > 0 && !o.eye.empty()) throw UsageError("give --eye or --sweep, not both");
   const bool to_video = o.sweep_eyes > 0 && o.out.ends_with(".mp4");
   if (o.sweep_eyes == 0) RequireExtension("--out", o.out, ".png");
-  if (o.sweep_eyes > 0 && !to_video) RequireReplaceableOutputFolder(o.out);
+  if (o.sweep_eyes > 0 && !to_video) RequireReplaceableOutputFolder(o.out, output_kind::kEmulatedViews);
   const Display d = LoadDisplay(o.display);
   EmulatorOptions options;
   options.width = o.width > 0 ? o.width : (o.height > 0 ? d.equivalent_width() : 0);
@@ -90,7 +90,7 @@ void RunEmulate(const EmulateOptions& o) {
   ProgressReporter progress("emulate", static_cast<int64_t>(eyes.size()));
   std::vector<cv::Mat> frames;
   std::optional<StagingFolder> folder;
-  if (!to_video) folder.emplace(o.out);
+  if (!to_video) folder.emplace(o.out, output_kind::kEmulatedViews);
   for (size_t i = 0; i < eyes.size(); ++i) {
     cv::Mat frame = render(eyes[i]);
     if (to_video) {

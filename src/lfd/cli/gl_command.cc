@@ -30,7 +30,7 @@
 #include "lfd/util/progress.h"
 #include "lfd/util/timer.h"
 #include "lfd/util/error.h"
-#include "lfd/util/file_io.h"
+#include "lfd/util/output_files.h"
 #include "lfd/util/json.h"
 
 namespace lfd::cli {
@@ -134,7 +134,7 @@ void RunGl(const RunArgs& a) {
     return;
   }
   LFD_REQUIRE(!a.out.empty(), "gl run: give --out DIR (record) or --stream ENDPOINT (live)");
-  StagingFolder folder(a.out);
+  StagingFolder folder(a.out, output_kind::kGlRecording);
   const std::filesystem::path stream = folder.path() / "stream.lfdgl";
   InterposedProgram program(a.command, wrapper.string(),
                             {{"LFD_GL_STREAM", stream.string()}, {"LFD_GL_FRAMES", std::to_string(a.frames)}});

@@ -26,7 +26,7 @@
 #include "lfd/gl/gl_stream.h"
 #include "lfd/gl/module_renderer.h"
 #include "lfd/util/error.h"
-#include "lfd/util/file_io.h"
+#include "lfd/util/output_files.h"
 #include "lfd/util/image_io.h"
 #include "lfd/util/json.h"
 #include "lfd/util/timer.h"
@@ -130,7 +130,7 @@ void RunGlNode(const NodeArgs& a) {
   const auto [first, last] = display.ModulesOfNode(a.node);
   LFD_REQUIRE(!a.out.empty() || !a.shm.empty(), "gl node: give --out DIR, --shm NAME or both");
   std::optional<StagingFolder> folder;
-  if (!a.out.empty()) folder.emplace(a.out);
+  if (!a.out.empty()) folder.emplace(a.out, output_kind::kNodeFrames);
   std::optional<ShmRingPresenter> ring;
   if (!a.shm.empty()) ring.emplace(a.shm);
   FrameSubscriber subscriber(a.endpoint, "gl");

@@ -13,6 +13,7 @@
 
 #include <fmt/format.h>
 
+#include "lfd/cli/interrupts.h"
 #include "lfd/util/error.h"
 
 namespace lfd::cli {
@@ -23,6 +24,7 @@ InterposedProgram::InterposedProgram(const std::vector<std::string>& command, co
   pid_ = fork();
   LFD_REQUIRE(pid_ >= 0, "gl run: cannot start {}: {}", command[0], std::strerror(errno));
   if (pid_ != 0) return;
+  UnblockInterruptsInChild();  // lfd blocks them for its own waiting thread (interrupts.h)
   if (close_in_child >= 0) close(close_in_child);
   const char* old = std::getenv("LD_PRELOAD");
   setenv("LD_PRELOAD", (wrapper + (old && *old ? std::string(":") + old : "")).c_str(), 1);

@@ -10,7 +10,7 @@
 #include "lfd/display/display_json.h"
 #include "lfd/interact/map_navigation.h"
 #include "lfd/interact/object_gestures.h"
-#include "lfd/util/file_io.h"
+#include "lfd/util/output_files.h"
 #include "lfd/interact/calibration_session.h"
 #include "lfd/interact/gesture_cases.h"
 #include "lfd/interact/leap_calibration.h"

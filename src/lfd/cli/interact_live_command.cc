@@ -12,7 +12,7 @@
 #include "lfd/interact/leap_service.h"
 #include "lfd/interact/map_navigation.h"
 #include "lfd/interact/object_gestures.h"
-#include "lfd/util/file_io.h"
+#include "lfd/util/output_files.h"
 #include "lfd/util/json.h"
 
 namespace lfd::cli {

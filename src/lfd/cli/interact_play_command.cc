@@ -19,7 +19,7 @@
 #include "lfd/scene/ray_tracer.h"
 #include "lfd/scene/scene_json.h"
 #include "lfd/util/error.h"
-#include "lfd/util/file_io.h"
+#include "lfd/util/output_files.h"
 #include "lfd/util/image_io.h"
 #include "lfd/util/json.h"
 #include "lfd/util/progress.h"
@@ -40,7 +40,7 @@ struct PlayArgs {
 
 void RunPlay(const PlayArgs& a) {
   const bool to_video = a.out.ends_with(".mp4");
-  if (!to_video) RequireReplaceableOutputFolder(a.out);
+  if (!to_video) RequireReplaceableOutputFolder(a.out, output_kind::kInteraction);
   const LeapRecording recording = ReadLeapRecording(a.recording);
   LFD_REQUIRE(!recording.frames.empty(), "{}: no frames to play", a.recording);
   const Display display = LoadDisplay(a.display);
@@ -73,7 +73,7 @@ void RunPlay(const PlayArgs& a) {
   const double end = a.seconds > 0 ? std::min(t1, t0 + a.seconds) : t1;
   const int count = std::max(1, static_cast<int>(std::floor((end - t0) * a.fps)) + 1);
   std::optional<StagingFolder> folder;
-  if (!to_video) folder.emplace(a.out);
+  if (!to_video) folder.emplace(a.out, output_kind::kInteraction);
   std::vector<cv::Mat> frames;
   std::string states;
   ProgressReporter progress("play", count);

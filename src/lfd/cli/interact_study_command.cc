@@ -16,7 +16,7 @@
 #include "lfd/interact/leap_service.h"
 #include "lfd/interact/touch_study_report.h"
 #include "lfd/util/error.h"
-#include "lfd/util/file_io.h"
+#include "lfd/util/output_files.h"
 #include "lfd/util/json.h"
 
 namespace lfd::cli {
@@ -38,7 +38,7 @@ void RunStudy(const StudyArgs& a) {
   o.trials_per_condition = a.trials;
   const Affine34 display_from_leap =
       a.calibration.empty() ? DefaultDisplayFromLeap(display) : LeapCalibration::FromJson(JsonValue::Load(a.calibration)).display_from_leap;
-  StagingFolder folder(a.out);
+  StagingFolder folder(a.out, output_kind::kTouchStudy);
   std::filesystem::create_directories(folder.path() / "sessions");
   std::vector<TrialResult> trials;
   std::vector<ParticipantAnswers> answers;

@@ -12,7 +12,7 @@
 #include "lfd/emulate/conversion_quality.h"
 #include "lfd/scene/scene_json.h"
 #include "lfd/util/error.h"
-#include "lfd/util/file_io.h"
+#include "lfd/util/output_files.h"
 #include "lfd/util/image_grid.h"
 #include "lfd/util/image_io.h"
 #include "lfd/util/json.h"
@@ -101,7 +101,7 @@ void RunQuality(const QualityOptions& o) {
   options.Check();
 
   std::optional<StagingFolder> staging;
-  if (!o.out_folder.empty()) staging.emplace(o.out_folder);
+  if (!o.out_folder.empty()) staging.emplace(o.out_folder, output_kind::kQualityReport);
   ProgressReporter progress("quality", static_cast<int64_t>(o.scenes.size() * (rigs.size() + 1)));
   nlohmann::json scenes = nlohmann::json::array();
   std::string text;

@@ -11,7 +11,7 @@
 #include "lfd/display/display_json.h"
 #include "lfd/transmit/capture_coding.h"
 #include "lfd/transmit/usage_masks.h"
-#include "lfd/util/file_io.h"
+#include "lfd/util/output_files.h"
 #include "lfd/util/image_grid.h"
 #include "lfd/util/image_io.h"
 #include "lfd/util/timer.h"
@@ -20,7 +20,7 @@ namespace lfd::cli {
 namespace {
 
 void WriteMasks(const UsageAnalysis& a, const Rig& rig, const std::filesystem::path& out, bool per_node) {
-  StagingFolder staging(out);
+  StagingFolder staging(out, output_kind::kUsageMasks);
   for (size_t i = 0; i < rig.cameras.size(); ++i) {
     WritePng(staging.path() / (rig.cameras[i].name + ".png"), a.display.masks[i]);
   }
@@ -45,7 +45,7 @@ void RunAnalyze(const AnalyzeOptions& o) {
   ScopedTimer timer("reduce analyze");
   const Display d = LoadDisplay(o.display);
   const Rig rig = LoadRig(o.rig);
-  if (!o.masks_folder.empty()) RequireReplaceableOutputFolder(o.masks_folder);
+  if (!o.masks_folder.empty()) RequireReplaceableOutputFolder(o.masks_folder, output_kind::kUsageMasks);
   const UsageAnalysis analysis = AnalyzeUsage({&d, &rig, RigMatchedDisplayFromWorld(rig, d)});
   nlohmann::json j = UsageJson(analysis, d, rig);
   if (!o.per_node) j.erase("per_node");

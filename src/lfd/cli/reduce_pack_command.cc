@@ -8,7 +8,7 @@
 #include "lfd/cli/reduce_commands.h"
 #include "lfd/display/display_json.h"
 #include "lfd/transmit/capture_coding.h"
-#include "lfd/util/file_io.h"
+#include "lfd/util/output_files.h"
 #include "lfd/util/image_io.h"
 #include "lfd/util/json.h"
 #include "lfd/util/log.h"
@@ -25,7 +25,7 @@ struct PackOptions {
 };
 
 void RunPack(const PackOptions& o) {
-  RequireReplaceableOutputFolder(o.out_folder);
+  RequireReplaceableOutputFolder(o.out_folder, output_kind::kPackedFrame);
   const Display d = LoadDisplay(o.display);
   const CaptureFolder capture = OpenCapture(o.capture);
   CaptureCodingReport plan;
@@ -33,7 +33,7 @@ void RunPack(const PackOptions& o) {
   PackLayout layout = plan.layout;
   for (const Camera& c : capture.rig.cameras) layout.camera_names.push_back(c.name);
   const cv::Mat packed = PackFrame(layout, plan.usage.display, ReadCaptureFrame(capture, o.frame));
-  StagingFolder staging(o.out_folder);
+  StagingFolder staging(o.out_folder, output_kind::kPackedFrame);
   WritePng(staging.path() / "packed.png", packed);
   WriteJsonFile(staging.path() / "layout.json", layout.ToJson());
   staging.Commit();
@@ -51,7 +51,7 @@ struct UnpackOptions {
 void RunUnpack(const UnpackOptions& o) {
   const std::filesystem::path folder(o.packed_folder);
   const PackLayout layout = PackLayout::FromJson(JsonValue::Load(folder / "layout.json"));
-  StagingFolder staging(o.out_folder);
+  StagingFolder staging(o.out_folder, output_kind::kUnpackedFrame);
   const std::vector<cv::Mat> cameras = UnpackFrame(layout, ReadImage(folder / "packed.png", cv::IMREAD_COLOR));
   for (size_t i = 0; i < cameras.size(); ++i) {
     const std::string name = layout.camera_names.empty() ? fmt::format("cam{:03d}", i) : layout.camera_names[i];

@@ -13,7 +13,7 @@
 #include "lfd/retarget/retarget_plots.h"
 #include "lfd/scene/scene_json.h"
 #include "lfd/util/error.h"
-#include "lfd/util/file_io.h"
+#include "lfd/util/output_files.h"
 #include "lfd/util/image_io.h"
 #include "lfd/util/json.h"
 #include "lfd/util/log.h"
@@ -65,7 +65,7 @@ void Analyze(const AnalyzeArgs& a) {
   const nlohmann::json j = RetargetAnalysisJson(choice.mode, ranges, listed, choice.options.saliency.clusters);
   if (!a.out.empty()) WriteJsonFile(a.out, j);
   if (!a.plots_out.empty()) {
-    StagingFolder staging(a.plots_out);
+    StagingFolder staging(a.plots_out, output_kind::kRetargetPlots);
     std::vector<NamedRetarget> curves;
     for (RetargetMode m : {RetargetMode::kLinear, RetargetMode::kLog, RetargetMode::kAdaptive}) {
       curves.push_back({RetargetModeName(m), MakeRetarget(m, d, ranges, saliency, choice.options).retarget});

@@ -21,7 +21,7 @@
 #include "lfd/scene/scene_json.h"
 #include "lfd/capture/rig_json.h"
 #include "lfd/util/depth_picture.h"
-#include "lfd/util/file_io.h"
+#include "lfd/util/output_files.h"
 #include "lfd/util/image_grid.h"
 #include "lfd/util/image_io.h"
 #include "lfd/util/json.h"
@@ -135,7 +135,7 @@ struct ModeRow {
 std::string Metric(const ImageMetrics& m) { return fmt::format("{:.4f} / {:.2f}", m.ssim, m.rmse); }
 
 struct RetargetStudy {
-  explicit RetargetStudy(const RetargetStudyOptions& o) : o(o), staging(o.out), dir(staging.path()), d(LoadDisplay(o.display)) {}
+  explicit RetargetStudy(const RetargetStudyOptions& o) : o(o), staging(o.out, output_kind::kStudy), dir(staging.path()), d(LoadDisplay(o.display)) {}
 
   void Run() {
     md = kMethod;
@@ -385,7 +385,7 @@ void AddRetargetStudyCommand(CLI::App& study) {
   c->add_option("--options", o->options, "Retargeting options (JSON) instead of the defaults");
   c->add_flag("--quick", o->quick, "Blur model only, three eyes, a four-frame video");
   c->callback([o] {
-    RequireReplaceableOutputFolder(o->out);
+    RequireReplaceableOutputFolder(o->out, output_kind::kStudy);
     RetargetStudy(*o).Run();
   });
 }

@@ -3,8 +3,10 @@
 #include <opencv2/core.hpp>
 
 #include "lfd/cli/commands.h"
+#include "lfd/cli/interrupts.h"
+#include "lfd/cli/output_checks.h"
 #include "lfd/util/error.h"
-#include "lfd/util/file_io.h"
+#include "lfd/util/output_files.h"
 #include "lfd/util/version.h"
 #include "lfd/util/log.h"
 #include "lfd/util/parallel.h"
@@ -17,7 +19,43 @@ void RequireExtension(const std::string& option, const std::string& path, const 
   }
 }
 
+namespace {
+
+// The option of that name on the command line's chain of subcommands, or null.
+const CLI::Option* GivenOption(const CLI::App& app, const std::string& name) {
+  for (const CLI::Option* o : app.get_options()) {
+    if (o->get_name() == name && o->count() > 0) return o;
+  }
+  for (const CLI::App* sub : app.get_subcommands()) {
+    if (const CLI::Option* o = GivenOption(*sub, name)) return o;
+  }
+  return nullptr;
+}
+
+// CLI11 says only "Could not convert: --count = 1e99"; say what was expected.
+std::string ExplainConversionError(const CLI::App& app, const CLI::ConversionError& e) {
+  const std::string message = e.what(), prefix = "Could not convert: ";
+  const size_t equals = message.find(" = ");
+  if (!message.starts_with(prefix) || equals == std::string::npos) return message;
+  const std::string name = message.substr(prefix.size(), equals - prefix.size());
+  const std::string value = message.substr(equals + 3);
+  const CLI::Option* option = GivenOption(app, name);
+  const std::string type = option ? option->get_type_name() : "";
+  const bool integer = type.starts_with("INT") || type.starts_with("UINT");
+  const bool digits = !value.empty() && value.find_first_not_of("0123456789", value[0] == '-' || value[0] == '+') == std::string::npos;
+  const std::string expected = integer && digits ? "within the range this option's integer holds"
+                               : type.starts_with("UINT")  ? "a whole number ≥ 0 (digits only: no sign, fraction or exponent)"
+                               : type.starts_with("INT")   ? "a whole number (digits only: no fraction or exponent)"
+                               : type.starts_with("FLOAT") ? "a number"
+                                                           : "a value of type " + (type.empty() ? "?" : type);
+  return fmt::format("{}: \"{}\" is not {}{}", name, value, expected,
+                     option && !option->get_description().empty() ? " (" + option->get_description() + ")" : "");
+}
+
+}  // namespace
+
 int Run(int argc, char** argv) {
+  InstallInterruptHandling();  // before any thread starts, so that all inherit the blocked signals
   CLI::App app{"lfd: an engine for projection-based light field displays", "lfd"};
   app.set_version_flag("--version", std::string("lfd ") + LfdVersion());
   std::string command_line = "lfd";
@@ -34,6 +72,7 @@ int Run(int argc, char** argv) {
   app.parse_complete_callback([&] {
     InitLogging(quiet ? Verbosity::kQuiet : verbose ? Verbosity::kVerbose : Verbosity::kNormal);
     SetNumThreads(threads);
+    CheckOutputsAgainstInputs(app);  // before any command's work
   });
 
   AddDisplayCommands(app);
@@ -59,6 +98,10 @@ int Run(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
+  } catch (const CLI::ConversionError& e) {
+    std::fprintf(stderr, "lfd: error: %s\nRun 'lfd --help' (or 'lfd COMMAND --help') for usage.\n",
+                 ExplainConversionError(app, e).c_str());
+    return 2;
   } catch (const CLI::ParseError& e) {
     std::fprintf(stderr, "lfd: error: %s\nRun 'lfd --help' (or 'lfd COMMAND --help') for usage.\n",
                  e.what());

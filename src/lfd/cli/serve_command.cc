@@ -1,12 +1,9 @@
 // lfd serve (docs/api.md)
-#include <pthread.h>
-#include <signal.h>
-
 #include <cstdio>
 #include <memory>
-#include <thread>
 
 #include "lfd/cli/commands.h"
+#include "lfd/cli/interrupts.h"
 #include "lfd/serve/viewer_server.h"
 #include "lfd/util/log.h"
 
@@ -22,26 +19,16 @@ void AddServeCommands(CLI::App& app) {
   serve->add_option("--view-width", o->view_width, "Width of the emulated views (0: the display's 2D-equivalent size)")->capture_default_str();
   serve->callback([o, work] {
     if (!work->empty()) o->work = *work;
-    // SIGINT and SIGTERM are taken by one thread, which stops the server; every other thread
-    // (the server's, the jobs') has them blocked.
-    sigset_t stop_signals;
-    sigemptyset(&stop_signals);
-    sigaddset(&stop_signals, SIGINT);
-    sigaddset(&stop_signals, SIGTERM);
-    pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
     ViewerServer server(*o);
     server.Bind();
-    std::thread waiter([&] {
-      int signal = 0;
-      sigwait(&stop_signals, &signal);
-      spdlog::info("serve: signal {}, stopping", signal);
+    // SIGINT or SIGTERM stops the server gracefully (interrupts.h); a second one ends lfd.
+    ScopedStopOnInterrupt stop_on_interrupt([&server] {
+      spdlog::info("serve: interrupted, stopping");
       server.Stop();
     });
     std::printf("lfd serve: http://%s:%d/ (Ctrl-C stops it)\n", o->host.c_str(), server.port());
     std::fflush(stdout);
     server.Serve();
-    pthread_kill(waiter.native_handle(), SIGTERM);  // the server stopped on its own: release the waiter
-    waiter.join();
     std::printf("lfd serve: stopped\n");
   });
 }

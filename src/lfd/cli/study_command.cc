@@ -26,7 +26,7 @@
 #include "lfd/scene/renderers.h"
 #include "lfd/scene/scene_json.h"
 #include "lfd/util/depth_picture.h"
-#include "lfd/util/file_io.h"
+#include "lfd/util/output_files.h"
 #include "lfd/util/image_grid.h"
 #include "lfd/util/image_io.h"
 #include "lfd/util/json.h"
@@ -265,7 +265,7 @@ std::string EyeRow(const std::string& name, const ViewScores& v) {
 }
 
 struct Study {
-  explicit Study(const StudyOptions& options) : o(options), staging(options.out), dir(staging.path()), d(LoadDisplay(o.display)) {}
+  explicit Study(const StudyOptions& options) : o(options), staging(options.out, output_kind::kStudy), dir(staging.path()), d(LoadDisplay(o.display)) {}
 
   void Run() {
     md = kMethod;
@@ -606,7 +606,7 @@ void AddStudyCommands(CLI::App& app) {
   aif->add_flag("--quick", o->quick, "Three eyes, no SSIM, no camera-count study");
   AddPixelSamplesOption(aif, &o->pixel_samples);
   aif->callback([o] {
-    RequireReplaceableOutputFolder(o->out);
+    RequireReplaceableOutputFolder(o->out, output_kind::kStudy);
     Study(*o).Run();
   });
   AddRetargetStudyCommand(*study);

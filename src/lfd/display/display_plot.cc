@@ -9,7 +9,7 @@
 
 #include "lfd/display/display_geometry.h"
 #include "lfd/util/error.h"
-#include "lfd/util/file_io.h"
+#include "lfd/util/output_files.h"
 
 namespace lfd {
 namespace {

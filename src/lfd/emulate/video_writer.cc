@@ -4,7 +4,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "lfd/util/error.h"
-#include "lfd/util/file_io.h"
+#include "lfd/util/output_files.h"
 
 namespace lfd {
 

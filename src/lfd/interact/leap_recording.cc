@@ -7,6 +7,7 @@
 #include "lfd/interact/hand_pose.h"
 #include "lfd/util/error.h"
 #include "lfd/util/file_io.h"
+#include "lfd/util/output_files.h"
 
 namespace lfd {
 namespace {

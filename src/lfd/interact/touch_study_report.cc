@@ -8,7 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "lfd/util/error.h"
-#include "lfd/util/file_io.h"
+#include "lfd/util/output_files.h"
 #include "lfd/util/image_io.h"
 #include "lfd/util/json.h"
 

@@ -17,6 +17,7 @@
 #include "lfd/scene/render_outputs.h"
 #include "lfd/scene/renderers.h"
 #include "lfd/util/file_io.h"
+#include "lfd/util/output_files.h"
 #include "lfd/util/testing.h"
 
 namespace lfd {

@@ -8,7 +8,7 @@
 #include "lfd/scene/ray_tracer.h"
 #include "lfd/scene/renderers.h"
 #include "lfd/util/error.h"
-#include "lfd/util/file_io.h"
+#include "lfd/util/output_files.h"
 #include "lfd/util/image_io.h"
 #include "lfd/util/json.h"
 #include "lfd/util/log.h"
@@ -66,7 +66,7 @@ Rig PlaceRigOnObserverLine(const Rig& rig, const Scene& scene, const Display& di
 void WriteRigCapture(const Scene& scene, const Rig& placed_rig, int frames, const std::filesystem::path& out,
                      const PixelSampling& sampling) {
   LFD_REQUIRE(frames >= 1 && frames <= 100000, "--frames: expected 1…100000, got {}", frames);
-  StagingFolder staging(out);
+  StagingFolder staging(out, output_kind::kCapture);
   ProgressReporter progress("render-rig", static_cast<int64_t>(frames) * placed_rig.cameras.size());
   nlohmann::json names = nlohmann::json::array();
   for (const Camera& c : placed_rig.cameras) names.push_back(c.name);
@@ -112,7 +112,7 @@ void WriteDisplayRender(const Scene& scene, const Display& display, int first, i
   const Sim3d frame_from_world = retarget ? PlacedFromWorld(scene, display) : DisplayFromWorld(scene, display);
   const RayTracer tracer(scene, frame_from_world, 0);
   const RetargetedTracing tracing{retarget};
-  StagingFolder staging(out);
+  StagingFolder staging(out, output_kind::kModuleImages);
   ProgressReporter progress("render-display", last - first);
   // Modules in parallel as well as pixels (encoding overlaps tracing); at most one module
   // image per worker is held, never the whole range.
