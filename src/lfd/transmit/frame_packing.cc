@@ -190,6 +190,7 @@ PackLayout PackLayout::FromJson(const JsonValue& j) {
   // Every region must lie inside its camera and the packed image (transposed there).
   const JsonValue regions = j.Get("regions");
   regions.Size();
+  std::vector<int> region_of(l.cameras.size(), -1);  // one region a camera: a part names its region by camera
   for (const JsonValue& r : regions.Elements()) {
     r.ExpectOnlyKeys({"camera", "box", "packed_x", "packed_y"});
     Region region;
@@ -197,6 +198,9 @@ PackLayout PackLayout::FromJson(const JsonValue& j) {
     if (region.camera < 0 || region.camera >= static_cast<int>(l.cameras.size())) {
       r.Get("camera").Fail(fmt::format("a camera index within 0…{}", l.cameras.size() - 1));
     }
+    int& first = region_of[static_cast<size_t>(region.camera)];
+    if (first >= 0) r.Get("camera").FailMessage(fmt::format("camera {} already has a region (regions[{}])", region.camera, first));
+    first = static_cast<int>(l.regions.size());
     const JsonValue b = r.Get("box");
     if (b.Size() != 4) b.Fail("[x, y, width, height]");
     region.box = cv::Rect(b.At(0).AsInt(), b.At(1).AsInt(), b.At(2).AsInt(), b.At(3).AsInt());

@@ -41,7 +41,8 @@ struct PackLayout {
   nlohmann::json ToJson() const;
   // layout.json: InputError naming the file and field on unknown keys, a mode other than
   // "mask" or "bbox", sizes that are not positive (or above 16384), regions outside their
-  // camera or the packed frame, and camera names that cannot name files or repeat.
+  // camera or the packed frame, a second region of one camera, and camera names that cannot
+  // name files or repeat.
   static PackLayout FromJson(const JsonValue& json);
 };
 

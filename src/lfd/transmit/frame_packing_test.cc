@@ -84,6 +84,9 @@ TEST(FramePacking, BadLayoutsAndFramesAreRefused) {
   auto wrong_camera = layout.ToJson();
   wrong_camera["regions"][0]["camera"] = 7;
   EXPECT_THAT(testing::InputErrorMessage([&] { parse(wrong_camera); }), HasSubstr("regions[0].camera"));
+  auto twice = layout.ToJson();
+  twice["regions"].push_back(twice["regions"][0]);
+  EXPECT_THAT(testing::InputErrorMessage([&] { parse(twice); }), HasSubstr("regions[1].camera: camera 1 already has a region (regions[0])"));
   PackLayout named = layout;
   named.camera_names = {"left", "right"};
   EXPECT_EQ(parse(named.ToJson()).camera_names, named.camera_names);
