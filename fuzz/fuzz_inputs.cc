@@ -115,6 +115,15 @@ void FeedCapture(std::string_view bytes) {
   CaptureColourFile(capture, capture.rig.cameras.front().name, capture.frames - 1);
 }
 
+// An output folder's marker (.lfd-output, util/output_files.h): may the folder be replaced?
+void FeedOutputMarker(std::string_view bytes) {
+  const std::filesystem::path folder = ScratchFolder() / "marked";
+  std::filesystem::create_directories(folder / "sub");
+  WriteFileAtomic(folder / "module_000.png", "png");
+  WriteFileAtomic(folder / kOutputMarkerName, bytes);
+  RequireReplaceableOutputFolder(folder, output_kind::kModuleImages);
+}
+
 void FeedLayout(std::string_view bytes) {
   const PackLayout layout = PackLayout::FromJson(JsonValue::Parse(bytes, "layout.json"));
   // Unpack a black frame of the layout's size when that stays small (a valid layout may
@@ -254,6 +263,7 @@ const std::vector<FuzzTarget>& FuzzTargets() {
       {"stream_message", "frame message through a node's stream decoder (cluster/stream_coding.h)", FeedStreamMessage},
       {"retarget_json", "retargeting function (--retarget FILE.json, retarget.json)", FeedRetargetJson},
       {"frame_message", "front end → render node frame message", FeedFrameMessage},
+      {"output_marker", "an output folder's .lfd-output marker (util/output_files.h)", FeedOutputMarker},
   };
   return targets;
 }

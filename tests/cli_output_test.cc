@@ -217,6 +217,40 @@ TEST_F(CliOutput, AFolderOfAnotherKindIsNeverReplaced) {
   EXPECT_EQ(Run("convert --method plain --display " + display_ + " --capture " + capture() + " --out " + modules()).code, 0);
 }
 
+// Issue 26 item 3 exactly: a viewer's work folder, with a capture the user put in it, and
+// `render-display --out WORK`.
+TEST_F(CliOutput, AViewersWorkFolderIsNeverReplaced) {
+  MakeInputs();
+  const fs::path work = dir_ / "work";
+  {
+    lfd::testing::Process server("serve --port 0 --work " + work.string(), dir_ / "serve.txt");
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (server.Out().find("http://") == std::string::npos && std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));  // polling the condition
+    }
+    ASSERT_NE(server.Out().find("http://"), std::string::npos) << Slurp(dir_ / "serve.txt.err");
+    server.Signal(SIGTERM);
+    ASSERT_EQ(server.WaitFor(60), 0);
+  }
+  fs::create_directories(work / "captures");
+  fs::copy(capture(), work / "captures" / "mine", fs::copy_options::recursive);
+  const std::set<std::string> before = Listing(work);
+  const Result r = Run("scene render-display --scene layers --display " + display_ + " --out " + work.string());
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("\"viewer work folder\""));
+  EXPECT_EQ(Listing(work), before);
+  // The viewer itself takes it back, captures and all.
+  lfd::testing::Process again("serve --port 0 --work " + work.string(), dir_ / "serve2.txt");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (again.Out().find("http://") == std::string::npos && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  EXPECT_NE(again.Out().find("http://"), std::string::npos) << Slurp(dir_ / "serve2.txt.err");
+  again.Signal(SIGINT);
+  EXPECT_EQ(again.WaitFor(60), 0);
+  EXPECT_TRUE(fs::exists(work / "captures" / "mine" / "capture.json"));
+}
+
 // `--out ''` rendered everything and then failed to move it into place: refused first.
 TEST_F(CliOutput, AnEmptyOutputIsRefusedBeforeAnyWork) {
   for (const std::string& command : {"scene render-display --scene layers --display " + display_ + " --out ''",
