@@ -20,6 +20,7 @@
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 using lfd::testing::Cli;
 using lfd::testing::Result;
 
@@ -49,6 +50,21 @@ TEST_F(Cli, InteractInfoDescribesEveryRecording) {
   const Result bad = Run("interact info " + WriteFile("broken.json", R"({"frames": [{"id": 1}]})"));
   EXPECT_EQ(bad.code, 1);
   EXPECT_THAT(bad.err, HasSubstr("broken.json frame 0: timestamp: missing"));
+}
+
+// A recording starting before 0 or going back in time was described with nonsense rates
+// ("12630.02 s, 0.0 frames/s", "50000 frames/s") and exit 0; now exit 1 naming the frame.
+TEST_F(Cli, InteractInfoRefusesRecordingsWhoseTimeGoesBack) {
+  const Result negative = Run("interact info " + WriteFile("negative.json", R"({"frames": [{"id": 1, "timestamp": -12630006689}, {"id": 2, "timestamp": 20000}]})"));
+  EXPECT_EQ(negative.code, 1);
+  EXPECT_THAT(negative.err, HasSubstr("negative.json frame 0: timestamp: expected the device's clock in µs"));
+  EXPECT_THAT(negative.out, Not(HasSubstr("frames/s")));
+  const Result back = Run("interact info " + WriteFile("back.json", R"({"frames": [{"id": 1, "timestamp": 0}, {"id": 2, "timestamp": 40}, {"id": 3, "timestamp": 20}]})"));
+  EXPECT_EQ(back.code, 1);
+  EXPECT_THAT(back.err, HasSubstr("back.json frame 2: timestamp 20 µs is not after the previous frame's 40 µs"));
+  const Result ok = Run("interact info " + WriteFile("ok.json", R"({"frames": [{"id": 1, "timestamp": 0}, {"id": 2, "timestamp": 20000}, {"id": 3, "timestamp": 40000}]})") + " --json");
+  ASSERT_EQ(ok.code, 0) << ok.err;
+  EXPECT_DOUBLE_EQ(nlohmann::json::parse(ok.out)["frame_rate"].get<double>(), 50.0);
 }
 
 // The calibration study: under 1 mm RMS at 20 samples a marker, falling with more samples.

@@ -75,6 +75,9 @@ LeapFrame LeapFrameFromJson(const nlohmann::json& j, const std::string& where, c
   LeapFrame frame;
   frame.id = f.Integer("id");
   frame.timestamp_us = f.Integer("timestamp");
+  if (frame.timestamp_us < 0 || frame.timestamp_us > kMaxLeapTimestampUs) {
+    f.Fail("timestamp", fmt::format("the device's clock in µs, an integer within 0…{}", kMaxLeapTimestampUs), f.Get("timestamp"));
+  }
   frame.frame_rate = f.Number("currentFrameRate", 0.0, 1e4, 0.0);
   const double pos = limits.max_coordinate_mm;
   if (f.Has("hands")) {

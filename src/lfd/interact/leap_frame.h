@@ -40,9 +40,14 @@ struct LeapPointable {
   double length = 0.0;
 };
 
+// Timestamps are the device's clock in µs since the service started: never negative, and at
+// most 2^53 (285 years; JSON numbers hold integers exactly up to there, and differences of
+// timestamps cannot overflow).
+inline constexpr int64_t kMaxLeapTimestampUs = int64_t{1} << 53;
+
 struct LeapFrame {
   int64_t id = 0;
-  int64_t timestamp_us = 0;  // the device's clock, µs
+  int64_t timestamp_us = 0;  // the device's clock, µs, 0…kMaxLeapTimestampUs
   double frame_rate = 0.0;   // currentFrameRate; 0 when absent
   std::vector<LeapHand> hands;
   std::vector<LeapPointable> pointables;

@@ -137,5 +137,33 @@ TEST(LeapRecording, BrokenFilesNameTheFrame) {
   EXPECT_THAT(error("{\"format\": \"lfd-leap-recording\", \"version\": 9}\n"), HasSubstr("line 1"));
 }
 
+
+// A negative first timestamp or one that goes back made `lfd interact info` report nonsense
+// rates ("12630.02 s, 0.0 frames/s", "50000 frames/s") and exit 0: each is refused, in every
+// format, naming the frame (index or line) and both timestamps.
+TEST(LeapRecording, TimestampsStartAtZeroOrLaterAndIncrease) {
+  auto error = [](const std::string& text) {
+    return testing::InputErrorMessage([&] { ParseLeapRecording(text, "r.json"); });
+  };
+  EXPECT_THAT(error(R"({"frames": [{"id": 1, "timestamp": -12630006689}, {"id": 2, "timestamp": 0}]})"),
+              HasSubstr("r.json frame 0: timestamp: expected the device's clock in µs, an integer within 0…9007199254740992, got -12630006689"));
+  EXPECT_THAT(error(R"({"frames": [{"id": 1, "timestamp": 0}, {"id": 2, "timestamp": 40}, {"id": 3, "timestamp": 20}]})"),
+              HasSubstr("r.json frame 2: timestamp 20 µs is not after the previous frame's 40 µs; expected timestamps that increase"));
+  EXPECT_THAT(error(R"([{"id": 1, "timestamp": 5}, {"id": 2, "timestamp": 5}])"), HasSubstr("r.json frame 1: timestamp 5 µs is not after"));
+  EXPECT_THAT(error(R"({"metadata": {"formatVersion": 2}, "frames": [["id", "timestamp"], [1, 100], [2, 50]]})"),
+              HasSubstr("r.json frame 2: timestamp 50 µs is not after the previous frame's 100 µs"));
+  const std::string header = "{\"format\": \"lfd-leap-recording\", \"version\": 1}\n";
+  EXPECT_THAT(error(header + "{\"id\": 1, \"timestamp\": 9}\n\n{\"id\": 2, \"timestamp\": 3}\n"),
+              HasSubstr("r.json line 4: timestamp 3 µs is not after the previous frame's 9 µs"));
+  EXPECT_THAT(error(header + "{\"id\": 1, \"timestamp\": 1e300}\n"), HasSubstr("r.json line 2: timestamp"));
+  // In order from 0: read, and described from the first frame to the last.
+  const LeapRecording ok = ParseLeapRecording(R"([{"id": 1, "timestamp": 0}, {"id": 2, "timestamp": 20000}, {"id": 3, "timestamp": 40000}])", "r.json");
+  const LeapRecordingInfo info = DescribeLeapRecording(ok);
+  EXPECT_DOUBLE_EQ(info.duration_s, 0.04);
+  EXPECT_DOUBLE_EQ(info.frame_rate, 50.0);
+  // A live service message is held to the same clock.
+  EXPECT_THAT(testing::InputErrorMessage([] { ParseLeapMessage(R"({"id": 5, "timestamp": -1})"); }), HasSubstr("timestamp: expected"));
+}
+
 }  // namespace
 }  // namespace lfd

@@ -56,6 +56,19 @@ nlohmann::json Unpack(const nlohmann::json& header, const nlohmann::json& packed
   return out;
 }
 
+// A recording's frames in time order: each frame's timestamp after the one before (a negative
+// one is refused by LeapFrameFromJson). One that went back, or a negative first one, made the
+// duration and rate nonsense ("12630.02 s, 0.0 frames/s", "50000 frames/s") and a replay's
+// pacing with them.
+void RequireAfterPrevious(const std::vector<LeapFrame>& frames, const std::string& where) {
+  if (frames.size() < 2) return;
+  const int64_t previous = frames[frames.size() - 2].timestamp_us, t = frames.back().timestamp_us;
+  if (t <= previous) {
+    ThrowInputError("{}: timestamp {} µs is not after the previous frame's {} µs; expected timestamps that increase", where,
+                    t, previous);
+  }
+}
+
 }  // namespace
 
 LeapRecording ParseLeapRecording(std::string_view text, const std::string& source) {
@@ -89,7 +102,9 @@ LeapRecording ParseLeapRecording(std::string_view text, const std::string& sourc
       } catch (const nlohmann::json::exception&) {
         ThrowInputError("{}: line {}: not JSON; expected one frame object per line", source, line_no);
       }
-      r.frames.push_back(LeapFrameFromJson(j, fmt::format("{} line {}", source, line_no)));
+      const std::string where = fmt::format("{} line {}", source, line_no);
+      r.frames.push_back(LeapFrameFromJson(j, where));
+      RequireAfterPrevious(r.frames, where);
     }
     return r;
   }
@@ -123,10 +138,13 @@ LeapRecording ParseLeapRecording(std::string_view text, const std::string& sourc
     for (size_t i = 1; i < frames->size(); ++i) {
       const std::string where = fmt::format("{} frame {}", source, i);
       r.frames.push_back(LeapFrameFromJson(Unpack(header, (*frames)[i], where), where));
+      RequireAfterPrevious(r.frames, where);
     }
   } else {
     for (size_t i = 0; i < frames->size(); ++i) {
-      r.frames.push_back(LeapFrameFromJson((*frames)[i], fmt::format("{} frame {}", source, i)));
+      const std::string where = fmt::format("{} frame {}", source, i);
+      r.frames.push_back(LeapFrameFromJson((*frames)[i], where));
+      RequireAfterPrevious(r.frames, where);
     }
   }
   return r;
@@ -186,10 +204,8 @@ LeapRecordingInfo DescribeLeapRecording(const LeapRecording& r) {
     previous_t = f.timestamp_us;
   }
   info.wrist_turn_deg *= 180.0 / 3.14159265358979323846;
-  if (r.frames.size() >= 2) {
-    auto [lo, hi] = std::minmax_element(r.frames.begin(), r.frames.end(),
-                                        [](const LeapFrame& a, const LeapFrame& b) { return a.timestamp_us < b.timestamp_us; });
-    info.duration_s = static_cast<double>(hi->timestamp_us - lo->timestamp_us) * 1e-6;
+  if (r.frames.size() >= 2) {  // in time order, as the parser requires
+    info.duration_s = static_cast<double>(r.frames.back().timestamp_us - r.frames.front().timestamp_us) * 1e-6;
     if (info.duration_s > 0) info.frame_rate = static_cast<double>(r.frames.size() - 1) / info.duration_s;
   }
   return info;

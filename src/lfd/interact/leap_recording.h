@@ -4,7 +4,7 @@
 // arrays that follow), leapjs' hands.json (a bare list of frames, an older protocol), and
 // lfd's own JSON lines (a header line {"format": "lfd-leap-recording", "version": 1}, then one
 // frame per line). Reading is strict: a broken frame is an InputError naming the file and the
-// frame's index.
+// frame's index (or line), and so is a timestamp that is not after the frame before it.
 
 #include <filesystem>
 #include <string>
@@ -33,7 +33,7 @@ void WriteLeapRecording(const std::filesystem::path& file, const std::vector<Lea
 
 struct LeapRecordingInfo {
   int frames = 0;
-  double duration_s = 0.0;        // last timestamp − first
+  double duration_s = 0.0;        // last timestamp − first (a library caller's frames are taken in time order)
   double frame_rate = 0.0;        // (frames − 1) / duration
   int max_hands = 0, max_pointables = 0;
   std::vector<int> frames_with_hands;  // [k]: frames with k hands
