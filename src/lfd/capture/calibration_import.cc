@@ -17,6 +17,9 @@ namespace {
 
 // Calibration matrices are small (3×3, 3×1, up to 8 coefficients).
 constexpr int kMaxMatrixValues = 64;
+// An OpenCV FileStorage file holds one or a list of cameras' matrices. (A COLMAP text model
+// gets the general kInputFileBound: its images.txt lists every image's 2D points.)
+constexpr FileSizeBound kCalibrationFileBound{uint64_t{64} << 20, "an OpenCV calibration file"};
 
 cv::Mat ReadMat(const cv::FileNode& node, const std::string& what, int rows, int cols) {
   // OpenCV allocates rows × cols as the file declares them before it reads the data (a file
@@ -247,7 +250,7 @@ Rig ImportOpenCvCalibration(const std::vector<std::filesystem::path>& files, con
   rig.unit = unit;
   for (const auto& file : files) {
     // ReadTextFile names a missing file clearly.
-    for (Camera& c : CamerasFromOpenCvText(ReadTextFile(file), file.string(), file.stem().string(), rig.cameras.size())) {
+    for (Camera& c : CamerasFromOpenCvText(ReadTextFile(file, kCalibrationFileBound), file.string(), file.stem().string(), rig.cameras.size())) {
       rig.cameras.push_back(std::move(c));
     }
   }
@@ -256,8 +259,9 @@ Rig ImportOpenCvCalibration(const std::vector<std::filesystem::path>& files, con
 }
 
 Rig ImportColmap(const std::filesystem::path& folder, const std::string& name, const std::string& unit) {
-  return ImportColmapText(ReadTextFile(folder / "cameras.txt"), (folder / "cameras.txt").string(),
-                          ReadTextFile(folder / "images.txt"), (folder / "images.txt").string(), name, unit);
+  return ImportColmapText(ReadTextFile(folder / "cameras.txt", kInputFileBound), (folder / "cameras.txt").string(),
+                          ReadTextFile(folder / "images.txt", kInputFileBound), (folder / "images.txt").string(),
+                          name, unit);
 }
 
 Rig ImportColmapText(const std::string& cameras_text, const std::string& cameras_file, const std::string& images_text,

@@ -1,151 +1,149 @@
 #include "lfd/util/file_io.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
-#include <cstdio>
 #include <cstring>
-#include <fstream>
-#include <random>
-#include <sstream>
 
 #include "lfd/util/error.h"
-#include "lfd/util/version.h"
 
 namespace lfd {
 
-std::string ReadTextFile(const std::filesystem::path& path) {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) {
-    ThrowInputError("{}: no such file", path.string());
-  }
-  if (std::filesystem::is_directory(path, ec)) {
-    ThrowInputError("{}: is a folder, expected a file", path.string());
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) ThrowInputError("{}: cannot open for reading: {}", path.string(), std::strerror(errno));
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  if (in.bad()) ThrowInputError("{}: read failed", path.string());
-  return buffer.str();
-}
-
 namespace {
 
-std::string& MarkerCommand() {
-  static std::string command;
-  return command;
+std::string DescribeBound(FileSizeBound bound) {
+  return fmt::format("the {} bytes ({:.1f} MiB) {} may have", bound.max_bytes,
+                     static_cast<double>(bound.max_bytes) / (1 << 20), bound.kind);
+}
+
+const char* SpecialFileType(mode_t mode) {
+  if (S_ISCHR(mode)) return "a character device";
+  if (S_ISBLK(mode)) return "a block device";
+  if (S_ISFIFO(mode)) return "a FIFO (named pipe)";
+  if (S_ISSOCK(mode)) return "a socket";
+  return "not a regular file";
+}
+
+// The checks on a stat of `path` that ReadTextFile and RequireRegularFile share.
+void CheckStat(const std::filesystem::path& path, const struct stat& st, FileSizeBound bound) {
+  if (S_ISDIR(st.st_mode)) ThrowInputError("{}: is a folder, expected a file", path.string());
+  if (!S_ISREG(st.st_mode)) {
+    ThrowInputError("{}: is {}; lfd reads inputs only from regular files", path.string(),
+                    SpecialFileType(st.st_mode));
+  }
+  if (static_cast<uint64_t>(st.st_size) > bound.max_bytes) {
+    ThrowInputError("{}: {} bytes, more than {}", path.string(), static_cast<uint64_t>(st.st_size),
+                    DescribeBound(bound));
+  }
+}
+
+void StatOrThrow(const std::filesystem::path& path, struct stat* st) {
+  if (::stat(path.c_str(), st) != 0) {
+    if (errno == ENOENT || errno == ENOTDIR) ThrowInputError("{}: no such file", path.string());
+    ThrowInputError("{}: cannot read: {}", path.string(), std::strerror(errno));
+  }
 }
 
 }  // namespace
 
-void SetOutputMarkerCommand(const std::string& command_line) { MarkerCommand() = command_line; }
+void RequireRegularFile(const std::filesystem::path& path, FileSizeBound bound) {
+  struct stat st {};
+  StatOrThrow(path, &st);
+  CheckStat(path, st, bound);
+}
 
-std::string OutputMarkerText() {
-  std::string text = fmt::format("written by lfd {}\n", LfdVersion());
-  if (!MarkerCommand().empty()) text += "command: " + MarkerCommand() + "\n";
+std::string ReadTextFile(const std::filesystem::path& path, FileSizeBound bound) {
+  // Checked before opening: opening a FIFO would block until something writes to it.
+  RequireRegularFile(path, bound);
+  // O_NONBLOCK as well, in case the path is swapped for a FIFO between the stat and the open;
+  // the fstat below is what decides.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NOCTTY | O_NONBLOCK);
+  if (fd < 0) ThrowInputError("{}: cannot open for reading: {}", path.string(), std::strerror(errno));
+  struct FdCloser {
+    int fd;
+    ~FdCloser() { ::close(fd); }
+  } closer{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) ThrowInputError("{}: cannot read: {}", path.string(), std::strerror(errno));
+  CheckStat(path, st, bound);
+  std::string text;
+  text.reserve(static_cast<size_t>(st.st_size));
+  // The read itself is bounded too: a file may grow after the stat (a log, a recording being written).
+  char buffer[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(fd, buffer, sizeof buffer);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      ThrowInputError("{}: read failed: {}", path.string(), std::strerror(errno));
+    }
+    if (n == 0) break;
+    if (text.size() + static_cast<size_t>(n) > bound.max_bytes) {
+      ThrowInputError("{}: grew past {} while being read", path.string(), DescribeBound(bound));
+    }
+    text.append(buffer, static_cast<size_t>(n));
+  }
   return text;
 }
 
-void RequireReplaceableOutputFolder(const std::filesystem::path& target) {
-  std::error_code ec;
-  const std::filesystem::file_status status = std::filesystem::symlink_status(target, ec);
-  if (ec || status.type() == std::filesystem::file_type::not_found) return;
-  if (status.type() == std::filesystem::file_type::symlink) {
-    ThrowInputError("{}: is a symbolic link; lfd writes output folders only where nothing or an lfd output folder is",
-                    target.string());
-  }
-  if (status.type() != std::filesystem::file_type::directory) {
-    ThrowInputError("{}: exists and is not a folder; choose another output folder", target.string());
-  }
-  if (std::filesystem::is_regular_file(target / kOutputMarkerName, ec)) return;
-  if (std::filesystem::is_empty(target, ec) && !ec) return;
-  ThrowInputError(
-      "{}: exists and holds files lfd did not write (no {} marker); lfd never replaces such a folder. Choose a new "
-      "or empty folder, or move those files away",
-      target.string(), kOutputMarkerName);
+namespace {
+
+// `p` without a trailing empty component ("model/" → "model"), so that component-wise
+// comparisons see the folder itself.
+std::filesystem::path WithoutTrailingSeparator(std::filesystem::path p) {
+  if (p.has_relative_path() && p.filename().empty()) p = p.parent_path();
+  return p;
 }
 
-StagingFolder::StagingFolder(std::filesystem::path target) : target_(std::move(target)) {
-  if (target_.filename().empty()) target_ = target_.parent_path();  // "out/" → "out"
-  RequireReplaceableOutputFolder(target_);
+bool CanonicalOf(const std::filesystem::path& p, std::filesystem::path* out) {
   std::error_code ec;
-  const std::filesystem::path parent = target_.has_parent_path() ? target_.parent_path() : ".";
-  std::filesystem::create_directories(parent, ec);
-  if (ec) ThrowInputError("{}: cannot create folder {}: {}", target_.string(), parent.string(), ec.message());
-  std::random_device rd;
-  staging_ = parent / fmt::format(".{}.tmp-{}-{:x}", target_.filename().string(), getpid(), rd());
-  std::filesystem::create_directory(staging_, ec);
-  if (ec) ThrowInputError("{}: cannot write there: {}", target_.string(), ec.message());
+  const std::filesystem::path absolute = std::filesystem::absolute(p, ec);
+  if (ec) return false;
+  *out = WithoutTrailingSeparator(std::filesystem::weakly_canonical(absolute, ec));
+  return !ec;
 }
 
-StagingFolder::~StagingFolder() {
-  if (!committed_) {
-    std::error_code ec;
-    std::filesystem::remove_all(staging_, ec);
+bool CanonicalInside(const std::filesystem::path& folder, const std::filesystem::path& file) {
+  auto f = folder.begin(), g = file.begin();
+  for (; f != folder.end(); ++f, ++g) {
+    if (g == file.end() || *f != *g) return false;
   }
+  return g != file.end();
 }
 
-void StagingFolder::Commit() {
-  // Checked again: the target may have appeared or been filled while the output was made.
-  RequireReplaceableOutputFolder(target_);
-  WriteFileAtomic(staging_ / kOutputMarkerName, OutputMarkerText());
-  std::error_code ec;
-  std::filesystem::path old;
-  if (std::filesystem::exists(target_, ec)) {
-    old = staging_.string() + ".old";
-    std::filesystem::rename(target_, old, ec);
-    if (ec) ThrowInputError("{}: cannot replace the folder: {}", target_.string(), ec.message());
+}  // namespace
+
+bool LiesInsideFolder(const std::filesystem::path& folder, const std::filesystem::path& file) {
+  std::filesystem::path canonical_folder, canonical_file;
+  return CanonicalOf(folder, &canonical_folder) && CanonicalOf(file, &canonical_file) &&
+         CanonicalInside(canonical_folder, canonical_file);
+}
+
+std::filesystem::path ResolveInsideFolder(const std::filesystem::path& folder, const std::string& reference,
+                                          const std::string& what, std::string_view folder_kind) {
+  const std::string folder_name = folder.empty() ? "." : folder.string();
+  if (reference.empty()) ThrowInputError("{}: an empty path; expected a file inside {} {}", what, folder_kind, folder_name);
+  if (reference.find('\0') != std::string::npos) {
+    ThrowInputError("{}: the path holds a NUL byte; expected a file name inside {} {}", what, folder_kind, folder_name);
   }
-  std::filesystem::rename(staging_, target_, ec);
-  if (ec) {
-    const std::string reason = ec.message();
-    if (!old.empty()) std::filesystem::rename(old, target_, ec);
-    ThrowInputError("{}: cannot move the finished output into place: {}", target_.string(), reason);
+  const std::filesystem::path given(reference);
+  const std::filesystem::path candidate = given.is_absolute() ? given : (folder.empty() ? "." : folder) / given;
+  std::filesystem::path canonical_folder, canonical_file;
+  if (!CanonicalOf(folder.empty() ? "." : folder, &canonical_folder) || !CanonicalOf(candidate, &canonical_file)) {
+    ThrowInputError("{}: \"{}\" cannot be resolved inside {} {}", what, reference, folder_kind, folder_name);
   }
-  committed_ = true;
-  if (!old.empty()) std::filesystem::remove_all(old, ec);
+  if (!CanonicalInside(canonical_folder, canonical_file)) {
+    ThrowInputError("{}: \"{}\" lies outside {} {} (it resolves to {}); lfd reads only files inside it", what,
+                    reference, folder_kind, folder_name, canonical_file.string());
+  }
+  return canonical_file;
 }
 
 bool LooksLikeFilePath(const std::string& argument) {
   std::error_code ec;
   return argument.find('/') != std::string::npos || argument.ends_with(".json") ||
          std::filesystem::exists(argument, ec);
-}
-
-std::filesystem::path TemporaryPathBeside(const std::filesystem::path& target, std::string_view suffix) {
-  std::error_code ec;
-  const std::filesystem::path parent = target.has_parent_path() ? target.parent_path() : ".";
-  std::filesystem::create_directories(parent, ec);
-  if (ec) ThrowInputError("{}: cannot create folder {}: {}", target.string(), parent.string(), ec.message());
-  std::random_device rd;
-  return parent / fmt::format(".{}.tmp-{}-{:x}{}", target.filename().string(), getpid(), rd(), suffix);
-}
-
-void MoveIntoPlace(const std::filesystem::path& temporary, const std::filesystem::path& target) {
-  std::error_code ec;
-  std::filesystem::rename(temporary, target, ec);
-  if (ec) {
-    const std::string reason = ec.message();
-    std::filesystem::remove(temporary, ec);
-    ThrowInputError("{}: cannot replace the file: {}", target.string(), reason);
-  }
-}
-
-void WriteFileAtomic(const std::filesystem::path& path, std::string_view contents) {
-  const std::filesystem::path temp = TemporaryPathBeside(path);
-  std::FILE* f = std::fopen(temp.c_str(), "wb");
-  if (!f) ThrowInputError("{}: cannot write: {}", path.string(), std::strerror(errno));
-  const size_t written = std::fwrite(contents.data(), 1, contents.size(), f);
-  const bool flushed = std::fflush(f) == 0 && fsync(fileno(f)) == 0;
-  const bool closed = std::fclose(f) == 0;
-  if (written != contents.size() || !flushed || !closed) {
-    const std::string reason = std::strerror(errno);
-    std::error_code ec;
-    std::filesystem::remove(temp, ec);
-    ThrowInputError("{}: write failed: {}", path.string(), reason);
-  }
-  MoveIntoPlace(temp, path);
 }
 
 }  // namespace lfd

@@ -1,7 +1,5 @@
 #pragma once
-// Whole-file reads and crash-safe writes: a write goes to a temporary file beside the target
-// and is renamed over it only when complete, so a failed or interrupted write never leaves a
-// half-written file or destroys the previous one.
+// Whole-file reads (the writing half, atomic files and output folders, is output_files.h).
 
 #include <cstdint>
 #include <filesystem>
@@ -11,55 +9,44 @@
 
 namespace lfd {
 
-// Throws InputError naming the file when it is missing or unreadable.
-std::string ReadTextFile(const std::filesystem::path& path);
-
-// Writes `contents` to `path` atomically (temporary file + rename). Creates missing parent
-// folders. Throws InputError naming the file when it cannot be written.
-void WriteFileAtomic(const std::filesystem::path& path, std::string_view contents);
-
-// A hidden temporary path beside `target` (same folder, so a rename is atomic), ending in
-// `suffix` (e.g. ".mp4" for writers that pick the format by extension). Creates the folder.
-std::filesystem::path TemporaryPathBeside(const std::filesystem::path& target, std::string_view suffix = "");
-// Renames a finished temporary file over `target`; on failure removes it and throws
-// InputError naming `target`.
-void MoveIntoPlace(const std::filesystem::path& temporary, const std::filesystem::path& target);
-
-// The marker file lfd leaves in every folder it writes (DESIGN.md "Reliability rules"): it holds
-// the lfd version and the command that wrote the folder, and it is what allows lfd to replace
-// that folder later. A folder without it is the user's and is never replaced.
-inline constexpr const char* kOutputMarkerName = ".lfd-output";
-
-// The text written into every marker from now on (the CLI sets the command line once at start;
-// library callers get "lfd <version>").
-void SetOutputMarkerCommand(const std::string& command_line);
-std::string OutputMarkerText();
-
-// Throws InputError unless `target` may receive a folder output: it does not exist, is an empty
-// folder, or is a folder holding lfd's marker. The message names `target` and says why.
-void RequireReplaceableOutputFolder(const std::filesystem::path& target);
-
-// A folder written in full or not at all: files go into a hidden staging folder beside
-// `target`, and Commit() renames it to `target`. The constructor refuses (InputError, nothing
-// touched) a target that exists but is a file, or a non-empty folder lfd did not write (no
-// marker); Commit() checks again, writes the marker and replaces an older lfd-written folder.
-// If Commit() is never reached (an error), the staging folder is removed and `target` is
-// untouched.
-class StagingFolder {
- public:
-  explicit StagingFolder(std::filesystem::path target);
-  ~StagingFolder();
-  StagingFolder(const StagingFolder&) = delete;
-  StagingFolder& operator=(const StagingFolder&) = delete;
-
-  const std::filesystem::path& path() const { return staging_; }  // write here
-  const std::filesystem::path& target() const { return target_; }
-  void Commit();
-
- private:
-  std::filesystem::path target_, staging_;
-  bool committed_ = false;
+// The most bytes one input file of a kind may have (docs/reliability.md, "Size limits"): what
+// any real file of that kind needs, many times over, and what lfd can hold in memory. The kind
+// names the bound in errors.
+struct FileSizeBound {
+  uint64_t max_bytes;
+  const char* kind;  // "a JSON file"
 };
+inline constexpr FileSizeBound kJsonFileBound{uint64_t{64} << 20, "a JSON file"};
+// OBJ, MTL, glTF and GLB files and each glTF buffer.
+inline constexpr FileSizeBound kModelFileBound{uint64_t{1} << 30, "a model file"};
+// A 16384² one-channel float PFM (the largest depth map lfd reads) and its header.
+inline constexpr FileSizeBound kImageFileBound{(uint64_t{1} << 30) + (uint64_t{64} << 10), "an image file"};
+// Anything else read whole (OpenCV calibration files, GL streams, Leap recordings, which may
+// pass tighter bounds of their own).
+inline constexpr FileSizeBound kInputFileBound{uint64_t{1} << 30, "an input file"};
+
+// Reads a whole regular file. Throws InputError naming the file when it is missing, a folder, a
+// special file (character or block device, FIFO, socket: /dev/zero would never end, a FIFO
+// would block), or larger than `bound` — checked by its size before reading, and again while
+// reading, since a file may grow.
+std::string ReadTextFile(const std::filesystem::path& path, FileSizeBound bound = kInputFileBound);
+
+// Throws InputError naming `path` unless it is an existing regular file (symbolic links are
+// followed) of at most `bound` bytes; for readers that stream a file rather than read it whole.
+void RequireRegularFile(const std::filesystem::path& path, FileSizeBound bound = kInputFileBound);
+
+// True when `file` lies inside `folder` (not the folder itself), compared as canonical paths:
+// symbolic links followed, "." and ".." resolved (std::filesystem::weakly_canonical, so `file`
+// need not exist).
+bool LiesInsideFolder(const std::filesystem::path& folder, const std::filesystem::path& file);
+
+// The file that `reference` — a path read from a file (a glTF URI, already URL-decoded; an OBJ
+// mtllib or map_Kd) — names, resolved against `folder`: its canonical path. Throws InputError
+// "<what>: "<reference>" lies outside <folder_kind> <folder> …" when it escapes the folder
+// (`..`, an absolute path elsewhere, a symbolic link pointing out), and refuses empty references
+// and ones holding a NUL byte (which a system call would cut short).
+std::filesystem::path ResolveInsideFolder(const std::filesystem::path& folder, const std::string& reference,
+                                          const std::string& what, std::string_view folder_kind);
 
 // True when `argument` should be read as a file path rather than a preset name: it contains
 // a '/', ends in ".json", or names an existing file.

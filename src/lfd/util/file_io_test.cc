@@ -5,81 +5,82 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <fstream>
+
 #include "lfd/util/error.h"
+#include "lfd/util/json.h"
 #include "lfd/util/testing.h"
 
 namespace lfd {
 namespace {
-
-TEST(FileIo, AtomicWriteReplacesAndKeepsOldOnFailure) {
-  const auto dir = std::filesystem::temp_directory_path() / "lfd_file_io_test";
-  std::filesystem::remove_all(dir);
-  const auto file = dir / "a.txt";
-  WriteFileAtomic(file, "first");
-  EXPECT_EQ(ReadTextFile(file), "first");
-  WriteFileAtomic(file, "second");
-  EXPECT_EQ(ReadTextFile(file), "second");
-  if (geteuid() != 0) {  // root ignores permission bits
-    chmod(dir.c_str(), 0500);
-    EXPECT_THROW(WriteFileAtomic(file, "third"), InputError);
-    chmod(dir.c_str(), 0700);
-    EXPECT_EQ(ReadTextFile(file), "second");
-  }
-  // A target whose parent is a file cannot be written; the error names it.
-  try {
-    WriteFileAtomic(file / "child.txt", "x");
-    ADD_FAILURE() << "expected an InputError";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("child.txt"), std::string::npos);
-  }
-  EXPECT_EQ(ReadTextFile(file), "second");
-  std::filesystem::remove_all(dir);
-}
 
 TEST(FileIo, ReadNamesMissingFileAndFolders) {
   EXPECT_THROW(ReadTextFile("/no/such/file.txt"), InputError);
   EXPECT_THROW(ReadTextFile(std::filesystem::temp_directory_path()), InputError);
 }
 
-class StagingFolderTest : public testing::TempDirTest {};
+class ReadTextFileTest : public testing::TempDirTest {};
 
-// dir_: a fresh folder of this test's own (TempDirTest), removed after it.
-TEST_F(StagingFolderTest, ReplacesOnlyWhatLfdWrote) {
-  const auto& dir = dir_;
-  const auto out = dir / "out";
-  auto write = [&](const char* contents) {
-    StagingFolder staging(out);
-    WriteFileAtomic(staging.path() / "result.txt", contents);
-    staging.Commit();
-  };
-  write("one");
-  EXPECT_EQ(ReadTextFile(out / "result.txt"), "one");
-  EXPECT_THAT(ReadTextFile(out / kOutputMarkerName), ::testing::HasSubstr("written by lfd"));
-  write("two");  // its own folder: replaced
-  EXPECT_EQ(ReadTextFile(out / "result.txt"), "two");
+// Issue 26 item 6: `lfd display info /dev/zero` grew to 3.6 GB in 4 s. Special files are
+// refused before anything is read, and a file is bounded by its size and while it is read.
+TEST_F(ReadTextFileTest, SpecialFilesAreRefusedAndSizesBounded) {
+  using ::testing::AllOf;
+  using ::testing::HasSubstr;
+  EXPECT_THAT(testing::InputErrorMessage([] { ReadTextFile("/dev/zero"); }),
+              AllOf(HasSubstr("/dev/zero: is a character device"), HasSubstr("regular files")));
+  EXPECT_THAT(testing::InputErrorMessage([] { ReadTextFile("/dev/null"); }), HasSubstr("character device"));
+  // Through a symbolic link, as a JSON file.
+  std::filesystem::create_symlink("/dev/zero", dir_ / "zero.json");
+  EXPECT_THAT(testing::InputErrorMessage([&] { JsonValue::Load(dir_ / "zero.json"); }),
+              HasSubstr("zero.json: is a character device"));
+  // A FIFO would block the open until something writes to it.
+  ASSERT_EQ(mkfifo((dir_ / "pipe.json").c_str(), 0600), 0);
+  EXPECT_THAT(testing::InputErrorMessage([&] { ReadTextFile(dir_ / "pipe.json"); }), HasSubstr("pipe.json: is a FIFO"));
+  EXPECT_THAT(testing::InputErrorMessage([&] { ReadTextFile(dir_); }), HasSubstr("is a folder"));
+  EXPECT_THAT(testing::InputErrorMessage([&] { ReadTextFile(dir_ / "missing" / "x.json"); }), HasSubstr("no such file"));
 
-  // The user's folder: refused at once, and again at Commit if it appears meanwhile.
-  const auto user = dir / "user";
-  std::filesystem::create_directories(user);
-  WriteFileAtomic(user / "notes.txt", "mine");
-  EXPECT_THAT(testing::InputErrorMessage([&] { StagingFolder s(user); }), ::testing::HasSubstr("lfd did not write"));
-  const auto later = dir / "later";
-  {
-    StagingFolder staging(later);
-    std::filesystem::create_directories(later);
-    WriteFileAtomic(later / "notes.txt", "mine");
-    EXPECT_THAT(testing::InputErrorMessage([&] { staging.Commit(); }), ::testing::HasSubstr("lfd did not write"));
+  // Bounded by the size before reading: a sparse file one byte over the JSON bound.
+  const auto big = dir_ / "big.json";
+  std::ofstream(big).close();
+  std::filesystem::resize_file(big, kJsonFileBound.max_bytes + 1);
+  EXPECT_THAT(testing::InputErrorMessage([&] { JsonValue::Load(big); }),
+              AllOf(HasSubstr("big.json: 67108865 bytes, more than the 67108864 bytes (64.0 MiB) a JSON file may have")));
+  std::ofstream(dir_ / "eleven.txt") << "eleven byte";
+  EXPECT_EQ(ReadTextFile(dir_ / "eleven.txt", {11, "a test file"}), "eleven byte");
+  EXPECT_THAT(testing::InputErrorMessage([&] { ReadTextFile(dir_ / "eleven.txt", {10, "a test file"}); }),
+              HasSubstr("11 bytes, more than the 10 bytes (0.0 MiB) a test file may have"));
+  // And while reading: /proc files say they are empty, then hold more (a file that grows).
+  EXPECT_THAT(testing::InputErrorMessage([] { ReadTextFile("/proc/self/maps", {16, "a test file"}); }),
+              HasSubstr("/proc/self/maps: grew past the 16 bytes"));
+  EXPECT_FALSE(ReadTextFile("/proc/self/maps").empty());
+}
+
+// Paths read from files resolve inside their folder after "..", absolute paths and symbolic links.
+TEST_F(ReadTextFileTest, ResolveInsideFolderRefusesEscapes) {
+  using ::testing::HasSubstr;
+  const auto folder = dir_ / "model";
+  std::filesystem::create_directories(folder / "sub");
+  std::ofstream(dir_ / "secret.txt") << "x";
+  std::filesystem::create_symlink(dir_ / "secret.txt", folder / "link.txt");
+  std::filesystem::create_symlink(folder / "sub", folder / "inner");
+  EXPECT_EQ(ResolveInsideFolder(folder, "sub/../a.bin", "m.gltf: uri", "the model's folder"),
+            std::filesystem::canonical(folder) / "a.bin");
+  EXPECT_EQ(ResolveInsideFolder(folder / "", "inner/b.bin", "m.gltf: uri", "the model's folder"),
+            std::filesystem::canonical(folder) / "sub" / "b.bin");
+  EXPECT_EQ(ResolveInsideFolder(folder, (folder / "c.bin").string(), "m.gltf: uri", "the model's folder"),
+            std::filesystem::canonical(folder) / "c.bin");
+  for (const std::string reference : {"../secret.txt", "link.txt", "/etc/passwd", "sub/../../secret.txt", ".", "sub/.."}) {
+    EXPECT_THAT(testing::InputErrorMessage([&] { ResolveInsideFolder(folder, reference, "m.gltf: uri", "the model's folder"); }),
+                HasSubstr("m.gltf: uri: \"" + reference + "\" lies outside the model's folder"))
+        << reference;
   }
-  EXPECT_EQ(ReadTextFile(later / "notes.txt"), "mine");
-  EXPECT_EQ(ReadTextFile(user / "notes.txt"), "mine");
-  // A file in the way: refused, kept.
-  WriteFileAtomic(dir / "file", "data");
-  EXPECT_THAT(testing::InputErrorMessage([&] { StagingFolder s(dir / "file"); }), ::testing::HasSubstr("not a folder"));
-  EXPECT_EQ(ReadTextFile(dir / "file"), "data");
-  // Nothing is left behind by the refusals (no staging folders).
-  for (const auto& e : std::filesystem::directory_iterator(dir)) {
-    EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
-  }
+  EXPECT_THAT(testing::InputErrorMessage([&] { ResolveInsideFolder(folder, "", "m.gltf: uri", "the model's folder"); }),
+              HasSubstr("an empty path"));
+  EXPECT_THAT(testing::InputErrorMessage([&] { ResolveInsideFolder(folder, std::string("a\0b", 3), "m.gltf: uri", "the model's folder"); }),
+              HasSubstr("NUL byte"));
+  EXPECT_TRUE(LiesInsideFolder(folder, folder / "x"));
+  EXPECT_FALSE(LiesInsideFolder(folder, folder));
+  EXPECT_FALSE(LiesInsideFolder(folder, dir_ / "modelx"));  // a sibling whose name starts alike
 }
 
 }  // namespace

@@ -15,6 +15,7 @@
 
 #include "lfd/util/error.h"
 #include "lfd/util/file_io.h"
+#include "lfd/util/output_files.h"
 
 namespace lfd {
 namespace {
@@ -52,7 +53,9 @@ void WritePfm(const std::filesystem::path& file, const cv::Mat& depth) {
   Encode(file, ".pfm", depth);
 }
 
-cv::Mat ReadImage(const std::filesystem::path& file, int flags) { return DecodeImage(ReadTextFile(file), file.string(), flags); }
+cv::Mat ReadImage(const std::filesystem::path& file, int flags) {
+  return DecodeImage(ReadTextFile(file, kImageFileBound), file.string(), flags);
+}
 
 namespace {
 

@@ -15,7 +15,8 @@ void WriteJpeg(const std::filesystem::path& file, const cv::Mat& image, int qual
 // PNG or JPEG by the file's extension (.png, .jpg, .jpeg); InputError for any other.
 void WritePicture(const std::filesystem::path& file, const cv::Mat& image);
 void WritePfm(const std::filesystem::path& file, const cv::Mat& depth);  // CV_32F, 1 channel
-// Throws InputError naming the file when it is missing or not a readable image.
+// Throws InputError naming the file when it is missing, not a regular file, larger than
+// kImageFileBound (file_io.h) or not a readable image.
 cv::Mat ReadImage(const std::filesystem::path& file, int flags);
 // The same from the file's bytes (`source` names them in errors).
 cv::Mat DecodeImage(std::string_view bytes, const std::string& source, int flags);

@@ -5,6 +5,7 @@
 
 #include "lfd/util/error.h"
 #include "lfd/util/file_io.h"
+#include "lfd/util/output_files.h"
 
 namespace lfd {
 namespace {
@@ -50,6 +51,15 @@ std::string Snippet(const nlohmann::json& value) {
 JsonValue JsonValue::Parse(std::string_view text, std::string source) {
   auto doc = std::make_shared<Document>();
   doc->source = std::move(source);
+  // nlohmann's lexer takes a NUL byte for the end of the input, so `{…}\0garbage` would parse
+  // as `{…}` and the rest be ignored. JSON text holds no raw NUL (inside strings it must be
+  // escaped as \u0000), so any NUL is refused where it stands.
+  if (const size_t nul = text.find('\0'); nul != std::string_view::npos) {
+    const auto [line, column] = LineColumn(text, nul);
+    ThrowInputError("{}:{}:{}: not valid JSON: a NUL byte (byte {} of {}); expected JSON text (UTF-8) holding "
+                    "one value and nothing after it",
+                    doc->source, line, column, nul, text.size());
+  }
   try {
     doc->root = nlohmann::json::parse(text, /*cb=*/nullptr, /*allow_exceptions=*/true,
                                       /*ignore_comments=*/true);
@@ -77,7 +87,7 @@ JsonValue JsonValue::Parse(std::string_view text, std::string source) {
 }
 
 JsonValue JsonValue::Load(const std::filesystem::path& file) {
-  return Parse(ReadTextFile(file), file.string());
+  return Parse(ReadTextFile(file, kJsonFileBound), file.string());
 }
 
 bool JsonValue::Has(std::string_view key) const {

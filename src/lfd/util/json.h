@@ -20,8 +20,11 @@ namespace lfd {
 
 class JsonValue {
  public:
-  // Parses text; `source` names it in errors (a file name, or e.g. "preset lfd72").
+  // Parses text; `source` names it in errors (a file name, or e.g. "preset lfd72"). The text
+  // must be one JSON value and nothing after it but white space and comments: trailing bytes of
+  // any kind, a NUL byte among them, are an error.
   static JsonValue Parse(std::string_view text, std::string source);
+  // Reads the file (a regular file of at most kJsonFileBound bytes, file_io.h) and parses it.
   static JsonValue Load(const std::filesystem::path& file);
 
   const std::string& source() const { return doc_->source; }

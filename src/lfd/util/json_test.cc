@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <random>
 
 #include "lfd/util/error.h"
 #include "lfd/util/file_io.h"
@@ -71,6 +72,55 @@ TEST(JsonValue, RejectsGarbage) {
         },
         InputError)
         << "input: " << input;
+  }
+}
+
+// Issue 26 item 9: nlohmann's lexer took a NUL byte for the end of the input, so a document
+// followed by "\0garbage" was accepted.
+TEST(JsonValue, TrailingBytesOfAnyKindAreErrors) {
+  const std::string nul(1, '\0');
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"{\"a\": 1}" + nul + "garbage", "t.json:1:9: not valid JSON: a NUL byte"},
+      {"{\"a\": 1}\n" + nul, "t.json:2:1: not valid JSON: a NUL byte"},
+      {nul + "{\"a\": 1}", "t.json:1:1: not valid JSON: a NUL byte"},
+      {"{\"a\": \"x" + nul + "y\"}", "t.json:1:9: not valid JSON: a NUL byte"},
+      {"{\"a\": 1} garbage", "t.json:1:"},
+      {"{\"a\": 1}{\"b\": 2}", "t.json:1:"},
+      {"{\"a\": 1}\n]", "t.json:2:"},
+  };
+  for (const auto& [text, expected] : cases) {
+    EXPECT_THAT(InputErrorMessage([&] { JsonValue::Parse(text, "t.json"); }), HasSubstr(expected)) << text;
+  }
+  // White space and comments after the document are not trailing bytes.
+  EXPECT_EQ(JsonValue::Parse("{\"a\": 1}\n  // done\n/* end */\n", "t.json").Get("a").AsInt(), 1);
+}
+
+// Issue 26: a file of the bytes 0–255 said only ":1:1: unexpected end of input". Random bytes
+// and every truncation of a document are InputErrors naming the file.
+TEST(JsonValue, GarbageAndTruncationsNameTheFileAndWhatWasExpected) {
+  std::string all_bytes;
+  for (int b = 0; b < 256; ++b) all_bytes += static_cast<char>(b);
+  EXPECT_THAT(InputErrorMessage([&] { JsonValue::Parse(all_bytes, "bytes.json"); }),
+              AllOf(HasSubstr("bytes.json:1:1: not valid JSON: a NUL byte"), HasSubstr("expected JSON text")));
+  std::string printable;  // the same without the NUL: the first stray byte is named
+  for (int b = 1; b < 256; ++b) printable += static_cast<char>(b);
+  EXPECT_THAT(InputErrorMessage([&] { JsonValue::Parse(printable, "bytes.json"); }),
+              AllOf(HasSubstr("bytes.json:1:1: not valid JSON"), HasSubstr("syntax error")));
+  std::mt19937 random(26);
+  for (int trial = 0; trial < 500; ++trial) {
+    std::string bytes(std::uniform_int_distribution<size_t>(0, 64)(random), '\0');
+    for (char& c : bytes) c = static_cast<char>(random());
+    if (trial % 2) bytes.insert(0, "{\"a\": ");
+    try {
+      JsonValue::Parse(bytes, "random.json");
+    } catch (const InputError& e) {
+      EXPECT_THAT(e.what(), HasSubstr("random.json")) << trial;
+    }
+  }
+  const std::string document = R"({"screen": {"width_mm": 1000, "height_mm": 600}, "list": [1, 2.5, "x", true, null]})";
+  for (size_t n = 0; n < document.size(); ++n) {
+    EXPECT_THAT(InputErrorMessage([&] { JsonValue::Parse(document.substr(0, n), "cut.json"); }),
+                HasSubstr("cut.json:1:")) << n;
   }
 }
 
