@@ -69,16 +69,26 @@ Display::Display(DisplayDescription description, const std::string& source)
     LFD_REQUIRE(std::isfinite(v) && v > 0.0, "{}: {}: expected a positive number, got {}", source,
                 field, v);
   };
-  positive(d_.screen_width_mm, "screen.width_mm");
-  positive(d_.screen_height_mm, "screen.height_mm");
+  // Physical sizes are bounded (docs/formats.md, "Display JSON"), so that nothing derived from
+  // them (module distances, pixel footprints, the 2D-equivalent resolution) can overflow.
+  auto length = [&](double v, double lowest, const char* field) {
+    LFD_REQUIRE(std::isfinite(v) && v >= lowest && v <= kMaxDisplayLengthMm,
+                "{}: {}: expected {}…{} mm, got {}", source, field, lowest, kMaxDisplayLengthMm, v);
+  };
+  length(d_.screen_width_mm, kMinScreenSideMm, "screen.width_mm");
+  length(d_.screen_height_mm, kMinScreenSideMm, "screen.height_mm");
   positive(d_.observer_distance_mm, "observer.distance_mm");
-  LFD_REQUIRE(std::isfinite(d_.observer_height_mm) && std::isfinite(d_.observer_x_mm),
-              "{}: observer: expected finite height_mm and x_mm", source);
+  length(d_.observer_distance_mm, 0.0, "observer.distance_mm");
+  length(d_.observer_height_mm, -kMaxDisplayLengthMm, "observer.height_mm");
+  length(d_.observer_x_mm, -kMaxDisplayLengthMm, "observer.x_mm");
   LFD_REQUIRE(d_.eta >= 0.0 && d_.eta <= 1.0, "{}: eta: expected a number in [0, 1], got {}",
               source, d_.eta);
   if (d_.horizontal_diffusion_deg) positive(*d_.horizontal_diffusion_deg, "screen.horizontal_diffusion_deg");
   if (d_.comfortable_front_mm) positive(*d_.comfortable_front_mm, "comfortable_depth_mm.front");
   if (d_.comfortable_back_mm) positive(*d_.comfortable_back_mm, "comfortable_depth_mm.back");
+  if (d_.comfortable_front_mm) length(*d_.comfortable_front_mm, 0.0, "comfortable_depth_mm.front");
+  if (d_.comfortable_back_mm) length(*d_.comfortable_back_mm, 0.0, "comfortable_depth_mm.back");
+  if (d_.generated) length(d_.generated->distance_mm, 0.0, "modules.generate.distance_mm");
   LFD_REQUIRE(d_.modules_per_node >= 1,
               "{}: nodes.modules_per_node: expected a positive integer, got {}", source,
               d_.modules_per_node);
@@ -89,6 +99,9 @@ Display::Display(DisplayDescription description, const std::string& source)
               d_.modules.size());
   for (int i = 0; i < num_modules(); ++i) {
     const ModuleProjection& m = module(i);
+    LFD_REQUIRE(m.centre().allFinite() && m.centre().cwiseAbs().maxCoeff() <= kMaxDisplayLengthMm,
+                "{}: modules.list[{}]: module centre ({}, {}, {}) mm: expected every coordinate within ±{} mm", source,
+                i, m.centre().x(), m.centre().y(), m.centre().z(), kMaxDisplayLengthMm);
     LFD_REQUIRE(m.centre().z() < 0.0,
                 "{}: modules.list[{}]: module centre must lie behind the screen (z < 0), got z = {}",
                 source, i, m.centre().z());
@@ -104,13 +117,13 @@ Display::Display(DisplayDescription description, const std::string& source)
                 "(check its orientation and field of view)",
                 source, i);
   }
-  MeasureFigures();
+  MeasureFigures(source);
   LFD_REQUIRE(d_.modules_per_node <= num_modules(),
               "{}: nodes.modules_per_node: expected at most the module count {}, got {}", source,
               num_modules(), d_.modules_per_node);
 }
 
-void Display::MeasureFigures() {
+void Display::MeasureFigures(const std::string& source) {
   // Field of view: the full horizontal angle over which light leaves the screen, from the
   // outer edges of every module's viewport (reflected light included).
   double min_angle = 1e9, max_angle = -1e9;
@@ -155,8 +168,20 @@ void Display::MeasureFigures() {
   }
   pixel_size_mm_ = Median(footprints);
   LFD_CHECK_GT(pixel_size_mm_, 0.0);
-  equivalent_width_ = static_cast<int>(std::floor(d_.screen_width_mm / pixel_size_mm_ + 1e-6));
-  equivalent_height_ = static_cast<int>(std::floor(d_.screen_height_mm / pixel_size_mm_ + 1e-6));
+  // In double, and checked before the conversion: a screen of 1e308 mm made this
+  // -2147483648 (a conversion out of int's range, undefined), one of 1e6 mm a 669194-pixel-wide
+  // view that later commands render.
+  const double width_px = std::floor(d_.screen_width_mm / pixel_size_mm_ + 1e-6);
+  const double height_px = std::floor(d_.screen_height_mm / pixel_size_mm_ + 1e-6);
+  LFD_REQUIRE(width_px >= 1.0 && width_px <= kMaxEquivalentResolution && height_px >= 1.0 &&
+                  height_px <= kMaxEquivalentResolution,
+              "{}: screen: {} × {} mm in pixels of s0 = {:.4g} mm (a module pixel's footprint) is a 2D-equivalent "
+              "resolution of {:.0f}×{:.0f}; expected 1…{} pixels per side (check screen.width_mm, screen.height_mm "
+              "and the modules' resolution)",
+              source, d_.screen_width_mm, d_.screen_height_mm, pixel_size_mm_, width_px, height_px,
+              kMaxEquivalentResolution);
+  equivalent_width_ = static_cast<int>(width_px);
+  equivalent_height_ = static_cast<int>(height_px);
 
   const double derived = (kComfortableFeatureFactor - 1.0) * pixel_size_mm_ /
                          (2.0 * std::tan(0.5 * angular_resolution_deg_ * kDeg));

@@ -50,6 +50,13 @@ class Display {
   // s(z) grows to this many screen pixels s0 (a choice of ours; the thesis fits its scenes
   // into 1 m on the 72-inch display, where s(±500 mm) ≈ 5.7·s0).
   static constexpr double kComfortableFeatureFactor = 4.0;
+  // Bounds on what a display may be (docs/formats.md, "Display JSON"): every length and
+  // position within kMaxDisplayLengthMm (100 m, as the eyes lfd renders for), screen sides at
+  // least kMinScreenSideMm, and a 2D-equivalent resolution of 1…kMaxEquivalentResolution
+  // pixels per side (the largest image lfd renders or reads).
+  static constexpr double kMaxDisplayLengthMm = 1e5;
+  static constexpr double kMinScreenSideMm = 1.0;
+  static constexpr int kMaxEquivalentResolution = 16384;
 
   // Validates (InputError naming `source` and the field) and derives the display's figures.
   explicit Display(DisplayDescription description, const std::string& source = "display");
@@ -94,7 +101,7 @@ class Display {
   int NodeOfModule(int module) const;
 
  private:
-  void MeasureFigures();
+  void MeasureFigures(const std::string& source);
 
   DisplayDescription d_;
   double fov_deg_ = 0.0, angular_resolution_deg_ = 0.0, pixel_size_mm_ = 0.0;

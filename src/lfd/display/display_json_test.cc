@@ -3,6 +3,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+#include <random>
+
 #include "lfd/util/error.h"
 
 namespace lfd {
@@ -129,6 +133,84 @@ TEST(DisplayJson, BadInputNamesTheField) {
     const std::string error = ErrorFor(c.text);
     for (const auto& e : c.expected) EXPECT_THAT(error, HasSubstr(e)) << c.text;
   }
+}
+
+// Issue 26 item 8: `screen.width_mm: 1e308` printed a 2D-equivalent resolution of
+// -2147483648×600 (a double beyond int converted), 1e6 wrote a 669194×600 PNG. Lengths are
+// bounded, and the derived resolution is checked in double before it becomes an int.
+TEST(DisplayJson, PhysicalSizesAndDerivedResolutionsAreBounded) {
+  const std::string lfd72 = R"({"screen": {"width_mm": 1593.9, "height_mm": 896.6},
+    "modules": {"generate": {"count": 72, "resolution": [800, 600], "distance_mm": 1585.0, "fov_deg": 50.0,
+                             "angular_resolution_deg": 0.8}},
+    "observer": {"distance_mm": 2500.0, "height_mm": 0.0}})";
+  const Display d = DisplayFromJson(JsonValue::Parse(lfd72, "lfd72.json"));
+  EXPECT_EQ(d.equivalent_width(), 1066);
+  const std::string generated = Replace(lfd72, "\"distance_mm\": 1585.0, ", "");
+  const std::vector<std::pair<std::string, std::vector<std::string>>> cases = {
+      {Replace(generated, "1593.9", "1e308"), {"bad.json: screen.width_mm: expected 1…100000 mm, got 1e+308"}},
+      {Replace(generated, "1593.9", "1e6"), {"screen.width_mm: expected 1…100000 mm, got 1000000"}},
+      {Replace(generated, "896.6", "0.001"), {"screen.height_mm: expected 1…100000 mm"}},
+      // Within the bounds, but 100 m at lfd72's pixel footprint is 66919 pixels wide.
+      {Replace(generated, "1593.9", "1e5"),
+       {"bad.json: screen:", "2D-equivalent resolution of 66919×600", "expected 1…16384 pixels per side"}},
+      {Replace(lfd72, "\"distance_mm\": 1585.0", "\"distance_mm\": 1e300"), {"modules.generate"}},
+      {Replace(lfd72, "\"distance_mm\": 2500.0", "\"distance_mm\": 1e300"), {"observer.distance_mm: expected 0…100000 mm"}},
+      {Replace(lfd72, "\"height_mm\": 0.0", "\"height_mm\": -1e200"), {"observer.height_mm"}},
+      {Replace(lfd72, "\"observer\": {", "\"comfortable_depth_mm\": {\"front\": 1e200, \"back\": 1}, \"observer\": {"),
+       {"comfortable_depth_mm.front"}},
+      {R"({"screen": {"width_mm": 500, "height_mm": 300}, "modules": {"list": [
+            {"centre_mm": [-1e200, 0, -100], "resolution": [32, 24], "fov_deg": [40, 30]},
+            {"centre_mm": [10, 0, -100], "resolution": [32, 24], "fov_deg": [40, 30]}]},
+          "observer": {"distance_mm": 1500}, "mirrors": false})",
+       {"modules.list[0]: module centre", "within ±100000 mm"}},
+  };
+  for (const auto& [text, expected] : cases) {
+    const std::string error = ErrorFor(text);
+    for (const auto& e : expected) EXPECT_THAT(error, HasSubstr(e)) << text;
+  }
+  // The largest screen that keeps within the resolution bound still loads.
+  const Display wide = DisplayFromJson(JsonValue::Parse(Replace(generated, "1593.9", "24000"), "wide.json"));
+  EXPECT_LE(wide.equivalent_width(), Display::kMaxEquivalentResolution);
+  EXPECT_GT(wide.equivalent_width(), 16000);
+}
+
+// Issue 26 item 9 and the vague error for a file of bytes 0–255, through the display loader:
+// the preset with "\0garbage" appended, random bytes, truncations — each an InputError naming
+// the file.
+TEST(DisplayJson, TrailingBytesGarbageAndTruncationsAreRefusedNamingTheFile) {
+  const auto dir = std::filesystem::temp_directory_path() / "lfd_display_json_garbage";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string preset = LoadDisplayJson("lfd72").raw().dump(2);
+  auto load_error = [&](const std::string& bytes) {
+    std::ofstream(dir / "d.json", std::ios::binary) << bytes;
+    try {
+      LoadDisplayFile(dir / "d.json");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  EXPECT_EQ(LoadDisplayFile([&] { std::ofstream(dir / "ok.json") << preset; return dir / "ok.json"; }()).num_modules(), 72);
+  EXPECT_THAT(load_error(preset + std::string("\0garbage", 8)), AllOf(HasSubstr("d.json:"), HasSubstr("a NUL byte")));
+  std::string all_bytes;
+  for (int b = 0; b < 256; ++b) all_bytes += static_cast<char>(b);
+  EXPECT_THAT(load_error(all_bytes),
+              AllOf(HasSubstr("d.json:1:1: not valid JSON: a NUL byte"), HasSubstr("expected JSON text")));
+  std::mt19937 random(26);
+  for (int trial = 0; trial < 200; ++trial) {
+    std::string bytes = preset;
+    const int changes = 1 + trial % 8;
+    for (int k = 0; k < changes; ++k) {
+      bytes[std::uniform_int_distribution<size_t>(0, bytes.size() - 1)(random)] = static_cast<char>(random());
+    }
+    const std::string e = load_error(bytes);
+    if (e != "(no error)") {
+      EXPECT_THAT(e, HasSubstr("d.json")) << trial;
+    }
+  }
+  for (size_t n = 0; n < preset.size(); n += 7) EXPECT_THAT(load_error(preset.substr(0, n)), HasSubstr("d.json:")) << n;
+  std::filesystem::remove_all(dir);
 }
 
 TEST(DisplayJson, LoadDisplayTellsPresetsFromFiles) {
