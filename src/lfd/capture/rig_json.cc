@@ -1,6 +1,8 @@
 #include "lfd/capture/rig_json.h"
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 
 #include "lfd/capture/presets_data.h"
 #include "lfd/util/error.h"
@@ -8,6 +10,29 @@
 
 namespace lfd {
 namespace {
+
+// Every length and position in a rig file is within ±kMaxRigLengthMm (docs/formats.md, "Rig
+// JSON"), in the file's unit: so that camera poses, and every ray a camera casts, stay finite
+// and far from float's limits. 1 km, beyond any camera rig.
+constexpr double kMaxRigLengthMm = 1e6;
+
+double MillimetresPerUnit(const std::string& unit) { return unit == "m" ? 1000.0 : unit == "cm" ? 10.0 : 1.0; }
+
+// A length or coordinate of `j`, within the bound; `positive` for sizes.
+double RigLength(const JsonValue& j, const std::string& unit, bool positive) {
+  const double v = positive ? j.AsPositive() : j.AsDouble();
+  const double bound = kMaxRigLengthMm / MillimetresPerUnit(unit);
+  if (std::abs(v) > bound) j.Fail(fmt::format("{} {}…{:g} {} (1 km)", positive ? "a length of" : "a coordinate within",
+                                               positive ? "0" : fmt::format("{:g}", -bound), bound, unit));
+  return v;
+}
+
+template <size_t N>
+std::array<double, N> RigLengths(const JsonValue& j, const std::string& unit) {
+  std::array<double, N> out = j.AsDoubleArray<N>();
+  for (size_t i = 0; i < N; ++i) out[i] = RigLength(j.At(i), unit, false);
+  return out;
+}
 
 Eigen::Matrix3d Matrix3FromJson(const JsonValue& j) {
   if (!j.IsArray() || j.Size() != 3) j.Fail("a 3×3 matrix (3 rows of 3 numbers)");
@@ -25,7 +50,7 @@ nlohmann::json Matrix3ToJson(const Eigen::Matrix3d& m) {
   return rows;
 }
 
-Camera CameraFromJson(const JsonValue& j, size_t index) {
+Camera CameraFromJson(const JsonValue& j, size_t index, const std::string& unit) {
   j.ExpectOnlyKeys({"name", "resolution", "K", "distortion", "R", "t"});
   Camera cam;
   cam.name = j.Has("name") ? j.Get("name").AsString() : fmt::format("cam{:03d}", index);
@@ -41,7 +66,7 @@ Camera CameraFromJson(const JsonValue& j, size_t index) {
   if ((r * r.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-6 || r.determinant() < 0.0) {
     j.Get("R").Fail("a rotation matrix (orthonormal, determinant +1)");
   }
-  const auto t = j.Get("t").AsDoubleArray<3>();
+  const auto t = RigLengths<3>(j.Get("t"), unit);
   cam.camera_from_world = Rigid3d(Eigen::Quaterniond(r), Eigen::Vector3d(t[0], t[1], t[2]));
   cam.Check(j.source() + ": " + j.path());
   return cam;
@@ -63,7 +88,7 @@ CommonRigFields CommonFieldsFromJson(const JsonValue& g) {
   return c;
 }
 
-Rig GeneratedRigFromJson(const std::string& name, const JsonValue& g) {
+Rig GeneratedRigFromJson(const std::string& name, const JsonValue& g, const std::string& unit) {
   const std::string layout = g.Get("layout").AsString();
   if (layout == "linear") {
     g.ExpectOnlyKeys({"layout", "count", "baseline", "distance", "resolution", "fov_deg", "converge"});
@@ -73,8 +98,8 @@ Rig GeneratedRigFromJson(const std::string& name, const JsonValue& g) {
     o.width = c.width;
     o.height = c.height;
     o.fov_deg = c.fov_deg;
-    o.baseline = g.Get("baseline").AsPositive();
-    o.distance = g.Get("distance").AsPositive();
+    o.baseline = RigLength(g.Get("baseline"), unit, true);
+    o.distance = RigLength(g.Get("distance"), unit, true);
     if (g.Has("converge")) o.converge = g.Get("converge").AsBool();
     return MakeLinearRig(name, o);
   }
@@ -87,7 +112,7 @@ Rig GeneratedRigFromJson(const std::string& name, const JsonValue& g) {
     o.height = c.height;
     o.fov_deg = c.fov_deg;
     o.spacing_deg = g.Get("spacing_deg").AsPositive();
-    o.radius = g.Get("radius").AsPositive();
+    o.radius = RigLength(g.Get("radius"), unit, true);
     if (o.spacing_deg * (o.count - 1) > 360.0) g.Get("spacing_deg").Fail("an arc of at most 360°");
     return MakeArcRig(name, o);
   }
@@ -102,25 +127,28 @@ Rig RigFromJson(const JsonValue& json) {
   if (json.Has("generate") == json.Has("cameras")) {
     json.FailMessage("expected exactly one of \"generate\" or \"cameras\"");
   }
+  // The unit first: the bounds on lengths are in it.
+  std::string unit = Rig().unit;
+  if (json.Has("unit")) {
+    const JsonValue u = json.Get("unit");
+    unit = u.AsString();
+    if (unit != "m" && unit != "cm" && unit != "mm") u.Fail("\"m\", \"cm\" or \"mm\"");
+  }
   Rig rig;
   if (json.Has("generate")) {
-    rig = GeneratedRigFromJson(name, json.Get("generate"));
+    rig = GeneratedRigFromJson(name, json.Get("generate"), unit);
   } else {
     rig.name = name;
     const JsonValue cams = json.Get("cameras");
     if (cams.Size() == 0) cams.Fail("a list of at least one camera");
-    for (size_t i = 0; i < cams.Size(); ++i) rig.cameras.push_back(CameraFromJson(cams.At(i), i));
+    for (size_t i = 0; i < cams.Size(); ++i) rig.cameras.push_back(CameraFromJson(cams.At(i), i, unit));
   }
-  if (json.Has("unit")) {
-    const JsonValue unit = json.Get("unit");
-    rig.unit = unit.AsString();
-    if (rig.unit != "m" && rig.unit != "cm" && rig.unit != "mm") unit.Fail("\"m\", \"cm\" or \"mm\"");
-  }
+  rig.unit = unit;
   if (json.Has("roi")) {
     const JsonValue roi = json.Get("roi");
     roi.ExpectOnlyKeys({"centre", "extents"});
-    const auto c = roi.Get("centre").AsDoubleArray<3>();
-    const auto e = roi.Get("extents").AsDoubleArray<3>();
+    const auto c = RigLengths<3>(roi.Get("centre"), unit);
+    const auto e = RigLengths<3>(roi.Get("extents"), unit);
     for (size_t k = 0; k < 3; ++k) {
       if (!(e[k] > 0.0)) roi.Get("extents").At(k).Fail("a positive size");
     }

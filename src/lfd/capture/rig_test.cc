@@ -3,6 +3,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+#include <random>
+
 #include "lfd/capture/rig_json.h"
 #include "lfd/util/error.h"
 
@@ -97,6 +101,75 @@ TEST(Rig, JsonRoundTripKeepsEveryCamera) {
     EXPECT_LT((a.Centre() - b.Centre()).norm(), 1e-12);
   }
   std::filesystem::remove_all(file.parent_path());
+}
+
+// Issue 26: `generate.baseline: 1e308` was reported as "cameras[2]: pose must be finite".
+// Every length and position is bounded (1 km) and named.
+TEST(Rig, LengthsAreBoundedAndNamed) {
+  const std::string linear = R"({"unit": "m", "generate": {"layout": "linear", "count": 3, "baseline": 1.5,
+      "distance": 1.6, "resolution": [64, 48], "fov_deg": 50}})";
+  auto replace = [](std::string text, const std::string& from, const std::string& to) {
+    const size_t at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    return text.replace(at, from.size(), to);
+  };
+  EXPECT_EQ(RigFromJson(JsonValue::Parse(linear, "rig.json")).cameras.size(), 3u);
+  EXPECT_EQ(RigFromJson(JsonValue::Parse(replace(linear, "1.5", "1000"), "rig.json")).cameras.size(), 3u);
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {replace(linear, "1.5", "1e308"), "rig.json: generate.baseline: expected a length of 0…1000 m (1 km), got 1e+308"},
+      {replace(linear, "1.6", "1e308"), "rig.json: generate.distance: expected a length of 0…1000 m"},
+      {replace(replace(linear, "\"m\"", "\"mm\""), "1.5", "2e6"), "generate.baseline: expected a length of 0…1e+06 mm"},
+      {R"({"generate": {"layout": "arc", "count": 3, "spacing_deg": 1, "radius": 1e300, "resolution": [64, 48],
+           "fov_deg": 50}})", "generate.radius"},
+      {R"({"cameras": [{"resolution": [10, 10], "K": [[1, 0, 5], [0, 1, 5], [0, 0, 1]],
+           "R": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "t": [0, 1e300, 0]}]})", "cameras[0].t[1]: expected a coordinate within -1000…1000 m"},
+      {replace(linear, "\"unit\": \"m\",", "\"unit\": \"m\", \"roi\": {\"centre\": [0, 0, 0], \"extents\": [1, 1e300, 1]},"),
+       "roi.extents[1]"},
+  };
+  for (const auto& [text, expected] : cases) {
+    try {
+      RigFromJson(JsonValue::Parse(text, "rig.json"));
+      ADD_FAILURE() << "no error for " << text;
+    } catch (const InputError& e) {
+      EXPECT_THAT(e.what(), HasSubstr(expected)) << text;
+      EXPECT_THAT(e.what(), ::testing::Not(HasSubstr("pose"))) << text;
+    }
+  }
+}
+
+// Random bytes, random changes to a preset and truncations: an InputError naming the file.
+TEST(Rig, GarbageAndTruncatedFilesNameTheFile) {
+  const auto dir = std::filesystem::temp_directory_path() / "lfd_rig_garbage";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string preset = RigToJson(LoadRigPreset("linear18")).dump(1);
+  auto load_error = [&](const std::string& bytes) {
+    std::ofstream(dir / "r.json", std::ios::binary) << bytes;
+    try {
+      LoadRigFile(dir / "r.json");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  EXPECT_EQ(load_error(preset), "(no error)");
+  EXPECT_THAT(load_error(preset + std::string("\0garbage", 8)), HasSubstr("r.json:"));
+  std::mt19937 random(26);
+  for (int trial = 0; trial < 200; ++trial) {
+    std::string bytes = preset;
+    for (int k = 0; k <= trial % 8; ++k) {
+      bytes[std::uniform_int_distribution<size_t>(0, bytes.size() - 1)(random)] = static_cast<char>(random());
+    }
+    const std::string e = load_error(bytes);
+    if (e != "(no error)") {
+      EXPECT_THAT(e, HasSubstr("r.json")) << trial;
+    }
+    std::string noise(std::uniform_int_distribution<size_t>(0, 200)(random), '\0');
+    for (char& c : noise) c = static_cast<char>(random());
+    EXPECT_THAT(load_error(noise), HasSubstr("r.json")) << trial;
+  }
+  for (size_t n = 0; n < preset.size(); n += 11) EXPECT_THAT(load_error(preset.substr(0, n)), HasSubstr("r.json:")) << n;
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Rig, BadJsonNamesTheField) {
