@@ -1,5 +1,6 @@
 #include "lfd/cli/output_checks.h"
 
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -34,8 +35,10 @@ void CheckOutputsAgainstInputs(const CLI::App& app) {
   for (const CLI::App* a = &app; a;) {
     for (const CLI::Option* option : a->get_options()) {
       if (option->get_type_size() == 0) continue;  // a flag
-      const bool output = IsOutputOption(*option);
       for (const std::string& value : ValuesOf(*option)) {
+        // convert --table reads a table that exists and writes one that does not.
+        std::error_code ec;
+        const bool output = IsOutputOption(*option) && !(option->get_name() == "--table" && std::filesystem::exists(value, ec));
         if (output && value.empty()) {
           throw UsageError(NameOf(*option) + ": expected a path, got an empty string");
         }

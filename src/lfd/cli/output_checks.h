@@ -8,7 +8,7 @@
 namespace lfd::cli {
 
 // True for the options that name what a command writes: --out, --…-out, --work, --record,
-// --picture, --window-capture, --table (written when it does not exist).
+// --picture, --window-capture, --table (written when it does not exist, read when it does).
 bool IsOutputOption(const CLI::Option& option);
 
 // For the subcommand chain `app` selected: every output option given is a non-empty path
