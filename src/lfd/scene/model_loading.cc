@@ -1,8 +1,12 @@
 #include "lfd/scene/model_loading.h"
 
 #include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <map>
+#include <sstream>
 
 #define TINYGLTF_IMPLEMENTATION
 #define TINYGLTF_NO_STB_IMAGE
@@ -15,6 +19,7 @@
 
 #include "lfd/util/error.h"
 #include "lfd/util/file_io.h"
+#include "lfd/util/image_io.h"
 #include "lfd/util/log.h"
 
 namespace lfd {
@@ -36,17 +41,19 @@ Texture TextureFromMat(const std::string& name, const cv::Mat& bgr) {
   return t;
 }
 
-// tinygltf image callback: decode with OpenCV instead of stb_image.
-bool DecodeGltfImage(tinygltf::Image* image, const int, std::string* err, std::string*, int, int,
-                     const unsigned char* bytes, int size, void*) {
+constexpr std::string_view kModelFolder = "the model's folder";
+
+// tinygltf image callback: decode with lfd's DecodeImage instead of stb_image, so that a glTF
+// image gets the same format and declared-size checks as any image file (image_io.h).
+bool DecodeGltfImage(tinygltf::Image* image, const int index, std::string* err, std::string*, int, int,
+                     const unsigned char* bytes, int size, void* user_data) {
+  const std::string& what = *static_cast<const std::string*>(user_data);
   cv::Mat decoded;
   try {
-    decoded = cv::imdecode(cv::Mat(1, size, CV_8UC1, const_cast<unsigned char*>(bytes)), cv::IMREAD_COLOR);
-  } catch (const cv::Exception& e) {
-    decoded.release();
-  }
-  if (decoded.empty()) {
-    if (err) *err += "cannot decode image \"" + image->uri + "\"; ";
+    decoded = DecodeImage(std::string_view(reinterpret_cast<const char*>(bytes), static_cast<size_t>(size)),
+                          fmt::format("{}: images[{}]", what, index), cv::IMREAD_COLOR);
+  } catch (const InputError& e) {
+    if (err) *err += std::string(e.what()) + "; ";
     return false;
   }
   cv::Mat rgb;
@@ -58,6 +65,98 @@ bool DecodeGltfImage(tinygltf::Image* image, const int, std::string* err, std::s
   image->pixel_type = TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE;
   image->image.assign(rgb.datastart, rgb.dataend);
   return true;
+}
+
+// Every file tinygltf opens goes through these callbacks (TinyGLTF::SetFsCallbacks): it must lie
+// inside the model's folder and be a regular file within kModelFileBound or kImageFileBound.
+// tinygltf looks a URI up in the model's folder and then in the working directory, and turns any
+// failure into "File not found"; so a refusal is kept here and reported instead.
+struct GltfFiles {
+  std::filesystem::path folder;
+  std::string first_error;  // the first refusal (lfd's message), reported instead of tinygltf's
+};
+
+bool GltfFileExists(const std::string& path, void* user_data) {
+  const auto* files = static_cast<const GltfFiles*>(user_data);
+  std::error_code ec;
+  return LiesInsideFolder(files->folder, path) && std::filesystem::exists(path, ec);
+}
+
+// tinygltf's own expands `~` and environment variables (wordexp); a URI is a file name.
+std::string GltfExpandFilePath(const std::string& path, void*) { return path; }
+
+bool GltfReadWholeFile(std::vector<unsigned char>* out, std::string* err, const std::string& path, void* user_data) {
+  auto* files = static_cast<GltfFiles*>(user_data);
+  try {
+    if (!LiesInsideFolder(files->folder, path)) {
+      ThrowInputError("{}: lies outside {} {}", path, kModelFolder, files->folder.string());
+    }
+    // A buffer or an image: the larger bound of the two (an image's pixels are bounded again
+    // by its header when it is decoded).
+    const std::string bytes = ReadTextFile(path, kImageFileBound);
+    out->assign(bytes.begin(), bytes.end());
+    return true;
+  } catch (const InputError& e) {
+    if (files->first_error.empty()) files->first_error = e.what();
+    if (err) *err += e.what();
+    return false;
+  }
+}
+
+bool GltfWriteWholeFile(std::string* err, const std::string& path, const std::vector<unsigned char>&, void*) {
+  if (err) *err += path + ": lfd writes no glTF files";
+  return false;
+}
+
+// The glTF JSON: a .gltf's text, or a GLB's JSON chunk (empty when the GLB header is broken;
+// tinygltf reports that).
+std::string_view GltfJson(std::string_view bytes, bool binary) {
+  if (!binary) return bytes;
+  if (bytes.size() < 20 || bytes.substr(16, 4) != "JSON") return {};
+  uint32_t length = 0;
+  std::memcpy(&length, bytes.data() + 12, 4);
+  if (length > bytes.size() - 20) return {};
+  return bytes.substr(20, length);
+}
+
+// What tinygltf does not check, or reports misleadingly, checked on the JSON before it loads:
+// every external buffer and image URI lies inside the model's folder (after URL decoding, as
+// tinygltf decodes it), and every buffer's byteLength is within kModelFileBound (tinygltf
+// would first allocate it, or blame the data URI). Anything else malformed is left to tinygltf.
+void CheckGltfJson(std::string_view json_text, const std::filesystem::path& folder, const std::string& what) {
+  const nlohmann::json doc = nlohmann::json::parse(json_text, nullptr, /*allow_exceptions=*/false);
+  if (doc.is_discarded() || !doc.is_object()) return;
+  auto check_uri = [&](const nlohmann::json& item, const std::string& field) {
+    const auto uri = item.find("uri");
+    if (uri == item.end() || !uri->is_string()) return;
+    const std::string text = uri->get<std::string>();
+    if (tinygltf::IsDataURI(text)) return;
+    const std::string decoded = tinygltf::dlib::urldecode(text);
+    ResolveInsideFolder(folder, decoded,
+                        decoded == text ? fmt::format("{}: {}.uri", what, field)
+                                        : fmt::format("{}: {}.uri (URL-decoded from \"{}\")", what, field, text),
+                        kModelFolder);
+  };
+  if (const auto buffers = doc.find("buffers"); buffers != doc.end() && buffers->is_array()) {
+    for (size_t i = 0; i < buffers->size(); ++i) {
+      const nlohmann::json& b = (*buffers)[i];
+      if (!b.is_object()) continue;
+      const std::string field = fmt::format("buffers[{}]", i);
+      if (const auto length = b.find("byteLength"); length != b.end() && length->is_number()) {
+        const double v = length->get<double>();
+        if (!(v >= 1.0 && v <= static_cast<double>(kModelFileBound.max_bytes) && v == std::floor(v))) {
+          ThrowInputError("{}: {}.byteLength: {} bytes; expected an integer 1…{}, the most bytes one glTF buffer may have",
+                          what, field, length->dump(), kModelFileBound.max_bytes);
+        }
+      }
+      check_uri(b, field);
+    }
+  }
+  if (const auto images = doc.find("images"); images != doc.end() && images->is_array()) {
+    for (size_t i = 0; i < images->size(); ++i) {
+      if ((*images)[i].is_object()) check_uri((*images)[i], fmt::format("images[{}]", i));
+    }
+  }
 }
 
 // Reads accessor element i, component c as a double (float and integer component types).
@@ -77,6 +176,16 @@ class AccessorReader {
       ThrowInputError("{}: buffer view {} has no buffer", what, a_->bufferView);
     }
     const auto& buffer = model.buffers[static_cast<size_t>(view.buffer)].data;
+    // Get() reads these; tinygltf also knows 5130 (DOUBLE, not glTF 2.0) and gives others a size.
+    switch (a_->componentType) {
+      case TINYGLTF_COMPONENT_TYPE_BYTE: case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+      case TINYGLTF_COMPONENT_TYPE_SHORT: case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: case TINYGLTF_COMPONENT_TYPE_FLOAT: break;
+      default:
+        ThrowInputError("{}: accessors[{}].componentType: {} is not supported; expected one of 5120 (BYTE), "
+                        "5121 (UNSIGNED_BYTE), 5122 (SHORT), 5123 (UNSIGNED_SHORT), 5125 (UNSIGNED_INT), 5126 (FLOAT)",
+                        what, index, a_->componentType);
+    }
     components_ = tinygltf::GetNumComponentsInType(static_cast<uint32_t>(a_->type));
     component_size_ = tinygltf::GetComponentSizeInBytes(static_cast<uint32_t>(a_->componentType));
     if (components_ <= 0 || component_size_ <= 0) ThrowInputError("{}: accessor {} has an unknown type", what, index);
@@ -153,7 +262,12 @@ void AddGltfPrimitive(const tinygltf::Model& model, const tinygltf::Primitive& p
   mesh.object_id = object_id;
   mesh.world_from_object = world_from_object;
   for (size_t i = 0; i < positions.count(); ++i) {
-    mesh.positions.emplace_back(positions.Get(i, 0), positions.Get(i, 1), positions.Get(i, 2));
+    const Eigen::Vector3d p(positions.Get(i, 0), positions.Get(i, 1), positions.Get(i, 2));
+    if (!(p.allFinite() && p.cwiseAbs().maxCoeff() <= kMaxModelCoordinate)) {
+      ThrowInputError("{}: mesh \"{}\": POSITION {} is ({}, {}, {}); expected finite coordinates within ±{:g}", what, name,
+                      i, p.x(), p.y(), p.z(), kMaxModelCoordinate);
+    }
+    mesh.positions.push_back(p.cast<float>());
   }
   if (prim.indices >= 0) {
     const AccessorReader indices(model, prim.indices, what);
@@ -200,10 +314,14 @@ void AddGltfPrimitive(const tinygltf::Model& model, const tinygltf::Primitive& p
 
 void LoadGltf(std::string_view bytes, bool binary, const std::filesystem::path& base_folder, const std::string& what,
               const Eigen::Affine3d& world_from_model, int object_id, Scene& scene) {
-  LFD_REQUIRE(bytes.size() < (1ull << 31), "{}: larger than 2 GB", what);
+  LFD_REQUIRE(bytes.size() <= kModelFileBound.max_bytes, "{}: {} bytes, more than the {} bytes {} may have", what,
+              bytes.size(), kModelFileBound.max_bytes, kModelFileBound.kind);
+  CheckGltfJson(GltfJson(bytes, binary), base_folder, what);
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;
-  loader.SetImageLoader(DecodeGltfImage, nullptr);
+  loader.SetImageLoader(DecodeGltfImage, const_cast<std::string*>(&what));
+  GltfFiles files{base_folder.empty() ? std::filesystem::path(".") : base_folder, ""};
+  loader.SetFsCallbacks({GltfFileExists, GltfExpandFilePath, GltfReadWholeFile, GltfWriteWholeFile, &files});
   std::string err, warn;
   bool ok = false;
   try {
@@ -214,6 +332,8 @@ void LoadGltf(std::string_view bytes, bool binary, const std::filesystem::path& 
   } catch (const std::exception& e) {
     err += e.what();
   }
+  // A file refused by the callbacks is an error even where tinygltf would only warn (an image).
+  if (!files.first_error.empty()) ThrowInputError("{}: {}", what, files.first_error);
   if (!warn.empty()) spdlog::warn("{}: {}", what, warn);
   if (!ok) ThrowInputError("{}: not a readable glTF 2.0 file: {}", what, err.empty() ? "unknown error" : err);
   std::map<int, int> texture_of_image;
@@ -229,64 +349,334 @@ void LoadGltf(std::string_view bytes, bool binary, const std::filesystem::path& 
     texture_of_image[static_cast<int>(i)] = static_cast<int>(scene.textures.size()) - 1;
   }
   const size_t before = scene.meshes.size();
-  std::function<void(int, const Eigen::Affine3d&, int)> visit = [&](int node_index, const Eigen::Affine3d& parent, int depth) {
-    if (node_index < 0 || node_index >= static_cast<int>(model.nodes.size()) || depth > 64) {
-      ThrowInputError("{}: node {} does not exist (or the node graph has a cycle)", what, node_index);
-    }
-    const auto& node = model.nodes[static_cast<size_t>(node_index)];
-    const Eigen::Affine3d transform = parent * NodeTransform(node);
-    if (!transform.matrix().allFinite()) ThrowInputError("{}: node {} has a non-finite transform", what, node_index);
-    if (node.mesh >= 0) {
-      if (node.mesh >= static_cast<int>(model.meshes.size())) ThrowInputError("{}: mesh {} does not exist", what, node.mesh);
-      const auto& mesh = model.meshes[static_cast<size_t>(node.mesh)];
-      for (const auto& prim : mesh.primitives) {
-        AddGltfPrimitive(model, prim, mesh.name.empty() ? "mesh" + std::to_string(node.mesh) : mesh.name, transform,
-                         object_id, texture_of_image, what, scene);
-      }
-    }
-    for (int child : node.children) visit(child, transform, depth + 1);
-  };
+  // glTF nodes form disjoint trees: each node is reached once, which also bounds the work (a
+  // node graph with shared children could otherwise ask for 2^depth visits).
+  std::vector<char> reached(model.nodes.size(), 0);
+  std::function<void(int, const Eigen::Affine3d&, int, const std::string&)> visit =
+      [&](int node_index, const Eigen::Affine3d& parent, int level, const std::string& field) {
+        if (node_index < 0 || node_index >= static_cast<int>(model.nodes.size())) {
+          ThrowInputError("{}: {}: node {} does not exist (the file has {} nodes)", what, field, node_index,
+                          model.nodes.size());
+        }
+        if (level > kMaxGltfNodeDepth) {
+          ThrowInputError("{}: nodes[{}]: the node hierarchy is deeper than {} levels, the most lfd reads", what,
+                          node_index, kMaxGltfNodeDepth);
+        }
+        if (reached[static_cast<size_t>(node_index)]) {
+          ThrowInputError("{}: nodes[{}] is reached twice (from {}); glTF nodes form trees: one parent each, no cycles",
+                          what, node_index, field);
+        }
+        reached[static_cast<size_t>(node_index)] = 1;
+        const auto& node = model.nodes[static_cast<size_t>(node_index)];
+        const Eigen::Affine3d transform = parent * NodeTransform(node);
+        if (!transform.matrix().allFinite()) ThrowInputError("{}: nodes[{}] has a non-finite transform", what, node_index);
+        if (node.mesh >= 0) {
+          if (node.mesh >= static_cast<int>(model.meshes.size())) {
+            ThrowInputError("{}: nodes[{}].mesh: mesh {} does not exist", what, node_index, node.mesh);
+          }
+          const auto& mesh = model.meshes[static_cast<size_t>(node.mesh)];
+          for (const auto& prim : mesh.primitives) {
+            AddGltfPrimitive(model, prim, mesh.name.empty() ? "mesh" + std::to_string(node.mesh) : mesh.name, transform,
+                             object_id, texture_of_image, what, scene);
+          }
+        }
+        for (size_t c = 0; c < node.children.size(); ++c) {
+          visit(node.children[c], transform, level + 1, fmt::format("nodes[{}].children[{}]", node_index, c));
+        }
+      };
   if (!model.scenes.empty()) {
     const int s = model.defaultScene >= 0 ? model.defaultScene : 0;
     if (s >= static_cast<int>(model.scenes.size())) {
       ThrowInputError("{}: \"scene\": {} does not exist (the file has {} scenes)", what, s, model.scenes.size());
     }
-    for (int n : model.scenes[static_cast<size_t>(s)].nodes) visit(n, world_from_model, 0);
+    const auto& roots = model.scenes[static_cast<size_t>(s)].nodes;
+    for (size_t r = 0; r < roots.size(); ++r) visit(roots[r], world_from_model, 1, fmt::format("scenes[{}].nodes[{}]", s, r));
   } else {
-    for (size_t n = 0; n < model.nodes.size(); ++n) visit(static_cast<int>(n), world_from_model, 0);
+    // No scene: every node that is no other node's child is a root.
+    std::vector<char> is_child(model.nodes.size(), 0);
+    for (const auto& node : model.nodes) {
+      for (int child : node.children) {
+        if (child >= 0 && child < static_cast<int>(model.nodes.size())) is_child[static_cast<size_t>(child)] = 1;
+      }
+    }
+    for (size_t n = 0; n < model.nodes.size(); ++n) {
+      if (!is_child[n]) visit(static_cast<int>(n), world_from_model, 1, fmt::format("nodes[{}]", n));
+    }
   }
   if (scene.meshes.size() == before) ThrowInputError("{}: the model has no triangle meshes", what);
 }
 
-// `reader` has parsed the OBJ named `file` (for errors); textures are looked up beside it.
-void AppendObj(const tinyobj::ObjReader& reader, const std::filesystem::path& file,
-               const Eigen::Affine3d& world_from_model, int object_id, Scene& scene) {
-  if (!reader.Warning().empty()) spdlog::debug("{}: {}", file.string(), reader.Warning());
-  const auto& attrib = reader.GetAttrib();
-  const auto& materials = reader.GetMaterials();
+// Calls f(line number, line) for each line of an OBJ or MTL text, split as tinyobjloader splits
+// it (at \n, \r\n or \r), without its leading spaces and tabs.
+template <typename F>
+void ForEachLine(std::string_view text, F&& f) {
+  size_t line = 0;
+  for (size_t begin = 0; begin < text.size();) {
+    size_t end = text.find_first_of("\r\n", begin);
+    if (end == std::string_view::npos) end = text.size();
+    std::string_view content = text.substr(begin, end - begin);
+    const size_t first = content.find_first_not_of(" \t");
+    f(++line, first == std::string_view::npos ? std::string_view() : content.substr(first));
+    begin = end + (end + 1 < text.size() && text[end] == '\r' && text[end + 1] == '\n' ? 2 : 1);
+  }
+}
+
+std::vector<std::string_view> SplitSpaces(std::string_view s) {
+  std::vector<std::string_view> out;
+  for (size_t i = 0; i < s.size();) {
+    const size_t begin = s.find_first_not_of(" \t", i);
+    if (begin == std::string_view::npos) break;
+    size_t end = s.find_first_of(" \t", begin);
+    if (end == std::string_view::npos) end = s.size();
+    out.push_back(s.substr(begin, end - begin));
+    i = end;
+  }
+  return out;
+}
+
+// A statement keyword: the line up to its first space or tab, empty when there is none (as in
+// tinyobjloader, a keyword counts only when white space follows it).
+std::string_view Keyword(std::string_view line) {
+  const size_t space = line.find_first_of(" \t");
+  return space == std::string_view::npos ? std::string_view() : line.substr(0, space);
+}
+
+// An OBJ number, strictly: [sign] digits [. digits] [e [sign] digits], finite and within
+// ±kMaxModelCoordinate. tinyobjloader reads "nan", "inf" or "1,5" as 0 without a word.
+bool ObjNumber(std::string_view token, double* value) {
+  size_t i = 0, digits = 0;
+  if (i < token.size() && (token[i] == '+' || token[i] == '-')) ++i;
+  while (i < token.size() && std::isdigit(static_cast<unsigned char>(token[i]))) ++i, ++digits;
+  if (i < token.size() && token[i] == '.') {
+    ++i;
+    while (i < token.size() && std::isdigit(static_cast<unsigned char>(token[i]))) ++i, ++digits;
+  }
+  if (digits == 0) return false;
+  if (i < token.size() && (token[i] == 'e' || token[i] == 'E')) {
+    ++i;
+    if (i < token.size() && (token[i] == '+' || token[i] == '-')) ++i;
+    size_t exponent_digits = 0;
+    while (i < token.size() && std::isdigit(static_cast<unsigned char>(token[i]))) ++i, ++exponent_digits;
+    if (exponent_digits == 0) return false;
+  }
+  if (i != token.size()) return false;
+  const std::string copy(token);
+  *value = std::strtod(copy.c_str(), nullptr);
+  return std::isfinite(*value) && std::abs(*value) <= kMaxModelCoordinate;
+}
+
+// The mtllib file names of a line, split as tinyobjloader splits them (at spaces, `\` escaping).
+std::vector<std::string> MtllibNames(std::string_view line) {
+  std::vector<std::string> names;
+  std::string name;
+  bool escaping = false;
+  for (const char c : line.substr(std::min<size_t>(7, line.size()))) {
+    if (!escaping && c == '\\') {
+      escaping = true;
+      continue;
+    }
+    if (!escaping && c == ' ') {
+      if (!name.empty()) names.push_back(name);
+      name.clear();
+      continue;
+    }
+    escaping = false;
+    name += c;
+  }
+  if (!name.empty()) names.push_back(name);
+  return names;
+}
+
+// What tinyobjloader does not check, checked on the text first, each error naming the file and
+// line (docs/formats.md, "Scenes"): the text holds no NUL byte (tinyobjloader would end the line
+// there); every v, vt and vn coordinate is a finite number within ±kMaxModelCoordinate (it reads
+// "nan" as 0); every index of a face, line or point is an integer naming an existing vertex,
+// texture coordinate or normal (it reads an index past the int range as −1, the last vertex);
+// every mtllib file lies inside the model's folder.
+void CheckObjText(std::string_view text, const std::string& source, const std::filesystem::path& folder) {
+  if (const size_t nul = text.find('\0'); nul != std::string_view::npos) {
+    const size_t line = 1 + static_cast<size_t>(std::count(text.begin(), text.begin() + static_cast<long>(nul), '\n'));
+    ThrowInputError("{}:{}: a NUL byte; an OBJ file is text", source, line);
+  }
+  int64_t total_v = 0, total_vt = 0, total_vn = 0;
+  ForEachLine(text, [&](size_t, std::string_view line) {
+    const std::string_view k = Keyword(line);
+    total_v += k == "v";
+    total_vt += k == "vt";
+    total_vn += k == "vn";
+  });
+  int64_t v = 0, vt = 0, vn = 0;  // defined so far (negative indices count back from there)
+  ForEachLine(text, [&](size_t number, std::string_view line) {
+    const std::string_view k = Keyword(line);
+    if (k.empty()) return;
+    const std::vector<std::string_view> args = SplitSpaces(line.substr(k.size()));
+    auto numbers = [&](size_t least, size_t most, const char* what) {
+      if (args.size() < least || args.size() > most) {
+        ThrowInputError("{}:{}: {}: {} numbers; expected {}…{} ({})", source, number, k, args.size(), least, most, what);
+      }
+      for (std::string_view a : args) {
+        double value = 0.0;
+        if (!ObjNumber(a, &value)) {
+          ThrowInputError("{}:{}: {}: \"{}\": expected a finite number within ±{:g}", source, number, k, a,
+                          kMaxModelCoordinate);
+        }
+      }
+    };
+    if (k == "v") {
+      numbers(3, 7, "x y z, then an optional w or r g b");
+      ++v;
+    } else if (k == "vt") {
+      numbers(1, 3, "u [v [w]]");
+      ++vt;
+    } else if (k == "vn") {
+      numbers(3, 3, "x y z");
+      ++vn;
+    } else if (k == "f" || k == "l" || k == "p") {
+      if (k == "f" && args.size() < 3) {
+        ThrowInputError("{}:{}: f: {} corners; expected at least 3", source, number, args.size());
+      }
+      for (std::string_view corner : args) {
+        // v, v/vt, v//vn or v/vt/vn
+        std::vector<std::string_view> parts;
+        for (size_t i = 0;;) {
+          const size_t slash = corner.find('/', i);
+          parts.push_back(corner.substr(i, slash == std::string_view::npos ? std::string_view::npos : slash - i));
+          if (slash == std::string_view::npos) break;
+          i = slash + 1;
+        }
+        if (parts.size() > 3 || (parts.size() == 2 && parts[1].empty())) {
+          ThrowInputError("{}:{}: {}: corner \"{}\": expected v, v/vt, v//vn or v/vt/vn", source, number, k, corner);
+        }
+        const char* pools[3] = {"vertex", "texture coordinate", "normal"};
+        const int64_t totals[3] = {total_v, total_vt, total_vn};
+        const int64_t so_far[3] = {v, vt, vn};
+        for (size_t p = 0; p < parts.size(); ++p) {
+          if (p == 1 && parts[p].empty() && parts.size() == 3) continue;  // v//vn
+          const std::string_view t = parts[p];
+          const bool negative = !t.empty() && t[0] == '-';
+          const std::string_view digits = t.substr(negative ? 1 : 0);
+          const bool integer = !digits.empty() && digits.size() <= 18 &&
+                               std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; });
+          const int64_t magnitude = integer ? std::strtoll(std::string(digits).c_str(), nullptr, 10) : 0;
+          const int64_t most = negative ? so_far[p] : totals[p];
+          if (!integer || magnitude < 1 || magnitude > most) {
+            ThrowInputError("{}:{}: {}: {} index \"{}\" out of range; expected 1…{} (the file has {} {}s) or −1…−{} "
+                            "(counting back from this line)",
+                            source, number, k, pools[p], t, totals[p], totals[p], pools[p], so_far[p]);
+          }
+        }
+      }
+    } else if (k == "mtllib") {
+      for (const std::string& name : MtllibNames(line)) {
+        ResolveInsideFolder(folder, name, fmt::format("{}:{}: mtllib", source, number), kModelFolder);
+      }
+    }
+  });
+}
+
+// tinyobjloader's material reader for mtllib: each file resolved inside the model's folder and
+// read within kModelFileBound (tinyobjloader's own opens any path, unbounded). `fixed_text`,
+// when given, is what every mtllib reads (LoadObjFromText). Remembers which file each material
+// came from, for errors about its textures.
+class FolderMaterialReader : public tinyobj::MaterialReader {
+ public:
+  FolderMaterialReader(std::filesystem::path folder, std::string obj_source, const std::string* fixed_text)
+      : folder_(std::move(folder)), obj_source_(std::move(obj_source)), fixed_text_(fixed_text) {}
+
+  bool operator()(const std::string& name, std::vector<tinyobj::material_t>* materials,
+                  std::map<std::string, int>* material_map, std::string* warn, std::string* err) override {
+    std::string text, source;
+    if (fixed_text_) {
+      if (fixed_read_) return true;  // as tinyobjloader's stream reader: the text is read once
+      fixed_read_ = true;
+      text = *fixed_text_;
+      source = name;
+    } else {
+      const std::filesystem::path file =
+          ResolveInsideFolder(folder_, name, fmt::format("{}: mtllib", obj_source_), kModelFolder);
+      std::error_code ec;
+      if (!std::filesystem::exists(file, ec)) {
+        if (warn) *warn += fmt::format("material file {} not found\n", file.string());
+        return false;
+      }
+      text = ReadTextFile(file, kModelFileBound);
+      source = file.string();
+    }
+    std::istringstream stream(text);
+    tinyobj::LoadMtl(material_map, materials, &stream, warn, err);
+    material_sources.resize(materials->size(), source);
+    return true;
+  }
+
+  std::vector<std::string> material_sources;  // the MTL file of each material
+
+ private:
+  std::filesystem::path folder_;
+  std::string obj_source_;
+  const std::string* fixed_text_;
+  bool fixed_read_ = false;
+};
+
+struct ParsedObj {
+  tinyobj::attrib_t attrib;
+  std::vector<tinyobj::shape_t> shapes;
+  std::vector<tinyobj::material_t> materials;
+  std::vector<std::string> material_sources;
+};
+
+ParsedObj ParseObj(const std::string& text, const std::string& source, const std::filesystem::path& folder,
+                   const std::string* fixed_mtl_text) {
+  CheckObjText(text, source, folder);
+  ParsedObj obj;
+  FolderMaterialReader reader(folder, source, fixed_mtl_text);
+  std::istringstream stream(text);
+  std::string warn, err;
+  if (!tinyobj::LoadObj(&obj.attrib, &obj.shapes, &obj.materials, &warn, &err, &stream, &reader,
+                        /*triangulate=*/true, /*default_vcols_fallback=*/false)) {
+    ThrowInputError("{}: not a readable OBJ file: {}", source, err.empty() ? "unknown error" : err);
+  }
+  if (!warn.empty()) spdlog::debug("{}: {}", source, warn);
+  obj.material_sources = std::move(reader.material_sources);
+  obj.material_sources.resize(obj.materials.size(), source);
+  return obj;
+}
+
+// `obj` was parsed from the OBJ named `file` (for errors and mesh names); textures are looked up
+// beside it.
+void AppendObj(const ParsedObj& obj, const std::filesystem::path& file, const Eigen::Affine3d& world_from_model,
+               int object_id, Scene& scene) {
+  const auto& attrib = obj.attrib;
+  const auto& materials = obj.materials;
+  const std::filesystem::path folder = file.has_parent_path() ? file.parent_path() : ".";
   // One texture per material (or none when its map_Kd cannot be found).
   std::vector<int> material_texture(materials.size(), -1);
   for (size_t i = 0; i < materials.size(); ++i) {
     std::string name = materials[i].diffuse_texname;
     if (name.empty()) continue;
     std::replace(name.begin(), name.end(), '\\', '/');
-    const std::filesystem::path path = file.parent_path() / name;
+    const std::filesystem::path path = ResolveInsideFolder(
+        folder, name, fmt::format("{}: material \"{}\": map_Kd", obj.material_sources[i], materials[i].name),
+        kModelFolder);
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) {
+      spdlog::warn("{}: material \"{}\": texture {} not found; using its diffuse colour", file.string(),
+                   materials[i].name, path.string());
+      continue;
+    }
+    // A special or oversized file is an error (ReadTextFile); one OpenCV cannot decode is a warning.
+    const std::string bytes = ReadTextFile(path, kImageFileBound);
     cv::Mat image;
     try {
-      image = cv::imread(path.string(), cv::IMREAD_COLOR);
-    } catch (const cv::Exception& e) {
-      spdlog::warn("{}: texture {}: OpenCV: {}", file.string(), path.string(), e.err);
-    }
-    if (image.empty()) {
-      spdlog::warn("{}: material \"{}\": texture {} not found or unreadable; using its diffuse colour",
-                   file.string(), materials[i].name, path.string());
+      image = DecodeImage(bytes, path.string(), cv::IMREAD_COLOR);
+    } catch (const InputError& e) {
+      spdlog::warn("{}: material \"{}\": {}; using its diffuse colour", file.string(), materials[i].name, e.what());
       continue;
     }
     scene.textures.push_back(TextureFromMat(name, image));
     material_texture[i] = static_cast<int>(scene.textures.size()) - 1;
   }
   const size_t before = scene.meshes.size();
-  for (const auto& shape : reader.GetShapes()) {
+  for (const auto& shape : obj.shapes) {
     // One mesh per material used by the shape; a vertex per face corner.
     std::map<int, Mesh> by_material;
     const auto& indices = shape.mesh.indices;
@@ -344,19 +734,13 @@ void LoadModel(const std::filesystem::path& file, const Eigen::Affine3d& world_f
   const std::string ext = Lower(file.extension().string());
   if (ext == ".gltf" || ext == ".glb") {
     // Read here, so a missing file gets lfd's clear error rather than tinygltf's.
-    return LoadGltf(ReadTextFile(file), ext == ".glb", file.parent_path(), file.string(), world_from_model, object_id,
-                    scene);
+    return LoadGltf(ReadTextFile(file, kModelFileBound), ext == ".glb", file.has_parent_path() ? file.parent_path() : ".",
+                    file.string(), world_from_model, object_id, scene);
   }
   if (ext == ".obj") {
-    ReadTextFile(file);
-    tinyobj::ObjReaderConfig config;
-    config.triangulate = true;
-    config.mtl_search_path = file.parent_path().string();
-    tinyobj::ObjReader reader;
-    if (!reader.ParseFromFile(file.string(), config)) {
-      ThrowInputError("{}: not a readable OBJ file: {}", file.string(), reader.Error());
-    }
-    return AppendObj(reader, file, world_from_model, object_id, scene);
+    const ParsedObj obj = ParseObj(ReadTextFile(file, kModelFileBound), file.string(),
+                                   file.has_parent_path() ? file.parent_path() : ".", nullptr);
+    return AppendObj(obj, file, world_from_model, object_id, scene);
   }
   ThrowInputError("{}: unsupported model format \"{}\" (expected .gltf, .glb or .obj)", file.string(), ext);
 }
@@ -368,13 +752,8 @@ void LoadGltfFromMemory(std::string_view bytes, bool binary, const std::filesyst
 
 void LoadObjFromText(const std::string& obj_text, const std::string& mtl_text, const std::filesystem::path& base_folder,
                      const std::string& source, Scene& scene) {
-  tinyobj::ObjReaderConfig config;
-  config.triangulate = true;
-  tinyobj::ObjReader reader;
-  if (!reader.ParseFromString(obj_text, mtl_text, config)) {
-    ThrowInputError("{}: not a readable OBJ file: {}", source, reader.Error());
-  }
-  AppendObj(reader, base_folder / std::filesystem::path(source).filename(), Eigen::Affine3d::Identity(), 0, scene);
+  const ParsedObj obj = ParseObj(obj_text, source, base_folder, &mtl_text);
+  AppendObj(obj, base_folder / std::filesystem::path(source).filename(), Eigen::Affine3d::Identity(), 0, scene);
 }
 
 }  // namespace lfd

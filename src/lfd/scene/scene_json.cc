@@ -10,9 +10,31 @@
 namespace lfd {
 namespace {
 
+// Every number in a scene file is within ±kMaxSceneNumber (docs/formats.md, "Scene JSON"):
+// positions, extents and scales in world units (metres) or millimetres, angles in degrees.
+// Far beyond any scene, far from where the products of placement overflow or lose a float.
+constexpr double kMaxSceneNumber = 1e6;
+
+double Bounded(const JsonValue& j) {
+  const double v = j.AsDouble();
+  if (std::abs(v) > kMaxSceneNumber) j.Fail(fmt::format("a number within ±{:g}", kMaxSceneNumber));
+  return v;
+}
+
+double BoundedPositive(const JsonValue& j) {
+  const double v = j.AsPositive();
+  if (v > kMaxSceneNumber) j.Fail(fmt::format("a positive number up to {:g}", kMaxSceneNumber));
+  return v;
+}
+
+double BoundedNonNegative(const JsonValue& j) {
+  j.AsNonNegative();
+  return Bounded(j);
+}
+
 Eigen::Vector3d Vec3(const JsonValue& j) {
-  const auto a = j.AsDoubleArray<3>();
-  return {a[0], a[1], a[2]};
+  j.AsDoubleArray<3>();  // the shape, named
+  return {Bounded(j.At(0)), Bounded(j.At(1)), Bounded(j.At(2))};
 }
 
 }  // namespace
@@ -41,7 +63,7 @@ Scene SceneFromJson(const JsonValue& json, const std::filesystem::path& base_fol
       const Eigen::Vector3d r = Vec3(m.Get("rotation_deg"));
       world_from_model.rotate(RotationFromYawPitchRollDeg(r.x(), r.y(), r.z()));
     }
-    if (m.Has("scale")) world_from_model.scale(m.Get("scale").AsPositive());
+    if (m.Has("scale")) world_from_model.scale(BoundedPositive(m.Get("scale")));
     const size_t first = scene.meshes.size();
     try {
       LoadModel(file, world_from_model, static_cast<int>(i), scene);
@@ -53,8 +75,8 @@ Scene SceneFromJson(const JsonValue& json, const std::filesystem::path& base_fol
       motion.ExpectOnlyKeys({"amplitude", "period_frames", "phase"});
       Motion mo;
       mo.amplitude = Vec3(motion.Get("amplitude"));
-      if (motion.Has("period_frames")) mo.period_frames = motion.Get("period_frames").AsPositive();
-      if (motion.Has("phase")) mo.phase = motion.Get("phase").AsDouble();
+      if (motion.Has("period_frames")) mo.period_frames = BoundedPositive(motion.Get("period_frames"));
+      if (motion.Has("phase")) mo.phase = Bounded(motion.Get("phase"));
       for (size_t k = first; k < scene.meshes.size(); ++k) scene.meshes[k].motion = mo;
     }
   }
@@ -78,8 +100,8 @@ Scene SceneFromJson(const JsonValue& json, const std::filesystem::path& base_fol
       if (d.norm() == 0.0) l.Get("direction").Fail("a non-zero direction");
       scene.lighting.direction_to_light = d.normalized();
     }
-    if (l.Has("ambient")) scene.lighting.ambient = l.Get("ambient").AsNonNegative();
-    if (l.Has("diffuse")) scene.lighting.diffuse = l.Get("diffuse").AsNonNegative();
+    if (l.Has("ambient")) scene.lighting.ambient = BoundedNonNegative(l.Get("ambient"));
+    if (l.Has("diffuse")) scene.lighting.diffuse = BoundedNonNegative(l.Get("diffuse"));
   }
   if (json.Has("background")) {
     const Eigen::Vector3d b = Vec3(json.Get("background"));
@@ -105,7 +127,7 @@ Scene SceneFromJson(const JsonValue& json, const std::filesystem::path& base_fol
       rotation = Eigen::Quaterniond(RotationFromYawPitchRollDeg(r.x(), r.y(), r.z()));
     }
     const Eigen::Vector3d translation = t.Has("translation_mm") ? Vec3(t.Get("translation_mm")) : Eigen::Vector3d::Zero();
-    scene.display_from_world = Sim3d(t.Get("scale").AsPositive(), rotation, translation);
+    scene.display_from_world = Sim3d(BoundedPositive(t.Get("scale")), rotation, translation);
   }
   scene.Check(json.source());
   return scene;
