@@ -7,6 +7,7 @@
 
 #include "lfd/display/display_geometry.h"
 #include "lfd/util/error.h"
+#include "lfd/util/file_io.h"
 #include "lfd/util/output_files.h"
 #include "lfd/util/parallel.h"
 
@@ -250,6 +251,14 @@ void ConversionTable::Save(const std::filesystem::path& file) const {
 }
 
 ConversionTable ConversionTable::Load(const std::filesystem::path& file, const ConversionGeometry& geometry) {
+  // A regular file (a FIFO would block the open, a device never end) no larger than a table of
+  // every module of this display: magic, header, fingerprints, sizes and entries, checksum.
+  uint64_t most = 8 + 4 * sizeof(uint32_t) + 16 + 8;
+  for (int m = 0; m < geometry.display->num_modules(); ++m) {
+    const ModuleProjection& p = geometry.display->module(m);
+    most += 2 * sizeof(uint32_t) + static_cast<uint64_t>(p.width()) * p.height() * sizeof(ConversionEntry);
+  }
+  RequireRegularFile(file, {most, "a conversion table of this display"});
   std::ifstream in(file, std::ios::binary);
   if (!in) ThrowInputError("{}: no such file or not readable", file.string());
   return Load(in, file, geometry);

@@ -1,5 +1,6 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <cstring>
 #include <fstream>
@@ -137,6 +138,23 @@ TEST_F(TableFiles, SaveLoadAndRefuseMismatchOrCorruption) {
   std::ofstream(dir_ / "junk.lfdct") << "hello";
   EXPECT_THAT(testing::InputErrorMessage([&] { ConversionTable::Load(dir_ / "junk.lfdct", s.Geometry()); }),
               HasSubstr("junk.lfdct"));
+}
+
+// Issue 26 item 6: a table is a regular file no larger than a table of every module of its
+// display (a FIFO blocked the open; /dev/zero was read until the magic failed).
+TEST_F(TableFiles, SpecialAndOversizedFilesAreRefused) {
+  const CaptureSetup s("default", LoadRigPreset("linear18"));
+  std::filesystem::create_symlink("/dev/zero", dir_ / "zero.lfdct");
+  EXPECT_THAT(testing::InputErrorMessage([&] { ConversionTable::Load(dir_ / "zero.lfdct", s.Geometry()); }),
+              HasSubstr("zero.lfdct: is a character device"));
+  ASSERT_EQ(mkfifo((dir_ / "pipe.lfdct").c_str(), 0600), 0);
+  EXPECT_THAT(testing::InputErrorMessage([&] { ConversionTable::Load(dir_ / "pipe.lfdct", s.Geometry()); }),
+              HasSubstr("pipe.lfdct: is a FIFO"));
+  const auto big = dir_ / "big.lfdct";
+  std::ofstream(big).close();
+  std::filesystem::resize_file(big, uint64_t{1} << 36);  // sparse: no disk space used
+  EXPECT_THAT(testing::InputErrorMessage([&] { ConversionTable::Load(big, s.Geometry()); }),
+              HasSubstr("more than the"));
 }
 
 TEST_F(TableFiles, CaptureFolderErrorsNameTheFile) {
