@@ -548,6 +548,7 @@ void CheckObjText(std::string_view text, const std::string& source, const std::f
           ThrowInputError("{}:{}: {}: corner \"{}\": expected v, v/vt, v//vn or v/vt/vn", source, number, k, corner);
         }
         const char* pools[3] = {"vertex", "texture coordinate", "normal"};
+        const char* plurals[3] = {"vertices", "texture coordinates", "normals"};
         const int64_t totals[3] = {total_v, total_vt, total_vn};
         const int64_t so_far[3] = {v, vt, vn};
         for (size_t p = 0; p < parts.size(); ++p) {
@@ -560,9 +561,9 @@ void CheckObjText(std::string_view text, const std::string& source, const std::f
           const int64_t magnitude = integer ? std::strtoll(std::string(digits).c_str(), nullptr, 10) : 0;
           const int64_t most = negative ? so_far[p] : totals[p];
           if (!integer || magnitude < 1 || magnitude > most) {
-            ThrowInputError("{}:{}: {}: {} index \"{}\" out of range; expected 1…{} (the file has {} {}s) or −1…−{} "
+            ThrowInputError("{}:{}: {}: {} index \"{}\" out of range; expected 1…{} (the file has {} {}) or −1…−{} "
                             "(counting back from this line)",
-                            source, number, k, pools[p], t, totals[p], totals[p], pools[p], so_far[p]);
+                            source, number, k, pools[p], t, totals[p], totals[p], plurals[p], so_far[p]);
           }
         }
       }
