@@ -130,10 +130,17 @@ TEST_F(Cli, RigInfo) {
 }
 
 TEST_F(Cli, RigImportColmapThenInfo) {
-  WriteFile("cameras.txt", "1 PINHOLE 640 480 500 500 320 240\n");
-  WriteFile("images.txt", "1 1 0 0 0 -0.5 0 0 1 a.png\n\n2 1 0 0 0 0.5 0 0 1 b.png\n\n");
+  const auto colmap = dir_ / "colmap";
+  std::filesystem::create_directories(colmap);
+  WriteFile("colmap/cameras.txt", "1 PINHOLE 640 480 500 500 320 240\n");
+  WriteFile("colmap/images.txt", "1 1 0 0 0 -0.5 0 0 1 a.png\n\n2 1 0 0 0 0.5 0 0 1 b.png\n\n");
+  // Not into the COLMAP folder itself: an output never lies inside an input (issue 26).
+  const Result inside = Run("rig import --colmap " + colmap.string() + " --out " + (colmap / "rig.json").string());
+  EXPECT_EQ(inside.code, 1);
+  EXPECT_THAT(inside.err, HasSubstr("lies inside the input"));
+  EXPECT_FALSE(std::filesystem::exists(colmap / "rig.json"));
   const auto out = dir_ / "rig.json";
-  const Result r = Run("rig import --colmap " + dir_.string() + " --out " + out.string());
+  const Result r = Run("rig import --colmap " + colmap.string() + " --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.err;
   const Result info = Run("rig info " + out.string() + " --json");
   ASSERT_EQ(info.code, 0) << info.err;
@@ -642,6 +649,27 @@ TEST_F(Cli, ReducePackUnpackKeepsEveryUsedPixel) {
   EXPECT_EQ(broken.code, 1);
   EXPECT_THAT(broken.err, HasSubstr("layout.json"));
   EXPECT_FALSE(std::filesystem::exists(dir_ / "v"));
+}
+
+// Issue 26 item 5: eyes beyond any float ray aborted inside Embree (`Assertion 'all(valid,
+// ray.valid())' failed`, exit 134). Each is refused naming the eye, with exit code 1 (2 for
+// what the option parser refuses: nan, inf), and writes nothing.
+TEST_F(Cli, EyesOutOfRangeAreRefusedNotAborted) {
+  const std::string out = (dir_ / "v.png").string();
+  for (const std::string command :
+       {"scene render-view --scene screen --display lfd72 --width 64 --height 36 --pixel-samples 1",
+        "scene render-view --scene layers --display lfd72 --retarget adaptive --width 64 --height 36 --pixel-samples 1",
+        "emulate --model blur --scene screen --display lfd72 --width 64 --height 36"}) {
+    for (const std::string eye : {"1e20,0,2500", "1e308,0,0", "0,1e308,2500", "nan,0,0", "0,0,1e300", "0,0,100001"}) {
+      const Result r = Run(command + " --eye " + eye + " --out " + out);
+      EXPECT_TRUE(r.code == 1 || r.code == 2) << command << " --eye " << eye << ": exit " << r.code << "\n" << r.err;
+      EXPECT_THAT(r.err, HasSubstr("eye")) << command << " --eye " << eye;
+      EXPECT_FALSE(std::filesystem::exists(out)) << command << " --eye " << eye;
+      if (eye == "1e20,0,2500") {
+        EXPECT_THAT(r.err, HasSubstr("eye position (1e+20, 0, 2500) mm: each coordinate must be finite and within ±100000 mm"));
+      }
+    }
+  }
 }
 
 }  // namespace
