@@ -28,6 +28,7 @@ using ::testing::HasSubstr;
 using lfd::testing::Cli;
 using lfd::testing::Process;
 using lfd::testing::Result;
+using lfd::testing::WaitUntil;
 using lfd::testing::kTinyDisplay;
 using lfd::testing::kTinyRig;
 
@@ -44,10 +45,21 @@ class LiveCli : public Cli {
     ASSERT_EQ(Run("scene render-rig --scene default --rig " + rig + " --frames " + std::to_string(frames) +
                   " --on-observer-line " + display + " --out " + cap).code, 0);
   }
+  // The newest frame in a node's shared-memory ring, read as a display driver would (lfd
+  // cluster ring); -1 while the ring is not there or holds no frame. The tests that kill a
+  // process mid-stream wait on this — the node has rendered that far — not on the clock.
+  long long NewestRingFrame(const std::string& ring) {
+    const Result r = Run("cluster ring --name " + ring);
+    const size_t at = r.out.find("newest frame ");
+    return r.code == 0 && at != std::string::npos ? std::stoll(r.out.substr(at + 13)) : -1;
+  }
+  // A ring its node, killed, left behind.
+  static void RemoveRing(const std::string& ring) {
+    std::error_code ec;
+    std::filesystem::remove("/dev/shm/" + ring, ec);
+  }
   std::string display, cap, data, control;
 };
-
-void Sleep(int ms) { std::this_thread::sleep_for(std::chrono::milliseconds(ms)); }
 
 double Psnr(const cv::Mat& a, const cv::Mat& b) {
   const double mse = cv::norm(a, b, cv::NORM_L2SQR) / static_cast<double>(a.total() * a.channels());
@@ -64,11 +76,15 @@ TEST_F(LiveCli, ANodeKilledMidStreamRejoinsAtAKeyframeAndRendersCorrectly) {
                     " --reduce node --codec h264 --crf 12 --gop " + std::to_string(gop) + " --count " +
                     std::to_string(count) + " --fps " + std::to_string(fps) + " --wait-nodes 1 --json",
                 dir_ / "front.json");
+  const std::string ring = "lfd-cli-killed-" + std::to_string(::getpid());
   {
-    Process first("node --node 1 --control " + control + " --endpoint " + data + " --idle-ms 3000 --json",
+    Process first("node --node 1 --control " + control + " --endpoint " + data + " --idle-ms 3000 --shm " + ring + " --json",
                   dir_ / "first.json");
-    Sleep(1500);  // the front end is streaming; the node dies without a word
+    // The front end is streaming and this node has rendered its frames 0…5 or more; then it
+    // dies without a word.
+    EXPECT_TRUE(WaitUntil([&] { return NewestRingFrame(ring) >= 5; })) << first.Err();
   }
+  RemoveRing(ring);
   const std::string out = (dir_ / "modules").string();
   Process second("node --node 1 --control " + control + " --endpoint " + data + " --idle-ms 1500 --all-frames --json --out " + out,
                  dir_ / "second.json");
@@ -107,17 +123,22 @@ TEST_F(LiveCli, ANodeKilledMidStreamRejoinsAtAKeyframeAndRendersCorrectly) {
 // stream (a new session, frame ids from 0 again) and renders it.
 TEST_F(LiveCli, ANodeResumesOnARestartedFrontEndsStream) {
   ASSERT_NO_FATAL_FAILURE(MakeCapture(2));
+  const std::string ring = "lfd-cli-resumes-" + std::to_string(::getpid());
+  // --idle-ms: the node ends when nothing has come that long — long enough for the second front
+  // end to start on a loaded machine.
   Process node("node --node 0 --display " + display + " --capture " + cap + " --endpoint " + data +
-                   " --idle-ms 2500 --all-frames --json",
+                   " --idle-ms 4000 --all-frames --shm " + ring + " --json",
                dir_ / "node.json");
   const std::string front = "frontend --capture " + cap + " --endpoint " + data + " --reduce display --display " + display +
-                            " --codec h264 --gop 5 --fps 40 --json --count ";
+                            " --codec h264 --gop 5 --json";
   {
-    Process a(front + "200", dir_ / "a.json");
-    Sleep(1500);  // killed in mid-stream
+    Process a(front + " --fps 40 --count 200", dir_ / "a.json");
+    // Killed in mid-stream, once the node has rendered its frames 0…5 or more.
+    EXPECT_TRUE(WaitUntil([&] { return NewestRingFrame(ring) >= 5; })) << node.Err();
   }
-  Sleep(500);
-  Process b(front + "40", dir_ / "b.json");
+  // 20 frames a second: the node's reconnection (ZeroMQ retries every 100 ms) and the wait for
+  // the new stream's next keyframe cost a few frames at most.
+  Process b(front + " --fps 20 --count 40", dir_ / "b.json");
   EXPECT_EQ(b.Wait(), 0);
   EXPECT_EQ(node.Wait(), 0);
   const nlohmann::json n = node.Json(), fb = b.Json();
@@ -127,6 +148,7 @@ TEST_F(LiveCli, ANodeResumesOnARestartedFrontEndsStream) {
   EXPECT_GE(n["rendered"].get<int>(), 40 - 5) << n.dump();  // all but the frames before it heard the new stream
   EXPECT_EQ(n["rejected"], 0);
   EXPECT_EQ(n["failed"], 0);
+  RemoveRing(ring);  // gone with its node, unless the test failed before it ended
 }
 
 // The front end's retargeting (a function per frame from the cameras) reaches all-in-focus

@@ -18,14 +18,32 @@
 #include "lfd/cluster/frame_transport.h"
 #include "lfd/gl/gl_stream.h"
 #include "tests/cli_fixture.h"
+#include "tests/cli_process.h"
 
 namespace {
 
 using ::testing::HasSubstr;
 using lfd::testing::Cli;
+using lfd::testing::FileText;
+using lfd::testing::Process;
 using lfd::testing::Result;
+using lfd::testing::WaitUntil;
 
 bool HaveGlxgears() { return std::system("command -v glxgears >/dev/null 2>&1") == 0; }
+
+// Waits until a gl node hears `endpoint`, 60 s at most: publishes a frame the node must refuse
+// — no parts — until its log says so (a node that has not joined yet misses what is published,
+// ZeroMQ's slow joiner). This publisher then goes and the stream's own binds the endpoint
+// (ZeroMQ replaces the ipc socket file); the node's subscriber reconnects to it by itself, as to
+// a restarted program.
+void WaitForGlNode(const std::string& endpoint, const Process& node) {
+  lfd::FramePublisher probe(endpoint);
+  uint64_t id = 0;
+  ASSERT_TRUE(WaitUntil([&] {
+    probe.Publish({id++, 0, "gl", "", "", {}});
+    return node.Err().find("0 parts; expected the frame's stream") != std::string::npos;
+  })) << "the node never heard " << endpoint << ": " << node.Err();
+}
 
 TEST_F(Cli, GlRunRecordsGlxgearsFrames) {
   if (!std::getenv("DISPLAY") || !HaveGlxgears()) GTEST_SKIP() << "needs an X server (run under xvfb-run) and glxgears";
@@ -240,17 +258,12 @@ TEST_F(Cli, GlCoreProgramMatchesTheRayTracerBetterWithSmallerTriangles) {
   EXPECT_EQ(view.code, 0) << view.err;
   // Live: every message carries the buffers, texture, shaders and uniforms it needs.
   const std::string endpoint = "ipc://" + (dir_ / "core.ipc").string(), node_out = (dir_ / "core_node").string();
-  ASSERT_EQ(std::system((std::string(LFD_BINARY) + " gl node --endpoint " + endpoint + " --display lfd72 --node 9 --count 2 --idle-ms 8000 --out " +
-                         node_out + " >" + (dir_ / "core_node.txt").string() + " 2>&1 &")
-                            .c_str()),
-            0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  Process node_process("gl node --endpoint " + endpoint + " --display lfd72 --node 9 --count 2 --idle-ms 8000 --out " + node_out,
+                       dir_ / "core_node.txt");
+  ASSERT_NO_FATAL_FAILURE(WaitForGlNode(endpoint, node_process));
   const Result live = Run("gl run --stream " + endpoint + " --frames 400 --seconds 30 -- " + GL_CORE_MODEL_APP + " " + model + " 8 100000");
   ASSERT_EQ(live.code, 0) << live.err;
-  for (int i = 0; i < 300 && !std::filesystem::exists(dir_ / "core_node" / "node.json"); ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-  ASSERT_TRUE(std::filesystem::exists(dir_ / "core_node" / "node.json")) << "the node did not finish";
+  ASSERT_EQ(node_process.WaitFor(60), 0) << "the node did not finish: " << node_process.Err();
   std::ifstream node_json(dir_ / "core_node" / "node.json");
   const auto node = nlohmann::json::parse(node_json);
   EXPECT_EQ(node["frames"], 2);
@@ -269,27 +282,25 @@ TEST_F(Cli, GlRunStreamsLiveFramesToANode) {
   if (!std::getenv("DISPLAY") || !HaveGlxgears()) GTEST_SKIP() << "needs an X server (run under xvfb-run) and glxgears";
   const std::string endpoint = "ipc://" + (dir_ / "gl.ipc").string();
   const std::string node_out = (dir_ / "node9").string();
-  const std::string node_log = (dir_ / "node.txt").string();
   const std::string ring = "lfd-gl-test-" + std::to_string(::getpid());
-  ASSERT_EQ(std::system((std::string(LFD_BINARY) + " gl node --endpoint " + endpoint + " --display lfd72 --node 9 --count 1000 --idle-ms 3000 --out " +
-                         node_out + " --shm " + ring + " >" + node_log + " 2>&1 &")
-                            .c_str()),
-            0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  // --idle-ms: the node ends when the stream has been quiet that long — long enough for
+  // glxgears to start on a loaded machine, and for the ring to be read after it stops.
+  Process node("gl node --endpoint " + endpoint + " --display lfd72 --node 9 --count 1000 --idle-ms 10000 --out " + node_out +
+                   " --shm " + ring,
+               dir_ / "node.txt");
+  ASSERT_NO_FATAL_FAILURE(WaitForGlNode(endpoint, node));
   const Result r = Run("gl run --stream " + endpoint + " --frames 4000 --seconds 30 -- glxgears");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("4000 frames of glxgears published"));
   // A display driver reads the node's newest frame from its ring while the node runs.
   Result from_ring;
-  for (int i = 0; i < 100; ++i) {
+  EXPECT_TRUE(WaitUntil([&] {
     from_ring = Run("cluster ring --name " + ring + " --out " + (dir_ / "ring").string());
-    if (from_ring.code == 0) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  EXPECT_EQ(from_ring.code, 0) << from_ring.err;
+    return from_ring.code == 0 && from_ring.out.find("newest frame") != std::string::npos;
+  })) << from_ring.out << from_ring.err;
   EXPECT_THAT(from_ring.out, HasSubstr("4 modules (36…39) of 800×600"));
-  for (int i = 0; i < 300 && !std::filesystem::exists(dir_ / "node9" / "node.json"); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  ASSERT_TRUE(std::filesystem::exists(dir_ / "node9" / "node.json")) << "the node did not finish";
+  ASSERT_EQ(node.WaitFor(60), 0) << "the node did not finish: " << node.Err();
+  ASSERT_TRUE(std::filesystem::exists(dir_ / "node9" / "node.json"));
   std::ifstream in(dir_ / "node9" / "node.json");
   const auto j = nlohmann::json::parse(in);
   EXPECT_GE(j["frames"].get<int>(), 3);  // the newest each time: as many as the node could render while glxgears ran
@@ -308,9 +319,9 @@ TEST_F(Cli, GlRunStreamsLiveFramesToANode) {
 TEST_F(Cli, GlNodeRefusesBadFramesAndGoesOn) {
   const std::string endpoint = "ipc://" + (dir_ / "bad.ipc").string();
   lfd::FramePublisher publisher(endpoint);
-  const std::string node_out = (dir_ / "node").string(), log = (dir_ / "node.txt").string();
-  ASSERT_EQ(std::system((std::string(LFD_BINARY) + " gl node --endpoint " + endpoint +
-                         " --display lfd72 --node 0 --count 1 --idle-ms 8000 --out " + node_out + " >" + log + " 2>&1 &").c_str()), 0);
+  const std::string node_out = (dir_ / "node").string();
+  Process node("gl node --endpoint " + endpoint + " --display lfd72 --node 0 --count 1 --idle-ms 60000 --out " + node_out,
+               dir_ / "node.txt");
   lfd::GlStreamWriter good;
   good.Add(lfd::GlOp::kFrameBegin, {0});
   good.Add(lfd::GlOp::kMatrixMode, {0x1701});
@@ -327,23 +338,27 @@ TEST_F(Cli, GlNodeRefusesBadFramesAndGoesOn) {
   undefined.Add(lfd::GlOp::kFrameBegin, {0});
   undefined.Add(lfd::GlOp::kCallList, {42});
   undefined.Add(lfd::GlOp::kFrameEnd);
-  const std::vector<std::string> bad = {ok.substr(0, ok.size() - 5), version, std::string(undefined.bytes().begin(), undefined.bytes().end())};
-  // Until the node has rendered: the bad ones first, then the good one, again (the node may join late).
-  for (int round = 0; round < 100 && !std::filesystem::exists(dir_ / "node" / "node.json"); ++round) {
-    for (const std::string& b : bad) {  // one at a time: a live node takes the newest frame waiting
-      publisher.Publish({static_cast<uint64_t>(round), 0, "gl", "", "", {{0, lfd::FrameCodec::kRaw, b}}});
-      std::this_thread::sleep_for(std::chrono::milliseconds(150));
-    }
-    if (round >= 2) publisher.Publish({static_cast<uint64_t>(round), 0, "gl", "", "", {{0, lfd::FrameCodec::kRaw, ok}}});
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {ok.substr(0, ok.size() - 5), "truncated record header"},
+      {version, "stream version 9"},
+      {std::string(undefined.bytes().begin(), undefined.bytes().end()), "glCallList(42): list 42 was never defined"}};
+  // Each bad frame again and again until the node's log names it (the first ones reach the node
+  // only once it has joined), then the good one until the node has rendered it and ended.
+  uint64_t id = 0;
+  auto publish = [&](const std::string& bytes) { publisher.Publish({id++, 0, "gl", "", "", {{0, lfd::FrameCodec::kRaw, bytes}}}); };
+  for (const auto& [bytes, refusal] : bad) {
+    EXPECT_TRUE(WaitUntil([&] {
+      publish(bytes);
+      return node.Err().find(refusal) != std::string::npos;
+    })) << "the node never said " << refusal << ": " << node.Err();
   }
-  ASSERT_TRUE(std::filesystem::exists(dir_ / "node" / "node.json"));
-  std::ifstream in(log);
-  const std::string text((std::istreambuf_iterator<char>(in)), {});
-  EXPECT_THAT(text, HasSubstr("truncated record header"));
-  EXPECT_THAT(text, HasSubstr("stream version 9"));
-  EXPECT_THAT(text, HasSubstr("glCallList(42): list 42 was never defined"));
-  EXPECT_THAT(text, HasSubstr("1 frames rendered"));
+  EXPECT_TRUE(WaitUntil([&] {
+    publish(ok);
+    return std::filesystem::exists(dir_ / "node" / "node.json");
+  })) << node.Err();
+  EXPECT_EQ(node.WaitFor(60), 0) << node.Err();
+  EXPECT_THAT(node.Out(), HasSubstr("1 frames rendered"));
+  EXPECT_THAT(node.Err(), HasSubstr("the node goes on"));
 }
 
 }  // namespace

@@ -23,6 +23,27 @@ extern char** environ;
 
 namespace lfd::testing {
 
+// Polls `done` every 20 ms until it holds, for `seconds` at most; true when it held. The
+// end-to-end tests wait this way on what they need — a file, a line in a log, a count — and
+// never for a fixed while, which a loaded machine outlasts (a 300 ms wait for a node to join
+// failed under `ctest -j2` beside other builds). The deadline is generous: it only bounds how
+// long a broken run takes to fail.
+template <typename F>
+bool WaitUntil(F&& done, double seconds = 60) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (done()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return done();
+}
+
+// A file's text so far; "" while it does not exist.
+inline std::string FileText(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), {});
+}
+
 // One can be killed (SIGKILL, no clean-up) and started again, or signalled.
 class Process {
  public:
@@ -68,11 +89,9 @@ class Process {
     return -2;
   }
   void Signal(int signal) const { ::kill(pid_, signal); }
-  // What it has written to stdout so far.
-  std::string Out() const {
-    std::ifstream in(out_);
-    return std::string((std::istreambuf_iterator<char>(in)), {});
-  }
+  // What it has written to stdout and stderr so far.
+  std::string Out() const { return FileText(out_); }
+  std::string Err() const { return FileText(out_.string() + ".err"); }
   nlohmann::json Json() const {
     std::ifstream in(out_);
     const std::string text((std::istreambuf_iterator<char>(in)), {});

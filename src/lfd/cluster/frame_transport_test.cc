@@ -129,12 +129,31 @@ TEST(FrameTransport, ANodeBehindSkipsToTheNewestFrameAndCountsWhatItSkipped) {
   FramePublisher pub(endpoint, o);
   FrameSubscriber sub(endpoint, "display");
   Join(pub, sub);
-  for (uint64_t i = 0; i < 20; ++i) pub.Publish(Frame(i));
-  std::this_thread::sleep_for(milliseconds(200));  // all queued at the subscriber
-  const auto m = sub.ReceiveNewest(milliseconds(1000));
-  ASSERT_TRUE(m.has_value());
-  EXPECT_EQ(m->frame_id, 19u);
-  EXPECT_EQ(sub.skipped(), 19u);
+  // Twenty frames sent at once reach the subscriber's queue in one burst or in a few — how many
+  // are queued when it looks is up to the machine, so nothing waits for "all of them" by the
+  // clock. Each call returns the newest queued and passes over (counts, hands on) the rest,
+  // until frame 19: every frame is returned or passed over exactly once, in order, and skipped()
+  // counts the passed ones. A round in which every frame came on its own is sent again, until
+  // one shows a skip.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  for (uint64_t base = 0;; base += 20) {
+    ASSERT_LT(std::chrono::steady_clock::now(), deadline) << "no call ever found more than one frame queued";
+    for (uint64_t i = 0; i < 20; ++i) pub.Publish(Frame(base + i));
+    std::vector<uint64_t> seen;  // passed over and returned, in the order the subscriber had them
+    uint64_t returned = 0;
+    const uint64_t skipped_before = sub.skipped();
+    while (seen.empty() || seen.back() != base + 19) {
+      const auto m = sub.ReceiveNewest(milliseconds(60000), [&](const FrameMessage& p) { seen.push_back(p.frame_id); });
+      ASSERT_TRUE(m.has_value()) << "frame " << base + 19 << " never came";
+      seen.push_back(m->frame_id);
+      ++returned;
+    }
+    std::vector<uint64_t> sent(20);
+    for (uint64_t i = 0; i < 20; ++i) sent[i] = base + i;
+    ASSERT_EQ(seen, sent);
+    EXPECT_EQ(sub.skipped() - skipped_before, 20 - returned);
+    if (returned < 20) break;
+  }
 }
 
 // A node killed mid-stream and started again: the new subscriber hears the stream from where

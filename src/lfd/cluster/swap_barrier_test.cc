@@ -67,7 +67,10 @@ TEST(SwapBarrier, ADeadNodeOrGarbageDoesNotStopTheOthers) {
   const double ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
   EXPECT_LT(ms, 5 * 40 + 150.0);
   EXPECT_GE(coordinator.timed_out(), 5u);
-  for (int i = 0; i < 100 && coordinator.refused() == 0; ++i) std::this_thread::sleep_for(milliseconds(10));
+  // The garbage was sent first, but the coordinator's thread counts it in its own time: wait
+  // for the count (60 s at most), not for a while.
+  const auto deadline = Clock::now() + std::chrono::seconds(60);
+  while (coordinator.refused() == 0 && Clock::now() < deadline) std::this_thread::sleep_for(milliseconds(10));
   EXPECT_EQ(coordinator.refused(), 1u);
 }
 

@@ -26,10 +26,12 @@ std::vector<LeapFrame> Recording(double seconds = 2.0) {
 
 std::string Url(int port) { return "ws://127.0.0.1:" + std::to_string(port) + "/v6.json"; }
 
-// Polls until `done` or ~`seconds` (the suite runs tests side by side on two cores).
+// Polls until `done`, for `seconds` at most: a deadline, generous because the suite runs tests
+// side by side on two cores, often beside other builds.
 template <typename F>
-bool Eventually(F done, int seconds = 20) {
-  for (int i = 0; i < 100 * seconds; ++i) {
+bool Eventually(F done, int seconds = 60) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(seconds);
+  while (std::chrono::steady_clock::now() < deadline) {
     if (done()) return true;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
@@ -44,7 +46,7 @@ TEST(LeapService, ReceivesTheServicesFramesInOrderAndAsksForThemInTheBackground)
   LeapServiceOptions co;
   co.url = Url(server.port());
   LeapServiceClient client(co);
-  ASSERT_TRUE(client.WaitForFrames(300, 10.0)) << client.stats().last_error;
+  ASSERT_TRUE(client.WaitForFrames(300, 60.0)) << client.stats().last_error;
   std::vector<LeapFrame> frames;
   client.TakeFrames(&frames);
   ASSERT_GE(frames.size(), 300u);
@@ -74,7 +76,7 @@ TEST(LeapService, GarbageIsRefusedAndTheStreamGoesOn) {
   LeapServiceOptions co;
   co.url = Url(server.port());
   LeapServiceClient client(co);
-  ASSERT_TRUE(Eventually([&] { return client.stats().malformed >= 18; }, 60)) << client.stats().last_error;  // every kind twice
+  ASSERT_TRUE(Eventually([&] { return client.stats().malformed >= 18; })) << client.stats().last_error;  // every kind twice
   const LeapServiceStats s = client.stats();
   EXPECT_EQ(s.connects, 1);
   EXPECT_EQ(s.disconnects, 0);
@@ -95,7 +97,7 @@ TEST(LeapService, ReconnectsWithBackoffWhenTheServiceGoesAwayAndComesBack) {
   co.url = Url(so.port);
   co.reconnect_max_s = 0.2;
   LeapServiceClient client(co);
-  ASSERT_TRUE(client.WaitForFrames(20, 10.0)) << client.stats().last_error;
+  ASSERT_TRUE(client.WaitForFrames(20, 60.0)) << client.stats().last_error;
   server.reset();  // the service goes away
   ASSERT_TRUE(Eventually([&] { return !client.stats().connected && client.stats().failed_connects >= 2; }));
   // What arrived before the service went away is still there for the consumer, taken without waiting.
@@ -103,7 +105,7 @@ TEST(LeapService, ReconnectsWithBackoffWhenTheServiceGoesAwayAndComesBack) {
   EXPECT_GE(client.TakeFrames(&taken), 20u);
   const int64_t before = client.stats().frames;
   server = std::make_unique<LeapReplayServer>(Recording(), so);  // and comes back
-  ASSERT_TRUE(client.WaitForFrames(before + 20, 10.0)) << client.stats().last_error;
+  ASSERT_TRUE(client.WaitForFrames(before + 20, 60.0)) << client.stats().last_error;
   const LeapServiceStats s = client.stats();
   EXPECT_EQ(s.connects, 2);
   EXPECT_EQ(s.disconnects, 1);
@@ -129,7 +131,7 @@ TEST(LeapService, StartsBeforeTheServiceAndDropsTheOldestWhenNotTaken) {
   so.port = port;
   so.rate_hz = 500;
   LeapReplayServer server(Recording(), so);
-  ASSERT_TRUE(client.WaitForFrames(100, 10.0)) << client.stats().last_error;
+  ASSERT_TRUE(client.WaitForFrames(100, 60.0)) << client.stats().last_error;
   std::vector<LeapFrame> frames;
   EXPECT_LE(client.TakeFrames(&frames), 10u);
   EXPECT_GE(client.stats().dropped, 80);
