@@ -672,4 +672,15 @@ TEST_F(Cli, EyesOutOfRangeAreRefusedNotAborted) {
   }
 }
 
+// Issue 26: `--count 1e99` said only "Could not convert"; the error names the type expected.
+TEST_F(Cli, NumbersThatDoNotConvertSayWhatWasExpected) {
+  const Result exponent = Run("cluster run --display lfd72 --capture " + dir_.string() + " --count 1e99");
+  EXPECT_EQ(exponent.code, 2);
+  EXPECT_THAT(exponent.err, HasSubstr("--count: \"1e99\" is not a whole number"));
+  const Result huge = Run("cluster run --display lfd72 --capture " + dir_.string() + " --count 99999999999999999999999");
+  EXPECT_EQ(huge.code, 2);
+  EXPECT_THAT(huge.err, HasSubstr("is not within the range of this option's integer type"));
+  EXPECT_THAT(huge.err, ::testing::Not(HasSubstr("Could not convert")));
+}
+
 }  // namespace

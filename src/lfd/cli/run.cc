@@ -43,13 +43,13 @@ std::string ExplainConversionError(const CLI::App& app, const CLI::ConversionErr
   const std::string type = option ? option->get_type_name() : "";
   const bool integer = type.starts_with("INT") || type.starts_with("UINT");
   const bool digits = !value.empty() && value.find_first_not_of("0123456789", value[0] == '-' || value[0] == '+') == std::string::npos;
-  const std::string expected = integer && digits ? "within the range this option's integer holds"
+  const std::string expected = integer && digits ? "within the range of this option's integer type"
                                : type.starts_with("UINT")  ? "a whole number ≥ 0 (digits only: no sign, fraction or exponent)"
                                : type.starts_with("INT")   ? "a whole number (digits only: no fraction or exponent)"
                                : type.starts_with("FLOAT") ? "a number"
                                                            : "a value of type " + (type.empty() ? "?" : type);
   return fmt::format("{}: \"{}\" is not {}{}", name, value, expected,
-                     option && !option->get_description().empty() ? " (" + option->get_description() + ")" : "");
+                     option && !option->get_description().empty() ? "; the option: " + option->get_description() : "");
 }
 
 }  // namespace
