@@ -316,7 +316,15 @@ void LoadGltf(std::string_view bytes, bool binary, const std::filesystem::path& 
               const Eigen::Affine3d& world_from_model, int object_id, Scene& scene) {
   LFD_REQUIRE(bytes.size() <= kModelFileBound.max_bytes, "{}: {} bytes, more than the {} bytes {} may have", what,
               bytes.size(), kModelFileBound.max_bytes, kModelFileBound.kind);
-  CheckGltfJson(GltfJson(bytes, binary), base_folder, what);
+  std::string_view json_text = GltfJson(bytes, binary);
+  // As for every JSON input (json.h): nlohmann, inside tinygltf too, ends the text at a NUL byte,
+  // so a document followed by "\0garbage" would pass. A GLB's JSON chunk may end in padding
+  // (spaces by the spec, NULs from some writers); a NUL anywhere else is refused.
+  if (binary) json_text = json_text.substr(0, json_text.find_last_not_of(std::string_view(" \0", 2)) + 1);
+  if (const size_t nul = json_text.find('\0'); nul != std::string_view::npos) {
+    ThrowInputError("{}: byte {} of the glTF JSON is a NUL byte; expected JSON text and nothing after it", what, nul);
+  }
+  CheckGltfJson(json_text, base_folder, what);
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(DecodeGltfImage, const_cast<std::string*>(&what));

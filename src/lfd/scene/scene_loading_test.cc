@@ -278,6 +278,11 @@ TEST_F(ModelFiles, GltfBoundsNameTheFieldAndTheLimit) {
   EXPECT_THAT(Load(dir_ / "cycle.gltf"), HasSubstr("nodes[0] is reached twice"));
   Write(dir_ / "orphan.gltf", Gltf(data + R"("byteLength": 36})", 5126, R"([{"mesh": 0, "children": [7]}])"));
   EXPECT_THAT(Load(dir_ / "orphan.gltf"), HasSubstr("nodes[0].children[0]: node 7 does not exist (the file has 1 nodes)"));
+  // Trailing bytes after the JSON document, a NUL among them, as for every JSON input.
+  Write(dir_ / "nul.gltf", Gltf(data + R"("byteLength": 36})") + std::string("\0garbage", 8));
+  EXPECT_THAT(Load(dir_ / "nul.gltf"), HasSubstr("nul.gltf: byte"));
+  Write(dir_ / "trailing.gltf", Gltf(data + R"("byteLength": 36})") + " garbage");
+  EXPECT_THAT(Load(dir_ / "trailing.gltf"), HasSubstr("trailing.gltf: not a readable glTF"));
   // POSITION values are bounded like OBJ coordinates.
   const float far[9] = {0, 0, 0, 1e30f, 0, 0, 0, 1, 0};
   Write(dir_ / "far.bin", std::string(reinterpret_cast<const char*>(far), sizeof far));
