@@ -94,19 +94,29 @@ TEST(FrameMessage, WrongMagicVersionAndOversizedAreNamed) {
   EXPECT_NE(ErrorOf(huge).find("part bytes"), std::string::npos) << ErrorOf(huge);
 }
 
-TEST(FrameMessage, RandomGarbageNeverEscapesAsAnythingButInputError) {
+// Random bytes, and a good message with random bytes changed: each one that differs from the
+// good message is refused with an InputError naming the frame message (a change the structure
+// checks miss, the checksum catches); any other exception fails the test as it escapes.
+TEST(FrameMessage, RandomGarbageIsRefusedByNameAndNothingElseEscapes) {
   std::mt19937 rng(5);
   const std::string good = EncodeFrameMessage(Sample());
+  int refused = 0, unchanged = 0;
   for (int trial = 0; trial < 2000; ++trial) {
     std::string b = trial % 2 ? good : std::string(rng() % 200, '\0');
     for (int k = 0; k < 1 + static_cast<int>(rng() % 8); ++k) {
       if (!b.empty()) b[rng() % b.size()] = static_cast<char>(rng());
     }
-    try {
-      DecodeFrameMessage(b);
-    } catch (const InputError&) {
+    if (b == good) {  // every random byte happened to be the one it replaced
+      ++unchanged;
+      EXPECT_EQ(DecodeFrameMessage(b).frame_id, Sample().frame_id);
+      continue;
     }
+    const std::string e = ErrorOf(b);
+    EXPECT_EQ(e.rfind("frame message", 0), 0u) << "trial " << trial << " was " << (e == "no error" ? "accepted" : e);
+    ++refused;
   }
+  EXPECT_EQ(refused + unchanged, 2000);
+  EXPECT_GT(refused, 1900);
 }
 
 }  // namespace

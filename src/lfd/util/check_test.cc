@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <string>
+
 #include "lfd/util/error.h"
 
 namespace lfd {
@@ -20,7 +22,31 @@ TEST(Require, ThrowsInputErrorWithMessage) {
   } catch (const InputError& e) {
     EXPECT_STREQ(e.what(), "field x: expected three");
   }
-  EXPECT_NO_THROW(LFD_REQUIRE(true, "never"));
+}
+
+// A condition that holds throws nothing and costs nothing: the message's arguments are only
+// evaluated when it fails (hot loops check every pixel and ray), and the condition exactly once.
+TEST(Require, EvaluatesTheConditionOnceAndTheMessageOnlyOnFailure) {
+  int conditions = 0, messages = 0;
+  auto holds = [&](bool value) {
+    ++conditions;
+    return value;
+  };
+  auto described = [&] {
+    ++messages;
+    return std::string("described");
+  };
+  LFD_REQUIRE(holds(true), "never {}", described());
+  EXPECT_EQ(conditions, 1);
+  EXPECT_EQ(messages, 0) << "the message of a condition that held was formatted";
+  try {
+    LFD_REQUIRE(holds(false), "field {}", described());
+    ADD_FAILURE() << "a false condition did not throw";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "field described");
+  }
+  EXPECT_EQ(conditions, 2);
+  EXPECT_EQ(messages, 1);
 }
 
 }  // namespace
