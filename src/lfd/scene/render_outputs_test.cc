@@ -115,13 +115,17 @@ TEST_F(RenderOutputs, ExistingOutputIsReplacedWholeAndFailuresLeaveNothing) {
   EXPECT_THAT(testing::InputErrorMessage([&] { WriteDisplayRender(MakeBuiltinScene("screen"), display, 0, 1, dir_ / "out"); }),
               HasSubstr("lfd did not write"));
   EXPECT_TRUE(std::filesystem::exists(dir_ / "out" / "stale.txt"));
-  // ...one it wrote is, whole.
+  // ...one it wrote is, whole, while it holds only what its marker lists...
   std::filesystem::remove(dir_ / "out" / "stale.txt");
   WriteDisplayRender(MakeBuiltinScene("screen"), display, 0, 1, dir_ / "out");
-  std::ofstream(dir_ / "out" / "stale.txt") << "old";
+  std::ofstream(dir_ / "out" / "module_000.png") << "changed";
   WriteDisplayRender(MakeBuiltinScene("screen"), display, 0, 1, dir_ / "out");
-  EXPECT_FALSE(std::filesystem::exists(dir_ / "out" / "stale.txt"));
-  EXPECT_TRUE(std::filesystem::exists(dir_ / "out" / "module_000.png"));
+  EXPECT_TRUE(ReadImage(dir_ / "out" / "module_000.png", cv::IMREAD_COLOR).cols > 0);
+  // ...and never when the user put a file of theirs in it (issue 26 item 2).
+  std::ofstream(dir_ / "out" / "stale.txt") << "mine";
+  EXPECT_THAT(testing::InputErrorMessage([&] { WriteDisplayRender(MakeBuiltinScene("screen"), display, 0, 1, dir_ / "out"); }),
+              HasSubstr("stale.txt"));
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "out" / "stale.txt"));
   // A parent that is a file cannot hold the output folder.
   std::ofstream(dir_ / "file") << "x";
   EXPECT_THAT(testing::InputErrorMessage([&] {
