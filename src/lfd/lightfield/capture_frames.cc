@@ -1,6 +1,7 @@
 #include "lfd/lightfield/capture_frames.h"
 
 #include <cmath>
+#include <filesystem>
 
 #include <fmt/format.h>
 #include <opencv2/imgcodecs.hpp>
@@ -10,6 +11,7 @@
 #include "lfd/display/placement.h"
 #include "lfd/geometry/transform_json.h"
 #include "lfd/util/error.h"
+#include "lfd/util/file_io.h"
 #include "lfd/util/image_io.h"
 #include "lfd/util/json.h"
 
@@ -27,6 +29,20 @@ std::string ExpandPattern(std::string pattern, const std::string& camera, int fr
   }
   for (size_t at; (at = pattern.find("{frame}")) != std::string::npos;) pattern.replace(at, 7, std::to_string(frame));
   return pattern;
+}
+
+// `name` — what capture.json's `field` names, expanded for `camera` when it is a pattern —
+// within the capture's folder: after "..", an absolute path or a link (ResolveInsideFolder
+// compares canonical paths). Else whoever can place a capture.json (the viewer's work folder
+// takes captures from its users) makes lfd read any file it can. Returned as spelled, so that
+// later messages name the file as the capture does.
+std::filesystem::path InsideCapture(const std::filesystem::path& folder, const std::string& name, const char* field,
+                                    const std::string& camera = "") {
+  ResolveInsideFolder(folder, name,
+                      fmt::format("{}: {}{}", (folder / "capture.json").string(), field,
+                                  camera.empty() ? "" : ": camera \"" + camera + "\""),
+                      "the capture folder");
+  return folder / name;
 }
 
 }  // namespace
@@ -47,7 +63,7 @@ CaptureFolder CaptureFromJson(const JsonValue& j, const std::filesystem::path& f
   if (j.Get("version").AsInt() != 1) j.Get("version").Fail("version 1");
   c.frames = j.Get("frames").AsPositiveInt();
   if (c.frames > 10000000) j.Get("frames").Fail("at most 10000000 frames");
-  c.rig = LoadRigFile(folder / (j.Has("rig") ? j.Get("rig").AsString() : "rig.json"));
+  c.rig = LoadRigFile(InsideCapture(folder, j.Has("rig") ? j.Get("rig").AsString() : "rig.json", "rig"));
   if (j.Has("cameras")) {
     // The list is informative, but when present it must be the rig's cameras in rig order.
     const JsonValue names = j.Get("cameras");
@@ -61,6 +77,9 @@ CaptureFolder CaptureFromJson(const JsonValue& j, const std::filesystem::path& f
   for (const char* key : {"scene", "depth", "depth_unit"}) {
     if (j.Has(key)) j.Get(key).AsString();
   }
+  if (j.Has("depth")) {  // informative (lfd reads no depth from captures), but a path all the same
+    for (const Camera& cam : c.rig.cameras) InsideCapture(folder, ExpandPattern(j.Get("depth").AsString(), cam.name, 0), "depth", cam.name);
+  }
   if (j.Has("pixel_samples")) j.Get("pixel_samples").AsPositiveInt();  // informative: rays a pixel averages
   c.colour_pattern = kDefaultColourPattern;
   if (j.Has("colour")) {
@@ -72,6 +91,9 @@ CaptureFolder CaptureFromJson(const JsonValue& j, const std::filesystem::path& f
       colour.Fail("a path pattern holding {camera} and {frame} or {frame:06d}, e.g. \"frames/{frame:06d}/{camera}.png\"");
     }
   }
+  // Every camera's first image now (a camera's name is part of its path), every frame's as it
+  // is read (a frame's file may be a link).
+  for (const Camera& cam : c.rig.cameras) CaptureColourFile(c, cam.name, 0);
   if (j.Has("video")) {
     c.video_pattern = j.Get("video").AsString();
     if (c.video_pattern.find("{camera}") == std::string::npos) {
@@ -105,7 +127,7 @@ CaptureFolder CaptureFromJson(const JsonValue& j, const std::filesystem::path& f
 }
 
 std::filesystem::path CaptureColourFile(const CaptureFolder& capture, const std::string& camera, int frame) {
-  return capture.folder / ExpandPattern(capture.colour_pattern, camera, frame);
+  return InsideCapture(capture.folder, ExpandPattern(capture.colour_pattern, camera, frame), "colour", camera);
 }
 
 Sim3d CaptureDisplayFromWorld(const CaptureFolder& capture, const Display& display) {
@@ -119,7 +141,7 @@ Sim3d CaptureDisplayFromWorld(const CaptureFolder& capture, const Display& displ
 std::filesystem::path CaptureVideoFile(const CaptureFolder& capture, const std::string& camera) {
   std::string name = capture.video_pattern;
   name.replace(name.find("{camera}"), 8, camera);
-  return capture.folder / name;
+  return InsideCapture(capture.folder, name, "video", camera);
 }
 
 namespace {

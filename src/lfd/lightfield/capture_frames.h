@@ -34,9 +34,10 @@ struct CaptureFolder {
   std::optional<Sim3d> display_from_world;  // an explicit placement, when the scene had one
 };
 
-// Reads capture.json and rig.json; InputError naming the file and field when broken, and, for
-// video captures, naming a camera's video file that is missing, unreadable or shorter than
-// the capture's frame count.
+// Reads capture.json and rig.json; InputError naming the file and field when broken, when a path
+// it names ("rig", "colour", "depth", "video", expanded per camera) escapes the capture's folder
+// (by "..", an absolute path or a link), and, for video captures, naming a camera's video file
+// that is missing, unreadable or shorter than the capture's frame count.
 CaptureFolder OpenCapture(const std::filesystem::path& folder);
 // The same from capture.json already parsed (its rig file and videos are read from `folder`).
 CaptureFolder CaptureFromJson(const JsonValue& capture_json, const std::filesystem::path& folder);
@@ -63,10 +64,12 @@ class CaptureFrameReader {
   std::unique_ptr<Videos> videos_;
 };
 
-// The colour image of camera `camera` at `frame` in an image-frame capture.
+// The colour image of camera `camera` at `frame` in an image-frame capture; InputError naming
+// capture.json's "colour" when it lies outside the capture's folder (a frame's file may be a
+// link out of it).
 std::filesystem::path CaptureColourFile(const CaptureFolder& capture, const std::string& camera, int frame);
 
-// The video file of camera `camera` in a video capture.
+// The video file of camera `camera` in a video capture (InputError as above, naming "video").
 std::filesystem::path CaptureVideoFile(const CaptureFolder& capture, const std::string& camera);
 
 }  // namespace lfd

@@ -5,12 +5,15 @@
 
 #include <fstream>
 
+#include <fmt/format.h>
+#include <opencv2/imgcodecs.hpp>
+
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
 #include "lfd/capture/rig_json.h"
 #include "lfd/emulate/video_writer.h"
-#include "lfd/util/file_io.h"
+#include "lfd/util/output_files.h"
 #include "lfd/util/testing.h"
 
 namespace lfd {
@@ -131,6 +134,103 @@ TEST_F(VideoCapture, SeekingInLongGopH264GivesTheFramesADecoderGivesInOrder) {
       EXPECT_EQ(cv::norm(frame[c], in_order[f][c], cv::NORM_INF), 0.0) << "camera " << c << " frame " << f;
     }
   }
+}
+
+// Every path a capture.json names resolves inside the capture's folder — after "..", an
+// absolute path, a camera name in a pattern or a link — or the capture is refused naming
+// capture.json, the field and that it escapes (the viewer's work folder takes captures from
+// its users: "rig": "/etc/passwd" must not be read).
+class CapturePaths : public testing::TempDirTest {
+ protected:
+  void SetUp() override {
+    testing::TempDirTest::SetUp();
+    LinearRigOptions o;
+    o.count = 2;
+    o.width = 8;
+    o.height = 6;
+    rig_ = MakeLinearRig("small", o);
+    cap_ = dir_ / "cap";
+    outside_ = dir_ / "outside";
+    std::filesystem::create_directories(cap_);
+    std::filesystem::create_directories(outside_);
+    WriteRigFile(rig_, cap_ / "rig.json");
+    WriteRigFile(rig_, outside_ / "rig.json");  // a valid rig: only where it lies is wrong
+    for (int f = 0; f < 2; ++f) {
+      std::filesystem::create_directories(cap_ / fmt::format("frames/{:06d}", f));
+      std::filesystem::create_directories(outside_ / fmt::format("frames/{:06d}", f));
+      for (const Camera& cam : rig_.cameras) {
+        const cv::Mat image(6, 8, CV_8UC3, cv::Scalar(10, 20, 30 + f));
+        cv::imwrite((cap_ / fmt::format("frames/{:06d}/{}.png", f, cam.name)).string(), image);
+        cv::imwrite((outside_ / fmt::format("frames/{:06d}/{}.png", f, cam.name)).string(), image);
+      }
+    }
+  }
+  void Write(const std::string& fields) {
+    WriteFileAtomic(cap_ / "capture.json", R"({"format": "lfd-capture", "version": 1, "frames": 2)" + fields + "}");
+  }
+  std::string Refusal() {
+    return testing::InputErrorMessage([&] { ReadCaptureFrame(OpenCapture(cap_), 1); });
+  }
+
+  Rig rig_;
+  std::filesystem::path cap_, outside_;
+};
+
+TEST_F(CapturePaths, EveryNamedPathMustLieInsideTheCaptureFolder) {
+  Write("");
+  EXPECT_EQ(ReadCaptureFrame(OpenCapture(cap_), 1).size(), 2u);  // the layout itself is readable
+  std::filesystem::create_directory_symlink(outside_, cap_ / "elsewhere");
+  std::filesystem::create_symlink(outside_ / "rig.json", cap_ / "linked_rig.json");
+  const std::string out = outside_.string();
+  for (const auto& [fields, field] : std::vector<std::pair<std::string, std::string>>{
+           {R"(, "rig": "/etc/passwd")", "rig"},
+           {R"(, "rig": "../outside/rig.json")", "rig"},
+           {R"(, "rig": ")" + out + R"(/rig.json")", "rig"},
+           {R"(, "rig": "linked_rig.json")", "rig"},
+           {R"(, "rig": "elsewhere/rig.json")", "rig"},
+           {R"(, "rig": "frames/../../outside/rig.json")", "rig"},
+           {R"(, "colour": "../../../cap/frames/{frame:06d}/{camera}.png")", "colour"},
+           {R"(, "colour": "../outside/frames/{frame:06d}/{camera}.png")", "colour"},
+           {R"(, "colour": ")" + out + R"(/frames/{frame:06d}/{camera}.png")", "colour"},
+           {R"(, "colour": "elsewhere/frames/{frame:06d}/{camera}.png")", "colour"},
+           {R"(, "depth": "../outside/{frame:06d}/{camera}.pfm")", "depth"},
+           {R"(, "video": "../outside/{camera}.mp4")", "video"},
+           {R"(, "video": "/dev/{camera}")", "video"}}) {
+    Write(fields);
+    const std::string message = Refusal();
+    EXPECT_THAT(message, HasSubstr((cap_ / "capture.json").string())) << fields;
+    EXPECT_THAT(message, HasSubstr(": " + field + ": ")) << fields << ": " << message;
+    EXPECT_THAT(message, HasSubstr("lies outside the capture folder")) << fields << ": " << message;
+  }
+}
+
+// One frame's image is a link out of the folder: refused when that frame is read.
+TEST_F(CapturePaths, AFramesLinkOutOfTheFolderIsRefusedWhenItIsRead) {
+  Write("");
+  const std::filesystem::path image = cap_ / "frames/000001" / (rig_.cameras[0].name + ".png");
+  std::filesystem::remove(image);
+  std::filesystem::create_symlink(outside_ / "frames/000001" / (rig_.cameras[0].name + ".png"), image);
+  const CaptureFolder capture = OpenCapture(cap_);
+  EXPECT_EQ(ReadCaptureFrame(capture, 0).size(), 2u);
+  const std::string message = testing::InputErrorMessage([&] { ReadCaptureFrame(capture, 1); });
+  EXPECT_THAT(message, HasSubstr("colour: ")) << message;
+  EXPECT_THAT(message, HasSubstr("lies outside the capture folder")) << message;
+}
+
+TEST_F(CapturePaths, PathsThatStayInsideAreReadHoweverTheyAreSpelled) {
+  std::filesystem::create_directories(cap_ / "rigs");
+  WriteRigFile(rig_, cap_ / "rigs" / "mine.json");
+  Write(R"(, "rig": "frames/../rigs/./mine.json", "colour": "./frames/{frame:06d}/../{frame:06d}/{camera}.png")");
+  EXPECT_EQ(ReadCaptureFrame(OpenCapture(cap_), 1).size(), 2u);
+  // The folder reached through a link, or named with a trailing slash, relative to the
+  // working folder: its files are inside it all the same.
+  std::filesystem::create_directory_symlink(cap_, dir_ / "via_link");
+  EXPECT_EQ(ReadCaptureFrame(OpenCapture(dir_ / "via_link"), 1).size(), 2u);
+  EXPECT_EQ(ReadCaptureFrame(OpenCapture(cap_.string() + "/"), 0).size(), 2u);
+  // A link inside the folder to a file inside it.
+  std::filesystem::create_symlink(cap_ / "rigs" / "mine.json", cap_ / "rig_link.json");
+  Write(R"(, "rig": "rig_link.json")");
+  EXPECT_EQ(OpenCapture(cap_).rig.cameras.size(), 2u);
 }
 
 }  // namespace

@@ -11,7 +11,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
 
 lfd_add_library(serve
-  SOURCES viewer_server.cc viewer_job.cc web_assets.cc
+  SOURCES viewer_server.cc viewer_job.cc web_assets.cc http_server.cc
   DEPS lfd_emulate lfd_transmit lfd_retarget lfd_lightfield lfd_capture lfd_scene lfd_display lfd_util nlohmann_json::nlohmann_json PkgConfig::HTTPLIB Threads::Threads)
 
 lfd_add_test(serve serve_test

@@ -1,6 +1,7 @@
 #include "lfd/serve/viewer_server.h"
 
 #include <atomic>
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <map>
@@ -8,6 +9,7 @@
 #include <thread>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -20,12 +22,12 @@
 #include "lfd/serve/viewer_job.h"
 #include "lfd/serve/web_assets.h"
 #include "lfd/util/error.h"
-#include "lfd/util/file_io.h"
+#include "lfd/util/output_files.h"
 #include "lfd/util/image_io.h"
 #include "lfd/util/log.h"
 
-// Last: its system headers define macros (res) that Eigen's headers would trip on.
-#include <httplib.h>
+// Last: httplib.h's system headers define macros (res) that Eigen's headers would trip on.
+#include "lfd/serve/http_server.h"
 
 namespace lfd {
 
@@ -33,6 +35,7 @@ void ServeOptions::Check() const {
   LFD_REQUIRE(port >= 0 && port <= 65535, "serve: --port {}; expected 0…65535", port);
   LFD_REQUIRE(!host.empty(), "serve: --host is empty");
   LFD_REQUIRE(view_width >= 0 && view_width <= 4096, "serve: view width {}; expected 0…4096", view_width);
+  http.Check();
 }
 
 namespace {
@@ -50,9 +53,66 @@ void ReplyPng(httplib::Response& res, const cv::Mat& image) {
   res.set_content(std::string(png.begin(), png.end()), "image/png");
 }
 
-double NumberParameter(const httplib::Request& req, const std::string& name, double fallback, double lo, double hi) {
-  if (!req.has_param(name)) return fallback;
-  const std::string text = req.get_param_value(name);
+// The parameters of a request as its client wrote them — the query string's, then a form
+// body's — each split at its first '=' and URL-decoded; every name one `allowed` lists, and
+// none twice. (httplib's own req.params drops a nameless pair and a repeated identical one,
+// keeps the last part of "a=b=c", and takes a repeated name as two values the handlers never
+// look at: "scene=layers&scene=towers" was silently one of them.)
+class Query {
+ public:
+  Query(const httplib::Request& req, const std::vector<std::string>& allowed) {
+    const size_t mark = req.target.find('?');
+    if (mark != std::string::npos) Parse(req.target.substr(mark + 1), allowed, req.path);
+    if (req.method == "POST" && !req.body.empty()) Parse(req.body, allowed, req.path);
+  }
+  bool Has(const std::string& name) const { return values_.count(name) > 0; }
+  const std::string& Get(const std::string& name) const { return values_.at(name); }
+  std::string Or(const std::string& name, const std::string& fallback) const { return Has(name) ? Get(name) : fallback; }
+
+ private:
+  void Parse(const std::string& text, const std::vector<std::string>& allowed, const std::string& path) {
+    for (size_t begin = 0; begin <= text.size();) {
+      const size_t end = std::min(text.find('&', begin), text.size());
+      const std::string pair = text.substr(begin, end - begin);
+      begin = end + 1;
+      if (pair.empty()) continue;  // "a=1&&b=2": no parameter between the two
+      const size_t equals = pair.find('=');
+      const std::string name = httplib::detail::decode_url(pair.substr(0, equals), true);
+      const std::string value = equals == std::string::npos ? "" : httplib::detail::decode_url(pair.substr(equals + 1), true);
+      if (name.empty()) throw ApiError{400, "", fmt::format("a parameter without a name (\"{:.40}\")", pair)};
+      if (std::find(allowed.begin(), allowed.end(), name) == allowed.end()) {
+        throw ApiError{400, name, allowed.empty() ? fmt::format("unknown parameter \"{:.40}\": {:.80} takes none", name, path)
+                                                  : fmt::format("unknown parameter \"{:.40}\": expected {}", name, fmt::join(allowed, ", "))};
+      }
+      if (!values_.emplace(name, value).second) {
+        throw ApiError{400, name, fmt::format("parameter \"{:.40}\" given twice: expected it once", name)};
+      }
+    }
+  }
+
+  std::map<std::string, std::string> values_;
+};
+
+// What a request may carry besides its parameters: a POST a form body of them (JSON is not
+// taken: one body format, parsed as strictly as the query string), any other request none.
+void CheckBody(const httplib::Request& req) {
+  const bool declared = req.has_header("Transfer-Encoding") || req.get_header_value<uint64_t>("Content-Length") > 0;
+  if (req.method != "POST") {
+    // (httplib leaves such a body unread: the connection closes after the answer.)
+    if (declared) throw ApiError{400, "", fmt::format("{} {:.80}: takes no body", req.method, req.path)};
+    return;
+  }
+  const std::string type = req.get_header_value("Content-Type");
+  if ((!req.body.empty() || !req.files.empty()) && !type.starts_with("application/x-www-form-urlencoded")) {
+    throw ApiError{415, "", fmt::format("a body of type \"{:.60}\" is not taken: expected the parameters in the query string or as "
+                                        "an application/x-www-form-urlencoded form (JSON bodies are not taken)",
+                                        type.empty() ? "(none given)" : type)};
+  }
+}
+
+double NumberParameter(const Query& q, const std::string& name, double fallback, double lo, double hi) {
+  if (!q.Has(name)) return fallback;
+  const std::string& text = q.Get(name);
   double v = 0;
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
   if (ec != std::errc() || end != text.data() + text.size() || !std::isfinite(v)) {
@@ -62,10 +122,13 @@ double NumberParameter(const httplib::Request& req, const std::string& name, dou
   return v;
 }
 
+const std::vector<std::string> kEyeParameters = {"x", "y", "z"};
+const std::vector<std::string> kJobParameters = {"display", "scene", "capture", "rig", "method", "retarget", "pixel_samples"};
+
 // The eye of a view request (display mm): x, y, z, each defaulting to the central observer's.
-Eigen::Vector3d EyeOf(const httplib::Request& req, const Display& display) {
+Eigen::Vector3d EyeOf(const Query& q, const Display& display) {
   const Eigen::Vector3d o = display.observer();
-  return {NumberParameter(req, "x", o.x(), -1e5, 1e5), NumberParameter(req, "y", o.y(), -1e5, 1e5), NumberParameter(req, "z", o.z(), 1.0, 1e5)};
+  return {NumberParameter(q, "x", o.x(), -1e5, 1e5), NumberParameter(q, "y", o.y(), -1e5, 1e5), NumberParameter(q, "z", o.z(), 1.0, 1e5)};
 }
 
 int IntegerOf(const std::string& text, const std::string& name, int lo, int hi) {
@@ -92,11 +155,14 @@ std::filesystem::path CaptureFolderOf(const std::filesystem::path& work, const s
   const auto [r, f] = std::mismatch(root.begin(), root.end(), folder.begin(), folder.end());
   if (ec || r != root.end()) throw refuse("it leads out of the work folder");
   if (!std::filesystem::is_regular_file(folder / "capture.json", ec)) throw refuse("not a capture folder (no capture.json there)");
+  // Read now, so that a broken capture.json — or one naming a file outside its folder — is this
+  // request's 400, not a failed job.
+  try {
+    OpenCapture(folder);
+  } catch (const InputError& e) {
+    throw refuse(e.what());
+  }
   return folder;
-}
-
-std::string ParameterOr(const httplib::Request& req, const char* name, const std::string& fallback) {
-  return req.has_param(name) ? req.get_param_value(name) : fallback;
 }
 
 void RequireOneOf(const std::string& value, const std::vector<std::string>& allowed, const char* name, const char* where) {
@@ -106,28 +172,28 @@ void RequireOneOf(const std::string& value, const std::vector<std::string>& allo
 }
 
 // POST /api/jobs's parameters, each checked before anything starts.
-JobRequest JobRequestOf(const httplib::Request& req, const std::filesystem::path& work) {
+JobRequest JobRequestOf(const Query& req, const std::filesystem::path& work) {
   JobRequest q;
-  q.display = ParameterOr(req, "display", q.display);
+  q.display = req.Or("display", q.display);
   RequireOneOf(q.display, DisplayPresetNames(), "display", "one of the presets (GET /api/displays)");
-  q.capture = ParameterOr(req, "capture", "");
-  q.scene = ParameterOr(req, "scene", q.capture.empty() ? q.scene : "");
+  q.capture = req.Or("capture", "");
+  q.scene = req.Or("scene", q.capture.empty() ? q.scene : "");
   if (!q.capture.empty() && !q.scene.empty()) throw ApiError{400, "capture", "give a scene or a capture folder, not both"};
   if (q.capture.empty()) {
     RequireOneOf(q.scene, BuiltinSceneNames(), "scene", "a built-in scene (GET /api/scenes)");
   } else {
     q.capture_folder = CaptureFolderOf(work, q.capture);
   }
-  q.rig = ParameterOr(req, "rig", q.rig);
+  q.rig = req.Or("rig", q.rig);
   RequireOneOf(q.rig, RigPresetNames(), "rig", "a rig preset (GET /api/rigs)");
-  const std::string method = ParameterOr(req, "method", q.capture.empty() ? "ray-traced" : "plain");
+  const std::string method = req.Or("method", q.capture.empty() ? "ray-traced" : "plain");
   const auto m = ParseJobMethod(method);
   if (!m) throw ApiError{400, "method", fmt::format("method \"{:.40}\": expected ray-traced, plain or all-in-focus", method)};
   q.method = *m;
   if (q.method == JobMethod::kRayTraced && !q.capture.empty()) {
     throw ApiError{400, "method", "method ray-traced: a capture folder has no scene to trace; expected plain or all-in-focus"};
   }
-  const std::string retarget = ParameterOr(req, "retarget", "none");
+  const std::string retarget = req.Or("retarget", "none");
   try {
     q.retarget = ParseRetargetMode(retarget, "retarget");
   } catch (const InputError& e) {
@@ -136,9 +202,9 @@ JobRequest JobRequestOf(const httplib::Request& req, const std::filesystem::path
   if (q.retarget != RetargetMode::kNone && q.method == JobMethod::kPlain) {
     throw ApiError{400, "retarget", fmt::format("retarget {}: retargeting needs depth along the rays; expected method ray-traced or all-in-focus", retarget)};
   }
-  if (req.has_param("pixel_samples")) {
+  if (req.Has("pixel_samples")) {
     if (!q.capture.empty()) throw ApiError{400, "pixel_samples", "pixel_samples: a capture folder's job ray-traces nothing"};
-    q.pixel_samples = IntegerOf(req.get_param_value("pixel_samples"), "pixel_samples", 1, PixelSampling::kMaxPerAxis);
+    q.pixel_samples = IntegerOf(req.Get("pixel_samples"), "pixel_samples", 1, PixelSampling::kMaxPerAxis);
   }
   return q;
 }
@@ -146,8 +212,10 @@ JobRequest JobRequestOf(const httplib::Request& req, const std::filesystem::path
 }  // namespace
 
 struct ViewerServer::Impl {
+  explicit Impl(const ServeOptions& o) : options(o), server(o.http) {}
+
   ServeOptions options;
-  httplib::Server server;
+  LimitedHttpServer server;
   std::mutex jobs_mutex;
   std::map<int, std::shared_ptr<ViewerJob>> jobs;
   int next_job = 1;
@@ -161,14 +229,18 @@ struct ViewerServer::Impl {
     return it->second;
   }
 
-  // Every handler: an ApiError or an InputError is the client's, anything else ours.
+  // Every handler: the body and the parameters (`allowed`, each once) checked first; an
+  // ApiError or an InputError is the client's, anything else ours.
   template <typename F>
-  httplib::Server::Handler Guard(F&& f) {
-    return [f](const httplib::Request& req, httplib::Response& res) {
+  httplib::Server::Handler Guard(std::vector<std::string> allowed, F&& f) {
+    return [allowed = std::move(allowed), f](const httplib::Request& req, httplib::Response& res) {
       try {
-        f(req, res);
+        CheckBody(req);
+        f(req, Query(req, allowed), res);
       } catch (const ApiError& b) {
-        Reply(res, b.status, {{"error", b.message}, {"parameter", b.parameter}});
+        nlohmann::json body = {{"error", b.message}};
+        if (!b.parameter.empty()) body["parameter"] = b.parameter;
+        Reply(res, b.status, body);
       } catch (const InputError& e) {
         Reply(res, 400, {{"error", e.what()}});
       } catch (const std::exception& e) {
@@ -180,19 +252,19 @@ struct ViewerServer::Impl {
 
   // GET /api/jobs/{job}/<what>/{index}.png: a picture per module or camera (the job checks the index).
   void IndexedPng(const std::string& what, const char* index_name, cv::Mat (ViewerJob::*picture)(int) const) {
-    server.Get("/api/jobs/([^/]+)/" + what + R"(/([^/]+)\.png)", Guard([this, index_name, picture](const httplib::Request& req, httplib::Response& res) {
+    server.Get("/api/jobs/([^/]+)/" + what + R"(/([^/]+)\.png)", Guard({}, [this, index_name, picture](const httplib::Request& req, const Query&, httplib::Response& res) {
       const auto job = JobOf(req);
       ReplyPng(res, ((*job).*picture)(IntegerOf(req.matches[2], index_name, 0, 1 << 20)));
     }));
   }
 
   void Routes() {
-    server.Get("/", [](const httplib::Request&, httplib::Response& res) { res.set_content(WebAsset("index.html"), "text/html; charset=utf-8"); });
-    server.Get(R"(/(viewer\.js|viewer\.css))", [](const httplib::Request& req, httplib::Response& res) {
+    server.Get("/", Guard({}, [](const httplib::Request&, const Query&, httplib::Response& res) { res.set_content(WebAsset("index.html"), "text/html; charset=utf-8"); }));
+    server.Get(R"(/(viewer\.js|viewer\.css))", Guard({}, [](const httplib::Request& req, const Query&, httplib::Response& res) {
       const std::string name = req.matches[1];
       res.set_content(WebAsset(name), name.ends_with(".js") ? "text/javascript; charset=utf-8" : "text/css; charset=utf-8");
-    });
-    server.Get("/api/displays", Guard([](const httplib::Request&, httplib::Response& res) {
+    }));
+    server.Get("/api/displays", Guard({}, [](const httplib::Request&, const Query&, httplib::Response& res) {
       nlohmann::json list = nlohmann::json::array();
       for (const std::string& name : DisplayPresetNames()) {
         const Display d = LoadDisplayPreset(name);
@@ -202,14 +274,14 @@ struct ViewerServer::Impl {
       }
       Reply(res, 200, list);
     }));
-    server.Get("/api/scenes", Guard([](const httplib::Request&, httplib::Response& res) { Reply(res, 200, BuiltinSceneNames()); }));
-    server.Get("/api/rigs", Guard([](const httplib::Request&, httplib::Response& res) {
+    server.Get("/api/scenes", Guard({}, [](const httplib::Request&, const Query&, httplib::Response& res) { Reply(res, 200, BuiltinSceneNames()); }));
+    server.Get("/api/rigs", Guard({}, [](const httplib::Request&, const Query&, httplib::Response& res) {
       nlohmann::json list = nlohmann::json::array();
       for (const std::string& name : RigPresetNames()) list.push_back({{"name", name}, {"cameras", LoadRigPreset(name).cameras.size()}});
       Reply(res, 200, list);
     }));
     // Capture folders in the work folder (a job's own capture, or one put there): job inputs.
-    server.Get("/api/captures", Guard([this](const httplib::Request&, httplib::Response& res) {
+    server.Get("/api/captures", Guard({}, [this](const httplib::Request&, const Query&, httplib::Response& res) {
       nlohmann::json list = nlohmann::json::array();
       std::error_code ec;
       for (auto it = std::filesystem::recursive_directory_iterator(options.work, ec); !ec && it != std::filesystem::recursive_directory_iterator(); it.increment(ec)) {
@@ -226,14 +298,14 @@ struct ViewerServer::Impl {
       }
       Reply(res, 200, list);
     }));
-    server.Get("/api/jobs", Guard([this](const httplib::Request&, httplib::Response& res) {
+    server.Get("/api/jobs", Guard({}, [this](const httplib::Request&, const Query&, httplib::Response& res) {
       nlohmann::json list = nlohmann::json::array();
       std::lock_guard<std::mutex> lock(jobs_mutex);
       for (const auto& [id, job] : jobs) list.push_back(job->Status());
       Reply(res, 200, list);
     }));
-    server.Post("/api/jobs", Guard([this](const httplib::Request& req, httplib::Response& res) {
-      const JobRequest request = JobRequestOf(req, options.work);
+    server.Post("/api/jobs", Guard(kJobParameters, [this](const httplib::Request&, const Query& q, httplib::Response& res) {
+      const JobRequest request = JobRequestOf(q, options.work);
       std::shared_ptr<ViewerJob> job;
       {
         std::lock_guard<std::mutex> lock(jobs_mutex);
@@ -245,57 +317,60 @@ struct ViewerServer::Impl {
       job->Start();
       Reply(res, 200, job->Status());
     }));
-    server.Get(R"(/api/jobs/([^/]+))", Guard([this](const httplib::Request& req, httplib::Response& res) { Reply(res, 200, JobOf(req)->Status()); }));
+    server.Get(R"(/api/jobs/([^/]+))", Guard({}, [this](const httplib::Request& req, const Query&, httplib::Response& res) { Reply(res, 200, JobOf(req)->Status()); }));
     IndexedPng("modules", "module", &ViewerJob::ModuleImage);
     IndexedPng("depth", "module", &ViewerJob::DepthMap);
     IndexedPng("masks", "camera", &ViewerJob::UsageMask);
-    server.Get(R"(/api/jobs/([^/]+)/retarget)", Guard([this](const httplib::Request& req, httplib::Response& res) { Reply(res, 200, JobOf(req)->Retargeting()); }));
-    server.Get(R"(/api/jobs/([^/]+)/retarget/curves\.png)", Guard([this](const httplib::Request& req, httplib::Response& res) { ReplyPng(res, JobOf(req)->RetargetCurves()); }));
-    server.Get(R"(/api/jobs/([^/]+)/retarget/histograms\.png)", Guard([this](const httplib::Request& req, httplib::Response& res) { ReplyPng(res, JobOf(req)->RetargetHistograms()); }));
+    server.Get(R"(/api/jobs/([^/]+)/retarget)", Guard({}, [this](const httplib::Request& req, const Query&, httplib::Response& res) { Reply(res, 200, JobOf(req)->Retargeting()); }));
+    server.Get(R"(/api/jobs/([^/]+)/retarget/curves\.png)", Guard({}, [this](const httplib::Request& req, const Query&, httplib::Response& res) { ReplyPng(res, JobOf(req)->RetargetCurves()); }));
+    server.Get(R"(/api/jobs/([^/]+)/retarget/histograms\.png)", Guard({}, [this](const httplib::Request& req, const Query&, httplib::Response& res) { ReplyPng(res, JobOf(req)->RetargetHistograms()); }));
     // The emulated view from an eye (display mm); the eye defaults to the central observer.
-    server.Get(R"(/api/jobs/([^/]+)/view\.png)", Guard([this](const httplib::Request& req, httplib::Response& res) {
+    server.Get(R"(/api/jobs/([^/]+)/view\.png)", Guard(kEyeParameters, [this](const httplib::Request& req, const Query& q, httplib::Response& res) {
       const auto job = JobOf(req);
-      const ViewerJob::View view = job->EmulatedView(EyeOf(req, job->display()));
+      const ViewerJob::View view = job->EmulatedView(EyeOf(q, job->display()));
       res.set_header("X-Lfd-View-Ms", fmt::format("{:.1f}", view.milliseconds));
       ReplyPng(res, view.image);
     }));
     // What the same eye sees of the scene itself (the ray-traced truth), at the view's size.
-    server.Get(R"(/api/jobs/([^/]+)/truth\.png)", Guard([this](const httplib::Request& req, httplib::Response& res) {
+    server.Get(R"(/api/jobs/([^/]+)/truth\.png)", Guard(kEyeParameters, [this](const httplib::Request& req, const Query& q, httplib::Response& res) {
       const auto job = JobOf(req);
-      ReplyPng(res, job->Truth(EyeOf(req, job->display())));
+      ReplyPng(res, job->Truth(EyeOf(q, job->display())));
     }));
     // The view against the truth from the same eye: PSNR and SSIM.
-    server.Get(R"(/api/jobs/([^/]+)/metrics)", Guard([this](const httplib::Request& req, httplib::Response& res) {
+    server.Get(R"(/api/jobs/([^/]+)/metrics)", Guard(kEyeParameters, [this](const httplib::Request& req, const Query& q, httplib::Response& res) {
       const auto job = JobOf(req);
-      const Eigen::Vector3d eye = EyeOf(req, job->display());
+      const Eigen::Vector3d eye = EyeOf(q, job->display());
       const ImageMetrics m = CompareImages(job->EmulatedView(eye).image, job->Truth(eye));
       Reply(res, 200, {{"psnr_db", m.psnr_db}, {"ssim", m.ssim}, {"eye_mm", {eye.x(), eye.y(), eye.z()}}});
     }));
     server.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
-      if (!res.body.empty()) return;
-      if (res.status == 404) {
+      if (!res.body.empty()) return;  // a handler's own error
+      if (const auto refusal = LimitedHttpServer::LimitRefusal(req, res.status)) {
+        res.set_header("Connection", "close");
+        Reply(res, refusal->first, {{"error", refusal->second}});
+      } else if (res.status == 404) {
         Reply(res, 404, {{"error", fmt::format("no such path: {:.80}", req.path)}});
+      } else if (res.status == 414) {
+        Reply(res, 414, {{"error", fmt::format("the request line is over {} bytes, the server's limit", CPPHTTPLIB_REQUEST_URI_MAX_LENGTH)}});
       } else {
-        // httplib's own refusals (a POST without Content-Length, a malformed request line).
-        Reply(res, res.status, {{"error", fmt::format("HTTP {}: the request is malformed (a POST needs a Content-Length, e.g. curl -d '')", res.status)}});
+        // httplib's own refusals (a malformed request line or header, a bad chunk, a Range).
+        Reply(res, res.status, {{"error", fmt::format("HTTP {}: the request is malformed", res.status)}});
       }
     });
   }
 };
 
-ViewerServer::ViewerServer(const ServeOptions& options) : impl_(std::make_unique<Impl>()) {
+ViewerServer::ViewerServer(const ServeOptions& options) {
   options.Check();
-  impl_->options = options;
+  impl_ = std::make_unique<Impl>(options);
   if (impl_->options.work.empty()) {
     char pattern[] = "/tmp/lfd-serve-XXXXXX";
     LFD_REQUIRE(mkdtemp(pattern), "serve: cannot make a work folder in /tmp");
     impl_->options.work = pattern;
-  } else {
-    // The work folder is lfd's: empty, new, or one lfd wrote (its marker) — never a user's files.
-    RequireReplaceableOutputFolder(impl_->options.work);
-    std::filesystem::create_directories(impl_->options.work);
   }
-  WriteFileAtomic(impl_->options.work / kOutputMarkerName, OutputMarkerText());
+  // The work folder is lfd's: new, empty, or a viewer's work folder from before (where users
+  // also put captures) — never a user's files nor another kind of lfd output, and never replaced.
+  ClaimWorkFolder(impl_->options.work, output_kind::kViewerWork);
   impl_->Routes();
 }
 
@@ -316,10 +391,12 @@ void ViewerServer::Bind() {
                 m.options.host, m.options.port);
     m.bound_port = m.options.port;
   }
+  m.server.WidenBacklog();
 }
 
 void ViewerServer::Serve() { impl_->server.listen_after_bind(); }
 void ViewerServer::Stop() { impl_->server.stop(); }
 int ViewerServer::port() const { return impl_->bound_port; }
+HttpConnectionCounts ViewerServer::connections() const { return impl_->server.connections(); }
 
 }  // namespace lfd

@@ -6,12 +6,16 @@
 // images and depth maps; and the emulated view from any eye, fast enough to follow a slider
 // (the module images and the emulator are kept per job; only the eye changes).
 //
-// Bad parameters are HTTP 400 with a JSON error naming the parameter, unknown paths 404; a job
-// writes only under the work folder, in its own folder.
+// Bad parameters — unknown, repeated, malformed or out of range — are HTTP 400 with a JSON error
+// naming the parameter, unknown paths 404, a body that is not a form of parameters 415; a job
+// writes only under the work folder, in its own folder. No client can hold the server: see
+// HttpLimits (connections, timeouts, sizes).
 
 #include <filesystem>
 #include <memory>
 #include <string>
+
+#include "lfd/serve/http_limits.h"
 
 namespace lfd {
 
@@ -20,6 +24,7 @@ struct ServeOptions {
   int port = 8080;                 // 0: any free port (see ViewerServer::port)
   std::filesystem::path work;      // where jobs write; must not hold files lfd did not write
   int view_width = 0;              // emulated views: 0 → the display's 2D-equivalent size
+  HttpLimits http;                 // what one client may hold (docs/api.md, "Limits")
   void Check() const;
 };
 
@@ -35,6 +40,7 @@ class ViewerServer {
   void Serve();
   void Stop();  // from any thread (the CLI's signal handler thread)
   int port() const;
+  HttpConnectionCounts connections() const;  // what the clients hold now
 
  private:
   struct Impl;

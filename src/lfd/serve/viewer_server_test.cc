@@ -8,6 +8,7 @@
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
+#include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -16,6 +17,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "lfd/capture/rig_json.h"
 #include "lfd/util/testing.h"
 
 // Last: its system headers define macros (res) that Eigen's headers would trip on.
@@ -63,11 +65,107 @@ class Viewer : public testing::TempDirTest {
     EXPECT_EQ(job["state"], "done") << job.dump();
     return job;
   }
+  // A good request on a fresh connection is answered: whatever came before did not hold the server.
+  void ExpectStillServes(const std::string& after) {
+    auto c = Client();
+    auto r = c.Get("/api/scenes");
+    ASSERT_TRUE(r) << "after " << after << ": no answer";
+    EXPECT_EQ(r->status, 200) << "after " << after << ": " << r->body;
+  }
   std::unique_ptr<ViewerServer> server_;
   std::thread thread_;
 };
 
 cv::Mat Png(const std::string& body) { return cv::imdecode(std::vector<uint8_t>(body.begin(), body.end()), cv::IMREAD_COLOR); }
+
+// Waits for `condition` (polled every millisecond) for up to `seconds`; whether it came.
+template <typename F>
+bool Eventually(F condition, double seconds = 20) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (!condition()) {
+    if (std::chrono::steady_clock::now() > until) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  return true;
+}
+
+double MillisecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+// A TCP connection of its own, for what no HTTP client sends (nothing, half a request).
+class RawConnection {
+ public:
+  explicit RawConnection(int port) : fd_(::socket(AF_INET, SOCK_STREAM, 0)) {
+    sockaddr_in address{};
+    address.sin_family = AF_INET;
+    address.sin_port = htons(static_cast<uint16_t>(port));
+    address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    connected_ = fd_ >= 0 && ::connect(fd_, reinterpret_cast<sockaddr*>(&address), sizeof(address)) == 0;
+  }
+  ~RawConnection() { Close(); }
+  RawConnection(const RawConnection&) = delete;
+  RawConnection& operator=(const RawConnection&) = delete;
+  bool connected() const { return connected_; }
+  bool Send(const std::string& bytes) { return ::send(fd_, bytes.data(), bytes.size(), MSG_NOSIGNAL) == static_cast<ssize_t>(bytes.size()); }
+  // What the server sends until it closes the connection (`closed`) or `seconds` pass.
+  std::string Read(double seconds, bool* closed = nullptr) {
+    std::string got;
+    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    for (;;) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(until - std::chrono::steady_clock::now()).count();
+      pollfd p{fd_, POLLIN, 0};
+      if (left <= 0 || ::poll(&p, 1, static_cast<int>(left)) <= 0) break;
+      char buffer[4096];
+      const ssize_t n = ::recv(fd_, buffer, sizeof(buffer), 0);
+      if (n <= 0) {
+        if (closed) *closed = true;
+        return got;
+      }
+      got.append(buffer, static_cast<size_t>(n));
+    }
+    if (closed) *closed = false;
+    return got;
+  }
+  void Close() {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = -1;
+  }
+
+ private:
+  int fd_;
+  bool connected_ = false;
+};
+
+// The JSON body of a raw HTTP answer.
+nlohmann::json BodyOf(const std::string& answer) {
+  const size_t at = answer.find("\r\n\r\n");
+  return at == std::string::npos ? nlohmann::json() : nlohmann::json::parse(answer.substr(at + 4), nullptr, false);
+}
+
+// A server of its own (other limits than the fixture's), serving until the end of the scope.
+class OwnServer {
+ public:
+  explicit OwnServer(ServeOptions o) : server_(o) {
+    server_.Bind();
+    thread_ = std::thread([this] { server_.Serve(); });
+  }
+  ~OwnServer() {
+    server_.Stop();
+    thread_.join();
+  }
+  ViewerServer& operator*() { return server_; }
+  ViewerServer* operator->() { return &server_; }
+  httplib::Client Client() const {
+    httplib::Client c("127.0.0.1", server_.port());
+    c.set_read_timeout(60, 0);
+    return c;
+  }
+
+ private:
+  ViewerServer server_;
+  std::thread thread_;
+};
 
 TEST_F(Viewer, ServesThePageAndRefusesWhatIsNotThere) {
   auto c = Client();
@@ -147,6 +245,242 @@ TEST_F(Viewer, AJobsViewFollowsTheEyeForManyClientsAtOnce) {
   for (std::thread& t : clients) t.join();
   EXPECT_EQ(bad, 0);
   EXPECT_GE(good, 8);
+}
+
+// 50 connections that connect and send nothing (cpp-httplib's own pool of eight workers let
+// them make the next GET wait 7 s): the next GET is answered within 250 ms. Beyond the
+// connection budget (64) every newcomer closes the oldest idle connection, so 100 more idle
+// ones do not refuse it either; and once they all close the server serves as before.
+TEST_F(Viewer, GarbageIdleConnectionsDoNotStarveOtherClients) {
+  const auto timed_get = [&](const char* when) {
+    auto c = Client();
+    const auto start = std::chrono::steady_clock::now();
+    auto r = c.Get("/api/scenes");
+    const double ms = MillisecondsSince(start);
+    ASSERT_TRUE(r) << when;
+    EXPECT_EQ(r->status, 200) << when;
+    EXPECT_LT(ms, 250.0) << when;
+  };
+  std::vector<std::unique_ptr<RawConnection>> idle;
+  for (int i = 0; i < 50; ++i) {
+    idle.push_back(std::make_unique<RawConnection>(server_->port()));
+    ASSERT_TRUE(idle.back()->connected());
+  }
+  // Every one of them taken by the server and waiting for a request.
+  ASSERT_TRUE(Eventually([&] { return server_->connections().idle == 50; })) << server_->connections().idle;
+  timed_get("50 idle connections");
+
+  const int64_t accepted = server_->connections().accepted;
+  for (int i = 0; i < 100; ++i) {
+    idle.push_back(std::make_unique<RawConnection>(server_->port()));
+    ASSERT_TRUE(idle.back()->connected());
+  }
+  ASSERT_TRUE(Eventually([&] { return server_->connections().accepted == accepted + 100; }));
+  // The oldest idle ones closed for the newcomers, none refused: the budget holds again.
+  EXPECT_TRUE(Eventually([&] { return server_->connections().open <= 64; })) << server_->connections().open;
+  EXPECT_GE(server_->connections().reclaimed, 150 - 64);
+  EXPECT_EQ(server_->connections().refused, 0);
+  timed_get("150 idle connections");
+  bool closed = false;
+  idle.front()->Read(10, &closed);  // the oldest: closed by the server for a newcomer
+  EXPECT_TRUE(closed);
+
+  idle.clear();
+  ASSERT_TRUE(Eventually([&] { return server_->connections().open == 0; })) << server_->connections().open;
+  timed_get("the idle connections closed");
+}
+
+// When every connection of the budget is in the middle of a request (half a request each), a
+// newcomer is answered 503 at once, with a JSON error naming the limit; as soon as one is free
+// the server takes connections again.
+TEST_F(Viewer, GarbageBeyondTheConnectionBudgetIsAnswered503AtOnce) {
+  ServeOptions o;
+  o.port = 0;
+  o.work = dir_ / "small";
+  o.http.max_connections = 4;
+  OwnServer small(o);
+  std::vector<std::unique_ptr<RawConnection>> slow;
+  for (int i = 0; i < 4; ++i) {
+    slow.push_back(std::make_unique<RawConnection>(small->port()));
+    ASSERT_TRUE(slow.back()->Send("GET /api/scenes HTTP/1.1\r\nHost: lfd\r\n"));
+  }
+  ASSERT_TRUE(Eventually([&] { return small->connections().busy == 4; }));
+  RawConnection newcomer(small->port());
+  const auto start = std::chrono::steady_clock::now();
+  bool closed = false;
+  const std::string answer = newcomer.Read(10, &closed);
+  EXPECT_LT(MillisecondsSince(start), 250.0);
+  EXPECT_TRUE(closed);
+  EXPECT_THAT(answer, ::testing::StartsWith("HTTP/1.1 503"));
+  EXPECT_THAT(BodyOf(answer).value("error", ""), HasSubstr("all 4 connections")) << answer;
+  EXPECT_EQ(small->connections().refused, 1);
+  // One slow request completes: answered, and its connection closed, there is room again.
+  ASSERT_TRUE(slow[0]->Send("Connection: close\r\n\r\n"));
+  EXPECT_THAT(slow[0]->Read(10), ::testing::StartsWith("HTTP/1.1 200"));
+  ASSERT_TRUE(Eventually([&] { return small->connections().open == 3; }));
+  auto c = small.Client();
+  auto r = c.Get("/api/rigs");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 200);
+  slow.clear();
+  ASSERT_TRUE(Eventually([&] { return small->connections().open == 0; }));
+  EXPECT_EQ(small.Client().Get("/api/scenes")->status, 200);
+}
+
+// A request must arrive whole within request_ms however its client trickles it (a header line
+// every 20 ms), and a request line that never ends is cut off the same way: 408, JSON, closed.
+// Line and headers past 64 KiB, or a chunked body past 8 KiB: 413 naming the limit.
+TEST_F(Viewer, GarbageSlowOrEndlessRequestsAreCutOff) {
+  ServeOptions o;
+  o.port = 0;
+  o.work = dir_ / "quick";
+  o.http.request_ms = 300;
+  OwnServer quick(o);
+  {
+    RawConnection trickle(quick->port());
+    ASSERT_TRUE(trickle.Send("GET /api/scenes HTTP/1.1\r\nHost: lfd\r\n"));
+    const auto start = std::chrono::steady_clock::now();
+    std::string answer;
+    bool closed = false;
+    while (!closed && MillisecondsSince(start) < 10000) {
+      trickle.Send("X-Trickle: 1\r\n");
+      answer += trickle.Read(0.02, &closed);
+    }
+    EXPECT_TRUE(closed);
+    EXPECT_THAT(answer, ::testing::StartsWith("HTTP/1.1 408")) << answer;
+    EXPECT_THAT(BodyOf(answer).value("error", ""), HasSubstr("within 0.3 s")) << answer;
+  }
+  {
+    RawConnection endless(quick->port());
+    ASSERT_TRUE(endless.Send("GET /" + std::string(1000, 'a')));
+    bool closed = false;
+    const std::string answer = endless.Read(10, &closed);
+    EXPECT_TRUE(closed);
+    EXPECT_THAT(answer, ::testing::StartsWith("HTTP/1.1 408")) << answer;
+  }
+  EXPECT_EQ(quick.Client().Get("/api/scenes")->status, 200);
+  {
+    RawConnection huge(quick->port());
+    std::string headers = "GET /api/scenes HTTP/1.1\r\nHost: lfd\r\n";
+    while (headers.size() < 70 * 1024) headers += "X-Filler: " + std::string(100, 'f') + "\r\n";
+    huge.Send(headers + "\r\n");
+    bool closed = false;
+    const std::string answer = huge.Read(10, &closed);
+    EXPECT_THAT(answer, ::testing::StartsWith("HTTP/1.1 413")) << answer.substr(0, 300);
+    EXPECT_THAT(BodyOf(answer).value("error", ""), HasSubstr("65536 bytes")) << answer.substr(0, 300);
+    EXPECT_TRUE(closed);
+  }
+  {
+    RawConnection chunked(quick->port());
+    chunked.Send("POST /api/jobs HTTP/1.1\r\nHost: lfd\r\nContent-Type: application/x-www-form-urlencoded\r\n"
+                 "Transfer-Encoding: chunked\r\n\r\n4000\r\n" + std::string(0x4000, 'a') + "\r\n0\r\n\r\n");
+    const std::string answer = chunked.Read(10);
+    EXPECT_THAT(answer, ::testing::StartsWith("HTTP/1.1 413")) << answer.substr(0, 300);
+    EXPECT_THAT(BodyOf(answer).value("error", ""), HasSubstr("at most 8192")) << answer.substr(0, 300);
+  }
+  EXPECT_EQ(quick.Client().Get("/api/scenes")->status, 200);
+  EXPECT_EQ(nlohmann::json::parse(quick.Client().Get("/api/jobs")->body).size(), 0u);
+}
+
+// Parameters are checked on every endpoint: an unknown one (`scen=towers`) or a repeated one
+// (`scene=layers&scene=towers`, even `scene=layers&scene=layers`, or once in the query and
+// once in a form body) is a 400 naming it. A body is a form of parameters or nothing: JSON,
+// valid or not, is 415 (it was ignored, and the job with the defaults — lfd72 ray traced, the
+// heaviest — started); a malformed "form" names what it made of it; 50 MB is 413 saying how
+// large a request may be. No bad request starts a job, and after each one the server serves.
+TEST_F(Viewer, RefusesBadBodiesAndUnknownOrRepeatedParametersOnEveryEndpoint) {
+  auto c = Client();
+  const auto expect = [&](const httplib::Result& r, int status, const std::string& parameter, const std::string& text,
+                          const std::string& what) {
+    ASSERT_TRUE(r) << what;
+    EXPECT_EQ(r->status, status) << what << ": " << r->body;
+    ASSERT_TRUE(nlohmann::json::accept(r->body)) << what << ": " << r->body;
+    const nlohmann::json body = nlohmann::json::parse(r->body);
+    EXPECT_EQ(body.value("parameter", ""), parameter) << what << ": " << r->body;
+    EXPECT_THAT(body.value("error", ""), HasSubstr(text)) << what << ": " << r->body;
+    ExpectStillServes(what);
+  };
+  const std::string form = "application/x-www-form-urlencoded";
+  expect(c.Post("/api/jobs", R"({"display": [1,2)", "application/json"), 415, "", "JSON bodies are not taken", "malformed JSON");
+  expect(c.Post("/api/jobs", R"({"display": "desk", "scene": "layers"})", "application/json"), 415, "", "application/json", "valid JSON");
+  expect(c.Post("/api/jobs", "display=desk", "text/plain"), 415, "", "text/plain", "a text body");
+  expect(c.Post("/api/jobs", R"({"display": [1,2)", form), 400, R"({"display": [1,2)", "unknown parameter", "JSON sent as a form (curl -d)");
+  expect(c.Post("/api/jobs?scen=towers"), 400, "scen", "unknown parameter \"scen\": expected display, scene,", "scen=towers");
+  expect(c.Post("/api/jobs?display=desk&scene=layers&scene=towers"), 400, "scene", "given twice", "scene twice");
+  expect(c.Post("/api/jobs?display=desk&scene=layers&scene=layers"), 400, "scene", "given twice", "the same scene twice");
+  expect(c.Post("/api/jobs?display=desk&scene=layers", "scene=towers", form), 400, "scene", "given twice", "scene in the query and the form");
+  expect(c.Post("/api/jobs?display=desk&=layers"), 400, "", "without a name", "a nameless parameter");
+  expect(c.Post("/api/jobs?display=desk&scene=layers=towers"), 400, "scene", "scene \"layers=towers\"", "a=b=c");
+  httplib::MultipartFormDataItems items = {{"display", "desk", "", ""}};
+  expect(c.Post("/api/jobs", items), 415, "", "multipart/form-data", "a multipart form");
+  expect(c.Post("/api/jobs", std::string(50 << 20, 'a'), form), 413, "", "the request is too large: its body is 52428800 bytes, at most 8192",
+         "a 50 MB form");
+  for (const std::string path : {"/", "/viewer.js", "/api/displays", "/api/scenes", "/api/rigs", "/api/captures", "/api/jobs", "/api/jobs/1",
+                                 "/api/jobs/1/modules/0.png", "/api/jobs/1/depth/0.png", "/api/jobs/1/masks/0.png", "/api/jobs/1/retarget",
+                                 "/api/jobs/1/retarget/curves.png", "/api/jobs/1/retarget/histograms.png", "/api/jobs/1/view.png",
+                                 "/api/jobs/1/truth.png", "/api/jobs/1/metrics"}) {
+    expect(c.Get((path + "?bogus=1").c_str()), 400, "bogus", "unknown parameter \"bogus\"", path + "?bogus=1");
+  }
+  for (const std::string path : {"/api/jobs/1/view.png", "/api/jobs/1/truth.png", "/api/jobs/1/metrics"}) {
+    expect(c.Get((path + "?x=1&x=2").c_str()), 400, "x", "given twice", path + "?x=1&x=2");
+    expect(c.Get((path + "?x=1&w=2").c_str()), 400, "w", "expected x, y, z", path + "?w=2");
+  }
+  // A GET with a body: refused, and the body is not taken for the next request.
+  {
+    RawConnection raw(server_->port());
+    const std::string smuggled = "GET /api/rigs HTTP/1.1\r\nHost: lfd\r\n\r\n";
+    raw.Send("GET /api/scenes HTTP/1.1\r\nHost: lfd\r\nContent-Length: " + std::to_string(smuggled.size()) + "\r\n\r\n" + smuggled);
+    bool closed = false;
+    const std::string answer = raw.Read(10, &closed);
+    EXPECT_THAT(answer, ::testing::StartsWith("HTTP/1.1 400")) << answer;
+    EXPECT_THAT(answer, HasSubstr("takes no body")) << answer;
+    EXPECT_THAT(answer, ::testing::Not(HasSubstr("linear18"))) << answer;  // the rigs were not served
+    EXPECT_TRUE(closed);
+  }
+  // A POST without Content-Length has no body (it waited for the read timeout): answered at once.
+  {
+    RawConnection raw(server_->port());
+    raw.Send("POST /api/jobs?display=nope HTTP/1.1\r\nHost: lfd\r\nConnection: close\r\n\r\n");
+    const auto start = std::chrono::steady_clock::now();
+    const std::string answer = raw.Read(10);
+    EXPECT_LT(MillisecondsSince(start), 2500.0);  // not the 5 s read timeout
+    EXPECT_THAT(answer, ::testing::StartsWith("HTTP/1.1 400")) << answer;
+    EXPECT_EQ(BodyOf(answer).value("parameter", ""), "display") << answer;
+  }
+  EXPECT_EQ(nlohmann::json::parse(c.Get("/api/jobs")->body).size(), 0u);  // nothing started
+  // A good job still starts, by query or by form.
+  auto job = c.Post("/api/jobs", "display=desk&scene=layers&pixel_samples=1", form);
+  ASSERT_TRUE(job);
+  EXPECT_EQ(job->status, 200) << job->body;
+  EXPECT_EQ(nlohmann::json::parse(job->body)["display"], "desk");
+}
+
+// A capture.json placed in the work folder names files outside its folder ("rig":
+// "/etc/passwd", "colour": "../../../cap/…"): the job is refused with 400 naming the field,
+// before anything starts, and the server goes on.
+TEST_F(Viewer, RefusesBadCapturesWhosePathsLeaveTheirFolder) {
+  const std::filesystem::path evil = dir_ / "work" / "evil";
+  std::filesystem::create_directories(evil);
+  WriteRigFile(LoadRigPreset("linear18"), evil / "rig.json");
+  auto c = Client();
+  for (const auto& [fields, field] : std::vector<std::pair<std::string, std::string>>{
+           {R"("rig": "/etc/passwd")", "rig"},
+           {R"("rig": "../../../../../../../../etc/passwd")", "rig"},
+           {R"("rig": "rig.json", "colour": "../../../cap/frames/{frame:06d}/{camera}.png")", "colour"},
+           {R"("rig": "rig.json", "colour": "/etc/{camera}{frame}")", "colour"}}) {
+    std::ofstream(evil / "capture.json") << R"({"format": "lfd-capture", "version": 1, "frames": 1, )" + fields + "}";
+    auto r = c.Post("/api/jobs?display=desk&capture=evil");
+    ASSERT_TRUE(r) << fields;
+    EXPECT_EQ(r->status, 400) << fields << ": " << r->body;
+    const nlohmann::json body = nlohmann::json::parse(r->body);
+    EXPECT_EQ(body.value("parameter", ""), "capture") << r->body;
+    EXPECT_THAT(body.value("error", ""), HasSubstr("capture.json: " + field + ": ")) << r->body;
+    EXPECT_THAT(body.value("error", ""), HasSubstr("lies outside the capture folder")) << r->body;
+    EXPECT_THAT(body.value("error", ""), ::testing::Not(HasSubstr("root:"))) << r->body;
+    ExpectStillServes(fields);
+  }
+  EXPECT_EQ(nlohmann::json::parse(c.Get("/api/jobs")->body).size(), 0u);
+  EXPECT_EQ(nlohmann::json::parse(c.Get("/api/captures")->body).size(), 0u);  // not listed either
 }
 
 std::string ParameterOf(const httplib::Result& r) {
