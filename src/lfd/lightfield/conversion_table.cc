@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <limits>
 
 #include "lfd/display/display_geometry.h"
 #include "lfd/util/error.h"
@@ -251,14 +252,10 @@ void ConversionTable::Save(const std::filesystem::path& file) const {
 }
 
 ConversionTable ConversionTable::Load(const std::filesystem::path& file, const ConversionGeometry& geometry) {
-  // A regular file (a FIFO would block the open, a device never end) no larger than a table of
-  // every module of this display: magic, header, fingerprints, sizes and entries, checksum.
-  uint64_t most = 8 + 4 * sizeof(uint32_t) + 16 + 8;
-  for (int m = 0; m < geometry.display->num_modules(); ++m) {
-    const ModuleProjection& p = geometry.display->module(m);
-    most += 2 * sizeof(uint32_t) + static_cast<uint64_t>(p.width()) * p.height() * sizeof(ConversionEntry);
-  }
-  RequireRegularFile(file, {most, "a conversion table of this display"});
+  // A regular file (a FIFO would block the open, a device never end). Its size is bounded while
+  // reading: the header and fingerprints come first (a table of another display is named as
+  // such), then at most the entries of this display's modules, then the checksum.
+  RequireRegularFile(file, {std::numeric_limits<uint64_t>::max(), "a conversion table"});
   std::ifstream in(file, std::ios::binary);
   if (!in) ThrowInputError("{}: no such file or not readable", file.string());
   return Load(in, file, geometry);

@@ -153,8 +153,10 @@ TEST_F(TableFiles, SpecialAndOversizedFilesAreRefused) {
   const auto big = dir_ / "big.lfdct";
   std::ofstream(big).close();
   std::filesystem::resize_file(big, uint64_t{1} << 36);  // sparse: no disk space used
+  // 64 GiB of zeros: refused at its first bytes, never read through (reading stops at the
+  // header, and a table is never read past this display's modules).
   EXPECT_THAT(testing::InputErrorMessage([&] { ConversionTable::Load(big, s.Geometry()); }),
-              HasSubstr("more than the"));
+              HasSubstr("not an lfd conversion table"));
 }
 
 TEST_F(TableFiles, CaptureFolderErrorsNameTheFile) {
