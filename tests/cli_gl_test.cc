@@ -226,7 +226,7 @@ TEST_F(Cli, GlBackEndMatchesTheRayTracerBetterWithSmallerTriangles) {
 TEST_F(Cli, GlCoreProgramMatchesTheRayTracerBetterWithSmallerTriangles) {
   if (!std::getenv("DISPLAY")) GTEST_SKIP() << "needs an X server (run under xvfb-run)";
   const std::string model = std::string(LFD_SHARED_DATA) + "/models/glTF2/BoxTextured-glTF/BoxTextured.gltf";
-  if (!std::filesystem::exists(model)) GTEST_SKIP() << model << " is not here";
+  LFD_REQUIRE_TEST_DATA(model);
   double psnr[2], dz[2], edges[2];
   for (int i = 0; i < 2; ++i) {
     const int k = i == 0 ? 1 : 8;

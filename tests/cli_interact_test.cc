@@ -32,7 +32,7 @@ std::filesystem::path LeapData() {
 // Every recording of ../shared/data/leap: its frames, duration and hand counts.
 TEST_F(Cli, InteractInfoDescribesEveryRecording) {
   const auto root = LeapData();
-  if (!std::filesystem::exists(root)) GTEST_SKIP() << "no Leap data at " << root;
+  LFD_REQUIRE_TEST_DATA(root);
   int files = 0;
   for (const auto& e : std::filesystem::directory_iterator(root / "recordings")) {
     const Result r = Run("interact info " + e.path().string() + " --json");
@@ -92,7 +92,7 @@ TEST_F(Cli, GestureStudyAndRecordingGestures) {
     EXPECT_EQ(row["spurious_switches"].get<int>(), 0) << row.dump();
   }
   const auto file = LeapData() / "recordings" / "rollAndPitchCropped.json";
-  if (!std::filesystem::exists(file)) GTEST_SKIP() << "no " << file;
+  LFD_REQUIRE_TEST_DATA(file);
   const Result r = Run("interact gestures " + file.string() + " --json --states " + (dir_ / "states.jsonl").string());
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);

@@ -11,6 +11,7 @@
 #include "lfd/interact/map_navigation.h"
 #include "lfd/interact/object_gestures.h"
 #include "lfd/util/error.h"
+#include "lfd/util/testing.h"
 
 namespace lfd {
 namespace {
@@ -260,7 +261,7 @@ TEST(MapNavigation, PanMovesTheCameraOppositeRotateAfterStillnessZoomByDistance)
 // rollAndPitchCropped: the object turns about every display axis, as the wrist did (pitch most).
 TEST(Gestures, RollAndPitchCroppedRotatesAboutTheAxesItsDataShows) {
   const auto file = LeapData() / "recordings" / "rollAndPitchCropped.json";
-  if (!std::filesystem::exists(file)) GTEST_SKIP() << "no " << file;
+  LFD_REQUIRE_TEST_DATA(file);
   const RecordingRotation r = RotationOfRecording(ReadLeapRecording(file).frames);
   EXPECT_GT(r.rotate_frames, 0.9 * r.frames_with_hands) << r.ToJson().dump();
   for (int axis = 0; axis < 3; ++axis) EXPECT_GT(r.turned_deg[axis], 60.0) << r.ToJson().dump();

@@ -20,7 +20,7 @@ using ::testing::HasSubstr;
 // Every recording of ../shared/data/leap parses, and says what it holds.
 TEST(LeapRecording, EveryRecordingInTheSharedDataParses) {
   const auto root = LeapData();
-  if (!std::filesystem::exists(root)) GTEST_SKIP() << "no Leap data at " << root;
+  LFD_REQUIRE_TEST_DATA(root);
   int files = 0;
   for (const auto& e : std::filesystem::directory_iterator(root / "recordings")) {
     const LeapRecording r = ReadLeapRecording(e.path());

@@ -9,6 +9,7 @@
 
 #include <opencv2/core.hpp>
 #include "lfd/util/error.h"
+#include "lfd/util/testing.h"
 
 namespace lfd {
 namespace {
@@ -20,7 +21,7 @@ std::filesystem::path SharedData() {
 
 TEST(StereoMetrics, ReproducesThePublishedMiddleburyFiguresOfAlg117) {
   const std::filesystem::path root = SharedData() / "middlebury";
-  if (!std::filesystem::exists(root)) GTEST_SKIP() << "no Middlebury data at " << root;
+  LFD_REQUIRE_TEST_DATA(root);
   struct Row {
     const char* scene;
     int scale;
@@ -70,7 +71,7 @@ namespace {
 
 TEST(StereoMetrics, SweepOnHciRowsBeatsChanceAndTheTruthIsTopDown) {
   const std::filesystem::path root = SharedData() / "hci";
-  if (!std::filesystem::exists(root)) GTEST_SKIP() << "no HCI data at " << root;
+  LFD_REQUIRE_TEST_DATA(root);
   const HciRow row = LoadHciRow(root / "backgammon");
   const cv::Mat d = SweepHciCentre(row, HciSweepOptions(2));  // the study's coarse-to-fine setting
   cv::Mat flipped;

@@ -4,5 +4,5 @@ lfd_add_library(util
 set_source_files_properties(version.cc PROPERTIES COMPILE_DEFINITIONS LFD_VERSION_STRING="${PROJECT_VERSION}")
 
 lfd_add_test(util util_test
-  SOURCES json_test.cc parallel_test.cc progress_test.cc file_io_test.cc check_test.cc image_grid_test.cc path_names_test.cc image_io_test.cc output_files_test.cc
+  SOURCES json_test.cc parallel_test.cc progress_test.cc file_io_test.cc check_test.cc testing_test.cc image_grid_test.cc path_names_test.cc image_io_test.cc output_files_test.cc
   DEPS lfd_util)
