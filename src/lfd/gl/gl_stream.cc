@@ -155,7 +155,9 @@ std::vector<GlFrame> ParseGlStream(std::string_view bytes, const std::string& so
 }
 
 std::vector<GlFrame> ReadGlStream(const std::string& file, const GlStreamLimits& limits) {
-  return ParseGlStream(ReadTextFile(file), file, limits);
+  // The stream's own bound, checked before reading and while reading (a stream still being
+  // recorded grows); special files are refused.
+  return ParseGlStream(ReadTextFile(file, FileSizeBound{limits.max_bytes, "an OpenGL stream"}), file, limits);
 }
 
 }  // namespace lfd

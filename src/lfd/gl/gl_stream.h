@@ -141,6 +141,8 @@ struct GlStreamLimits {
 
 // The whole stream, checked (see the header comment). `source` names it in errors.
 std::vector<GlFrame> ParseGlStream(std::string_view bytes, const std::string& source, const GlStreamLimits& limits = {});
+// A stream file: at most limits.max_bytes (1 GB), checked before and while reading; a special
+// file (/dev/zero, a FIFO) is refused.
 std::vector<GlFrame> ReadGlStream(const std::string& file, const GlStreamLimits& limits = {});
 
 }  // namespace lfd

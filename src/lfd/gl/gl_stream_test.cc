@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include "lfd/util/error.h"
+#include "lfd/util/output_files.h"
+#include "lfd/util/testing.h"
 
 namespace lfd {
 namespace {
@@ -110,6 +112,20 @@ TEST(GlStream, BadStreamsAreRefusedByName) {
 }  // namespace
 // A frame sent on its own with the state the stream built up before it replays to the same
 // triangles as the whole stream: what the live stream's late-joining nodes rely on.
+// A stream file has the bound its limits give, checked before reading: /dev/zero (which grew
+// without end) and a file over max_bytes are refused by name before anything is read.
+class GlStreamFile : public testing::TempDirTest {};
+
+TEST_F(GlStreamFile, SpecialAndOversizedFilesAreRefusedBeforeReading) {
+  EXPECT_THAT(testing::InputErrorMessage([] { ReadGlStream("/dev/zero"); }), ::testing::HasSubstr("/dev/zero: is a character device"));
+  const std::string file = (dir_ / "s.lfdgl").string();
+  WriteFileAtomic(file, Text(Gears()));
+  EXPECT_FALSE(ReadGlStream(file).empty());
+  GlStreamLimits small;
+  small.max_bytes = 100;
+  EXPECT_THAT(testing::InputErrorMessage([&] { ReadGlStream(file, small); }), ::testing::HasSubstr("an OpenGL stream may have"));
+}
+
 TEST(GlReplay, AFrameWithItsStateSnapshotReplaysLikeTheWholeStream) {
   GlStreamWriter w;
   w.Add(GlOp::kFrameBegin, {0});

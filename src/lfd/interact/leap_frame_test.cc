@@ -5,6 +5,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 
 #include "lfd/interact/leap_recording.h"
 #include "lfd/interact/leap_testing.h"
@@ -93,6 +94,17 @@ TEST_F(LeapRecordingFile, OwnRecordingsRoundTrip) {
   EXPECT_EQ(r.frames[0].hands[0].type, "left");
   EXPECT_EQ(r.frames[0].pointables[0].tip_position, p.tip_position);
   EXPECT_NEAR(DescribeLeapRecording(r).duration_s, 0.5, 1e-12);
+}
+
+// A recording is read only from a regular file of at most 512 MB, checked before reading:
+// /dev/zero and a (sparse) file one byte over are refused by name at once.
+TEST_F(LeapRecordingFile, SpecialAndOversizedFilesAreRefusedBeforeReading) {
+  EXPECT_THAT(testing::InputErrorMessage([] { ReadLeapRecording("/dev/zero"); }), HasSubstr("/dev/zero: is a character device"));
+  const std::filesystem::path big = dir_ / "big.json";
+  { std::ofstream(big) << "[]"; }
+  std::filesystem::resize_file(big, (uint64_t{512} << 20) + 1);  // sparse: no disk used
+  EXPECT_THAT(testing::InputErrorMessage([&] { ReadLeapRecording(big); }),
+              HasSubstr("536870913 bytes, more than the 536870912 bytes (512.0 MiB) a Leap recording may have"));
 }
 
 // Malformed stream messages are refused by name; the caller logs them and goes on.

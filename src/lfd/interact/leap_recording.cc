@@ -151,11 +151,9 @@ LeapRecording ParseLeapRecording(std::string_view text, const std::string& sourc
 }
 
 LeapRecording ReadLeapRecording(const std::filesystem::path& file) {
-  std::error_code ec;
-  const auto size = std::filesystem::file_size(file, ec);
-  LFD_REQUIRE(!ec, "{}: cannot be read: {}", file.string(), ec.message());
-  LFD_REQUIRE(size <= kMaxFileBytes, "{}: {} bytes, more than the 512 MB a recording may have", file.string(), size);
-  return ParseLeapRecording(ReadTextFile(file), file.string());
+  // Checked by its size before reading and again while reading (a recording still being
+  // written grows); special files (/dev/zero, a FIFO) are refused.
+  return ParseLeapRecording(ReadTextFile(file, FileSizeBound{kMaxFileBytes, "a Leap recording"}), file.string());
 }
 
 void WriteLeapRecording(const std::filesystem::path& file, const std::vector<LeapFrame>& frames) {

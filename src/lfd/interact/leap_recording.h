@@ -24,7 +24,8 @@ struct LeapRecording {
   std::vector<LeapFrame> frames;
 };
 
-// At most 512 MB of file and 10 M frames.
+// At most 512 MB of file (checked before and while reading; a special file such as /dev/zero
+// or a FIFO is refused) and 10 M frames.
 LeapRecording ReadLeapRecording(const std::filesystem::path& file);
 LeapRecording ParseLeapRecording(std::string_view text, const std::string& source);
 
