@@ -30,6 +30,8 @@
 #include "lfd/retarget/retarget_function.h"
 #include "lfd/scene/model_loading.h"
 #include "lfd/scene/scene_json.h"
+#include "lfd/serve/api_error.h"
+#include "lfd/serve/request_parameters.h"
 #include "lfd/transmit/frame_packing.h"
 #include "lfd/util/check.h"
 #include "lfd/util/error.h"
@@ -113,6 +115,19 @@ void FeedCapture(std::string_view bytes) {
   if (!std::filesystem::exists(folder / "rig.json")) WriteRigFile(Table().rig, folder / "rig.json");
   const CaptureFolder capture = CaptureFromJson(JsonValue::Parse(bytes, "capture.json"), folder);
   CaptureColourFile(capture, capture.rig.cameras.front().name, capture.frames - 1);
+}
+
+// A query string or form body of `lfd serve` (POST /api/jobs's parameters): refused with the
+// viewer's ApiError, which the server answers as a 400.
+void FeedRequestParameters(std::string_view bytes) {
+  static const std::vector<std::string> allowed = {"display", "scene", "capture", "rig", "method", "retarget", "pixel_samples"};
+  std::map<std::string, std::string> params;
+  try {
+    ParseRequestParameters(bytes, allowed, "/api/jobs", &params);
+  } catch (const ApiError& e) {
+    throw InputError(e.message);
+  }
+  LFD_CHECK(params.size() <= allowed.size(), "{} parameters of {} names", params.size(), allowed.size());
 }
 
 // An output folder's marker (.lfd-output, util/output_files.h): may the folder be replaced?
@@ -264,6 +279,7 @@ const std::vector<FuzzTarget>& FuzzTargets() {
       {"retarget_json", "retargeting function (--retarget FILE.json, retarget.json)", FeedRetargetJson},
       {"frame_message", "front end → render node frame message", FeedFrameMessage},
       {"output_marker", "an output folder's .lfd-output marker (util/output_files.h)", FeedOutputMarker},
+      {"request_parameters", "`lfd serve` query string or form body (serve/request_parameters.h)", FeedRequestParameters},
   };
   return targets;
 }

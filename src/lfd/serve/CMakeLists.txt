@@ -10,9 +10,14 @@ lfd_embed_files(${CMAKE_BINARY_DIR}/src/lfd/serve/web_assets_data.h kWebAssets N
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
 
+# The request parameters' parser on its own (no HTTP library): the fuzz targets link it.
+lfd_add_library(serve_parameters
+  SOURCES request_parameters.cc
+  DEPS lfd_util)
+
 lfd_add_library(serve
   SOURCES viewer_server.cc viewer_job.cc web_assets.cc http_server.cc
-  DEPS lfd_emulate lfd_transmit lfd_retarget lfd_lightfield lfd_capture lfd_scene lfd_display lfd_util nlohmann_json::nlohmann_json PkgConfig::HTTPLIB Threads::Threads)
+  DEPS lfd_serve_parameters lfd_emulate lfd_transmit lfd_retarget lfd_lightfield lfd_capture lfd_scene lfd_display lfd_util nlohmann_json::nlohmann_json PkgConfig::HTTPLIB Threads::Threads)
 
 lfd_add_test(serve serve_test
   SOURCES viewer_server_test.cc

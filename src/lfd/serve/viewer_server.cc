@@ -9,7 +9,6 @@
 #include <thread>
 
 #include <fmt/format.h>
-#include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -19,6 +18,7 @@
 #include "lfd/lightfield/capture_frames.h"
 #include "lfd/scene/builtin_scenes.h"
 #include "lfd/serve/api_error.h"
+#include "lfd/serve/request_parameters.h"
 #include "lfd/serve/viewer_job.h"
 #include "lfd/serve/web_assets.h"
 #include "lfd/util/error.h"
@@ -53,43 +53,20 @@ void ReplyPng(httplib::Response& res, const cv::Mat& image) {
   res.set_content(std::string(png.begin(), png.end()), "image/png");
 }
 
-// The parameters of a request as its client wrote them — the query string's, then a form
-// body's — each split at its first '=' and URL-decoded; every name one `allowed` lists, and
-// none twice. (httplib's own req.params drops a nameless pair and a repeated identical one,
-// keeps the last part of "a=b=c", and takes a repeated name as two values the handlers never
-// look at: "scene=layers&scene=towers" was silently one of them.)
+// A request's parameters (request_parameters.h): its query string's, then a POST's form
+// body's, every name one `allowed` lists, none twice.
 class Query {
  public:
   Query(const httplib::Request& req, const std::vector<std::string>& allowed) {
     const size_t mark = req.target.find('?');
-    if (mark != std::string::npos) Parse(req.target.substr(mark + 1), allowed, req.path);
-    if (req.method == "POST" && !req.body.empty()) Parse(req.body, allowed, req.path);
+    if (mark != std::string::npos) ParseRequestParameters(std::string_view(req.target).substr(mark + 1), allowed, req.path, &values_);
+    if (req.method == "POST" && !req.body.empty()) ParseRequestParameters(req.body, allowed, req.path, &values_);
   }
   bool Has(const std::string& name) const { return values_.count(name) > 0; }
   const std::string& Get(const std::string& name) const { return values_.at(name); }
   std::string Or(const std::string& name, const std::string& fallback) const { return Has(name) ? Get(name) : fallback; }
 
  private:
-  void Parse(const std::string& text, const std::vector<std::string>& allowed, const std::string& path) {
-    for (size_t begin = 0; begin <= text.size();) {
-      const size_t end = std::min(text.find('&', begin), text.size());
-      const std::string pair = text.substr(begin, end - begin);
-      begin = end + 1;
-      if (pair.empty()) continue;  // "a=1&&b=2": no parameter between the two
-      const size_t equals = pair.find('=');
-      const std::string name = httplib::detail::decode_url(pair.substr(0, equals), true);
-      const std::string value = equals == std::string::npos ? "" : httplib::detail::decode_url(pair.substr(equals + 1), true);
-      if (name.empty()) throw ApiError{400, "", fmt::format("a parameter without a name (\"{:.40}\")", pair)};
-      if (std::find(allowed.begin(), allowed.end(), name) == allowed.end()) {
-        throw ApiError{400, name, allowed.empty() ? fmt::format("unknown parameter \"{:.40}\": {:.80} takes none", name, path)
-                                                  : fmt::format("unknown parameter \"{:.40}\": expected {}", name, fmt::join(allowed, ", "))};
-      }
-      if (!values_.emplace(name, value).second) {
-        throw ApiError{400, name, fmt::format("parameter \"{:.40}\" given twice: expected it once", name)};
-      }
-    }
-  }
-
   std::map<std::string, std::string> values_;
 };
 

@@ -411,6 +411,8 @@ TEST_F(Viewer, RefusesBadBodiesAndUnknownOrRepeatedParametersOnEveryEndpoint) {
   expect(c.Post("/api/jobs?display=desk&scene=layers", "scene=towers", form), 400, "scene", "given twice", "scene in the query and the form");
   expect(c.Post("/api/jobs?display=desk&=layers"), 400, "", "without a name", "a nameless parameter");
   expect(c.Post("/api/jobs?display=desk&scene=layers=towers"), 400, "scene", "scene \"layers=towers\"", "a=b=c");
+  expect(c.Post("/api/jobs?display=de%zzsk"), 400, "display", "not followed by two hex digits", "a broken %-escape");
+  expect(c.Post("/api/jobs?display=desk%"), 400, "display", "not followed by two hex digits", "a cut %-escape");
   httplib::MultipartFormDataItems items = {{"display", "desk", "", ""}};
   expect(c.Post("/api/jobs", items), 415, "", "multipart/form-data", "a multipart form");
   expect(c.Post("/api/jobs", std::string(50 << 20, 'a'), form), 413, "", "the request is too large: its body is 52428800 bytes, at most 8192",
@@ -568,10 +570,11 @@ TEST_F(Viewer, ARetargetedJobServesItsFunctionAndPlots) {
   EXPECT_GT(nlohmann::json::parse(c.Get((base + "/metrics").c_str())->body)["psnr_db"].get<double>(), 20.0);
 }
 
-// Garbage: random paths and parameters (URL-encoded random bytes) on every endpoint, by GET and
-// POST, and raw bytes that are not HTTP at all. Every request is answered with a client error
-// (never 500, never a crash), nothing outside the work folder appears, and the server still
-// serves the page afterwards.
+// Garbage: random paths and parameters (URL-encoded random bytes, broken %-escapes; unknown,
+// nameless and repeated names) on every endpoint, by GET and POST, POSTs with random bodies
+// as forms, JSON, text and multipart, and raw bytes that are not HTTP at all. Every request
+// is answered with a client error (never 500, never a crash), no job but the one real request
+// starts, nothing outside the work folder appears, and the server serves throughout.
 TEST_F(Viewer, GarbageRequestsGetClientErrorsAndTheServerKeepsServing) {
   std::mt19937 rng(20261215);
   const auto random_text = [&](int max_length) {
@@ -583,26 +586,39 @@ TEST_F(Viewer, GarbageRequestsGetClientErrorsAndTheServerKeepsServing) {
   const std::vector<std::string> paths = {"/api/jobs", "/api/jobs/1", "/api/jobs/1/view.png", "/api/jobs/1/masks/0.png",
                                           "/api/jobs/1/retarget", "/api/jobs/1/retarget/curves.png", "/api/captures",
                                           "/api/jobs/1/modules/0.png", "/api/jobs/1/metrics", "/api/rigs"};
-  const std::vector<std::string> names = {"display", "scene", "capture", "method", "retarget", "rig", "x", "y", "z"};
+  // Known names, unknown ones, a nameless one; four names at random repeat one now and then.
+  const std::vector<std::string> names = {"display", "scene", "capture", "method", "retarget", "rig", "x", "y", "z", "pixel_samples", "scen", ""};
+  // POST bodies: none, or random bytes as a form, as JSON, as text, as a broken multipart form.
+  const std::vector<std::string> types = {"application/x-www-form-urlencoded", "application/json", "text/plain", "multipart/form-data; boundary=zz"};
   auto c = Client();
-  int client_errors = 0;
+  int client_errors = 0, jobs_started = 0;
   for (int i = 0; i < 300; ++i) {
     std::string path = paths[rng() % paths.size()];
     if (rng() % 3 == 0) path += "/" + httplib::detail::encode_query_param(random_text(12));
     std::string query;
     for (int k = 0, n = static_cast<int>(rng() % 4); k < n; ++k) {
-      query += (k ? "&" : "?") + names[rng() % names.size()] + "=" + httplib::detail::encode_query_param(random_text(16));
+      // Mostly well encoded; now and then raw bytes with broken %-escapes.
+      const std::string value = rng() % 5 ? httplib::detail::encode_query_param(random_text(16)) : "%" + std::to_string(rng() % 100) + "%z";
+      query += (k ? "&" : "?") + names[rng() % names.size()] + "=" + value;
     }
     // A valid-looking job now and then, so that the job endpoints see garbage beside a real job.
     if (i == 0) query = "?display=desk&scene=layers";
-    auto r = rng() % 2 ? c.Post((path + query).c_str()) : c.Get((path + query).c_str());
+    const int kind = i == 0 ? 3 : static_cast<int>(rng() % 6);  // 0–2 GET, 3–4 POST, 5 POST with a body
+    auto r = kind < 3    ? c.Get((path + query).c_str())
+             : kind < 5 ? c.Post((path + query).c_str())
+                        : c.Post((path + query).c_str(), random_text(200), types[rng() % types.size()].c_str());
     ASSERT_TRUE(r) << path << query;
     EXPECT_LT(r->status, 500) << path << query << ": " << r->body;
     if (r->status >= 400) {
       EXPECT_TRUE(nlohmann::json::accept(r->body)) << path << query << ": " << r->body;
       ++client_errors;
     }
+    if (kind >= 3 && path == "/api/jobs" && r->status == 200) ++jobs_started;
+    if (i % 25 == 24) ExpectStillServes("garbage request " + std::to_string(i));
   }
+  // Only requests answered 200 started jobs (the first, and a bare POST's default job).
+  EXPECT_GE(jobs_started, 1);
+  EXPECT_EQ(nlohmann::json::parse(c.Get("/api/jobs")->body).size(), static_cast<size_t>(jobs_started));
   EXPECT_GT(client_errors, 200) << client_errors << " of 300";  // garbage is refused, not taken for a job or a picture
   // Raw bytes that are not HTTP, on fresh connections.
   for (int i = 0; i < 20; ++i) {
@@ -636,6 +652,22 @@ TEST_F(ViewerOptions, RefusesAFolderOfSomeoneElsesFiles) {
   EXPECT_TRUE(std::filesystem::exists(dir / "mine.txt"));
   o.port = 70000;
   EXPECT_THAT(testing::InputErrorMessage([&] { o.Check(); }), HasSubstr("--port 70000"));
+}
+
+// The connection limits are checked like every option, naming the one out of range.
+TEST_F(ViewerOptions, RefusesConnectionLimitsOutOfRange) {
+  const auto refusal = [](auto change) {
+    ServeOptions o;
+    change(o.http);
+    return testing::InputErrorMessage([&] { o.Check(); });
+  };
+  EXPECT_THAT(refusal([](HttpLimits& h) { h.max_connections = 0; }), HasSubstr("max_connections 0"));
+  EXPECT_THAT(refusal([](HttpLimits& h) { h.max_connections = 100000; }), HasSubstr("max_connections 100000"));
+  EXPECT_THAT(refusal([](HttpLimits& h) { h.request_ms = 0; }), HasSubstr("request_ms 0"));
+  EXPECT_THAT(refusal([](HttpLimits& h) { h.idle_ms = -5; }), HasSubstr("idle_ms -5"));
+  EXPECT_THAT(refusal([](HttpLimits& h) { h.max_header_bytes = 10; }), HasSubstr("max_header_bytes 10"));
+  EXPECT_THAT(refusal([](HttpLimits& h) { h.max_drained_bytes = 1; }), HasSubstr("max_drained_bytes 1"));
+  EXPECT_NO_THROW(ServeOptions().Check());
 }
 
 }  // namespace
