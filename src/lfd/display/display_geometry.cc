@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "lfd/util/check.h"
+#include "lfd/util/error.h"
 
 namespace lfd {
 namespace {
@@ -18,6 +19,14 @@ bool OnScreen(const Display& display, double x, double y) {
 }
 
 }  // namespace
+
+void CheckEyePosition(const Eigen::Vector3d& eye) {
+  LFD_REQUIRE(eye.allFinite() && eye.cwiseAbs().maxCoeff() <= kMaxEyeCoordinateMm,
+              "eye position ({}, {}, {}) mm: each coordinate must be finite and within ±{} mm", eye.x(), eye.y(),
+              eye.z(), kMaxEyeCoordinateMm);
+  LFD_REQUIRE(eye.z() > 0.0, "eye position ({}, {}, {}) mm: expected a point in front of the screen (z > 0)",
+              eye.x(), eye.y(), eye.z());
+}
 
 double FoldX(double x_unfolded, int fold, double w) {
   return (fold % 2 == 0) ? x_unfolded - fold * w : fold * w - x_unfolded;

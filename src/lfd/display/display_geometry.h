@@ -18,6 +18,15 @@
 
 namespace lfd {
 
+// The eyes lfd renders for (display mm): every coordinate finite and within
+// ±kMaxEyeCoordinateMm — 100 m, far beyond any viewer of a desk or wall display, yet near
+// enough that the tracer's float ray origins keep steps of 1/128 mm there (Embree refuses
+// origins beyond ~1.8e18 outright) — and in front of the screen (z > 0). The viewer's
+// ?x=&y=&z= parameters and every library call that takes an eye use this rule.
+constexpr double kMaxEyeCoordinateMm = 1e5;
+// Throws InputError naming the eye when it breaks that rule.
+void CheckEyePosition(const Eigen::Vector3d& eye_mm);
+
 // Light of one module pixel arriving at the screen.
 struct ScreenHit {
   Eigen::Vector3d point;    // S, on the screen plane z = 0

@@ -84,9 +84,7 @@ double Emulator::Weight(double angle) const {
 }
 
 std::vector<std::vector<Emulator::Contribution>> Emulator::Columns(const Eigen::Vector3d& eye) const {
-  LFD_REQUIRE(eye.allFinite() && eye.z() > 0.0,
-              "eye ({}, {}, {}): expected a point in front of the screen (z > 0, display mm)", eye.x(), eye.y(),
-              eye.z());
+  CheckEyePosition(eye);
   const double w = display_.screen_width_mm();
   // Per column: which modules light it towards the eye, and how much. The screen is diffuse
   // vertically, so this depends on the column alone (HPO).

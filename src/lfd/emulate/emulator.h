@@ -43,8 +43,8 @@ class Emulator {
  public:
   Emulator(const Display& display, const EmulatorOptions& options = {});
 
-  // Throws InputError when the eye is not in front of the screen or the images do not fit
-  // the display. Logs a warning when the eye sees less than half of the screen lit (outside
+  // Throws InputError when the eye is not one CheckEyePosition (display_geometry.h) accepts
+  // or the images do not fit the display. Logs a warning when the eye sees less than half of the screen lit (outside
   // the field of view).
   EmulatedView Render(const ModuleImages& images, const Eigen::Vector3d& eye) const;
 
@@ -56,7 +56,8 @@ class Emulator {
   double Weight(double angle_rad) const;
   double support_rad() const { return support_rad_; }
   // Per module, the framebuffer columns [first, second) the view from `eye` samples (an empty
-  // range when none): what a renderer must draw of each module for this one eye.
+  // range when none): what a renderer must draw of each module for this one eye. The eye is
+  // checked as in Render.
   std::vector<std::pair<int, int>> ModuleColumnsSeen(const Eigen::Vector3d& eye) const;
 
  private:

@@ -5,15 +5,19 @@
 
 #include <algorithm>
 #include <fstream>
+#include <functional>
+#include <limits>
 #include <map>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "lfd/display/display_geometry.h"
 #include "lfd/display/display_json.h"
 #include "lfd/emulate/blur_model.h"
 #include "lfd/emulate/metrics.h"
+#include "lfd/emulate/observer_eyes.h"
 #include "lfd/emulate/seen_modules.h"
 #include "lfd/scene/builtin_scenes.h"
 #include "lfd/scene/placement.h"
@@ -261,6 +265,51 @@ TEST(Emulator, BadInput) {
               HasSubstr("71 module images"));
   EXPECT_THROW(EmulatorOptions{.width = 10}.Check(), InputError);
   EXPECT_THROW(EmulatorOptions{.kernel_width = -1}.Check(), InputError);
+}
+
+// Issue 26 item 5: eyes beyond any float ray (1e20, 1e300, 1e308, NaN) reached Embree through the
+// blur model's view and aborted. Every emulator entry point that takes an eye refuses them by
+// the eye's rule (CheckEyePosition, as the viewer's ?x=&y=&z=), before any work.
+TEST(Emulator, EyesOutOfRangeAreRefusedNamingTheEye) {
+  const Display tiny = DisplayFromJson(JsonValue::Parse(R"({"name": "tiny",
+    "screen": {"width_mm": 160, "height_mm": 90},
+    "modules": {"generate": {"count": 4, "resolution": [32, 18], "fov_deg": 40, "angular_resolution_deg": 2}},
+    "observer": {"distance_mm": 400}})", "tiny"));
+  const Emulator emulator(tiny);
+  ModuleImages black;
+  for (int m = 0; m < tiny.num_modules(); ++m) black.images.emplace_back(18, 32, CV_8UC3, cv::Scalar(0, 0, 0));
+  const Scene scene = MakeBuiltinScene("screen");
+  const RayTracer tracer(scene, DisplayFromWorld(scene, tiny));
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (const Eigen::Vector3d& eye : {Eigen::Vector3d(1e20, 0, 2500), Eigen::Vector3d(0, 0, 1e300),
+                                     Eigen::Vector3d(1e308, 0, 0), Eigen::Vector3d(nan, 0, 0),
+                                     Eigen::Vector3d(0, -100001, 400)}) {
+    for (const auto& [what, call] : std::vector<std::pair<std::string, std::function<void()>>>{
+             {"Render", [&] { emulator.Render(black, eye); }},
+             {"ModuleColumnsSeen", [&] { emulator.ModuleColumnsSeen(eye); }},
+             {"RenderModulesSeenFrom", [&] { RenderModulesSeenFrom(tracer, tiny, emulator, eye); }},
+             {"the blur model's view", [&] { RenderView(tracer, tiny, eye, emulator.width(), emulator.height()); }}}) {
+      EXPECT_THAT(testing::InputErrorMessage(call), HasSubstr("mm: each coordinate must be finite and within ±100000 mm"))
+          << what << " from " << eye.transpose();
+    }
+  }
+  EXPECT_THAT(testing::InputErrorMessage([&] { emulator.Render(black, Eigen::Vector3d(0, 0, 1e300)); }),
+              HasSubstr("eye position (0, 0, 1e+300) mm"));
+  // The range's edge is an eye like any other (all black: the modules are).
+  EXPECT_EQ(emulator.Render(black, Eigen::Vector3d(-kMaxEyeCoordinateMm, 0, kMaxEyeCoordinateMm)).image.size(),
+            cv::Size(emulator.width(), emulator.height()));
+}
+
+// A display whose observer line runs past the eyes' range: the sweep's eyes are refused,
+// naming the display and the eye, instead of being traced.
+TEST(Emulator, ObserverLineEyesOutOfRangeNameTheDisplay) {
+  const Display edge = DisplayFromJson(JsonValue::Parse(R"({"name": "edge",
+    "screen": {"width_mm": 160, "height_mm": 90},
+    "modules": {"generate": {"count": 4, "resolution": [32, 18], "fov_deg": 40, "angular_resolution_deg": 2}},
+    "observer": {"distance_mm": 400, "x_mm": 99950}})", "edge"));
+  EXPECT_EQ(ObserverLineEyes(edge, 1).size(), 1u);  // the central observer is in range
+  EXPECT_THAT(testing::InputErrorMessage([&] { ObserverLineEyes(edge, 5); }),
+              HasSubstr("display \"edge\": eye 4 of 5 along the observer line: eye position ("));
 }
 
 class ModuleFolder : public testing::TempDirTest {};

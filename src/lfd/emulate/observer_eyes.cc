@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "lfd/display/display_geometry.h"
 #include "lfd/util/error.h"
 
 namespace lfd {
@@ -15,6 +16,12 @@ std::vector<Eigen::Vector3d> ObserverLineEyes(const Display& d, int count) {
   for (int i = 0; i < count; ++i) {
     const double t = count == 1 ? 0.5 : static_cast<double>(i) / (count - 1);
     eyes.emplace_back(d.observer().x() - half + 2 * half * t, d.observer().y(), d.observer().z());
+    // A display's observer and field of view can put the line's ends out of any eye's range.
+    try {
+      CheckEyePosition(eyes.back());
+    } catch (const InputError& e) {
+      ThrowInputError("display \"{}\": eye {} of {} along the observer line: {}", d.name(), i, count, e.what());
+    }
   }
   return eyes;
 }

@@ -11,7 +11,8 @@ namespace lfd {
 
 // `count` eye positions evenly along the observer line over the zone that sees the whole
 // screen lit (|x| ≤ D·tan(FOV/2) − W/2); for displays too narrow for one, over half the
-// field of view. One eye: the central observer.
+// field of view. One eye: the central observer. Throws InputError, naming the display, when
+// an eye falls outside CheckEyePosition's range (display_geometry.h).
 std::vector<Eigen::Vector3d> ObserverLineEyes(const Display& display, int count);
 
 }  // namespace lfd

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "lfd/util/check.h"
@@ -43,6 +44,39 @@ RTCDevice Device() {
     return d;
   }();
   return device;
+}
+
+// 1 when Embree may be handed lane i of a packet (RayTracer::kMaxOriginCoordinate), judged on
+// the floats Embree gets; every comparison is false for NaN, so NaN anywhere fails.
+inline int Traceable(const RTCRay8& r, int i) {
+  constexpr float kMax = static_cast<float>(RayTracer::kMaxOriginCoordinate);
+  constexpr float kTolerance = static_cast<float>(RayTracer::kUnitTolerance);
+  const float d2 = r.dir_x[i] * r.dir_x[i] + r.dir_y[i] * r.dir_y[i] + r.dir_z[i] * r.dir_z[i];
+  return (std::abs(r.org_x[i]) <= kMax) & (std::abs(r.org_y[i]) <= kMax) & (std::abs(r.org_z[i]) <= kMax) &
+         (std::abs(d2 - 1.0f) <= kTolerance) & (r.tfar[i] >= 0.0f);
+}
+
+// The first of the packet's `count` active lanes that is not traceable, or −1. It runs for
+// every packet traced, so it is written to vectorise: `&` rather than `&&`, ints, and a
+// function of its own. Inlined into Trace, GCC kept the check scalar and kept the packet's
+// floats alive across it (spilled): 37 more instructions a ray; like this, 10 (callgrind on
+// bench/scene_render_bench BM_TraceShadedRays: +2.6% of Trace's own, time within noise).
+[[gnu::noinline]] int UntraceableLane(const RTCRay8& r, int count) {
+  int any = 0;
+  for (int i = 0; i < 8; ++i) any |= Traceable(r, i) ^ 1;
+  if (any == 0) [[likely]] return -1;
+  for (int i = 0; i < count; ++i) {
+    if (!Traceable(r, i)) return i;
+  }
+  return -1;  // unreachable: the inactive lanes repeat lane 0's ray with t_max = +inf
+}
+
+[[noreturn]] void ThrowUntraceable(const std::string& scene, const Ray& r, double t_max, int index, int n) {
+  ThrowInputError(
+      "ray tracer (scene \"{}\"): ray {} of {} has origin ({}, {}, {}), direction ({}, {}, {}), t_max {}; expected "
+      "every origin coordinate within ±{:g} (the tracer's frame units), a unit direction and t_max ≥ 0",
+      scene, index, n, r.origin.x(), r.origin.y(), r.origin.z(), r.direction.x(), r.direction.y(), r.direction.z(),
+      t_max, RayTracer::kMaxOriginCoordinate);
 }
 
 struct BakedMesh {
@@ -158,7 +192,7 @@ void RayTracer::Trace(const Ray* rays, const double* t_max, int n, Hit* hits) co
     for (int i = 0; i < 8; ++i) {
       const bool on = i < count;
       valid[i] = on ? -1 : 0;
-      const Ray& r = rays[base + (on ? i : 0)];
+      const Ray& r = rays[base + (on ? i : 0)];  // lanes past n repeat ray `base` (inactive)
       packet.ray.org_x[i] = static_cast<float>(r.origin.x());
       packet.ray.org_y[i] = static_cast<float>(r.origin.y());
       packet.ray.org_z[i] = static_cast<float>(r.origin.z());
@@ -173,6 +207,10 @@ void RayTracer::Trace(const Ray* rays, const double* t_max, int n, Hit* hits) co
       packet.ray.flags[i] = 0;
       packet.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
       packet.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+    }
+    if (const int bad = UntraceableLane(packet.ray, count); bad >= 0) [[unlikely]] {
+      const int k = base + bad;
+      ThrowUntraceable(impl_->source->name, rays[k], t_max ? t_max[k] : std::numeric_limits<double>::infinity(), k, n);
     }
     rtcIntersect8(valid, impl_->scene, &context, &packet);
     for (int i = 0; i < count; ++i) {

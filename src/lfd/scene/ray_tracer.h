@@ -38,7 +38,19 @@ class RayTracer {
   RayTracer(const RayTracer&) = delete;
   RayTracer& operator=(const RayTracer&) = delete;
 
+  // The rays Trace accepts, in the tracer's frame and its unit, as the floats Embree is given:
+  // every origin coordinate within ±kMaxOriginCoordinate, a unit direction (squared length
+  // within kUnitTolerance of 1), and t_max ≥ 0 (+inf allowed); NaN and infinities fail each.
+  // Each packet is checked before it reaches Embree, whose own check (|coordinate| ≤ 1.8e18,
+  // no NaN) is an assertion that aborts the process; a ray that fails throws InputError naming
+  // it. 1e9: a float's step there is 64 units, so a ray from farther means nothing in any
+  // frame lfd bakes (display mm, world metres, a rig's unit); eyes are bounded far tighter
+  // (kMaxEyeCoordinateMm, display_geometry.h).
+  static constexpr double kMaxOriginCoordinate = 1e9;
+  static constexpr double kUnitTolerance = 1e-3;
+
   // Traces n rays (unit directions, in the tracer's frame) in packets of 8. Thread-safe.
+  // Throws InputError, before tracing that packet, for a ray outside the bounds above.
   void Trace(const Ray* rays, int n, Hit* hits) const;
   // The same for segments: ray i ends at t_max[i] (a miss beyond it).
   void Trace(const Ray* rays, const double* t_max, int n, Hit* hits) const;

@@ -1,8 +1,14 @@
 #include "lfd/scene/ray_tracer.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <condition_variable>
 #include <cstring>
+#include <limits>
+#include <mutex>
+#include <thread>
 
 #include <opencv2/imgproc.hpp>
 
@@ -14,9 +20,12 @@
 #include "lfd/scene/renderers.h"
 #include "lfd/util/error.h"
 #include "lfd/util/parallel.h"
+#include "lfd/util/testing.h"
 
 namespace lfd {
 namespace {
+
+using ::testing::HasSubstr;
 
 TEST(RayTracer, LayersDepthEqualsAnalyticPlaneDepth) {
   const Display display = LoadDisplayPreset("lfd72");
@@ -188,6 +197,130 @@ TEST(RayTracer, MissesReturnBackgroundAndInfiniteDepth) {
   const Hit hit = tracer.Trace(Ray{Eigen::Vector3d(0.1, 0.1, 1), Eigen::Vector3d(0, 0, -1)});
   EXPECT_TRUE(hit.hit());
   EXPECT_NEAR(hit.distance, 1.0, 1e-9);
+}
+
+// Issue 26 item 5: a ray Embree cannot trace (an origin beyond its ±1.8e18, NaN, an infinite
+// direction) tripped Embree's own assertion and aborted the process (exit 134). Each is now an
+// InputError naming the ray, before the packet holding it reaches Embree, as are rays the
+// tracer's contract refuses (zero or non-unit directions, a NaN or negative t_max).
+TEST(RayTracer, RaysEmbreeCannotTraceAreInputErrorsNamingTheRay) {
+  const Scene scene = MakeBuiltinScene("screen");
+  const RayTracer tracer(scene, Sim3d());
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  const Eigen::Vector3d above(0.1, 0.1, 1.0), down(0, 0, -1);
+  struct Case {
+    Ray ray;
+    double t_max;
+    const char* what;
+  };
+  const std::vector<Case> cases = {
+      {{Eigen::Vector3d(1e20, 0, 2500), down}, inf, "origin 1e20 (the issue's eye)"},
+      {{Eigen::Vector3d(0, 1e308, 1), down}, inf, "origin 1e308"},
+      {{Eigen::Vector3d(nan, 0, 1), down}, inf, "NaN origin"},
+      {{Eigen::Vector3d(0, 0, inf), down}, inf, "infinite origin"},
+      {{Eigen::Vector3d(0, 0, 1.000001 * RayTracer::kMaxOriginCoordinate), down}, inf, "just beyond the bound"},
+      {{above, Eigen::Vector3d::Zero()}, inf, "zero direction"},
+      {{above, Eigen::Vector3d(0, nan, -1)}, inf, "NaN direction"},
+      {{above, Eigen::Vector3d(0, 0, -1e100)}, inf, "a direction infinite as a float"},
+      {{above, Eigen::Vector3d(0, 0, -2)}, inf, "a direction of length 2"},
+      {{above, down}, nan, "NaN t_max"},
+      {{above, down}, -1.0, "negative t_max"},
+  };
+  for (const Case& c : cases) {
+    // The bad ray in the middle of the second packet, between good ones.
+    std::vector<Ray> rays(20, Ray{above, down});
+    std::vector<double> t_max(20, 10.0);
+    std::vector<Hit> hits(20);
+    rays[13] = c.ray;
+    t_max[13] = c.t_max;
+    const std::string message =
+        testing::InputErrorMessage([&] { tracer.Trace(rays.data(), t_max.data(), 20, hits.data()); });
+    EXPECT_THAT(message, HasSubstr("ray tracer (scene \"screen\"): ray 13 of 20 has origin")) << c.what;
+    EXPECT_THAT(message, HasSubstr("within ±1e+09")) << c.what;
+    if (std::isinf(c.t_max)) {
+      EXPECT_THROW(tracer.Trace(c.ray), InputError) << c.what;
+    }
+  }
+  // The bounds themselves are traced: an origin at ±kMaxOriginCoordinate, +inf t_max, a
+  // direction normalised in double precision.
+  const Hit far = tracer.Trace(Ray{Eigen::Vector3d(0.1, 0.1, RayTracer::kMaxOriginCoordinate), down});
+  EXPECT_TRUE(far.hit());
+  EXPECT_NEAR(far.distance, RayTracer::kMaxOriginCoordinate, 1e-3);
+  const Hit slanted = tracer.Trace(Ray{above, Eigen::Vector3d(0.1, 0.2, -1).normalized()});
+  EXPECT_TRUE(slanted.hit());
+}
+
+// A bad ray traced in a ParallelFor worker thread reaches the caller as the same InputError
+// (TBB carries the exception out of parallel_for and the arena), not as std::terminate.
+TEST(RayTracer, ABadRayInAWorkerThreadReachesTheCallerAsTheSameInputError) {
+  const Scene scene = MakeBuiltinScene("screen");
+  const RayTracer tracer(scene, Sim3d());
+  SetNumThreads(2);
+  const std::thread::id caller = std::this_thread::get_id();
+  std::mutex mutex;
+  std::condition_variable worker_started;
+  bool worker_seen = false, gave_up = false;
+  // Tiles on the caller's thread wait (with one deadline) until a worker has made its rays, so
+  // that a worker, not the caller, meets the bad ray.
+  const RowRays row_rays = [&](int v, int u_begin, int u_end, const Eigen::Vector2d&, Ray* rays, int* columns) {
+    const bool on_worker = std::this_thread::get_id() != caller;
+    {
+      std::unique_lock<std::mutex> lock(mutex);
+      if (on_worker) {
+        worker_seen = true;
+        worker_started.notify_all();
+      } else if (!gave_up) {
+        gave_up = !worker_started.wait_for(lock, std::chrono::seconds(30), [&] { return worker_seen; });
+      }
+    }
+    for (int u = u_begin; u < u_end; ++u) {
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      rays[u - u_begin] = Ray{Eigen::Vector3d(on_worker ? nan : 0.01 * u, 0.01 * v, 1.0), Eigen::Vector3d(0, 0, -1)};
+      columns[u - u_begin] = u;
+    }
+    return u_end - u_begin;
+  };
+  std::string message;
+  bool other_exception = false;
+  try {
+    RenderPixels(tracer, 256, 256, row_rays, [](const Hit& h) { return static_cast<float>(h.distance); });
+  } catch (const InputError& e) {
+    message = e.what();
+  } catch (...) {
+    other_exception = true;
+  }
+  SetNumThreads(0);
+  EXPECT_FALSE(other_exception) << "the tracer's InputError changed type on its way out of the worker";
+  if (!worker_seen) GTEST_SKIP() << "no worker thread ran a tile (one hardware thread?)";
+  EXPECT_THAT(message, HasSubstr("ray tracer (scene \"screen\"): ray 0 of 32 has origin (nan"));
+}
+
+// The eye of a view is checked before any ray is made (the issue's eyes aborted inside Embree),
+// with the rule the viewer's parameters follow (CheckEyePosition).
+TEST(RayTracer, ViewsFromEyesOutOfRangeAreRefusedNamingTheEye) {
+  const Display display = LoadDisplayPreset("lfd72");
+  const Scene scene = MakeBuiltinScene("screen");
+  const RayTracer tracer(scene, DisplayFromWorld(scene, display));
+  auto view_error = [&](const Eigen::Vector3d& eye) {
+    return testing::InputErrorMessage([&] { RenderView(tracer, display, eye, 64, 36); });
+  };
+  EXPECT_THAT(view_error(Eigen::Vector3d(1e20, 0, 2500)),
+              HasSubstr("eye position (1e+20, 0, 2500) mm: each coordinate must be finite and within ±100000 mm"));
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  for (const Eigen::Vector3d& eye : {Eigen::Vector3d(1e308, 0, 0), Eigen::Vector3d(0, 1e308, 2500),
+                                     Eigen::Vector3d(nan, 0, 0), Eigen::Vector3d(0, 0, 1e300),
+                                     Eigen::Vector3d(0, 0, inf), Eigen::Vector3d(0, 0, 100000.001)}) {
+    EXPECT_THAT(view_error(eye), HasSubstr("must be finite and within ±100000 mm")) << eye.transpose();
+  }
+  EXPECT_THAT(view_error(Eigen::Vector3d(0, 0, -10)), HasSubstr("eye position (0, 0, -10) mm: expected a point in front of the screen"));
+  EXPECT_THAT(view_error(Eigen::Vector3d(0, 0, 0)), HasSubstr("in front of the screen"));
+  // The range's corners are views like any other.
+  for (const Eigen::Vector3d& eye : {Eigen::Vector3d(kMaxEyeCoordinateMm, -kMaxEyeCoordinateMm, kMaxEyeCoordinateMm),
+                                     Eigen::Vector3d(0, 0, 1e-3)}) {
+    const RenderedImage view = RenderView(tracer, display, eye, 64, 36);
+    EXPECT_EQ(view.colour.size(), cv::Size(64, 36));
+    EXPECT_GT(cv::countNonZero(view.depth == view.depth), 0) << "every pixel looks through the screen: it has a ray";
+  }
 }
 
 TEST(BuiltinScenes, DefaultAndTowersHaveTheirDepths) {

@@ -185,9 +185,7 @@ RenderedImage RenderCamera(const RayTracer& tracer, const Camera& camera, const 
 RenderedImage RenderView(const RayTracer& tracer, const Display& display, const Eigen::Vector3d& eye,
                          int width, int height, const RetargetedTracing& retargeting,
                          const PixelSampling& sampling) {
-  LFD_REQUIRE(eye.allFinite() && eye.z() > 0.0,
-              "eye ({}, {}, {}): expected a point in front of the screen (z > 0, display mm)",
-              eye.x(), eye.y(), eye.z());
+  CheckEyePosition(eye);
   LFD_REQUIRE(width > 0 && height > 0, "view size must be positive, got {}×{}", width, height);
   const double w = display.screen_width_mm(), h = display.screen_height_mm();
   return RenderPixels(

@@ -64,7 +64,8 @@ RenderedImage RenderCamera(const RayTracer& tracer, const Camera& camera, const 
 
 // What an eye at `eye` (display mm, z > 0) sees through the screen rectangle, width × height
 // pixels over the screen (pixel (i, j) looks through screen point
-// (−W/2 + (i + ½)·W/width, H/2 − (j + ½)·H/height, 0)); depth = display z (mm).
+// (−W/2 + (i + ½)·W/width, H/2 − (j + ½)·H/height, 0)); depth = display z (mm). Throws
+// InputError for an eye that CheckEyePosition (display_geometry.h) refuses.
 RenderedImage RenderView(const RayTracer& tracer, const Display& display, const Eigen::Vector3d& eye,
                          int width, int height, const RetargetedTracing& retargeting = {},
                          const PixelSampling& sampling = {});
