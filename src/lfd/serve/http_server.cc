@@ -418,6 +418,13 @@ LimitedHttpServer::LimitedHttpServer(const HttpLimits& limits) {
   set_keep_alive_timeout(std::max(1, limits.idle_ms / 1000));
   set_keep_alive_max_count(static_cast<size_t>(limits.keep_alive_requests));
   set_payload_max_length(limits.max_body_bytes);
+  // A client that asks first (curl does for a large body) hears the 413 before it sends the body.
+  // (httplib 0.11 answers any status but 100 and 417 with res.status, not the one returned.)
+  set_expect_100_continue_handler([max = limits.max_body_bytes](const httplib::Request& req, httplib::Response& res) {
+    if (req.get_header_value<uint64_t>("Content-Length") <= max) return 100;
+    res.status = 413;
+    return 413;
+  });
 }
 
 LimitedHttpServer::~LimitedHttpServer() { budget_->Stop(); }

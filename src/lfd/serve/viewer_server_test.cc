@@ -417,6 +417,17 @@ TEST_F(Viewer, RefusesBadBodiesAndUnknownOrRepeatedParametersOnEveryEndpoint) {
   expect(c.Post("/api/jobs", items), 415, "", "multipart/form-data", "a multipart form");
   expect(c.Post("/api/jobs", std::string(50 << 20, 'a'), form), 413, "", "the request is too large: its body is 52428800 bytes, at most 8192",
          "a 50 MB form");
+  // Asked first (curl's Expect: 100-continue), the 413 comes before the body is sent.
+  {
+    RawConnection raw(server_->port());
+    raw.Send("POST /api/jobs HTTP/1.1\r\nHost: lfd\r\nContent-Type: " + form + "\r\nContent-Length: 52428800\r\nExpect: 100-continue\r\n\r\n");
+    bool closed = false;
+    const std::string answer = raw.Read(10, &closed);
+    EXPECT_THAT(answer, ::testing::StartsWith("HTTP/1.1 413")) << answer;
+    EXPECT_THAT(BodyOf(answer).value("error", ""), HasSubstr("at most 8192")) << answer;
+    EXPECT_TRUE(closed);
+    ExpectStillServes("Expect: 100-continue with 50 MB");
+  }
   for (const std::string path : {"/", "/viewer.js", "/api/displays", "/api/scenes", "/api/rigs", "/api/captures", "/api/jobs", "/api/jobs/1",
                                  "/api/jobs/1/modules/0.png", "/api/jobs/1/depth/0.png", "/api/jobs/1/masks/0.png", "/api/jobs/1/retarget",
                                  "/api/jobs/1/retarget/curves.png", "/api/jobs/1/retarget/histograms.png", "/api/jobs/1/view.png",
