@@ -303,7 +303,7 @@ void AddClusterCommands(CLI::App& app) {
     o.front_end.fps = c->fps;
     o.front_end.coding = c->coding.Options(c->fps);
     o.swap_barrier = c->swap_barrier;
-    const Eigen::Vector3d eye = c->eye.empty() ? d.observer() : ParseVector3("--eye", c->eye);
+    const Eigen::Vector3d eye = c->eye.empty() ? d.observer() : ParseEye("--eye", c->eye);
     ModuleImages assembled;
     if (!c->view_out.empty()) o.assembled = &assembled.images;
     o.idle_timeout = std::chrono::milliseconds(c->idle_ms);

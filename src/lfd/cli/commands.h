@@ -55,5 +55,9 @@ void AddPixelSamplesOption(CLI::App* command, int* per_axis);
 
 // "x,y,z" → a vector; UsageError naming `option` otherwise.
 Eigen::Vector3d ParseVector3(const std::string& option, const std::string& text);
+// An eye "x,y,z" in display mm, also within the range lfd renders for (display_geometry.h
+// CheckEyePosition: finite, within ±100000 mm, in front of the screen); UsageError (not three
+// numbers) or InputError (out of that range) naming `option`.
+Eigen::Vector3d ParseEye(const std::string& option, const std::string& text);
 
 }  // namespace lfd::cli

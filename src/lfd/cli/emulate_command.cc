@@ -61,7 +61,7 @@ void RunEmulate(const EmulateOptions& o) {
   const Emulator emulator(d, options);
   const std::vector<Eigen::Vector3d> eyes =
       o.sweep_eyes > 0 ? ObserverLineEyes(d, o.sweep_eyes)
-                       : std::vector<Eigen::Vector3d>{o.eye.empty() ? d.observer() : ParseVector3("--eye", o.eye)};
+                       : std::vector<Eigen::Vector3d>{o.eye.empty() ? d.observer() : ParseEye("--eye", o.eye)};
   ModuleImages images;
   if (optical) images = LoadModuleImages(o.modules_folder, d, o.any_display);
   std::optional<Scene> scene;

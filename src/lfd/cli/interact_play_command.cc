@@ -50,7 +50,7 @@ void RunPlay(const PlayArgs& a) {
   eo.width = a.width > 0 ? a.width : (a.height > 0 ? std::max(1, static_cast<int>(std::lround(a.height / aspect))) : 0);
   eo.height = a.height > 0 ? a.height : (a.width > 0 ? std::max(1, static_cast<int>(std::lround(a.width * aspect))) : 0);
   const Emulator emulator(display, eo);
-  const Eigen::Vector3d eye = a.eye.empty() ? display.observer() : ParseVector3("--eye", a.eye);
+  const Eigen::Vector3d eye = a.eye.empty() ? display.observer() : ParseEye("--eye", a.eye);
   ObjectGestureOptions go;
   go.tracking.display_from_leap = a.calibration.empty() ? DefaultDisplayFromLeap(display)
                                                         : LeapCalibration::FromJson(JsonValue::Load(a.calibration)).display_from_leap;

@@ -6,9 +6,11 @@
 #include "lfd/capture/rig_json.h"
 #include "lfd/cli/commands.h"
 #include "lfd/cli/retarget_setup.h"
+#include "lfd/display/display_geometry.h"
 #include "lfd/display/display_json.h"
 #include "lfd/scene/builtin_scenes.h"
 #include "lfd/scene/render_outputs.h"
+#include "lfd/util/error.h"
 #include "lfd/scene/scene_json.h"
 #include "lfd/util/log.h"
 #include "lfd/util/timer.h"
@@ -37,6 +39,16 @@ Eigen::Vector3d ParseVector3(const std::string& option, const std::string& text)
     throw UsageError(option + ": expected x,y,z (three numbers), got \"" + text + "\"");
   }
   return v;
+}
+
+Eigen::Vector3d ParseEye(const std::string& option, const std::string& text) {
+  const Eigen::Vector3d eye = ParseVector3(option, text);
+  try {
+    CheckEyePosition(eye);  // before any scene is loaded or frame rendered
+  } catch (const InputError& e) {
+    ThrowInputError("{}: {}", option, e.what());
+  }
+  return eye;
 }
 
 void AddPixelSamplesOption(CLI::App* command, int* per_axis) {
@@ -151,7 +163,7 @@ void AddSceneCommands(CLI::App& app) {
   view->callback([view_args] {
     RequireExtension("--out", view_args->out, ".png");
     if (!view_args->depth_out.empty()) RequireExtension("--depth-out", view_args->depth_out, ".pfm");
-    const Eigen::Vector3d eye = ParseVector3("--eye", view_args->eye);
+    const Eigen::Vector3d eye = ParseEye("--eye", view_args->eye);
     const Display d = LoadDisplay(view_args->display);
     const int w = view_args->width > 0 ? view_args->width : d.equivalent_width();
     const int h = view_args->height > 0 ? view_args->height : d.equivalent_height();
