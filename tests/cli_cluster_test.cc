@@ -177,15 +177,24 @@ TEST_F(LiveCli, AllInFocusNodesRenderThroughTheFrontEndsRetargeting) {
 TEST_F(LiveCli, ANodesSharedMemoryRingHoldsItsNewestFrame) {
   ASSERT_NO_FATAL_FAILURE(MakeCapture(2));
   const std::string ring = "lfd-cli-test-" + std::to_string(::getpid());
+  // The ring lives as long as its node, which ends 6 s after the last frame: read it while the
+  // front end streams, until it holds the last frame (waiting for the front end to exit first
+  // left too little of the node's idle time on a loaded machine).
   Process node("node --node 2 --control " + control + " --endpoint " + data + " --shm " + ring +
-                   " --all-frames --idle-ms 2500 --json",
+                   " --all-frames --idle-ms 6000 --json",
                dir_ / "node.json");
-  ASSERT_EQ(Run("frontend --capture " + cap + " --display " + display + " --endpoint " + data + " --control " + control +
-                " --wait-nodes 1 --count 10 --fps 40").code, 0);
-  const Result r = Run("cluster ring --name " + ring + " --out " + (dir_ / "ring").string());
+  Process front("frontend --capture " + cap + " --display " + display + " --endpoint " + data + " --control " + control +
+                    " --wait-nodes 1 --count 10 --fps 40",
+                dir_ / "front.txt");
+  Result r;
+  EXPECT_TRUE(WaitUntil([&] {
+    r = Run("cluster ring --name " + ring + " --out " + (dir_ / "ring").string());
+    return r.out.find("newest frame 9") != std::string::npos;
+  })) << r.out << r.err;
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("2 modules (4…5) of 64×36; newest frame 9"));
   EXPECT_TRUE(std::filesystem::exists(dir_ / "ring" / "module_005.png"));
+  EXPECT_EQ(front.Wait(), 0) << front.Err();
   EXPECT_EQ(node.Wait(), 0);
   EXPECT_EQ(node.Json()["rendered"], 10);
   // Gone with its node; a name that is no ring is named.

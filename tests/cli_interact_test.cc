@@ -236,7 +236,9 @@ TEST_F(Cli, TouchStudyRunsALiveSessionFromTheService) {
   const std::vector<lfd::PlannedTrial> plan = lfd::PlanTouchSession(1, desk, o, 1);
   std::vector<lfd::LeapFrame> frames =
       lfd::SimulateTouchSession(plan, desk, lfd::DefaultDisplayFromLeap(desk), o, lfd::SimulatedParticipantOptions{}, 7);
-  // Half a second of the hand at rest first, so the client is connected before the first tiles.
+  // Half a second of the hand at rest first. The stream starts when the study connects
+  // (wait_for_client): a stream already running when it came up late, on a loaded machine, cost
+  // it the first trial.
   const int64_t lead = 500000;
   for (lfd::LeapFrame& f : frames) {
     f.timestamp_us += lead;
@@ -253,6 +255,7 @@ TEST_F(Cli, TouchStudyRunsALiveSessionFromTheService) {
   lfd::LeapReplayOptions so;
   so.port = 0;
   so.loop = false;
+  so.wait_for_client = true;
   lfd::LeapReplayServer server(frames, so);
   const std::string out = (dir_ / "live").string();
   const Result r = Run("interact touch-study --live ws://127.0.0.1:" + std::to_string(server.port()) +

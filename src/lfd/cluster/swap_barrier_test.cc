@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <thread>
 #include <vector>
 
@@ -16,8 +17,11 @@ namespace {
 using std::chrono::milliseconds;
 using Clock = std::chrono::steady_clock;
 
-// Three nodes that take 0, 15 and 30 ms to render each frame present every frame within a
-// few milliseconds of each other.
+// Three nodes that take 0, 15 and 30 ms to render each frame present every frame together:
+// without the barrier node 2 would present frame f 30·(f + 1) ms after node 0 (30 ms at the
+// first frame, 360 ms at the last); with it they are apart only by how fast the machine wakes
+// three threads — a few milliseconds, more on a loaded machine (15 ms was seen beside two busy
+// loops on two cores), so the bound is one frame of the slowest node.
 TEST(SwapBarrier, NodesPresentEachFrameTogether) {
   const std::string endpoint = lfd::testing::IpcEndpoint("barrier");
   SwapBarrierCoordinator coordinator(endpoint, 3, milliseconds(500));
@@ -35,12 +39,14 @@ TEST(SwapBarrier, NodesPresentEachFrameTogether) {
     });
   }
   for (std::thread& t : nodes) t.join();
-  double worst = 0;
+  std::vector<double> spread_ms;
   for (int f = 0; f < frames; ++f) {
     const auto [lo, hi] = std::minmax({presented[0][f], presented[1][f], presented[2][f]});
-    worst = std::max(worst, std::chrono::duration<double, std::milli>(hi - lo).count());
+    spread_ms.push_back(std::chrono::duration<double, std::milli>(hi - lo).count());
+    EXPECT_LT(spread_ms.back(), 30.0) << "frame " << f << ": without the barrier the nodes would be " << 30 * (f + 1) << " ms apart";
   }
-  EXPECT_LT(worst, 10.0) << "without the barrier the nodes would be 30 ms apart";
+  std::sort(spread_ms.begin(), spread_ms.end());
+  std::printf("nodes apart by %.1f ms (median), %.1f ms (worst)\n", spread_ms[spread_ms.size() / 2], spread_ms.back());
   EXPECT_EQ(coordinator.released(), static_cast<uint64_t>(frames));
   EXPECT_EQ(coordinator.timed_out(), 0u);
 }

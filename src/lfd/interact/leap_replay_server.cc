@@ -61,6 +61,15 @@ struct LeapReplayServer::Impl {
   std::set<websocketpp::connection_hdl, std::owner_less<websocketpp::connection_hdl>> connections;
   std::deque<std::string> received;
   int64_t sent = 0, garbage = 0, position = 0;  // position: frames sent to the stream so far
+  bool streaming = false;  // Tick scheduled (at once, or at the first client's connection)
+
+  // Starts the stream now (on the server's thread).
+  void Start() {
+    if (streaming) return;
+    streaming = true;
+    next = std::chrono::steady_clock::now();
+    Tick();
+  }
 
   // The next frame of the (looped) recording: ids and timestamps keep rising across loops.
   std::string FrameMessage(int64_t n) const {
@@ -127,8 +136,11 @@ LeapReplayServer::LeapReplayServer(std::vector<LeapFrame> frames, const LeapRepl
   m.server.set_open_handler([&m](websocketpp::connection_hdl hdl) {
     websocketpp::lib::error_code ec;
     m.server.send(hdl, R"({"serviceVersion": "lfd-replay", "version": 6})", websocketpp::frame::opcode::text, ec);
-    std::lock_guard<std::mutex> lock(m.mutex);
-    m.connections.insert(hdl);
+    {
+      std::lock_guard<std::mutex> lock(m.mutex);
+      m.connections.insert(hdl);
+    }
+    if (m.options.wait_for_client) m.Start();
   });
   const auto gone = [&m](websocketpp::connection_hdl hdl) {
     std::lock_guard<std::mutex> lock(m.mutex);
@@ -150,8 +162,7 @@ LeapReplayServer::LeapReplayServer(std::vector<LeapFrame> frames, const LeapRepl
   m.server.start_accept(ec);
   LFD_REQUIRE(!ec, "leap replay: cannot accept on port {}: {}", m.port, ec.message());
   m.timer = std::make_unique<websocketpp::lib::asio::steady_timer>(m.server.get_io_service());
-  m.next = std::chrono::steady_clock::now();
-  websocketpp::lib::asio::post(m.server.get_io_service(), [&m] { m.Tick(); });
+  if (!options.wait_for_client) websocketpp::lib::asio::post(m.server.get_io_service(), [&m] { m.Start(); });
   m.thread = std::thread([&m] { m.server.run(); });
 }
 

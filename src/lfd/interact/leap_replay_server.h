@@ -20,6 +20,10 @@ struct LeapReplayOptions {
   std::string address = "127.0.0.1";
   double rate_hz = 0.0;     // 0: the frames' own timestamps
   bool loop = true;         // after the last frame, the first again (ids and timestamps keep rising)
+  // The real service streams whether or not anyone listens; with this the stream starts when the
+  // first client connects, so that it hears the recording from its first frame however long it
+  // took to start (a test's client on a loaded machine).
+  bool wait_for_client = false;
   int garbage_every = 0;    // > 0: after every this many frames, one garbage message (cycling through kinds)
   // The oversized garbage message's size: past the client's 1 MB frame limit (LeapFrameLimits)
   // and, by default, far past it. Tests under sanitizers use less: a 10 MB message costs them

@@ -87,6 +87,28 @@ TEST(LeapService, GarbageIsRefusedAndTheStreamGoesOn) {
   for (const LeapFrame& f : frames) EXPECT_EQ(f.hands.size(), 1u);
 }
 
+// A replay that waits for its client streams from the recording's first frame whenever the
+// client comes (a test's client on a loaded machine connects late; the stream does not start
+// without it).
+TEST(LeapService, AReplayWaitingForItsClientSendsItTheFirstFrameFirst) {
+  const std::vector<LeapFrame> recording = Recording();
+  LeapReplayOptions so;
+  so.port = 0;
+  so.rate_hz = 500;
+  so.loop = false;
+  so.wait_for_client = true;
+  LeapReplayServer server(recording, so);
+  LeapServiceOptions co;
+  co.url = Url(server.port());
+  co.queue_frames = recording.size();
+  LeapServiceClient client(co);
+  ASSERT_TRUE(client.WaitForFrames(static_cast<int64_t>(recording.size()), 60.0)) << client.stats().last_error;
+  std::vector<LeapFrame> frames;
+  client.TakeFrames(&frames);
+  ASSERT_EQ(frames.size(), recording.size());
+  for (size_t i = 0; i < frames.size(); ++i) ASSERT_EQ(frames[i].id, recording[i].id) << i;
+}
+
 TEST(LeapService, ReconnectsWithBackoffWhenTheServiceGoesAwayAndComesBack) {
   LeapReplayOptions so;
   so.port = 0;
