@@ -60,6 +60,13 @@ auto RetryOnEintr(F f) {
 
 int Poll(pollfd* fds, nfds_t n, int timeout_ms) { return RetryOnEintr([&] { return ::poll(fds, n, timeout_ms); }); }
 
+// What went wrong with a request, for the error's message (httplib itself says 400 or 413).
+struct HttpRequestTrouble {
+  bool headers_too_large = false;  // line and headers past max_header_bytes
+  bool body_too_large = false;     // a body past max_body_bytes (chunked, or without a length)
+  bool timed_out = false;          // not whole within request_ms, or a read waited read_ms
+};
+
 // A connection a worker holds; `reclaimed` once the listening thread closed it for a newcomer.
 struct Connection {
   int fd = -1;
@@ -429,8 +436,6 @@ LimitedHttpServer::LimitedHttpServer(const HttpLimits& limits) {
 
 LimitedHttpServer::~LimitedHttpServer() { budget_->Stop(); }
 
-const HttpLimits& LimitedHttpServer::limits() const { return budget_->limits; }
-
 HttpConnectionCounts LimitedHttpServer::connections() const {
   std::lock_guard<std::mutex> lock(budget_->mutex);
   HttpConnectionCounts c = budget_->counts;
@@ -442,12 +447,6 @@ HttpConnectionCounts LimitedHttpServer::connections() const {
 void LimitedHttpServer::WidenBacklog() {
   const socket_t sock = svr_sock_;
   if (sock != INVALID_SOCKET) ::listen(sock, SOMAXCONN);  // on a listening socket: a new backlog
-}
-
-HttpRequestTrouble LimitedHttpServer::ThisRequestsTrouble() { return t_stream ? t_stream->trouble() : HttpRequestTrouble{}; }
-
-void LimitedHttpServer::CloseAfterThisRequest() {
-  if (t_stream) t_stream->CloseAfter();
 }
 
 std::optional<std::pair<int, std::string>> LimitedHttpServer::LimitRefusal(const httplib::Request& req, int status) {

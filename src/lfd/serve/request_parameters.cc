@@ -3,7 +3,6 @@
 #include <algorithm>
 
 #include <fmt/format.h>
-#include <fmt/ranges.h>
 
 #include "lfd/serve/api_error.h"
 
@@ -43,15 +42,17 @@ void ParseRequestParameters(std::string_view text, const std::vector<std::string
     const size_t equals = pair.find('=');
     std::string name, value;
     if (!DecodeUrlComponent(pair.substr(0, equals), &name)) {
-      throw ApiError{400, "", fmt::format("parameter \"{:.40}\": a '%' not followed by two hex digits", pair)};
+      throw ApiError{400, "", fmt::format("parameter \"{:.40}\": a '%' not followed by two hex digits", std::string(pair))};
     }
     if (equals != std::string_view::npos && !DecodeUrlComponent(pair.substr(equals + 1), &value)) {
-      throw ApiError{400, name, fmt::format("{}: a '%' not followed by two hex digits in \"{:.40}\"", name, pair.substr(equals + 1))};
+      throw ApiError{400, name, fmt::format("{}: a '%' not followed by two hex digits in \"{:.40}\"", name, std::string(pair.substr(equals + 1)))};
     }
-    if (name.empty()) throw ApiError{400, "", fmt::format("a parameter without a name (\"{:.40}\")", pair)};
+    if (name.empty()) throw ApiError{400, "", fmt::format("a parameter without a name (\"{:.40}\")", std::string(pair))};
     if (std::find(allowed.begin(), allowed.end(), name) == allowed.end()) {
-      throw ApiError{400, name, allowed.empty() ? fmt::format("unknown parameter \"{:.40}\": {:.80} takes none", name, where)
-                                                : fmt::format("unknown parameter \"{:.40}\": expected {}", name, fmt::join(allowed, ", "))};
+      std::string expected;
+      for (const std::string& a : allowed) expected += (expected.empty() ? "" : ", ") + a;
+      throw ApiError{400, name, allowed.empty() ? fmt::format("unknown parameter \"{:.40}\": {:.80} takes none", name, std::string(where))
+                                                : fmt::format("unknown parameter \"{:.40}\": expected {}", name, expected)};
     }
     if (!params->emplace(name, value).second) {
       throw ApiError{400, name, fmt::format("parameter \"{:.40}\" given twice: expected it once", name)};
