@@ -13,6 +13,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "lfd/capture/rig_json.h"
+#include "lfd/display/display_geometry.h"
 #include "lfd/display/display_json.h"
 #include "lfd/emulate/metrics.h"
 #include "lfd/lightfield/capture_frames.h"
@@ -105,7 +106,10 @@ const std::vector<std::string> kJobParameters = {"display", "scene", "capture", 
 // The eye of a view request (display mm): x, y, z, each defaulting to the central observer's.
 Eigen::Vector3d EyeOf(const Query& q, const Display& display) {
   const Eigen::Vector3d o = display.observer();
-  return {NumberParameter(q, "x", o.x(), -1e5, 1e5), NumberParameter(q, "y", o.y(), -1e5, 1e5), NumberParameter(q, "z", o.z(), 1.0, 1e5)};
+  // The library's eye range (display_geometry.h CheckEyePosition), named per parameter here.
+  constexpr double kMax = kMaxEyeCoordinateMm;
+  return {NumberParameter(q, "x", o.x(), -kMax, kMax), NumberParameter(q, "y", o.y(), -kMax, kMax),
+          NumberParameter(q, "z", o.z(), 1.0, kMax)};
 }
 
 int IntegerOf(const std::string& text, const std::string& name, int lo, int hi) {
