@@ -6,6 +6,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "lfd/util/error.h"
+#include "lfd/util/file_io.h"
 
 namespace lfd {
 
@@ -38,7 +39,9 @@ LiveCameraSource::LiveCameraSource(const Rig& rig, const std::vector<std::string
                 devices[c]);
     // V4L2 for devices, FFmpeg for files: CAP_ANY would try every backend OpenCV has
     // (GStreamer, IEEE 1394 through libusb, …), slowly and leaking in some.
-    const int api = devices[c].rfind("/dev/", 0) == 0 ? cv::CAP_V4L2 : cv::CAP_FFMPEG;
+    const bool device = devices[c].rfind("/dev/", 0) == 0;
+    const int api = device ? cv::CAP_V4L2 : cv::CAP_FFMPEG;
+    if (!device) RequireRegularFile(devices[c], kVideoFileBound);  // a FIFO would block FFmpeg
     cv::VideoCapture cap;
     const bool opened = cap.open(devices[c], api);
     LFD_REQUIRE(opened && cap.isOpened(), "camera {} ({}): cannot be opened", rig.cameras[c].name, devices[c]);

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
 #include <filesystem>
 
 #include <opencv2/videoio.hpp>
@@ -58,6 +60,17 @@ TEST_F(LiveCameras, BadDevicesAreNamed) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("/dev/no-such-camera0"), std::string::npos) << e.what();
   }
+  // A file that is not a regular one: a FIFO would block FFmpeg's open for ever.
+  std::vector<std::string> with_fifo = WriteVideos(3, 2, {64, 48});
+  std::filesystem::remove(with_fifo[1]);
+  ASSERT_EQ(mkfifo(with_fifo[1].c_str(), 0600), 0);
+  try {
+    LiveCameraSource(rig, with_fifo);
+    FAIL() << "opened a FIFO";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("is a FIFO"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(with_fifo[1]);  // the videos below are written at the same names
   LiveCameraSource wrong_size(rig, WriteVideos(3, 2, {80, 48}));
   try {
     wrong_size.Read(0);

@@ -102,8 +102,11 @@ CaptureFolder CaptureFromJson(const JsonValue& j, const std::filesystem::path& f
     for (const Camera& cam : c.rig.cameras) {
       const std::filesystem::path file = CaptureVideoFile(c, cam.name);
       cv::VideoCapture video;
-      LFD_REQUIRE(std::filesystem::is_regular_file(file), "{}: missing (capture.json \"video\" names one per camera)",
+      LFD_REQUIRE(std::filesystem::exists(file), "{}: missing (capture.json \"video\" names one per camera)",
                   file.string());
+      // A regular file (a FIFO would block FFmpeg, a device never end); streamed a frame at a
+      // time, each frame's size checked against its camera's, at most capture.json's frames.
+      RequireRegularFile(file, kVideoFileBound);
       LFD_REQUIRE(video.open(file.string(), cv::CAP_FFMPEG), "{}: not a readable video", file.string());
       const double count = video.get(cv::CAP_PROP_FRAME_COUNT);
       LFD_REQUIRE(count <= 0 || count >= c.frames, "{}: holds {:.0f} frames, capture.json says {}", file.string(),

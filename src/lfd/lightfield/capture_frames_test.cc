@@ -9,6 +9,8 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <opencv2/imgproc.hpp>
+#include <sys/stat.h>
+
 #include <opencv2/videoio.hpp>
 
 #include "lfd/capture/rig_json.h"
@@ -103,6 +105,11 @@ TEST_F(VideoCapture, MissingTruncatedOrMisnamedVideosAreNamed) {
   std::filesystem::remove(second);
   WriteFileAtomic(second, "not a video at all");
   EXPECT_THAT(testing::InputErrorMessage([&] { OpenCapture(dir_); }), HasSubstr(rig_.cameras[1].name + ".avi"));
+
+  // A FIFO would block FFmpeg's open for ever, a device never end (issue 26 item 6).
+  std::filesystem::remove(second);
+  ASSERT_EQ(mkfifo(second.c_str(), 0600), 0);
+  EXPECT_THAT(testing::InputErrorMessage([&] { OpenCapture(dir_); }), HasSubstr(rig_.cameras[1].name + ".avi: is a FIFO"));
 }
 
 // A long-GOP H.264 capture (P frames between I frames every 12): reading frames out of order

@@ -40,7 +40,7 @@ Eigen::AlignedBox3d ObjVertexBounds(const std::filesystem::path& file) {
 class SharedModels : public testing::TempDirTest {
  protected:
   void SetUp() override {
-    if (!std::filesystem::exists(kModels)) GTEST_SKIP() << kModels << " is absent";
+    LFD_REQUIRE_TEST_DATA(kModels);  // skipped without ../shared/data, failed under CI=true
     TempDirTest::SetUp();
   }
 };

@@ -19,6 +19,8 @@ struct FileSizeBound {
 inline constexpr FileSizeBound kJsonFileBound{uint64_t{64} << 20, "a JSON file"};
 // OBJ, MTL, glTF and GLB files and each glTF buffer.
 inline constexpr FileSizeBound kModelFileBound{uint64_t{1} << 30, "a model file"};
+// A capture video (read a frame at a time, never whole): hours of 4K H.264.
+inline constexpr FileSizeBound kVideoFileBound{uint64_t{256} << 30, "a video file"};
 // A 16384² one-channel float PFM (the largest depth map lfd reads) and its header.
 inline constexpr FileSizeBound kImageFileBound{(uint64_t{1} << 30) + (uint64_t{64} << 10), "an image file"};
 // Anything else read whole (OpenCV calibration files, GL streams, Leap recordings, which may

@@ -88,8 +88,8 @@ TEST(JsonValue, TrailingBytesOfAnyKindAreErrors) {
       {"{\"a\": 1}{\"b\": 2}", "t.json:1:"},
       {"{\"a\": 1}\n]", "t.json:2:"},
   };
-  for (const auto& [text, expected] : cases) {
-    EXPECT_THAT(InputErrorMessage([&] { JsonValue::Parse(text, "t.json"); }), HasSubstr(expected)) << text;
+  for (const auto& c : cases) {  // not a structured binding: clang 14 cannot capture one
+    EXPECT_THAT(InputErrorMessage([&] { JsonValue::Parse(c.first, "t.json"); }), HasSubstr(c.second)) << c.first;
   }
   // White space and comments after the document are not trailing bytes.
   EXPECT_EQ(JsonValue::Parse("{\"a\": 1}\n  // done\n/* end */\n", "t.json").Get("a").AsInt(), 1);
