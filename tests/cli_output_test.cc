@@ -196,9 +196,18 @@ TEST_F(CliOutput, AnOutputIsNeverAnInputInsideOneOrAroundOne) {
   EXPECT_EQ(emulate.code, 1) << emulate.err;
   EXPECT_THAT(emulate.err, HasSubstr("lies inside the input"));
   EXPECT_EQ(Listing(modules()), modules_before);
-  const Result plot = Run("display plot " + display_ + " --out " + display_);
-  EXPECT_NE(plot.code, 0) << plot.err;
+  const fs::path png_input = WriteFile("plot.png", "a picture of the user's");
+  const Result onto_png = Run("display plot " + png_input.string() + " --out " + png_input.string());
+  EXPECT_EQ(onto_png.code, 1) << onto_png.err;
+  EXPECT_THAT(onto_png.err, HasSubstr("is the input"));
+  EXPECT_EQ(Slurp(png_input), "a picture of the user's");
   EXPECT_EQ(Slurp(display_), lfd::testing::kTinyDisplay);
+  // A user's file named as a ZeroMQ ipc:// endpoint would be deleted by the bind.
+  const fs::path notes = WriteFile("notes.txt", "mine");
+  const Result ipc = Run("frontend --display " + display_ + " --capture " + capture() + " --endpoint ipc://" + notes.string());
+  EXPECT_EQ(ipc.code, 1) << ipc.err;
+  EXPECT_THAT(ipc.err, HasSubstr("is not a socket"));
+  EXPECT_EQ(Slurp(notes), "mine");
   // Apart from its inputs it works.
   EXPECT_EQ(Run(convert + (dir_ / "converted").string()).code, 0);
 }
@@ -303,7 +312,8 @@ TEST_F(CliInterrupt, SigintAndSigtermRemoveTheRunsStaging) {
     auto render = StartRender(out);
     ASSERT_EQ(StagingOf(out).size(), 1u);
     render->Signal(signal);
-    EXPECT_EQ(render->WaitFor(60), -1);  // ended by the signal, as a shell expects
+    EXPECT_EQ(render->WaitFor(60), -1);
+    EXPECT_EQ(render->EndedBySignal(), signal);  // ended by that signal, as a shell expects
     EXPECT_EQ(StagingOf(out), std::vector<fs::path>{});
     EXPECT_FALSE(fs::exists(out));
   }

@@ -81,6 +81,7 @@ class Process {
       int status = 0;
       if (waitpid(pid_, &status, WNOHANG) == pid_) {
         pid_ = -1;
+        ended_by_signal_ = WIFSIGNALED(status) ? WTERMSIG(status) : 0;
         return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -89,6 +90,8 @@ class Process {
     return -2;
   }
   void Signal(int signal) const { ::kill(pid_, signal); }
+  // The signal that ended it, once WaitFor() saw it end (0: it exited).
+  int EndedBySignal() const { return ended_by_signal_; }
   // What it has written to stdout and stderr so far.
   std::string Out() const { return FileText(out_); }
   std::string Err() const { return FileText(out_.string() + ".err"); }
@@ -106,6 +109,7 @@ class Process {
 
  private:
   pid_t pid_ = -1;
+  int ended_by_signal_ = 0;
   std::filesystem::path out_;
 };
 

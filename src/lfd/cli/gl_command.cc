@@ -10,8 +10,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
-#include <optional>
 #include <memory>
+#include <optional>
 #include <thread>
 
 #include <fmt/format.h>
@@ -188,15 +188,16 @@ void RunCompare(const CompareArgs& a) {
   const RayTracer tracer(scene, *scene.display_from_world);
   nlohmann::json rows = nlohmann::json::array();
   double psnr = 0, dz = 0, mismatch = 0, edge = 0;
+  std::optional<StagingFolder> pictures;  // --out: the pictures side by side, staged like every folder
+  if (!a.out.empty()) pictures.emplace(a.out, output_kind::kGlComparison);
   for (const int m : a.modules) {
     LFD_REQUIRE(m >= 0 && m < display.num_modules(), "gl compare: module {} is not one of {}'s 0…{}", m, display.name(), display.num_modules() - 1);
     const RenderedImage reference = RenderModule(tracer, display, m);  // one ray a pixel, as GL rasterises
     const ModuleRender back_end = renderer.Render(m);
     const ModuleComparison c = CompareModule(back_end, reference.colour, reference.depth, m);
-    if (!a.out.empty()) {
-      std::filesystem::create_directories(a.out);
-      WritePng(std::filesystem::path(a.out) / fmt::format("back_end_{:03d}.png", m), back_end.colour);
-      WritePng(std::filesystem::path(a.out) / fmt::format("ray_traced_{:03d}.png", m), reference.colour);
+    if (pictures) {
+      WritePng(pictures->path() / fmt::format("back_end_{:03d}.png", m), back_end.colour);
+      WritePng(pictures->path() / fmt::format("ray_traced_{:03d}.png", m), reference.colour);
     }
     rows.push_back({{"module", m}, {"psnr_db", c.psnr_db}, {"mean_abs_dz_mm", c.mean_abs_dz_mm}, {"max_abs_dz_mm", c.max_abs_dz_mm},
                     {"coverage_mismatch", c.coverage_mismatch}, {"mean_edge_offset_px", c.mean_edge_offset_px}});
@@ -205,6 +206,7 @@ void RunCompare(const CompareArgs& a) {
     dz += c.mean_abs_dz_mm;
     mismatch += c.coverage_mismatch;
   }
+  if (pictures) pictures->Commit();
   const double n = static_cast<double>(a.modules.size());
   const nlohmann::json out = {{"triangles", frame.triangles.size() + frame.ShaderTriangleCount()}, {"modules", rows}, {"mean_psnr_db", psnr / n},
                               {"mean_abs_dz_mm", dz / n}, {"mean_coverage_mismatch", mismatch / n},

@@ -111,6 +111,8 @@ void AddInteractCommands(CLI::App& app) {
     const InteractionVolume v = InteractionVolume::OfDisplay(d);
     std::optional<Affine34> truth;
     if (!c->simulate.empty()) {
+      // RECORDING is written here: an output, kept apart from the display file it is made for.
+      RequireOutputApartFromInputs({"RECORDING", c->recording}, {{"--display", c->display}});
       truth = SimulateCalibration(v, 1, 0.0, 0, 0.0, c->seed).truth;
       SyntheticHandOptions hands;
       hands.tremor_mm = 1.0;

@@ -30,7 +30,7 @@ std::function<void()>& StopFunction() {
 }
 
 [[noreturn]] void EndBySignal(int signal) {
-  RemoveActiveStaging();
+  RemoveActiveStagingAndHoldWriters();
   struct sigaction dfl = {};
   dfl.sa_handler = SIG_DFL;
   sigaction(signal, &dfl, nullptr);

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "lfd/cli/commands.h"
+#include "lfd/util/error.h"
 #include "lfd/util/output_files.h"
 
 namespace lfd::cli {
@@ -15,6 +16,21 @@ std::vector<std::string> ValuesOf(const CLI::Option& option) {
   if (option.count() > 0) return option.results();
   if (!option.get_default_str().empty()) return {option.get_default_str()};
   return {};
+}
+
+// ZeroMQ's ipc:// transport removes whatever is at the path before it binds there: a
+// user's file named as an endpoint would be deleted.
+void RequireIpcEndpointIsNoFile(const std::string& option, const std::string& value) {
+  if (!value.starts_with("ipc://")) return;
+  const std::filesystem::path path = value.substr(6);
+  std::error_code ec;
+  const std::filesystem::file_status status = std::filesystem::symlink_status(path, ec);
+  if (ec || status.type() == std::filesystem::file_type::not_found ||
+      status.type() == std::filesystem::file_type::socket) {
+    return;
+  }
+  ThrowInputError("{} {}: {} exists and is not a socket; ZeroMQ would delete it to bind there. Choose another path",
+                  option, value, path.string());
 }
 
 std::string NameOf(const CLI::Option& option) {
@@ -42,6 +58,7 @@ void CheckOutputsAgainstInputs(const CLI::App& app) {
         if (output && value.empty()) {
           throw UsageError(NameOf(*option) + ": expected a path, got an empty string");
         }
+        RequireIpcEndpointIsNoFile(NameOf(*option), value);
         (output ? outputs : inputs).push_back({NameOf(*option), value});
       }
     }

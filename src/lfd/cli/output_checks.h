@@ -13,7 +13,8 @@ bool IsOutputOption(const CLI::Option& option);
 
 // For the subcommand chain `app` selected: every output option given is a non-empty path
 // (UsageError otherwise), apart from every path the other options and positionals name that
-// exists (InputError naming both, lfd/util/output_files.h RequireOutputApartFromInputs).
+// exists (InputError naming both, lfd/util/output_files.h RequireOutputApartFromInputs); and no
+// ipc:// endpoint names an existing file that is not a socket (ZeroMQ deletes it to bind).
 void CheckOutputsAgainstInputs(const CLI::App& app);
 
 }  // namespace lfd::cli

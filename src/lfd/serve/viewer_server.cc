@@ -1,8 +1,9 @@
 #include "lfd/serve/viewer_server.h"
 
-#include <atomic>
 #include <algorithm>
+#include <atomic>
 #include <charconv>
+#include <chrono>
 #include <cmath>
 #include <map>
 #include <mutex>
@@ -193,6 +194,11 @@ JobRequest JobRequestOf(const Query& req, const std::filesystem::path& work) {
 }  // namespace
 
 struct ViewerServer::Impl {
+  // Stop() may come before Serve() has started httplib's loop, whose stop() is then a no-op
+  // (a SIGTERM at start-up would be lost): the request is kept and Serve() honours it.
+  std::mutex stop_mutex;
+  bool stop_requested = false, serving = false;
+  std::atomic<bool> serve_returned{false};
   explicit Impl(const ServeOptions& o) : options(o), server(o.http) {}
 
   ServeOptions options;
@@ -375,8 +381,24 @@ void ViewerServer::Bind() {
   m.server.WidenBacklog();
 }
 
-void ViewerServer::Serve() { impl_->server.listen_after_bind(); }
-void ViewerServer::Stop() { impl_->server.stop(); }
+void ViewerServer::Serve() {
+  {
+    std::lock_guard<std::mutex> lock(impl_->stop_mutex);
+    if (impl_->stop_requested) return;
+    impl_->serving = true;
+  }
+  impl_->server.listen_after_bind();
+  impl_->serve_returned = true;
+}
+
+void ViewerServer::Stop() {
+  std::lock_guard<std::mutex> lock(impl_->stop_mutex);
+  impl_->stop_requested = true;
+  if (!impl_->serving) return;  // Serve() will not start
+  // Serve() is starting or running: wait until httplib's loop runs (or has ended), then stop it.
+  while (!impl_->server.is_running() && !impl_->serve_returned) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  impl_->server.stop();
+}
 int ViewerServer::port() const { return impl_->bound_port; }
 HttpConnectionCounts ViewerServer::connections() const { return impl_->server.connections(); }
 

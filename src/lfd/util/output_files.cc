@@ -50,8 +50,21 @@ void Unregister(const fs::path& path) {
   Active().paths.erase(path.string());
 }
 
+// Under Active().mutex.
+void RemoveActiveStagingLocked() {
+  for (const std::string& path : Active().paths) {
+    // Renamed first: another thread still writing into the folder then fails on the missing
+    // path instead of refilling what is being removed.
+    std::error_code ec;
+    const std::string doomed = path + ".removing";
+    fs::rename(path, doomed, ec);
+    fs::remove_all(ec ? fs::path(path) : fs::path(doomed), ec);
+  }
+  Active().paths.clear();
+}
+
 // `.NAME.tmp-PID-HEX`: the prefix every staging path of `target` starts with.
-std::string StagingPrefix(const fs::path& target) { return "." + target.filename().string() + ".tmp-"; }
+std::string StagingPrefix(const fs::path& target) { return fmt::format(".{}.tmp-", target.filename().string()); }
 
 fs::path StagingPathBeside(const fs::path& target, std::string_view suffix) {
   std::random_device rd;
@@ -174,7 +187,8 @@ long StagingPid(const std::string& name, const std::string& prefix) {
   if (digits == 0 || i >= name.size() || name[i] != '-') return -1;
   size_t hex = 0;
   while (++i < name.size() && std::isxdigit(static_cast<unsigned char>(name[i]))) ++hex;
-  return hex > 0 ? pid : -1;
+  // StagingPathBeside writes exactly 8 hex digits, then a file's extension, ".old" or ".removing".
+  return hex == 8 && (i == name.size() || name[i] == '.') ? pid : -1;
 }
 
 }  // namespace
@@ -182,12 +196,17 @@ long StagingPid(const std::string& name, const std::string& prefix) {
 void SetOutputMarkerCommand(const std::string& command_line) { MarkerCommand() = command_line; }
 
 fs::path TemporaryPathBeside(const fs::path& target, std::string_view suffix) {
+  // Registered before anything is created: once an interrupt is removing this run's staging it
+  // holds the lock until the process ends, so no writer can recreate a staging folder.
+  const fs::path temporary = StagingPathBeside(target, suffix);
+  Register(temporary);
   std::error_code ec;
   const fs::path parent = target.has_parent_path() ? target.parent_path() : ".";
   fs::create_directories(parent, ec);
-  if (ec) ThrowInputError("{}: cannot create folder {}: {}", target.string(), parent.string(), ec.message());
-  const fs::path temporary = StagingPathBeside(target, suffix);
-  Register(temporary);
+  if (ec) {
+    Unregister(temporary);
+    ThrowInputError("{}: cannot create folder {}: {}", target.string(), parent.string(), ec.message());
+  }
   return temporary;
 }
 
@@ -237,8 +256,9 @@ void ClaimWorkFolder(const fs::path& folder, std::string_view kind) {
   const bool fresh = status.type() == fs::file_type::not_found || (fs::is_directory(status) && fs::is_empty(f, ec));
   if (!fresh) {
     const std::optional<nlohmann::json> marker = fs::is_directory(status) ? ReadMarker(f) : std::nullopt;
-    const bool ours = marker && marker->is_object() && marker->value("kind", "") == kind &&
-                      marker->contains("files") && (*marker)["files"].is_null();
+    const bool ours = marker && marker->is_object() && marker->contains("kind") && (*marker)["kind"].is_string() &&
+                      (*marker)["kind"].get<std::string>() == kind && marker->contains("files") &&
+                      (*marker)["files"].is_null();
     if (!ours) {
       const std::string why = WhyNotReplaceable(f, kind);
       ThrowInputError("{}: {}", f.string(),
@@ -255,7 +275,8 @@ void ClaimWorkFolder(const fs::path& folder, std::string_view kind) {
 void RequireOutputApartFromInputs(const NamedPath& output, const std::vector<NamedPath>& inputs) {
   if (output.path.empty()) ThrowInputError("{}: expected a path, got an empty one", output.name);
   std::error_code ec;
-  const fs::path out = fs::weakly_canonical(fs::absolute(output.path), ec);
+  // The folder the command writes (NormalisedTarget: `link/../cap` is ./cap), then canonical.
+  const fs::path out = fs::weakly_canonical(fs::absolute(output.path).lexically_normal(), ec);
   if (ec) return;  // cannot be resolved: it cannot be any existing input either
   for (const NamedPath& input : inputs) {
     if (input.path.empty() || fs::symlink_status(input.path, ec).type() == fs::file_type::not_found) continue;
@@ -275,19 +296,25 @@ void RequireOutputApartFromInputs(const NamedPath& output, const std::vector<Nam
 
 StagingFolder::StagingFolder(fs::path target, std::string_view kind)
     : target_(NormalisedTarget(target, "output folder")), kind_(kind) {
-  RequireReplaceableOutputFolder(target_, kind_);
   std::error_code ec;
   const fs::path parent = target_.has_parent_path() ? target_.parent_path() : ".";
+  if (fs::is_directory(parent, ec)) RemoveStaleStagingBeside(target_);  // first: it may put a folder back
+  RequireReplaceableOutputFolder(target_, kind_);
   fs::create_directories(parent, ec);
   if (ec) ThrowInputError("{}: cannot create folder {}: {}", target_.string(), parent.string(), ec.message());
-  RemoveStaleStagingBeside(target_);
   staging_ = StagingPathBeside(target_, "");
   fs::create_directory(staging_, ec);
   if (ec) ThrowInputError("{}: cannot write there: {}", target_.string(), ec.message());
   Register(staging_);
   // Marked from the start, so that a later run can tell this folder is lfd's staging if this
   // process dies without removing it (RemoveStaleStagingBeside).
-  WriteFileAtomic(staging_ / kOutputMarkerName, MarkerText(kind_, std::vector<std::string>{}));
+  try {
+    WriteFileAtomic(staging_ / kOutputMarkerName, MarkerText(kind_, std::vector<std::string>{}));
+  } catch (...) {
+    fs::remove_all(staging_, ec);
+    Unregister(staging_);
+    throw;
+  }
 }
 
 StagingFolder::~StagingFolder() {
@@ -304,48 +331,47 @@ void StagingFolder::Commit() {
   WriteFileAtomic(staging_ / kOutputMarkerName, MarkerText(kind_, ListTree(staging_)));
   std::error_code ec;
   fs::path old;
+  // The old folder is moved aside as `STAGING.old` and never registered for an interrupt to
+  // remove: an interrupt in between leaves it for the next run, which puts it back or removes
+  // it only once it is checked (RemoveStaleStagingBeside).
+  auto put_back = [&](const std::string& why) {
+    std::error_code back;
+    fs::rename(old, target_, back);
+    if (back) {
+      ThrowInputError("{}: {}; the previous folder could not be put back ({}) and is kept as {}", target_.string(),
+                      why, back.message(), old.string());
+    }
+    ThrowInputError("{}: {}", target_.string(), why);
+  };
   if (fs::exists(fs::symlink_status(target_, ec))) {
     old = staging_.string() + ".old";
-    Register(old);
     fs::rename(target_, old, ec);
-    if (ec) {
-      Unregister(old);
-      ThrowInputError("{}: cannot replace the folder: {}", target_.string(), ec.message());
-    }
+    if (ec) ThrowInputError("{}: cannot replace the folder: {}", target_.string(), ec.message());
     // A file dropped in between the check and the rename is not lost: the old folder goes back.
     const std::string why = WhyNotReplaceable(old, kind_);
-    if (!why.empty()) {
-      fs::rename(old, target_, ec);
-      Unregister(old);
-      ThrowInputError("{}: {}", target_.string(), why);
-    }
+    if (!why.empty()) put_back(why);
   }
   fs::rename(staging_, target_, ec);
   if (ec) {
-    const std::string reason = ec.message();
-    if (!old.empty()) fs::rename(old, target_, ec), Unregister(old);
-    ThrowInputError("{}: cannot move the finished output into place: {}", target_.string(), reason);
+    const std::string reason = "cannot move the finished output into place: " + ec.message();
+    if (!old.empty()) put_back(reason);
+    ThrowInputError("{}: {}", target_.string(), reason);
   }
   committed_ = true;
   Unregister(staging_);
-  if (!old.empty()) {
-    fs::remove_all(old, ec);
-    Unregister(old);
-  }
+  if (!old.empty()) fs::remove_all(old, ec);
 }
 
 void RemoveActiveStaging() {
   std::lock_guard<std::mutex> lock(Active().mutex);
-  for (const std::string& path : Active().paths) {
-    // Renamed first: another thread still writing into the folder then fails on the missing
-    // path instead of refilling what is being removed.
-    std::error_code ec;
-    const std::string doomed = path + ".removing";
-    fs::rename(path, doomed, ec);
-    fs::remove_all(ec ? fs::path(path) : fs::path(doomed), ec);
-  }
-  Active().paths.clear();
+  RemoveActiveStagingLocked();
 }
+
+void RemoveActiveStagingAndHoldWriters() {
+  Active().mutex.lock();  // never unlocked: the process ends next (interrupts.cc)
+  RemoveActiveStagingLocked();
+}
+
 
 int RemoveStaleStagingBeside(const fs::path& target) {
   const fs::path t = NormalisedTarget(target, "output");
@@ -355,12 +381,37 @@ int RemoveStaleStagingBeside(const fs::path& target) {
   std::error_code ec;
   std::vector<fs::path> stale;
   for (auto it = fs::directory_iterator(parent, ec); !ec && it != fs::directory_iterator(); it.increment(ec)) {
-    const long pid = StagingPid(it->path().filename().string(), prefix);
+    const std::string name = it->path().filename().string();
+    const long pid = StagingPid(name, prefix);
     if (pid <= 0 || pid == getpid() || ProcessIsAlive(pid)) continue;
     std::error_code sec;
     const fs::file_status status = it->symlink_status(sec);
-    const bool lfd_folder = fs::is_directory(status) && fs::is_regular_file(it->path() / kOutputMarkerName, sec);
-    if (lfd_folder || fs::is_regular_file(status)) stale.push_back(it->path());
+    if (fs::is_regular_file(status)) {
+      stale.push_back(it->path());  // a temporary file of a target
+      continue;
+    }
+    if (!fs::is_directory(status)) continue;
+    const std::optional<nlohmann::json> marker = ReadMarker(it->path());
+    if (name.ends_with(".old")) {
+      // A previous output moved aside by a commit that never finished: back into place when
+      // nothing stands there, removed only when it holds nothing but its listed files.
+      if (!fs::exists(fs::symlink_status(t, sec))) {
+        fs::rename(it->path(), t, sec);
+        continue;
+      }
+      const bool kind_known = marker && marker->is_object() && (*marker)["kind"].is_string();
+      if (kind_known && WhyNotReplaceable(it->path(), (*marker)["kind"].get<std::string>()).empty()) {
+        stale.push_back(it->path());
+      }
+      continue;
+    }
+    // A staging folder: lfd's marker, or (an interrupt that raced a writer) folders only.
+    bool holds_files = false;
+    for (auto f = fs::recursive_directory_iterator(it->path(), sec); !sec && f != fs::recursive_directory_iterator();
+         f.increment(sec)) {
+      if (!f->is_directory(sec)) holds_files = true;
+    }
+    if (marker || (!sec && !holds_files)) stale.push_back(it->path());
   }
   for (const fs::path& path : stale) {
     fs::remove_all(path, ec);

@@ -55,6 +55,7 @@ inline constexpr std::string_view kCalibrationPhotos = "calibration photos";
 inline constexpr std::string_view kCalibrationPatterns = "calibration patterns";
 inline constexpr std::string_view kRetargetPlots = "retargeting plots";
 inline constexpr std::string_view kGlRecording = "gl recording";
+inline constexpr std::string_view kGlComparison = "gl comparison";
 inline constexpr std::string_view kNodeFrames = "render node frames";
 inline constexpr std::string_view kInteraction = "interaction replay";
 inline constexpr std::string_view kTouchStudy = "touch study";
@@ -104,13 +105,18 @@ class StagingFolder {
   bool committed_ = false;
 };
 
-// Removes every staging folder and temporary file this process has open (the CLI's SIGINT and
-// SIGTERM handler calls it before the process ends). Safe from any thread.
+// Removes every staging folder and temporary file this process has open. Safe from any thread.
 void RemoveActiveStaging();
+// The same for an interrupt (the CLI's SIGINT and SIGTERM thread, just before the process
+// ends): it keeps the registry's lock, so that no other thread can start a new temporary file
+// or staging folder in between.
+void RemoveActiveStagingAndHoldWriters();
 
 // Removes, beside `target`, the staging folders and temporary files of `target` left by lfd
 // processes that are no longer alive (kill -9, a crash), and only those: their name is lfd's
-// `.NAME.tmp-PID-HEX…`, their PID is not running, and a staging folder holds lfd's marker.
+// `.NAME.tmp-PID-HEX…`, their PID is not running, and a staging folder holds lfd's marker (or
+// no file at all). A previous output a dead commit moved aside (`….old`) is put back when the
+// target is missing, and otherwise removed only when it holds nothing but its listed files.
 // Returns how many it removed.
 int RemoveStaleStagingBeside(const std::filesystem::path& target);
 

@@ -213,30 +213,52 @@ TEST_F(OutputFiles, AnOutputIsNeverAnInputInsideOneOrAroundOne) {
 // staging of dead lfd processes, and only those.
 TEST_F(OutputFiles, TheNextRunRemovesStaleStagingOfDeadProcessesOnly) {
   const fs::path out = dir_ / "X";
+  WriteOutput(out, {"a.png"});
   auto staging_folder = [&](const std::string& name, bool marked) {
     fs::create_directories(dir_ / name / "frames");
     WriteFileAtomic(dir_ / name / "frames" / "big.png", "185 MB of modules");
-    if (marked) WriteFileAtomic(dir_ / name / kOutputMarkerName, "{}");
+    if (marked) {
+      WriteFileAtomic(dir_ / name / kOutputMarkerName,
+                      nlohmann::json({{"kind", kKind}, {"files", {"frames/", "frames/big.png"}}}).dump());
+    }
     return dir_ / name;
   };
   const pid_t dead = DeadPid();
   const fs::path stale = staging_folder(fmt::format(".X.tmp-{}-1a2b3c4d", dead), true);
   const fs::path stale_old = staging_folder(fmt::format(".X.tmp-{}-1a2b3c4d.old", dead), true);
-  const fs::path stale_file = dir_ / fmt::format(".X.tmp-{}-99.mp4", dead);
+  const fs::path old_with_notes = staging_folder(fmt::format(".X.tmp-{}-2a2b3c4d.old", dead), true);
+  WriteFileAtomic(old_with_notes / "notes.txt", "mine");  // dropped in before the commit died
+  const fs::path stale_file = dir_ / fmt::format(".X.tmp-{}-0000ab99.mp4", dead);
   WriteFileAtomic(stale_file, "half a video");
+  fs::create_directories(dir_ / fmt::format(".X.tmp-{}-3a2b3c4d", dead) / "sub");  // raced by an interrupt: no file
   const fs::path alive = staging_folder(fmt::format(".X.tmp-{}-1a2b3c4d", getppid()), true);
-  const fs::path unmarked = staging_folder(fmt::format(".X.tmp-{}-5e", dead), false);
-  const fs::path other_target = staging_folder(fmt::format(".Y.tmp-{}-5e", dead), true);
-  const fs::path users = staging_folder(fmt::format(".X.tmp-{}-notes", dead), true);
+  const fs::path unmarked = staging_folder(fmt::format(".X.tmp-{}-5e5e5e5e", dead), false);
+  const fs::path other_target = staging_folder(fmt::format(".Y.tmp-{}-5e5e5e5e", dead), true);
+  const fs::path users = staging_folder(fmt::format(".X.tmp-{}-backup", dead), true);
+  const fs::path longer = staging_folder(fmt::format(".X.tmp-{}-deadbeef00", dead), true);
   WriteOutput(out, {"a.png"});
   EXPECT_FALSE(fs::exists(stale));
   EXPECT_FALSE(fs::exists(stale_old));
   EXPECT_FALSE(fs::exists(stale_file));
-  EXPECT_TRUE(fs::exists(alive / "frames" / "big.png"));       // its process runs
-  EXPECT_TRUE(fs::exists(unmarked / "frames" / "big.png"));    // not lfd's staging
+  EXPECT_FALSE(fs::exists(dir_ / fmt::format(".X.tmp-{}-3a2b3c4d", dead)));
+  EXPECT_EQ(ReadTextFile(old_with_notes / "notes.txt"), "mine");  // never deleted
+  EXPECT_TRUE(fs::exists(alive / "frames" / "big.png"));         // its process runs
+  EXPECT_TRUE(fs::exists(unmarked / "frames" / "big.png"));      // holds files, no marker
   EXPECT_TRUE(fs::exists(other_target / "frames" / "big.png"));  // another target's
-  EXPECT_TRUE(fs::exists(users / "frames" / "big.png"));       // not lfd's name pattern
+  EXPECT_TRUE(fs::exists(users / "frames" / "big.png"));         // not lfd's name pattern
+  EXPECT_TRUE(fs::exists(longer / "frames" / "big.png"));        // nor this
   EXPECT_EQ(RemoveStaleStagingBeside(out), 0);
+}
+
+// A commit killed after moving the previous output aside: the next run puts it back.
+TEST_F(OutputFiles, APreviousOutputMovedAsideByADeadCommitIsPutBack) {
+  const fs::path out = dir_ / "X";
+  WriteOutput(out, {"a.png"});
+  const fs::path aside = dir_ / fmt::format(".X.tmp-{}-1a2b3c4d.old", DeadPid());
+  fs::rename(out, aside);
+  RemoveStaleStagingBeside(out);
+  EXPECT_EQ(ReadTextFile(out / "a.png"), "lfd's a.png");
+  EXPECT_FALSE(fs::exists(aside));
 }
 
 // What SIGINT and SIGTERM call: this process's staging folders and temporary files go.
