@@ -5,7 +5,6 @@
 
 #include <filesystem>
 #include <fstream>
-#include <random>
 
 #include "lfd/capture/rig_json.h"
 #include "lfd/util/error.h"
@@ -150,25 +149,11 @@ TEST(Rig, GarbageAndTruncatedFilesNameTheFile) {
     } catch (const InputError& e) {
       return std::string(e.what());
     }
-    return std::string("(no error)");
+    return std::string(testing::kNoError);
   };
-  EXPECT_EQ(load_error(preset), "(no error)");
+  EXPECT_EQ(load_error(preset), testing::kNoError);
   EXPECT_THAT(load_error(preset + std::string("\0garbage", 8)), HasSubstr("r.json:"));
-  std::mt19937 random(26);
-  for (int trial = 0; trial < 200; ++trial) {
-    std::string bytes = preset;
-    for (int k = 0; k <= trial % 8; ++k) {
-      bytes[std::uniform_int_distribution<size_t>(0, bytes.size() - 1)(random)] = static_cast<char>(random());
-    }
-    const std::string e = load_error(bytes);
-    if (e != "(no error)") {
-      EXPECT_THAT(e, HasSubstr("r.json")) << trial;
-    }
-    std::string noise(std::uniform_int_distribution<size_t>(0, 200)(random), '\0');
-    for (char& c : noise) c = static_cast<char>(random());
-    EXPECT_THAT(load_error(noise), HasSubstr("r.json")) << trial;
-  }
-  for (size_t n = 0; n < preset.size(); n += 11) EXPECT_THAT(load_error(preset.substr(0, n)), HasSubstr("r.json:")) << n;
+  testing::ExpectGarbageRefusedNamingTheFile(preset, "r.json", 11, 8, load_error);
   std::filesystem::remove_all(dir);
 }
 

@@ -5,9 +5,9 @@
 
 #include <filesystem>
 #include <fstream>
-#include <random>
 
 #include "lfd/util/error.h"
+#include "lfd/util/testing.h"
 
 namespace lfd {
 namespace {
@@ -189,7 +189,7 @@ TEST(DisplayJson, TrailingBytesGarbageAndTruncationsAreRefusedNamingTheFile) {
     } catch (const InputError& e) {
       return std::string(e.what());
     }
-    return std::string("(no error)");
+    return std::string(testing::kNoError);
   };
   EXPECT_EQ(LoadDisplayFile([&] { std::ofstream(dir / "ok.json") << preset; return dir / "ok.json"; }()).num_modules(), 72);
   EXPECT_THAT(load_error(preset + std::string("\0garbage", 8)), AllOf(HasSubstr("d.json:"), HasSubstr("a NUL byte")));
@@ -197,19 +197,7 @@ TEST(DisplayJson, TrailingBytesGarbageAndTruncationsAreRefusedNamingTheFile) {
   for (int b = 0; b < 256; ++b) all_bytes += static_cast<char>(b);
   EXPECT_THAT(load_error(all_bytes),
               AllOf(HasSubstr("d.json:1:1: not valid JSON: a NUL byte"), HasSubstr("expected JSON text")));
-  std::mt19937 random(26);
-  for (int trial = 0; trial < 200; ++trial) {
-    std::string bytes = preset;
-    const int changes = 1 + trial % 8;
-    for (int k = 0; k < changes; ++k) {
-      bytes[std::uniform_int_distribution<size_t>(0, bytes.size() - 1)(random)] = static_cast<char>(random());
-    }
-    const std::string e = load_error(bytes);
-    if (e != "(no error)") {
-      EXPECT_THAT(e, HasSubstr("d.json")) << trial;
-    }
-  }
-  for (size_t n = 0; n < preset.size(); n += 7) EXPECT_THAT(load_error(preset.substr(0, n)), HasSubstr("d.json:")) << n;
+  testing::ExpectGarbageRefusedNamingTheFile(preset, "d.json", 7, 8, load_error);
   std::filesystem::remove_all(dir);
 }
 

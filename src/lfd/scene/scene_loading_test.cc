@@ -412,9 +412,9 @@ TEST_F(ModelFiles, SceneJsonNumbersAreBoundedAndGarbageNamesTheFile) {
     } catch (const InputError& e) {
       return std::string(e.what());
     }
-    return std::string("(no error)");
+    return std::string(testing::kNoError);
   };
-  ASSERT_EQ(load_error(good), "(no error)");
+  ASSERT_EQ(load_error(good), testing::kNoError);
   auto replace = [&](const std::string& from, const std::string& to) {
     std::string text = good;
     const size_t at = text.find(from);
@@ -432,21 +432,7 @@ TEST_F(ModelFiles, SceneJsonNumbersAreBoundedAndGarbageNamesTheFile) {
       {replace("tri.obj", "../outside.obj"), "models[0].file"},
   };
   for (const auto& [text, expected] : cases) EXPECT_THAT(load_error(text), HasSubstr(expected)) << text;
-  std::mt19937 random(26);
-  for (int trial = 0; trial < 200; ++trial) {
-    std::string bytes = good;
-    for (int k = 0; k <= trial % 6; ++k) {
-      bytes[std::uniform_int_distribution<size_t>(0, bytes.size() - 1)(random)] = static_cast<char>(random());
-    }
-    const std::string e = load_error(bytes);
-    if (e != "(no error)") {
-      EXPECT_THAT(e, HasSubstr("s.json")) << trial;
-    }
-    std::string noise(std::uniform_int_distribution<size_t>(0, 200)(random), '\0');
-    for (char& c : noise) c = static_cast<char>(random());
-    EXPECT_THAT(load_error(noise), HasSubstr("s.json")) << trial;
-  }
-  for (size_t n = 0; n < good.size(); n += 5) EXPECT_THAT(load_error(good.substr(0, n)), HasSubstr("s.json:")) << n;
+  testing::ExpectGarbageRefusedNamingTheFile(good, "s.json", 5, 6, load_error);
 }
 
 }  // namespace

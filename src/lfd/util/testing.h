@@ -5,6 +5,8 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
+#include <random>
 #include <string>
 #include <string_view>
 
@@ -68,5 +70,35 @@ class TempDirTest : public ::testing::Test {
 
   std::filesystem::path dir_;
 };
+
+// What a loader's `error_of` returns when the text loaded.
+inline constexpr const char* kNoError = "(no error)";
+
+// Feeds a loader garbage made from `good`, a valid file's text: 200 copies with 1…max_changes
+// random bytes changed, 200 strings of up to 200 random bytes, and every `step`-th truncation.
+// `error_of` writes its argument as the file `file_name`, loads it and returns the InputError's
+// message (kNoError when it loaded). Every refusal must name the file; every truncation and every
+// string of random bytes must be refused, a truncation with its line and column.
+inline void ExpectGarbageRefusedNamingTheFile(const std::string& good, const std::string& file_name, size_t step,
+                                              int max_changes,
+                                              const std::function<std::string(const std::string&)>& error_of) {
+  std::mt19937 random(26);
+  for (int trial = 0; trial < 200; ++trial) {
+    std::string bytes = good;
+    for (int k = 0; k <= trial % max_changes; ++k) {
+      bytes[std::uniform_int_distribution<size_t>(0, bytes.size() - 1)(random)] = static_cast<char>(random());
+    }
+    const std::string e = error_of(bytes);
+    if (e != kNoError) EXPECT_NE(e.find(file_name), std::string::npos) << "trial " << trial << ": " << e;
+    std::string noise(std::uniform_int_distribution<size_t>(0, 200)(random), '\0');
+    for (char& c : noise) c = static_cast<char>(random());
+    const std::string n = error_of(noise);
+    EXPECT_NE(n.find(file_name), std::string::npos) << "trial " << trial << ": " << n;
+  }
+  for (size_t n = 0; n < good.size(); n += step) {
+    const std::string e = error_of(good.substr(0, n));
+    EXPECT_NE(e.find(file_name + ":"), std::string::npos) << "cut at " << n << ": " << e;
+  }
+}
 
 }  // namespace lfd::testing
