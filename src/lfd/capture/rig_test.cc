@@ -8,6 +8,7 @@
 
 #include "lfd/capture/rig_json.h"
 #include "lfd/util/error.h"
+#include "lfd/util/testing.h"
 
 namespace lfd {
 namespace {
