@@ -223,7 +223,9 @@ NodeReport RunNode(RenderNode& node, FrameSubscriber& sub, const NodeRunOptions&
     }
   };
   while (!(stop && stop->load()) && (o.frames == 0 || r.rendered < static_cast<uint64_t>(o.frames))) {
-    const std::optional<FrameMessage> m = o.newest ? sub.ReceiveNewest(o.idle_timeout, absorb) : sub.Receive(o.idle_timeout);
+    const std::chrono::milliseconds wait =
+        first && o.first_frame_timeout.count() > 0 ? o.first_frame_timeout : o.idle_timeout;
+    const std::optional<FrameMessage> m = o.newest ? sub.ReceiveNewest(wait, absorb) : sub.Receive(wait);
     if (!m) break;  // idle: the stream ended
     const int64_t received_ns = SteadyNs();
     if (first) {
@@ -325,6 +327,7 @@ nlohmann::json RunCluster(const Display& d, FrameSource& source, const Sim3d& di
   for (int k = 0; k < o.nodes; ++k) {
     NodeRunOptions no;
     no.idle_timeout = o.idle_timeout;
+    no.first_frame_timeout = std::max(o.idle_timeout, std::chrono::milliseconds(60000));  // the front end's set-up
     no.newest = false;
     if (o.swap_barrier) no.barrier = barriers[static_cast<size_t>(k)].get();
     if (o.assembled) no.presenters.push_back(&last[static_cast<size_t>(k)]);

@@ -82,6 +82,10 @@ NodeSetup NodeSetupFromConfiguration(const nlohmann::json& configuration);
 struct NodeRunOptions {
   int frames = 0;                                  // stop after rendering this many; 0: until idle
   std::chrono::milliseconds idle_timeout{3000};    // stop when nothing arrives for this long
+  // How long to wait for the first frame; 0: idle_timeout. A node started beside its front end
+  // (lfd cluster run, the demo) waits out the front end's set-up, which on a loaded machine can
+  // take longer than the idle timeout between frames.
+  std::chrono::milliseconds first_frame_timeout{0};
   std::vector<Presenter*> presenters;              // where each frame goes: a folder, shared memory, a window
   bool newest = true;                              // behind: skip to the newest frame
   // Frames older than this at receipt (capture → now) are never shown, only counted in
