@@ -27,11 +27,6 @@ std::set<std::string> Listing(const fs::path& folder) {
   return names;
 }
 
-std::string Slurp(const fs::path& file) {
-  std::ifstream in(file);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
 class CliOutput : public Cli {
  protected:
   void SetUp() override {
@@ -56,7 +51,7 @@ class CliOutput : public Cli {
     EXPECT_THAT(refused.err, HasSubstr(user.string()));
     EXPECT_THAT(refused.err, HasSubstr("lfd did not write"));
     EXPECT_EQ(Listing(user), before);
-    EXPECT_EQ(Slurp(user / "notes.txt"), "not lfd's");
+    EXPECT_EQ(lfd::testing::FileText(user / "notes.txt"), "not lfd's");
     // Nothing is left beside it either (no staging folder).
     for (const auto& e : fs::directory_iterator(dir_)) {
       EXPECT_THAT(e.path().filename().string(), ::testing::Not(HasSubstr(".tmp-"))) << e.path();
@@ -67,14 +62,14 @@ class CliOutput : public Cli {
     const Result on_file = run(file);
     EXPECT_EQ(on_file.code, 1) << on_file.err;
     EXPECT_THAT(on_file.err, HasSubstr("not a folder"));
-    EXPECT_EQ(Slurp(file), "data");
+    EXPECT_EQ(lfd::testing::FileText(file), "data");
 
     // A new folder is written with the marker, which names the command.
     const fs::path fresh = dir_ / "fresh";
     const Result written = run(fresh);
     ASSERT_EQ(written.code, 0) << written.err;
     ASSERT_TRUE(fs::exists(fresh / ".lfd-output"));
-    EXPECT_THAT(Slurp(fresh / ".lfd-output"), HasSubstr("\"command\": \"lfd "));
+    EXPECT_THAT(lfd::testing::FileText(fresh / ".lfd-output"), HasSubstr("\"command\": \"lfd "));
 
     // lfd's own folder is replaced whole when it holds only what its marker lists (a listed
     // file the user changed included) ...
@@ -85,14 +80,14 @@ class CliOutput : public Cli {
     std::ofstream(listed) << "changed";
     const Result again = run(fresh);
     ASSERT_EQ(again.code, 0) << again.err;
-    EXPECT_NE(Slurp(listed), "changed");
+    EXPECT_NE(lfd::testing::FileText(listed), "changed");
     EXPECT_TRUE(fs::exists(fresh / ".lfd-output"));
     // ... but a file the user dropped into it is never deleted (issue 26 item 2): refused by name.
     std::ofstream(fresh / "notes.txt") << "mine";
     const Result with_notes = run(fresh);
     EXPECT_EQ(with_notes.code, 1) << with_notes.err;
     EXPECT_THAT(with_notes.err, HasSubstr("notes.txt"));
-    EXPECT_EQ(Slurp(fresh / "notes.txt"), "mine");
+    EXPECT_EQ(lfd::testing::FileText(fresh / "notes.txt"), "mine");
 
     // An empty folder is fine.
     const fs::path empty = dir_ / "empty";
@@ -200,14 +195,14 @@ TEST_F(CliOutput, AnOutputIsNeverAnInputInsideOneOrAroundOne) {
   const Result onto_png = Run("display plot " + png_input.string() + " --out " + png_input.string());
   EXPECT_EQ(onto_png.code, 1) << onto_png.err;
   EXPECT_THAT(onto_png.err, HasSubstr("is the input"));
-  EXPECT_EQ(Slurp(png_input), "a picture of the user's");
-  EXPECT_EQ(Slurp(display_), lfd::testing::kTinyDisplay);
+  EXPECT_EQ(lfd::testing::FileText(png_input), "a picture of the user's");
+  EXPECT_EQ(lfd::testing::FileText(display_), lfd::testing::kTinyDisplay);
   // A user's file named as a ZeroMQ ipc:// endpoint would be deleted by the bind.
   const fs::path notes = WriteFile("notes.txt", "mine");
   const Result ipc = Run("frontend --display " + display_ + " --capture " + capture() + " --endpoint ipc://" + notes.string());
   EXPECT_EQ(ipc.code, 1) << ipc.err;
   EXPECT_THAT(ipc.err, HasSubstr("is not a socket"));
-  EXPECT_EQ(Slurp(notes), "mine");
+  EXPECT_EQ(lfd::testing::FileText(notes), "mine");
   // Apart from its inputs it works.
   EXPECT_EQ(Run(convert + (dir_ / "converted").string()).code, 0);
 }
@@ -233,11 +228,8 @@ TEST_F(CliOutput, AViewersWorkFolderIsNeverReplaced) {
   const fs::path work = dir_ / "work";
   {
     lfd::testing::Process server("serve --port 0 --work " + work.string(), dir_ / "serve.txt");
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-    while (server.Out().find("http://") == std::string::npos && std::chrono::steady_clock::now() < deadline) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));  // polling the condition
-    }
-    ASSERT_NE(server.Out().find("http://"), std::string::npos) << Slurp(dir_ / "serve.txt.err");
+    ASSERT_TRUE(lfd::testing::WaitUntil([&] { return server.Out().find("http://") != std::string::npos; }))
+        << server.Err();
     server.Signal(SIGTERM);
     ASSERT_EQ(server.WaitFor(60), 0);
   }
@@ -250,11 +242,7 @@ TEST_F(CliOutput, AViewersWorkFolderIsNeverReplaced) {
   EXPECT_EQ(Listing(work), before);
   // The viewer itself takes it back, captures and all.
   lfd::testing::Process again("serve --port 0 --work " + work.string(), dir_ / "serve2.txt");
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (again.Out().find("http://") == std::string::npos && std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  EXPECT_NE(again.Out().find("http://"), std::string::npos) << Slurp(dir_ / "serve2.txt.err");
+  EXPECT_TRUE(lfd::testing::WaitUntil([&] { return again.Out().find("http://") != std::string::npos; })) << again.Err();
   again.Signal(SIGINT);
   EXPECT_EQ(again.WaitFor(60), 0);
   EXPECT_TRUE(fs::exists(work / "captures" / "mine" / "capture.json"));
@@ -286,14 +274,9 @@ class CliInterrupt : public CliOutput {
       "observer": {"distance_mm": 400}, "nodes": {"modules_per_node": 8}})");
     auto p = std::make_unique<lfd::testing::Process>(
         "scene render-display --scene layers --display " + big_display + " --threads 1 --out " + out.string(), dir_ / "render.log");
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-    while (StagingOf(out).empty() || !fs::exists(StagingOf(out).front() / "module_000.png")) {
-      if (std::chrono::steady_clock::now() > deadline) {
-        ADD_FAILURE() << "no module image staged within 120 s: " << Slurp(dir_ / "render.log.err");
-        break;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));  // polling the condition, not timing
-    }
+    EXPECT_TRUE(lfd::testing::WaitUntil(
+        [&] { return !StagingOf(out).empty() && fs::exists(StagingOf(out).front() / "module_000.png"); }, 120))
+        << "no module image staged within 120 s: " << p->Err();
     return p;
   }
   std::vector<fs::path> StagingOf(const fs::path& out) {

@@ -396,7 +396,12 @@ void ViewerServer::Stop() {
   impl_->stop_requested = true;
   if (!impl_->serving) return;  // Serve() will not start
   // Serve() is starting or running: wait until httplib's loop runs (or has ended), then stop it.
-  while (!impl_->server.is_running() && !impl_->serve_returned) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  // (Serve() sets is_running() within microseconds of entering; the deadline only guards a
+  // listen that never starts.)
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (!impl_->server.is_running() && !impl_->serve_returned && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
   impl_->server.stop();
 }
 int ViewerServer::port() const { return impl_->bound_port; }

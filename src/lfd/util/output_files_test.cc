@@ -216,7 +216,7 @@ TEST_F(OutputFiles, TheNextRunRemovesStaleStagingOfDeadProcessesOnly) {
   WriteOutput(out, {"a.png"});
   auto staging_folder = [&](const std::string& name, bool marked) {
     fs::create_directories(dir_ / name / "frames");
-    WriteFileAtomic(dir_ / name / "frames" / "big.png", "185 MB of modules");
+    WriteFileAtomic(dir_ / name / "frames" / "big.png", "a staged module image");
     if (marked) {
       WriteFileAtomic(dir_ / name / kOutputMarkerName,
                       nlohmann::json({{"kind", kKind}, {"files", {"frames/", "frames/big.png"}}}).dump());
