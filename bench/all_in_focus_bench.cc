@@ -7,8 +7,11 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <optional>
+
 #include "bench/node_capture.h"
 #include "lfd/lightfield/all_in_focus.h"
+#include "lfd/retarget/capture_retarget.h"
 #include "lfd/util/timer.h"
 
 namespace lfd {
@@ -94,6 +97,27 @@ void BM_AllInFocusNode(benchmark::State& state) {
   state.counters["subplane_colour_ms"] = 1e3 * timings.final_s / n;
 }
 BENCHMARK(BM_AllInFocusNode)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
+
+// The front end's adaptive retargeting function from one frame's cameras (thesis 4.5.1), the
+// `default` capture placed at the screen-filling scale: arg 1, CaptureRetargeter (three
+// quarter-size views from half-size cameras, plans kept; what lfd frontend and cluster run
+// use); arg 0, the three full-resolution module sweeps with plans made per frame
+// (RetargetFromCapture, a still's analysis).
+void BM_FrontEndRetarget(benchmark::State& state) {
+  Fixture& f = Get();
+  const CaptureRetargetGeometry g = MakeCaptureRetargetGeometry(f.display, f.rig, f.scene.roi,
+                                                                f.scene.behind_screen_fraction,
+                                                                f.scene.placement_pitch_deg);
+  const RetargetOptions options;
+  std::optional<CaptureRetargeter> quick;
+  if (state.range(0)) quick.emplace(g, DepthSweepOptions());
+  for (auto _ : state) {
+    const RetargetResult r = quick ? quick->Retarget(RetargetMode::kAdaptive, f.cameras, options)
+                                   : RetargetFromCapture(RetargetMode::kAdaptive, g, f.cameras, DepthSweepOptions(), options);
+    benchmark::DoNotOptimize(r.retarget.map().ys().data());
+  }
+}
+BENCHMARK(BM_FrontEndRetarget)->ArgName("quick")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Peer (b): OpenCV's semi-global matcher on the 17 adjacent camera pairs of the rig, set up as
 // its documentation suggests for speed (MODE_SGBM_3WAY, grey images, a matcher made once).

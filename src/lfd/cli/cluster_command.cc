@@ -79,7 +79,8 @@ struct NodeArgs {
 };
 
 struct ClusterArgs {
-  std::string display, capture, endpoint, out, view_out, eye;
+  std::string display, capture, endpoint, out, view_out, eye, method = "plain", aif_options, retarget = "none",
+                                                                retarget_options;
   CodingArgs coding;
   int nodes = 4, count = 0, idle_ms = 2000;
   double fps = 15.0;
@@ -288,6 +289,11 @@ void AddClusterCommands(CLI::App& app) {
       ->check([](const std::string& v) { return v.ends_with(".png") ? "" : "--view-out must name a .png file"; });
   run->add_option("--eye", c->eye, "Its eye x,y,z in display mm (default: the central observer)");
   run->add_flag("--swap-barrier", c->swap_barrier, "All nodes present each frame together");
+  run->add_option("--method", c->method, "The nodes' conversion: plain or all-in-focus")
+      ->check(CLI::IsMember({"plain", "all-in-focus"}))
+      ->capture_default_str();
+  run->add_option("--aif-options", c->aif_options, "All-in-focus options file (JSON, docs/all-in-focus.md)");
+  AddRetargetOptions(run, &c->retarget, &c->retarget_options);
   run->add_flag("--preload", c->preload, "Read the capture's frames into memory first (as cameras deliver them)");
   run->add_flag("--json", c->json, "Print the report as JSON");
   run->callback([c] {
@@ -303,12 +309,29 @@ void AddClusterCommands(CLI::App& app) {
     o.front_end.fps = c->fps;
     o.front_end.coding = c->coding.Options(c->fps);
     o.swap_barrier = c->swap_barrier;
+    o.node.all_in_focus = c->method == "all-in-focus";
+    if (!c->aif_options.empty()) {
+      if (!o.node.all_in_focus) throw UsageError("cluster run --aif-options needs --method all-in-focus");
+      o.node.all_in_focus_options = AllInFocusOptionsFromJson(JsonValue::Load(c->aif_options));
+    }
+    // Retargeting as lfd frontend does it: a function per frame from the cameras, sent with
+    // the frame, the capture placed at the screen-filling scale for every node.
+    Sim3d display_from_world = CaptureDisplayFromWorld(capture, d);
+    const RetargetChoice retarget_choice = ParseRetargetChoice(c->retarget, c->retarget_options);
+    if (retarget_choice.active()) {
+      if (!o.node.all_in_focus) throw UsageError("cluster run --retarget needs --method all-in-focus (plain nodes sample the screen plane)");
+      o.front_end.retarget = FrontEndRetarget{retarget_choice.mode, retarget_choice.given,
+                                              CaptureRetargetGeometryOf(d, capture, c->capture),
+                                              o.node.all_in_focus_options.sweep, retarget_choice.options};
+      display_from_world = o.front_end.retarget->geometry.placed_from_world;
+      o.node.placed_for_retarget = true;
+    }
     const Eigen::Vector3d eye = c->eye.empty() ? d.observer() : ParseEye("--eye", c->eye);
     ModuleImages assembled;
     if (!c->view_out.empty()) o.assembled = &assembled.images;
     o.idle_timeout = std::chrono::milliseconds(c->idle_ms);
     if (staging) o.out = staging->path();
-    nlohmann::json j = RunCluster(d, source, CaptureDisplayFromWorld(capture, d), o);
+    nlohmann::json j = RunCluster(d, source, display_from_world, o);
     if (staging) staging->Commit();
     if (!c->view_out.empty()) {
       WritePng(c->view_out, Emulator(d).Render(assembled, eye).image);

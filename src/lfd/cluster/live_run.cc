@@ -98,6 +98,9 @@ FrontEndReport RunFrontEnd(FrameSource& source, const Display* display, const Si
   }
   const int total = o.count > 0 ? o.count : source.frames();  // 0: a live source, until stopped
   RetargetSmoother smoother(o.retarget ? o.retarget->options.max_change_mm_per_frame : 0.0);
+  // Its plans are built once, before the first frame's clock starts.
+  std::optional<CaptureRetargeter> retargeter;
+  if (o.retarget && !o.retarget->given) retargeter.emplace(o.retarget->geometry, o.retarget->sweep);
   const auto period = o.fps > 0 ? std::chrono::nanoseconds(static_cast<int64_t>(1e9 / o.fps)) : std::chrono::nanoseconds(0);
   Timer timer;
   auto next = std::chrono::steady_clock::now();
@@ -114,7 +117,7 @@ FrontEndReport RunFrontEnd(FrameSource& source, const Display* display, const Si
       const FrontEndRetarget& rt = *o.retarget;
       const DepthRetarget f =
           rt.given ? *rt.given
-                   : smoother.Next(RetargetFromCapture(rt.mode, rt.geometry, cameras, rt.sweep, rt.options).retarget);
+                   : smoother.Next(retargeter->Retarget(rt.mode, cameras, rt.options).retarget);
       retarget_json = f.ToJson().dump();
       r.retarget_ms.push_back(1e3 * stage.ElapsedSeconds());
     }

@@ -41,7 +41,7 @@ nlohmann::json AllInFocusOptionsToJson(const AllInFocusOptions& o, const Display
 }
 
 bool ModuleRays::RayAt(double x, double y, Ray* ray) const {
-  const auto r = RenderingRayOfPixel(display_, module_, Eigen::Vector2d(x, y));
+  const auto r = RenderingRayOfPixel(display_, module_, Eigen::Vector2d(x * step_, y * step_));
   if (!r) return false;
   *ray = *r;
   return true;

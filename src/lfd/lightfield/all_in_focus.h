@@ -29,17 +29,18 @@ struct AllInFocusOptions {
 AllInFocusOptions AllInFocusOptionsFromJson(const JsonValue& json);
 nlohmann::json AllInFocusOptionsToJson(const AllInFocusOptions& options, const Display& display);
 
-// The rendering rays of one module: level-0 position (x, y) is the framebuffer position.
+// The rendering rays of one module: level-0 position (x, y) is the framebuffer position
+// (x·step, y·step) — step 1: every pixel; 4: a view a quarter of the module's size.
 class ModuleRays : public SweepRays {
  public:
-  ModuleRays(const Display& display, int module) : display_(display), module_(module) {}
-  int width() const override { return display_.module(module_).width(); }
-  int height() const override { return display_.module(module_).height(); }
+  ModuleRays(const Display& display, int module, int step = 1) : display_(display), module_(module), step_(step) {}
+  int width() const override { return (display_.module(module_).width() + step_ - 1) / step_; }
+  int height() const override { return (display_.module(module_).height() + step_ - 1) / step_; }
   bool RayAt(double x, double y, Ray* ray) const override;
 
  private:
   const Display& display_;
-  int module_;
+  int module_, step_;
 };
 
 // Converts modules [first, last) of a display from a capture's frames. A module's sweep plan

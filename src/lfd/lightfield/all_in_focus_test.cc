@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "lfd/capture/rig_json.h"
+#include "lfd/display/depth_retarget.h"
 #include "lfd/display/display_json.h"
 #include "lfd/emulate/metrics.h"
 #include "lfd/lightfield/all_in_focus.h"
@@ -240,6 +241,35 @@ TEST(AllInFocus, SameInputGivesBitIdenticalOutputForAnyThreadCount) {
   for (size_t k = 1; k < results.size(); ++k) {
     EXPECT_EQ(cv::norm(results[0].colour, results[k].colour, cv::NORM_INF), 0.0);
     EXPECT_EQ(std::memcmp(results[0].depth.data, results[k].depth.data, results[0].depth.total() * 4), 0);
+  }
+}
+
+// The portable, AVX2 and AVX-512 kernels (sweep_kernels.h) give the same module, depth and
+// cost to the bit, straight and through a retargeting function.
+TEST(AllInFocus, EveryInstructionSetGivesBitIdenticalOutput) {
+  const SweepSetup s("default", 6);
+  const int m = 30;
+  const SweepIsa best = BestSweepIsa();
+  for (const bool retarget : {false, true}) {
+    std::vector<DepthSweepResult> results;
+    for (SweepIsa isa : {SweepIsa::kPortable, SweepIsa::kAvx2, SweepIsa::kAvx512}) {
+      if (isa > best) continue;
+      SetSweepIsa(isa);
+      AllInFocusConverter converter(s.Geometry(), m, m + 1, AllInFocusOptions());
+      if (retarget) {
+        converter.SetRetarget(DepthRetarget(PiecewiseLinearMap({-800.0, 0.0, 400.0}, {-300.0, 0.0, 150.0}),
+                                            s.display.observer()));
+      }
+      converter.Prepare(s.cameras);
+      results.emplace_back();
+      converter.Convert(m, &results.back());
+    }
+    SetSweepIsa(best);
+    for (size_t k = 1; k < results.size(); ++k) {
+      EXPECT_EQ(cv::norm(results[0].colour, results[k].colour, cv::NORM_INF), 0.0) << "path " << k;
+      EXPECT_EQ(std::memcmp(results[0].depth.data, results[k].depth.data, results[0].depth.total() * 4), 0) << k;
+      EXPECT_EQ(std::memcmp(results[0].cost.data, results[k].cost.data, results[0].cost.total() * 4), 0) << k;
+    }
   }
 }
 

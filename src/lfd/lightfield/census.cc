@@ -40,21 +40,27 @@ void CensusRowScalar(const cv::Mat& padded, int y, int x_begin, int x_end, int r
 int CensusRowSse2(const cv::Mat& padded, int y, int width, int rx, int ry, int ww, int wh, uint64_t* out) {
   const __m128i sign = _mm_set1_epi8(static_cast<char>(0x80));
   const uint8_t* centre_row = padded.ptr<uint8_t>(y + ry) + rx;
+  // The window's pixels in bit order (the centre skipped): each byte plane then gathers its
+  // eight bits in one register instead of through a runtime-indexed array in memory.
+  const uint8_t* window[64];
+  int bits = 0;
+  for (int dy = 0; dy < wh; ++dy) {
+    for (int dx = 0; dx < ww; ++dx) {
+      if (dy != ry || dx != rx) window[bits++] = padded.ptr<uint8_t>(y + dy) + dx;
+    }
+  }
   int x = 0;
   for (; x + 16 <= width; x += 16) {
     const __m128i c = _mm_xor_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(centre_row + x)), sign);
     __m128i planes[8];
-    for (__m128i& p : planes) p = _mm_setzero_si128();
-    int bit = 0;
-    for (int dy = 0; dy < wh; ++dy) {
-      const uint8_t* row = padded.ptr<uint8_t>(y + dy) + x;
-      for (int dx = 0; dx < ww; ++dx) {
-        if (dy == ry && dx == rx) continue;
-        const __m128i n = _mm_xor_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(row + dx)), sign);
+    for (int p = 0; p < 8; ++p) {
+      __m128i plane = _mm_setzero_si128();
+      for (int b = 0; b < 8 && 8 * p + b < bits; ++b) {
+        const __m128i n = _mm_xor_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(window[8 * p + b] + x)), sign);
         const __m128i darker = _mm_cmplt_epi8(n, c);  // signed compare of sign-flipped bytes = unsigned
-        planes[bit >> 3] = _mm_or_si128(planes[bit >> 3], _mm_and_si128(darker, _mm_set1_epi8(static_cast<char>(1 << (bit & 7)))));
-        ++bit;
+        plane = _mm_or_si128(plane, _mm_and_si128(darker, _mm_set1_epi8(static_cast<char>(1 << b))));
       }
+      planes[p] = plane;
     }
     // Transpose: bytes (P0[i], …, P7[i]) → code i.
     const __m128i a0 = _mm_unpacklo_epi8(planes[0], planes[1]), a1 = _mm_unpackhi_epi8(planes[0], planes[1]);
@@ -76,7 +82,7 @@ int CensusRowSse2(const cv::Mat& padded, int y, int width, int rx, int ry, int w
 
 }  // namespace
 
-void CensusTransform(const cv::Mat& gray, int window_width, int window_height, CensusImage* out) {
+void CensusTransform(const cv::Mat& gray, int window_width, int window_height, uint64_t* codes) {
   LFD_REQUIRE(gray.type() == CV_8UC1 && !gray.empty(), "census: expected a non-empty 8-bit single-channel image");
   LFD_REQUIRE(window_width >= 1 && window_height >= 1 && window_width % 2 == 1 && window_height % 2 == 1 &&
                   window_width * window_height > 1 && window_width * window_height - 1 <= 64,
@@ -85,17 +91,21 @@ void CensusTransform(const cv::Mat& gray, int window_width, int window_height, C
   const int rx = window_width / 2, ry = window_height / 2;
   cv::Mat padded;
   cv::copyMakeBorder(gray, padded, ry, ry, rx, rx, cv::BORDER_REPLICATE);
-  out->width = gray.cols;
-  out->height = gray.rows;
-  out->codes.resize(static_cast<size_t>(gray.cols) * gray.rows);
   for (int y = 0; y < gray.rows; ++y) {
-    uint64_t* row = out->codes.data() + static_cast<size_t>(y) * gray.cols;
+    uint64_t* row = codes + static_cast<size_t>(y) * gray.cols;
     int x = 0;
 #ifdef LFD_CENSUS_SSE2
     x = CensusRowSse2(padded, y, gray.cols, rx, ry, window_width, window_height, row);
 #endif
     CensusRowScalar(padded, y, x, gray.cols, rx, ry, window_width, window_height, row);
   }
+}
+
+void CensusTransform(const cv::Mat& gray, int window_width, int window_height, CensusImage* out) {
+  out->width = gray.cols;
+  out->height = gray.rows;
+  out->codes.resize(static_cast<size_t>(gray.cols) * gray.rows);
+  CensusTransform(gray, window_width, window_height, out->codes.data());
 }
 
 #if defined(__x86_64__)

@@ -22,6 +22,8 @@ struct CensusImage {
 // window_height window (borders replicated). Bit k is the k-th window pixel in row-major
 // order, skipping the centre. InputError when the window is even, empty or over 64 bits.
 void CensusTransform(const cv::Mat& gray, int window_width, int window_height, CensusImage* out);
+// The same into `codes` (gray.cols × gray.rows, row-major), e.g. a slice of a larger buffer.
+void CensusTransform(const cv::Mat& gray, int window_width, int window_height, uint64_t* codes);
 
 // Hamming distance of two codes; uses the POPCNT instruction where the CPU has it (checked
 // once at run time: lfd's baseline is plain x86-64).

@@ -37,6 +37,7 @@
 #include "lfd/geometry/ray.h"
 #include "lfd/geometry/rigid3.h"
 #include "lfd/lightfield/census.h"
+#include "lfd/lightfield/sweep_kernels.h"
 #include "lfd/util/json.h"
 
 namespace lfd {
@@ -85,27 +86,41 @@ DepthSweepOptions DepthSweepOptionsFromJson(const JsonValue& json, DepthSweepOpt
                                             const std::vector<std::string_view>& also_allowed = {});
 nlohmann::json DepthSweepOptionsToJson(const DepthSweepOptions& options);
 
-// One camera's pyramids for one frame.
+// One camera's pyramids for one frame. Level 0's BGR and every level's luminance are views
+// into CameraPyramids' per-level buffers.
 struct CameraPyramid {
   std::vector<cv::Mat> bgr;    // CV_8UC3, level 0 = the camera image
   std::vector<cv::Mat> gray;   // CV_8UC1 luminance of each level
-  std::vector<CensusImage> census;
 };
 
 // Every camera's pyramids for one frame, computed once (cameras in parallel) and shared by
-// every batch of rays of that frame.
+// every batch of rays of that frame. Each level's luminance and census codes of all cameras lie
+// in one buffer each (and level 0's BGR), which the sweep's kernels address by 32-bit offsets.
 class CameraPyramids {
  public:
   CameraPyramids() = default;
+  CameraPyramids(const CameraPyramids&) = delete;
+  CameraPyramids& operator=(const CameraPyramids&) = delete;
   // `images`: one 8-bit BGR image per rig camera, of its size.
   void Build(const Rig& rig, const std::vector<cv::Mat>& images, const DepthSweepOptions& options);
   int cameras() const { return static_cast<int>(pyramids_.size()); }
   int levels() const { return levels_; }
   const CameraPyramid& camera(int i) const { return pyramids_[static_cast<size_t>(i)]; }
+  // Level l of every camera (a camera smaller than the pyramid keeps its last level).
+  const SweepImages& images(int level) const { return stores_[static_cast<size_t>(level)].images; }
 
  private:
+  struct LevelStore {
+    std::vector<uint8_t> gray, bgr;
+    std::vector<uint64_t> census;
+    SweepImages images;
+  };
+  // Sizes and offsets of every level (kept while the rig's image sizes stay the same).
+  void Layout(const Rig& rig, int levels);
   int levels_ = 0;
   std::vector<CameraPyramid> pyramids_;
+  std::vector<LevelStore> stores_;
+  std::vector<std::pair<int, int>> layout_of_;  // the camera sizes the layout was made for
 };
 
 // The depth → scene mapping: the scene point (homogeneous, rig world frame) that a ray shows
@@ -194,31 +209,44 @@ class DepthSweepPlan {
   int PlanesAt(int level) const { return options_.planes >> level; }
   const DepthSweepOptions& options() const { return options_; }
 
-  static constexpr int kMaxCameras = 8;
-  // 48 bytes per ray: a 4-module node plans 2.6 M rays (levels included) in 123 MB.
-  struct PlannedRay {
-    static constexpr uint8_t kNone = 255;
-    // The ray (in the mapping's frame, w = 0); for straight mappings instead the scene segment
-    // it shows: the homogeneous world point at depth_min and the step on to depth_max.
-    Eigen::Vector4f origin, direction;
-    // Straight mappings: the nearest cameras (kNone: unused) and their weights × 255.
-    std::array<uint8_t, kMaxCameras> camera{};
-    std::array<uint8_t, kMaxCameras> weight{};
-    bool valid() const { return direction.squaredNorm() > 0.0f; }
-    Ray ToRay() const { return {origin.head<3>().cast<double>(), direction.head<3>().cast<double>()}; }
-  };
+  static constexpr int kMaxCameras = kSweepMaxCameras;
 
  private:
+  // 48 bytes per ray: a 4-module node plans 2.6 M rays (levels included) in 123 MB.
   struct Level {
     int width = 0, height = 0;
-    std::vector<PlannedRay> rays;
+    // Per ray, row-major, structure of arrays (the kernels load sixteen at once; every array
+    // holds kSweepLanes entries more than there are rays): the ray (in the mapping's frame,
+    // w = 0), or for straight mappings the scene segment it shows — the homogeneous world point
+    // at depth_min and the step on to depth_max; the nearest cameras of straight rays and their
+    // weights × 255 (weight 0: no camera; a ray that misses the screen has a zero direction).
+    std::array<std::vector<float>, 4> origin, direction;
+    std::array<std::vector<uint8_t>, kMaxCameras> camera, weight;
+    size_t size() const { return static_cast<size_t>(width) * height; }
+    bool Valid(size_t i) const {
+      return direction[0][i] != 0.0f || direction[1][i] != 0.0f || direction[2][i] != 0.0f || direction[3][i] != 0.0f;
+    }
+    Ray RayOf(size_t i) const {
+      return {Eigen::Vector3d(origin[0][i], origin[1][i], origin[2][i]),
+              Eigen::Vector3d(direction[0][i], direction[1][i], direction[2][i])};
+    }
+    SweepRayBlock Block(size_t first, int count) const;
   };
-  struct Worker;
-  // `neighbours`: where the level's search evaluates each ray's plane ±1 (levels below the
-  // finest searched one), their costs.
+  struct Group;
+  // The searched planes of level `level` from the coarser level's (none at the coarsest), and
+  // their costs; `neighbours`: where the level's search evaluates each ray's plane ±1 (levels
+  // below the finest searched one), their costs.
   void SweepLevel(int level, const CameraPyramids& pyramids, const std::vector<int>* coarse, int coarse_width,
                   int coarse_height, std::vector<int>* planes, std::vector<float>* costs,
                   std::vector<std::array<float, 2>>* neighbours) const;
+  // The candidate plane ranges of ray (i, j) of a level (sorted by lo); false: a walk level.
+  bool CandidateRanges(int level, int i, int j, const std::vector<int>* coarse, int coarse_width, int coarse_height,
+                       int* lo, int* hi, int* ranges) const;
+  // The median filter of a level's plane indices (and the ±1 costs that moved with them).
+  void MedianFilter(int level, std::vector<int>* planes, std::vector<float>* costs,
+                    std::vector<std::array<float, 2>>* neighbours) const;
+  // Lane `lane` set up for a curved mapping's cameras at depth `depth` (position at t = 0).
+  void LoadCurved(const Ray& ray, double depth, int lane, SweepLanes* lanes) const;
 
   const DepthToScene& mapping_;
   const Rig& rig_;
@@ -227,7 +255,7 @@ class DepthSweepPlan {
   double depth_min_ = 0.0, depth_max_ = 0.0;
   std::vector<Level> levels_;
   std::vector<Eigen::Matrix<double, 3, 4>> projections_;  // pixel_from_world of each camera (no distortion)
-  std::vector<Eigen::Matrix<float, 3, 4>, Eigen::aligned_allocator<Eigen::Matrix<float, 3, 4>>> projections_f_;
+  std::vector<float> projections_f_;  // the same, 12 floats row-major per camera (the kernels' table)
   std::vector<Eigen::Vector3d> centres_;
 };
 

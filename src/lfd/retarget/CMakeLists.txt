@@ -3,5 +3,5 @@ lfd_add_library(retarget
   DEPS lfd_lightfield lfd_display lfd_util opencv_core opencv_imgproc)
 
 lfd_add_test(retarget retarget_test
-  SOURCES spring_solver_test.cc retarget_function_test.cc
-  DEPS lfd_retarget)
+  SOURCES spring_solver_test.cc retarget_function_test.cc capture_retarget_test.cc
+  DEPS lfd_retarget lfd_scene)

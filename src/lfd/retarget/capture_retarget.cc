@@ -1,6 +1,9 @@
 #include "lfd/retarget/capture_retarget.h"
 
+#include <opencv2/imgproc.hpp>
+
 #include "lfd/display/placement.h"
+#include "lfd/util/error.h"
 #include "lfd/retarget/saliency.h"
 
 namespace lfd {
@@ -34,6 +37,67 @@ std::vector<SaliencyView> CaptureSaliencyViews(const CaptureRetargetGeometry& g,
     views.push_back({r.colour.clone(), r.depth.clone()});
   }
   return views;
+}
+
+Rig HalfResolutionRig(const Rig& rig) {
+  Rig half = rig;
+  // Continuous pixel coordinates (texel i spans [i, i + 1)): x_half = x / 2 + 1/4.
+  Eigen::Matrix3d s;
+  s << 0.5, 0, 0.25, 0, 0.5, 0.25, 0, 0, 1;
+  for (Camera& c : half.cameras) {
+    LFD_REQUIRE(!c.HasDistortion(), "half-resolution rig: camera {} has lens distortion; undistort it first", c.name);
+    c.width = (c.width + 1) / 2;
+    c.height = (c.height + 1) / 2;
+    c.K = s * c.K;
+  }
+  return half;
+}
+
+CaptureRetargeter::CaptureRetargeter(const CaptureRetargetGeometry& g, const DepthSweepOptions& sweep, int view_step)
+    : geometry_(g), half_rig_(HalfResolutionRig(*g.rig)), sweep_(sweep),
+      mapping_(std::make_unique<DisplayDepthToScene>(g.placed_from_world.Inverse())) {
+  LFD_REQUIRE(view_step >= 1 && view_step <= 16, "retargeting: view step {} pixels, expected 1 to 16", view_step);
+  // The views have a quarter of the rays: one level fewer keeps the coarsest level's size.
+  sweep_.levels = std::max(1, sweep.levels - 1);
+  sweep_.planes = std::max(sweep.planes / 2, 2 << (sweep_.levels - 1));
+  sweep_.finest_level = std::min(sweep.finest_level, sweep_.levels - 1);
+  for (int m : SaliencyModules(*g.display)) {
+    rays_.push_back(std::make_unique<ModuleRays>(*g.display, m, view_step));
+    sweep_.CheckFor(rays_.back()->width(), rays_.back()->height());
+    plans_.push_back(std::make_unique<DepthSweepPlan>(*rays_.back(), *mapping_, half_rig_, g.ranges.scene_far,
+                                                      g.ranges.scene_near, sweep_));
+  }
+}
+
+std::vector<SaliencyView> CaptureRetargeter::Views(const std::vector<cv::Mat>& cameras) {
+  LFD_REQUIRE(cameras.size() == geometry_.rig->cameras.size(), "retargeting: {} camera images for the {} cameras of rig {}",
+              cameras.size(), geometry_.rig->cameras.size(), geometry_.rig->name);
+  half_.resize(cameras.size());
+  for (size_t i = 0; i < cameras.size(); ++i) {
+    const Camera& c = geometry_.rig->cameras[i];
+    LFD_REQUIRE(cameras[i].type() == CV_8UC3 && cameras[i].cols == c.width && cameras[i].rows == c.height,
+                "retargeting: camera {}'s image is {}×{} (type {}), expected 8-bit BGR {}×{}", c.name, cameras[i].cols,
+                cameras[i].rows, cameras[i].type(), c.width, c.height);
+    cv::pyrDown(cameras[i], half_[i]);
+  }
+  pyramids_.Build(half_rig_, half_, sweep_);
+  std::vector<SaliencyView> views;
+  for (const auto& plan : plans_) {
+    DepthSweepResult r;
+    plan->Sweep(pyramids_, &r);
+    views.push_back({r.colour, r.depth});
+  }
+  return views;
+}
+
+RetargetResult CaptureRetargeter::Retarget(RetargetMode mode, const std::vector<cv::Mat>& cameras,
+                                           const RetargetOptions& options) {
+  std::optional<DepthSaliency> saliency;
+  if (mode == RetargetMode::kAdaptive) {
+    saliency = MeasureSaliency(Views(cameras), geometry_.ranges.scene_far, geometry_.ranges.scene_near,
+                               geometry_.display->observer().z(), options.saliency);
+  }
+  return MakeRetarget(mode, *geometry_.display, geometry_.ranges, saliency, options);
 }
 
 RetargetResult RetargetFromCapture(RetargetMode mode, const CaptureRetargetGeometry& g,

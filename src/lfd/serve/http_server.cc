@@ -313,6 +313,7 @@ struct LimitedHttpServer::Budget {
         // Over the budget (newcomers let in while others closed): the oldest idle go first.
         while (counts.open - reclaiming > limits.max_connections && ReclaimOldest()) {
         }
+        changed.notify_all();
       }
     }
     bool ready = true;  // pipelined: the next request is already here
@@ -335,6 +336,21 @@ struct LimitedHttpServer::Budget {
     --counts.open;
     if (c.busy) --busy;
     if (c.reclaimed) --reclaiming;
+    changed.notify_all();
+  }
+
+  // Under `lock` (of `mutex`), on the listening thread: Admit, or — while connections it could
+  // replace are still closing or not yet waiting for their request (a loaded machine's workers
+  // lag behind the listening thread) — Admit once they have, waiting at most `patience`. False:
+  // every connection is in the middle of a request, or none moved in time.
+  bool AdmitWhenRoom(std::unique_lock<std::mutex>& lock, std::chrono::milliseconds patience) {
+    const auto until = std::chrono::steady_clock::now() + patience;
+    for (;;) {
+      if (stopping) return false;
+      if (Admit()) return true;
+      if (reclaiming == 0 && counts.open - busy == 0) return false;
+      if (changed.wait_until(lock, until) == std::cv_status::timeout) return !stopping && Admit();
+    }
   }
 
   void Work() {
@@ -363,12 +379,15 @@ struct LimitedHttpServer::Budget {
     const char byte = 1;
     [[maybe_unused]] const ssize_t n = ::write(wake[1], &byte, 1);  // wakes every wait; full is as good
     work.notify_all();
+    changed.notify_all();
     for (std::thread& t : done) t.join();
   }
 
   HttpLimits limits;
   mutable std::mutex mutex;
   std::condition_variable work;
+  // A connection closed or began waiting for a request: room, or one to reclaim, for a newcomer.
+  std::condition_variable changed;
   std::deque<std::function<void()>> jobs;  // connections waiting for a worker
   std::vector<std::thread> threads;
   int free_workers = 0;  // threads not serving a connection (those starting included)
@@ -387,8 +406,8 @@ class LimitedHttpServer::Queue final : public httplib::TaskQueue {
   // On the listening thread, per accepted connection.
   void enqueue(std::function<void()> fn) override {
     {
-      std::lock_guard<std::mutex> lock(b_->mutex);
-      if (!b_->stopping && b_->Admit()) {
+      std::unique_lock<std::mutex> lock(b_->mutex);
+      if (b_->AdmitWhenRoom(lock, std::chrono::milliseconds(2000))) {
         ++b_->counts.open;
         ++b_->counts.accepted;
         b_->jobs.push_back(std::move(fn));

@@ -1,0 +1,269 @@
+#include "lfd/lightfield/sweep_kernels.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <iterator>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "lfd/lightfield/ray_search.h"
+
+namespace lfd {
+namespace {
+
+// Cameras of different sizes (odd ones too) with random luminance, census codes and colour.
+struct RandomImages {
+  std::vector<uint8_t> gray, bgr;
+  std::vector<uint64_t> census;
+  SweepImages images;
+  explicit RandomImages(std::mt19937* rng) {
+    const int sizes[][2] = {{37, 29}, {64, 48}, {2, 2}, {51, 3}};
+    int64_t texels = 0;
+    for (const auto& s : sizes) {
+      SweepImages::Camera c;
+      c.width = s[0];
+      c.height = s[1];
+      c.scale = 0.5f;
+      c.gray_offset = c.census_offset = static_cast<int32_t>(texels);
+      c.bgr_offset = static_cast<int32_t>(3 * texels);
+      images.cameras.push_back(c);
+      texels += static_cast<int64_t>(s[0]) * s[1];
+    }
+    gray.resize(static_cast<size_t>(texels) + kSweepImagePadding);
+    bgr.resize(static_cast<size_t>(3 * texels) + kSweepImagePadding);
+    census.resize(static_cast<size_t>(texels));
+    for (auto& g : gray) g = static_cast<uint8_t>((*rng)());
+    for (auto& b : bgr) b = static_cast<uint8_t>((*rng)());
+    for (auto& c : census) c = (static_cast<uint64_t>((*rng)()) << 32 | (*rng)()) & 0xffffffffffffULL;
+    images.gray = gray.data();
+    images.bgr = bgr.data();
+    images.census = census.data();
+  }
+};
+
+// Lanes whose candidates fall inside, across the edges of and outside their cameras, behind
+// them (z ≤ 0), with weight 0, and with cameras missing.
+void RandomLanes(std::mt19937* rng, const SweepImages& images, int slots, SweepLanes* lanes) {
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  lanes->slots = slots;
+  for (int l = 0; l < kSweepLanes; ++l) {
+    lanes->Clear(l);
+    lanes->t[l] = unit(*rng);
+    for (int s = 0; s < slots; ++s) {
+      if (unit(*rng) < 0.1f) continue;  // no camera
+      const int camera = static_cast<int>((*rng)() % images.cameras.size());
+      const SweepImages::Camera& c = images.cameras[static_cast<size_t>(camera)];
+      // Level-0 pixels: twice the level's size (scale ½), a little beyond it on each side.
+      const float z = unit(*rng) < 0.05f ? -1.0f : 0.5f + unit(*rng);
+      const float a[3] = {(unit(*rng) * 1.2f - 0.1f) * 2 * c.width * z, (unit(*rng) * 1.2f - 0.1f) * 2 * c.height * z, z};
+      const float b[3] = {unit(*rng) * 4 - 2, unit(*rng) * 4 - 2, unit(*rng) * 0.2f - 0.1f};
+      lanes->Set(l, s, camera, unit(*rng) < 0.05f ? 0.0f : unit(*rng), a, b);
+    }
+  }
+}
+
+// A lane's inputs, for a failure message to replay from.
+std::string DescribeLane(const SweepLanes& lanes, const SweepImages& images, int lane) {
+  std::string out = "t = " + std::to_string(lanes.t[lane]);
+  for (int s = 0; s < lanes.slots; ++s) {
+    const float pz = lanes.az[s][lane] + lanes.t[lane] * lanes.bz[s][lane];
+    const float scale = images.cameras[static_cast<size_t>(lanes.camera[s][lane])].scale;
+    out += "; slot " + std::to_string(s) + ": camera " + std::to_string(lanes.camera[s][lane]) + " weight " +
+           std::to_string(lanes.weight[s][lane]) + " at (" +
+           std::to_string((lanes.ax[s][lane] + lanes.t[lane] * lanes.bx[s][lane]) / pz * scale - 0.5f) + ", " +
+           std::to_string((lanes.ay[s][lane] + lanes.t[lane] * lanes.by[s][lane]) / pz * scale - 0.5f) + ") z " +
+           std::to_string(pz);
+  }
+  return out;
+}
+
+std::vector<SweepIsa> Available() {
+  std::vector<SweepIsa> isas = {SweepIsa::kPortable};
+  if (BestSweepIsa() >= SweepIsa::kAvx2) isas.push_back(SweepIsa::kAvx2);
+  if (BestSweepIsa() >= SweepIsa::kAvx512) isas.push_back(SweepIsa::kAvx512);
+  return isas;
+}
+
+TEST(SweepKernels, EveryInstructionSetGivesTheSameCostsAndColoursToTheBit) {
+  std::mt19937 rng(11);
+  const RandomImages random(&rng);
+  SweepImages full = random.images;  // the colour kernel reads level 0: scale 1
+  for (auto& c : full.cameras) c.scale = 1.0f;
+  const SweepCostTables tables(1.0, 10.0, 1.0, 16.0);
+  int finite = 0, coloured = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    SweepLanes lanes;
+    RandomLanes(&rng, random.images, 2 + trial % 7, &lanes);
+    SweepLanesLayout layout, full_layout;
+    layout.Fill(lanes, random.images);
+    full_layout.Fill(lanes, full);
+    const uint32_t active = trial % 5 == 0 ? static_cast<uint32_t>(rng()) & 0xffff : 0xffff;
+    float reference[kSweepLanes];
+    uint8_t reference_bgr[3 * kSweepLanes];
+    for (int l = 0; l < kSweepLanes; ++l) reference[l] = -1.0f;
+    std::memset(reference_bgr, 7, sizeof reference_bgr);
+    SweepCosts(SweepIsa::kPortable, lanes, layout, random.images, tables, active, reference);
+    SweepColours(SweepIsa::kPortable, lanes, full_layout, full, active, reference_bgr);
+    for (int l = 0; l < kSweepLanes; ++l) {
+      if (!(active >> l & 1)) continue;
+      finite += std::isfinite(reference[l]);
+      coloured += reference_bgr[3 * l] + reference_bgr[3 * l + 1] + reference_bgr[3 * l + 2] > 0;
+    }
+    for (SweepIsa isa : Available()) {
+      float cost[kSweepLanes];
+      uint8_t bgr[3 * kSweepLanes];
+      for (int l = 0; l < kSweepLanes; ++l) cost[l] = -1.0f;
+      std::memset(bgr, 7, sizeof bgr);
+      SweepCosts(isa, lanes, layout, random.images, tables, active, cost);
+      SweepColours(isa, lanes, full_layout, full, active, bgr);
+      for (int l = 0; l < kSweepLanes; ++l) {
+        ASSERT_EQ(std::memcmp(&cost[l], &reference[l], sizeof(float)), 0)
+            << SweepIsaName(isa) << " trial " << trial << " lane " << l << ": " << cost[l] << " vs " << reference[l]
+            << "; " << DescribeLane(lanes, random.images, l);
+        ASSERT_EQ(std::memcmp(bgr + 3 * l, reference_bgr + 3 * l, 3), 0)
+            << SweepIsaName(isa) << " colour, trial " << trial << " lane " << l << "; " << DescribeLane(lanes, full, l);
+      }
+    }
+  }
+  // The trials reach both outcomes.
+  EXPECT_GT(finite, 2000);
+  EXPECT_GT(coloured, 2000);
+}
+
+TEST(SweepKernels, EveryInstructionSetLoadsTheSameLanesToTheBit) {
+  std::mt19937 rng(5);
+  const RandomImages random(&rng);
+  std::uniform_real_distribution<float> real(-100.0f, 100.0f);
+  const int cameras = static_cast<int>(random.images.cameras.size());
+  std::vector<float> projections(static_cast<size_t>(12 * cameras));
+  for (auto& p : projections) p = real(rng);
+  for (int trial = 0; trial < 300; ++trial) {
+    // Arrays padded by 16 like a plan's; a third of the blocks share one camera per slot.
+    std::vector<float> origin[4], step[4];
+    std::vector<uint8_t> camera[kSweepMaxCameras], weight[kSweepMaxCameras];
+    for (int c = 0; c < 4; ++c) {
+      for (auto* v : {&origin[c], &step[c]}) {
+        v->resize(2 * kSweepLanes);
+        for (auto& x : *v) x = real(rng);
+      }
+    }
+    const bool shared = trial % 3 == 0;
+    for (int k = 0; k < kSweepMaxCameras; ++k) {
+      camera[k].resize(2 * kSweepLanes);
+      weight[k].resize(2 * kSweepLanes);
+      const int one = static_cast<int>(rng() % cameras);
+      for (auto& c : camera[k]) c = static_cast<uint8_t>(shared ? one : static_cast<int>(rng() % cameras));
+      for (auto& w : weight[k]) w = static_cast<uint8_t>(rng() % 4 == 0 ? 0 : rng() % 256);
+    }
+    SweepRayBlock block;
+    for (int c = 0; c < 4; ++c) {
+      block.origin[c] = origin[c].data();
+      block.step[c] = step[c].data();
+    }
+    for (int k = 0; k < kSweepMaxCameras; ++k) {
+      block.camera[k] = camera[k].data();
+      block.weight[k] = weight[k].data();
+    }
+    block.count = 1 + trial % kSweepLanes;
+    const int slots = 2 + trial % 7;
+    SweepLanes reference, lanes;
+    SweepLanesLayout reference_layout, layout;
+    SweepLoadRays(SweepIsa::kPortable, block, slots, projections.data(), random.images, &reference, &reference_layout);
+    for (SweepIsa isa : Available()) {
+      SweepLoadRays(isa, block, slots, projections.data(), random.images, &lanes, &layout);
+      ASSERT_EQ(lanes.slots, slots);
+      for (int s = 0; s < slots; ++s) {
+        for (int l = 0; l < kSweepLanes; ++l) {
+          ASSERT_EQ(lanes.weight[s][l], reference.weight[s][l]) << SweepIsaName(isa) << " trial " << trial;
+          if (l >= block.count) continue;  // weight 0: the rest is never read
+          const float* got[] = {&lanes.ax[s][l], &lanes.ay[s][l], &lanes.az[s][l], &lanes.bx[s][l], &lanes.by[s][l],
+                                &lanes.bz[s][l], &layout.scale[s][l]};
+          const float* want[] = {&reference.ax[s][l], &reference.ay[s][l], &reference.az[s][l], &reference.bx[s][l],
+                                 &reference.by[s][l], &reference.bz[s][l], &reference_layout.scale[s][l]};
+          for (size_t q = 0; q < std::size(got); ++q) {
+            ASSERT_EQ(std::memcmp(got[q], want[q], sizeof(float)), 0)
+                << SweepIsaName(isa) << " trial " << trial << " slot " << s << " lane " << l << " field " << q;
+          }
+          ASSERT_EQ(lanes.camera[s][l], reference.camera[s][l]);
+          ASSERT_EQ(layout.gray_offset[s][l], reference_layout.gray_offset[s][l]);
+          ASSERT_EQ(layout.census_offset[s][l], reference_layout.census_offset[s][l]);
+          ASSERT_EQ(layout.bgr_offset[s][l], reference_layout.bgr_offset[s][l]);
+          ASSERT_EQ(layout.width[s][l], reference_layout.width[s][l]);
+          ASSERT_EQ(layout.height[s][l], reference_layout.height[s][l]);
+        }
+      }
+    }
+  }
+}
+
+TEST(SweepKernels, SetSweepIsaRefusesWhatTheProcessorLacksAndRestores) {
+  const SweepIsa before = ActiveSweepIsa();
+  EXPECT_EQ(SetSweepIsa(SweepIsa::kPortable), before);
+  EXPECT_EQ(ActiveSweepIsa(), SweepIsa::kPortable);
+  SetSweepIsa(before);
+  EXPECT_EQ(ActiveSweepIsa(), before);
+  if (BestSweepIsa() < SweepIsa::kAvx512) {
+    EXPECT_ANY_THROW(SetSweepIsa(SweepIsa::kAvx512));
+  }
+}
+
+// RaySearch against the rule written out: the first minimum over the ranges' union, then (with
+// the walk) up to two moves to a better neighbour.
+TEST(RaySearch, FindsTheFirstMinimumAndWalksAtMostTwice) {
+  std::mt19937 rng(3);
+  for (int trial = 0; trial < 2000; ++trial) {
+    const int planes = 4 + static_cast<int>(rng() % 60);
+    std::vector<float> cost(static_cast<size_t>(planes));
+    for (auto& c : cost) c = rng() % 9 == 0 ? RaySearch::kNoCost : static_cast<float>(rng() % 20);
+    int lo[4], hi[4];
+    const int ranges = 1 + static_cast<int>(rng() % 4);
+    for (int q = 0; q < ranges; ++q) {
+      const int centre = static_cast<int>(rng() % planes), r = static_cast<int>(rng() % 4);
+      lo[q] = std::max(0, centre - r);
+      hi[q] = std::min(planes - 1, centre + r);
+    }
+    for (int a = 1; a < ranges; ++a)
+      for (int b = a; b > 0 && lo[b - 1] > lo[b]; --b) std::swap(lo[b - 1], lo[b]), std::swap(hi[b - 1], hi[b]);
+    const bool walk = trial % 2;
+    RaySearch search;
+    search.Start(lo, hi, ranges, planes, walk);
+    std::vector<int> tried(static_cast<size_t>(planes), 0);
+    for (int k; (k = search.Next()) >= 0;) {
+      ++tried[static_cast<size_t>(k)];
+      search.Report(cost[static_cast<size_t>(k)]);
+    }
+    // The rule.
+    int best = -1;
+    float best_cost = RaySearch::kNoCost;
+    for (int k = 0; k < planes; ++k) {
+      bool in = false;
+      for (int q = 0; q < ranges; ++q) in |= k >= lo[q] && k <= hi[q];
+      if (in && cost[static_cast<size_t>(k)] < best_cost) best_cost = cost[static_cast<size_t>(k)], best = k;
+    }
+    if (best < 0) best = (lo[0] + hi[0]) / 2;
+    if (walk) {
+      auto at = [&](int k) { return k < 0 || k >= planes ? RaySearch::kNoCost : cost[static_cast<size_t>(k)]; };
+      float below = at(best - 1), above = at(best + 1);
+      for (int moves = 0; moves < 2 && (below < best_cost || above < best_cost); ++moves) {
+        if (below < above) {
+          above = best_cost, best_cost = below, --best, below = at(best - 1);
+        } else {
+          below = best_cost, best_cost = above, ++best, above = at(best + 1);
+        }
+      }
+      EXPECT_EQ(search.below(), below) << trial;
+      EXPECT_EQ(search.above(), above) << trial;
+    }
+    ASSERT_EQ(search.best(), best) << "trial " << trial;
+    ASSERT_EQ(search.cost(), best_cost) << "trial " << trial;
+    if (!walk) {
+      for (int k = 0; k < planes; ++k) EXPECT_LE(tried[static_cast<size_t>(k)], 1) << "plane " << k << " tried twice";
+    }
+  }
+}
+
+}  // namespace
+}  // namespace lfd
