@@ -119,6 +119,32 @@ void BM_FrontEndRetarget(benchmark::State& state) {
 }
 BENCHMARK(BM_FrontEndRetarget)->ArgName("quick")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The same node frame through a retargeting function (the front end's adaptive one for this
+// capture, placed as lfd frontend --retarget places it): the radial form's plans are built
+// once, and a new function per frame costs only its σ per plane.
+void BM_AllInFocusNodeRetargeted(benchmark::State& state) {
+  Fixture& f = Get();
+  const CaptureRetargetGeometry g = MakeCaptureRetargetGeometry(f.display, f.rig, f.scene.roi,
+                                                                f.scene.behind_screen_fraction,
+                                                                f.scene.placement_pitch_deg);
+  CaptureRetargeter retargeter(g, DepthSweepOptions());
+  const DepthRetarget function = retargeter.Retarget(RetargetMode::kAdaptive, f.cameras, RetargetOptions()).retarget;
+  AllInFocusConverter converter({&f.display, &f.rig, g.placed_from_world}, kFirst, kLast, AllInFocusOptions());
+  converter.SetRetarget(function);
+  converter.PlanAll();
+  DepthSweepResult result;
+  for (auto _ : state) {
+    converter.SetRetarget(function);  // what a node does with each frame's function
+    converter.Prepare(f.cameras);
+    for (int m = kFirst; m < kLast; ++m) {
+      converter.Convert(m, &result);
+      benchmark::DoNotOptimize(result.colour.data);
+    }
+  }
+  state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_AllInFocusNodeRetargeted)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
+
 // Peer (b): OpenCV's semi-global matcher on the 17 adjacent camera pairs of the rig, set up as
 // its documentation suggests for speed (MODE_SGBM_3WAY, grey images, a matcher made once).
 void BM_StereoSgbmAdjacentPairs(benchmark::State& state) {

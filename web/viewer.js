@@ -64,7 +64,7 @@ async function showView() {
     $('view').src = URL.createObjectURL(blob);
     if (old.startsWith('blob:')) URL.revokeObjectURL(old);
     $('latency').textContent = ms ? '(' + ms + ' ms)' : '';
-    if (!job.has_truth) { showError(''); return; }
+    if (!job.has_truth) { showError(''); return; }  // mine === pending here
     // The truth and its metrics (SSIM: ~0.65 s on lfd72) once the eye rests, so that a drag
     // asks the server for views only.
     await new Promise((r) => setTimeout(r, 200));
@@ -72,9 +72,12 @@ async function showView() {
     $('truth').src = '/api/jobs/' + job.job + '/truth.png?' + eyeQuery();
     await new Promise((r) => { $('truth').onload = r; $('truth').onerror = r; });
     const m = await api('/api/jobs/' + job.job + '/metrics?' + eyeQuery());
-    if (mine === pending) $('metrics').textContent = 'PSNR ' + m.psnr_db.toFixed(2) + ' dB, SSIM ' + m.ssim.toFixed(3);
+    // A newer eye or a new job owns the page now: nothing of this view's is shown, its
+    // error or its clearing of one included.
+    if (mine !== pending) return;
+    $('metrics').textContent = 'PSNR ' + m.psnr_db.toFixed(2) + ' dB, SSIM ' + m.ssim.toFixed(3);
     showError('');
-  } catch (e) { showError(e.message); }
+  } catch (e) { if (mine === pending) showError(e.message); }
 }
 
 // Five module images (or their depth maps), or the cameras' usage masks.
@@ -125,6 +128,7 @@ function fitForm() {
 }
 
 async function render() {
+  ++pending;  // the previous job's views still on their way show nothing
   showError('');
   // Nothing of the previous job stays beside the new one.
   for (const id of ['view', 'truth']) $(id).removeAttribute('src');

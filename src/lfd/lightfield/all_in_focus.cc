@@ -92,6 +92,13 @@ const DepthSweepPlan& AllInFocusConverter::PlanOf(int module) {
 }
 
 void AllInFocusConverter::SetRetarget(const std::optional<DepthRetarget>& retarget) {
+  if (auto* radial = dynamic_cast<RetargetedDepthToScene*>(mapping_.get());
+      radial && retarget && retarget->centre() == radial->retarget().centre()) {
+    // The plans hold what depends only on the rays (the radial form, depth_sweep.h); a sweep
+    // reads the function's σ per plane when it runs.
+    radial->SetRetarget(*retarget);
+    return;
+  }
   for (auto& plan : plans_) plan.reset();
   const Sim3d world_from_frame = geometry_.display_from_world.Inverse();
   if (retarget) {

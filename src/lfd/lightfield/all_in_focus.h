@@ -56,8 +56,8 @@ class AllInFocusConverter {
 
   // Depth retargeting from now on (thesis Algorithm 1): geometry.display_from_world is then
   // the placed frame's (PlacedFromWorld), depths are retargeted display z and every candidate
-  // goes back through `retarget`; nullopt: none. Drops the plans (a video's function changes
-  // per frame).
+  // goes back through `retarget`; nullopt: none. From one function to the next (a video's
+  // changes every frame) the plans are kept: they hold only what depends on the rays.
   void SetRetarget(const std::optional<DepthRetarget>& retarget);
 
   // Builds every module's plan now (kKeep), so that the first frame costs what later ones do.

@@ -273,6 +273,51 @@ TEST(AllInFocus, EveryInstructionSetGivesBitIdenticalOutput) {
   }
 }
 
+// Retargeting's radial form (cameras chosen once per ray, along the preimage's tangent at the
+// screen; σ per plane) against choosing the cameras again at every candidate, as before issue
+// 27 and about 10× slower: both
+// against the ray tracer's depth through the same function, on `layers` (planes at known depths)
+// squeezed into half the display's depth.
+class PerCandidateCameras : public DepthToScene {
+ public:
+  explicit PerCandidateCameras(const DepthToScene& radial) : radial_(radial) {}
+  Eigen::Vector4d ScenePoint(const Ray& ray, double depth) const override { return radial_.ScenePoint(ray, depth); }
+
+ private:
+  const DepthToScene& radial_;
+};
+
+TEST(AllInFocus, RetargetedSweepFindsTheRetargetedDepthAsWellAsPerCandidateCameras) {
+  const SweepSetup s("layers");
+  const Sim3d placed_from_world = PlacedFromWorld(s.scene, s.display);
+  const DepthRetarget f(PiecewiseLinearMap({-900.0, 0.0, 600.0}, {-450.0, 0.0, 300.0}), s.display.observer());
+  const int m = 36;
+  const ModuleRays rays(s.display, m);
+  const RetargetedDepthToScene radial(placed_from_world.Inverse(), f);
+  const PerCandidateCameras per_candidate(radial);
+  const double z0 = -s.display.comfortable_back_mm(), z1 = s.display.comfortable_front_mm();
+  CameraPyramids pyramids;
+  pyramids.Build(s.rig, s.cameras, DepthSweepOptions());
+  const RayTracer tracer(s.scene, placed_from_world);
+  RetargetedTracing retargeted;
+  retargeted.retarget = &f;
+  const RenderedImage truth = RenderModule(tracer, s.display, m, retargeted);
+  const double step = (z1 - z0) / (DepthSweepOptions().planes - 1);
+  double share[2];
+  for (int k = 0; k < 2; ++k) {
+    const DepthSweepPlan plan(rays, k == 0 ? static_cast<const DepthToScene&>(radial) : per_candidate, s.rig, z0, z1,
+                              DepthSweepOptions());
+    DepthSweepResult r;
+    plan.Sweep(pyramids, &r);
+    share[k] = ShareWithin(r.depth, truth.depth, 2 * step);
+  }
+  std::printf("layers through a function halving its depth: %.1f%% of rays within two plane steps with cameras chosen "
+              "once per ray, %.1f%% choosing them per candidate\n",
+              100 * share[0], 100 * share[1]);
+  EXPECT_GT(share[0], 0.85);
+  EXPECT_GT(share[0], share[1] - 0.03);  // 92.3% against 93.9% (2026-12-21)
+}
+
 std::string ErrorOf(const std::function<void()>& f) {
   try {
     f();

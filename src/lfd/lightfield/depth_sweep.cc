@@ -202,6 +202,20 @@ Eigen::Vector4d DisplayDepthToScene::ScenePoint(const Ray& ray, double depth) co
   return {p.x(), p.y(), p.z(), 1.0};
 }
 
+Eigen::Vector3d DepthToScene::StraightPoint(const Ray& ray, double depth) const {
+  const Eigen::Vector4d x = ScenePoint(ray, depth);
+  return x.head<3>() / x.w();
+}
+
+double RetargetedDepthToScene::RadialScale(double depth) const {
+  const double cz = retarget_.centre().z();
+  return (cz - retarget_.PlacedZ(depth)) / (cz - depth);
+}
+
+Eigen::Vector3d RetargetedDepthToScene::StraightPoint(const Ray& ray, double depth) const {
+  return world_from_placed_ * ray.At(RayParameterAtZ(ray, depth));
+}
+
 Eigen::Vector4d RetargetedDepthToScene::ScenePoint(const Ray& ray, double depth) const {
   const Eigen::Vector3d p = world_from_placed_ * retarget_.PlacedFromDisplay(ray.At(RayParameterAtZ(ray, depth)));
   return {p.x(), p.y(), p.z(), 1.0};
@@ -265,6 +279,14 @@ DepthSweepPlan::DepthSweepPlan(const SweepRays& rays, const DepthToScene& mappin
   }
 
   const bool affine = mapping.AffineInDepth();
+  radial_ = !affine && mapping.Radial();
+  if (radial_) {
+    const Eigen::Vector4d x0(mapping.RadialCentre().x(), mapping.RadialCentre().y(), mapping.RadialCentre().z(), 1.0);
+    for (const auto& p : projections_) {
+      const Eigen::Vector3d e = p * x0;
+      for (int r = 0; r < 3; ++r) centres_f_.push_back(static_cast<float>(e[r]));
+    }
+  }
   levels_.resize(static_cast<size_t>(options_.levels));
   for (int l = 0; l < options_.levels; ++l) {
     Level& level = levels_[static_cast<size_t>(l)];
@@ -285,17 +307,42 @@ DepthSweepPlan::DepthSweepPlan(const SweepRays& rays, const DepthToScene& mappin
           if (!rays.RayAt(x, y, &ray)) continue;  // no ray: zero direction
           Eigen::Vector4d origin(ray.origin.x(), ray.origin.y(), ray.origin.z(), 0.0);
           Eigen::Vector4d direction(ray.direction.x(), ray.direction.y(), ray.direction.z(), 0.0);
-          if (affine) {
+          if (affine || radial_) {
             // Straight: keep the scene segment instead (origin: the homogeneous scene point at
-            // depth_min, direction: on to depth_max), so a frame's setup is two projections per camera.
-            const Eigen::Vector4d a = mapping_.ScenePoint(ray, depth_min_), b = mapping_.ScenePoint(ray, depth_max_);
+            // depth_min, direction: on to depth_max), so a frame's setup is two projections per
+            // camera. Radial: the straight ray Q at depth 0 and its step per unit of depth.
+            Eigen::Vector4d a, b;
+            if (affine) {
+              a = mapping_.ScenePoint(ray, depth_min_);
+              b = mapping_.ScenePoint(ray, depth_max_);
+            } else {
+              const Eigen::Vector3d qa = mapping_.StraightPoint(ray, depth_min_), qb = mapping_.StraightPoint(ray, depth_max_);
+              a << qa, 1.0;
+              b << qb, 1.0;
+            }
             LFD_CHECK(a.w() != 0.0 && b.w() != 0.0, "a straight mapping gave a point at infinity");
             const Eigen::Vector3d pa = a.head<3>() / a.w(), pb = b.head<3>() / b.w();
             origin = a;
             direction = b - a;
+            if (radial_) {
+              const Eigen::Vector3d step = (pb - pa) / (depth_max_ - depth_min_);
+              origin << pa - depth_min_ * step, 1.0;
+              direction << step, 0.0;
+            }
             int16_t cams[kMaxCameras];
             float weights[kMaxCameras];
-            NearestCamerasToRay(centres_, pa, pb - pa, options_.cameras, cams, weights);
+            Eigen::Vector3d from = pa, along = pb - pa;
+            if (radial_) {
+              // Along the preimage's tangent where it crosses the screen (or the range's middle
+              // plane nearest it): on `layers` squeezed to half its depth, 92.3% of rays within
+              // two plane steps, against 85.1% along the unretargeted ray and 93.9% choosing
+              // the cameras per candidate (lightfield/AllInFocus.RetargetedSweep…).
+              const double z = std::clamp(0.0, depth_min_, depth_max_), dz = (depth_max_ - depth_min_) * 1e-3;
+              const Eigen::Vector4d xa = mapping_.ScenePoint(ray, z), xb = mapping_.ScenePoint(ray, z + dz);
+              from = xa.head<3>() / xa.w();
+              along = xb.head<3>() / xb.w() - from;
+            }
+            NearestCamerasToRay(centres_, from, along, options_.cameras, cams, weights);
             // Slots in camera order rather than by distance: neighbouring rays then hold the
             // same camera in the same slot, and the kernels load one camera's row for sixteen.
             int order[kMaxCameras];
@@ -390,22 +437,21 @@ void DepthSweepPlan::LoadCurved(const Ray& ray, double depth, int lane, SweepLan
 struct DepthSweepPlan::Group {
   const DepthSweepPlan& plan;
   const Level& level;
-  int level_index, planes;  // of this level
+  int level_index;
   const SweepImages& images;
   const SweepCostTables& tables;
+  const PlaneTables& planes;
   SweepIsa isa = ActiveSweepIsa();
-  bool affine;
-  std::vector<float> fractions;  // depth fraction of each plane
-  int first = 0, count = 0;      // rays first … first + count − 1 in lanes 0 … count − 1
-  uint32_t searching = 0;        // lanes whose ray is searched
+  bool tabulated;           // straight or radial: lanes loaded once per ray
+  int first = 0, count = 0;  // rays first … first + count − 1 in lanes 0 … count − 1
+  uint32_t searching = 0;    // lanes whose ray is searched
   SweepLanes lanes;
   SweepLanesLayout layout;
 
-  Group(const DepthSweepPlan& p, int l, const SweepImages& im, const SweepCostTables& t)
-      : plan(p), level(p.levels_[static_cast<size_t>(l)]), level_index(l), planes(p.PlanesAt(l)), images(im),
-        tables(t), affine(p.mapping_.AffineInDepth()) {
+  Group(const DepthSweepPlan& p, int l, const SweepImages& im, const SweepCostTables& t, const PlaneTables& pt)
+      : plan(p), level(p.levels_[static_cast<size_t>(l)]), level_index(l), images(im), tables(t), planes(pt),
+        tabulated(p.mapping_.AffineInDepth() || p.radial_) {
     lanes.slots = p.options_.cameras;
-    for (int k = 0; k < planes; ++k) fractions.push_back(static_cast<float>(k) / static_cast<float>(planes - 1));
   }
 
   // Rays first … first + n − 1 (one row); their lanes are searched once `searching` is set.
@@ -413,9 +459,9 @@ struct DepthSweepPlan::Group {
     first = first_ray;
     count = n;
     searching = 0;
-    if (affine) {
+    if (tabulated) {
       SweepLoadRays(isa, level.Block(static_cast<size_t>(first), count), lanes.slots, plan.projections_f_.data(), images,
-                    &lanes, &layout);
+                    &lanes, &layout, plan.radial_ ? plan.centres_f_.data() : nullptr);
     }
   }
   Ray RayOf(int lane) const { return level.RayOf(static_cast<size_t>(first + lane)); }
@@ -424,7 +470,7 @@ struct DepthSweepPlan::Group {
   template <typename Search>
   void Run(Search* searches) {
     float cost[kSweepLanes];
-    if (!affine) {
+    if (!tabulated) {
       for (int l = 0; l < kSweepLanes; ++l) lanes.Clear(l);
     }
     for (;;) {
@@ -434,14 +480,15 @@ struct DepthSweepPlan::Group {
         const int k = searches[l].Next();
         if (k < 0) continue;
         active |= 1u << l;
-        if (affine) {
-          lanes.t[l] = fractions[static_cast<size_t>(k)];
+        if (tabulated) {
+          lanes.t[l] = planes.t[static_cast<size_t>(k)];
+          lanes.s[l] = planes.s[static_cast<size_t>(k)];
         } else {
           plan.LoadCurved(RayOf(l), plan.PlaneDepth(level_index, k), l, &lanes);
         }
       }
       if (!active) return;
-      if (!affine) layout.Fill(lanes, images);
+      if (!tabulated) layout.Fill(lanes, images);
       SweepCosts(isa, lanes, layout, images, tables, active, cost);
       for (uint32_t m = active; m; m &= m - 1) {
         const int l = __builtin_ctz(m);
@@ -452,22 +499,50 @@ struct DepthSweepPlan::Group {
 
   // The colours of the lanes in `which` at display depths z[lane] (level 0).
   void Colours(uint32_t which, const double* z, uint8_t* bgr) {
-    if (!affine) {
+    if (!tabulated) {
       for (int l = 0; l < kSweepLanes; ++l) lanes.Clear(l);
     }
     for (uint32_t m = which; m; m &= m - 1) {
       const int l = __builtin_ctz(m);
-      if (affine) {
-        lanes.t[l] = static_cast<float>((z[l] - plan.depth_min_) / (plan.depth_max_ - plan.depth_min_));
+      if (tabulated) {
+        plan.CandidateAt(z[l], &lanes.t[l], &lanes.s[l]);
       } else {
         plan.LoadCurved(RayOf(l), z[l], l, &lanes);
       }
     }
-    if (!affine) layout.Fill(lanes, images);
+    if (!tabulated) layout.Fill(lanes, images);
     std::memset(bgr, 0, 3 * kSweepLanes);
     if (which) SweepColours(isa, lanes, layout, images, which, bgr);
   }
 };
+
+void DepthSweepPlan::CandidateAt(double depth, float* t, float* s) const {
+  if (radial_) {
+    const double sigma = mapping_.RadialScale(depth);
+    *t = static_cast<float>(sigma);
+    *s = static_cast<float>(sigma * depth);
+  } else {
+    *t = static_cast<float>((depth - depth_min_) / (depth_max_ - depth_min_));
+    *s = 0.0f;
+  }
+}
+
+DepthSweepPlan::PlaneTables DepthSweepPlan::TablesOf(int level) const {
+  PlaneTables p;
+  const int n = PlanesAt(level);
+  for (int k = 0; k < n; ++k) {
+    float t, s;
+    if (radial_) {
+      CandidateAt(PlaneDepth(level, k), &t, &s);
+    } else {
+      t = static_cast<float>(k) / static_cast<float>(n - 1);  // exact at both ends
+      s = 0.0f;
+    }
+    p.t.push_back(t);
+    p.s.push_back(s);
+  }
+  return p;
+}
 
 bool DepthSweepPlan::CandidateRanges(int level, int i, int j, const std::vector<int>* coarse, int coarse_width,
                                      int coarse_height, int* lo, int* hi, int* ranges) const {
@@ -537,13 +612,14 @@ void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const
   const SweepCostTables tables(options_.luminance_weight, options_.luminance_lambda, options_.census_weight,
                                options_.census_lambda);
   const SweepImages& images = pyramids.images(std::min(level, pyramids.levels() - 1));
+  const PlaneTables plane_tables = TablesOf(level);
   planes->assign(lv.size(), -1);
   costs->assign(lv.size(), kNoCost);
   if (neighbours) neighbours->clear();
   const bool walk = coarse && level < options_.finest_level;
   if (neighbours && walk) neighbours->assign(lv.size(), {kNoCost, kNoCost});
   ParallelFor(lv.height, 4, [&](int64_t begin, int64_t end, int) {
-    Group group(*this, level, images, tables);
+    Group group(*this, level, images, tables, plane_tables);
     RaySearch searches[kSweepLanes];
     for (int64_t j = begin; j < end; ++j) {
       for (int i0 = 0; i0 < lv.width; i0 += kSweepLanes) {
@@ -667,8 +743,9 @@ void DepthSweepPlan::Sweep(const CameraPyramids& pyramids, DepthSweepResult* res
                                options_.census_lambda);
   const SweepImages& images = pyramids.images(0);
   const int planes = PlanesAt(0);
+  const PlaneTables plane_tables = TablesOf(0);
   ParallelFor(height_, 8, [&](int64_t begin, int64_t end, int) {
-    Group group(*this, 0, images, tables);
+    Group group(*this, 0, images, tables, plane_tables);
     PlaneList lists[kSweepLanes];
     // Per lane: the costs of planes k − 1, k, k + 1 (NaN: not known from the search), and the
     // planes still to evaluate with the entry each fills.
@@ -734,8 +811,9 @@ void DepthSweepPlan::ColourAtDepth(const CameraPyramids& pyramids, const cv::Mat
   const SweepCostTables tables(options_.luminance_weight, options_.luminance_lambda, options_.census_weight,
                                options_.census_lambda);
   const SweepImages& images = pyramids.images(0);
+  const PlaneTables plane_tables;  // colours only
   ParallelFor(height_, 8, [&](int64_t begin, int64_t end, int) {
-    Group group(*this, 0, images, tables);
+    Group group(*this, 0, images, tables, plane_tables);
     double z[kSweepLanes];
     alignas(64) uint8_t bgr[3 * kSweepLanes];
     for (int64_t j = begin; j < end; ++j) {

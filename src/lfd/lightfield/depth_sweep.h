@@ -133,6 +133,16 @@ class DepthToScene {
   // True when the homogeneous point is affine in depth for every ray: the scene ray is then
   // straight, its nearest cameras are the same at every depth and the sweep picks them once.
   virtual bool AffineInDepth() const { return false; }
+  // True for mappings of the radial form X(ray, z) = X₀ + σ(z)·(Q(ray, z) − X₀): Q a straight
+  // world ray, affine in z (StraightPoint), X₀ one world point (RadialCentre) and σ a function
+  // of the depth alone (RadialScale). Retargeting is one (thesis 4.4: points move along lines
+  // through the central observer). The sweep then projects X₀ and Q once per ray and camera,
+  // tabulates σ per plane, and chooses a ray's cameras once, along the curve's tangent at the
+  // screen for the function it was planned with (later functions keep that choice).
+  virtual bool Radial() const { return false; }
+  virtual Eigen::Vector3d RadialCentre() const { return Eigen::Vector3d::Zero(); }
+  virtual double RadialScale(double /*depth*/) const { return 1.0; }
+  virtual Eigen::Vector3d StraightPoint(const Ray& ray, double depth) const;
 };
 
 // Display rays and display-space z (mm) as depth; world_from_display places the capture.
@@ -154,6 +164,14 @@ class RetargetedDepthToScene : public DepthToScene {
   RetargetedDepthToScene(const Sim3d& world_from_placed, const DepthRetarget& retarget)
       : world_from_placed_(world_from_placed), retarget_(retarget) {}
   Eigen::Vector4d ScenePoint(const Ray& ray, double depth) const override;
+  bool Radial() const override { return true; }
+  Eigen::Vector3d RadialCentre() const override { return world_from_placed_ * retarget_.centre(); }
+  // (C_z − f⁻¹(z))/(C_z − z): display depth z back to the placed frame along the line to C.
+  double RadialScale(double depth) const override;
+  Eigen::Vector3d StraightPoint(const Ray& ray, double depth) const override;
+  // Another function for the same placement (a video's next frame): plans stay valid.
+  void SetRetarget(const DepthRetarget& retarget) { retarget_ = retarget; }
+  const DepthRetarget& retarget() const { return retarget_; }
 
  private:
   Sim3d world_from_placed_;
@@ -233,6 +251,13 @@ class DepthSweepPlan {
     SweepRayBlock Block(size_t first, int count) const;
   };
   struct Group;
+  // Per plane of a level, the kernels' candidate (t, s): the depth fraction and 0 for straight
+  // mappings; σ(z) and σ(z)·z for radial ones.
+  struct PlaneTables {
+    std::vector<float> t, s;
+  };
+  PlaneTables TablesOf(int level) const;
+  void CandidateAt(double depth, float* t, float* s) const;
   // The searched planes of level `level` from the coarser level's (none at the coarsest), and
   // their costs; `neighbours`: where the level's search evaluates each ray's plane ±1 (levels
   // below the finest searched one), their costs.
@@ -256,6 +281,8 @@ class DepthSweepPlan {
   std::vector<Level> levels_;
   std::vector<Eigen::Matrix<double, 3, 4>> projections_;  // pixel_from_world of each camera (no distortion)
   std::vector<float> projections_f_;  // the same, 12 floats row-major per camera (the kernels' table)
+  bool radial_ = false;                // planned in the mapping's radial form: origin/direction are Q's
+  std::vector<float> centres_f_;       // radial: the projection of RadialCentre() in each camera
   std::vector<Eigen::Vector3d> centres_;
 };
 

@@ -35,19 +35,24 @@ SweepCostTables::SweepCostTables(double luminance_weight, double luminance_lambd
 void SweepLanes::Clear(int lane) {
   for (int s = 0; s < kSweepMaxCameras; ++s) {
     ax[s][lane] = ay[s][lane] = az[s][lane] = bx[s][lane] = by[s][lane] = bz[s][lane] = 0.0f;
+    cx[s][lane] = cy[s][lane] = cz[s][lane] = 0.0f;
     weight[s][lane] = 0.0f;
     camera[s][lane] = 0;
   }
-  t[lane] = 0.0f;
+  t[lane] = this->s[lane] = 0.0f;
 }
 
-void SweepLanes::Set(int lane, int slot, int camera_index, float w, const float a[3], const float b[3]) {
+void SweepLanes::Set(int lane, int slot, int camera_index, float w, const float a[3], const float b[3],
+                     const float c[3]) {
   ax[slot][lane] = a[0];
   ay[slot][lane] = a[1];
   az[slot][lane] = a[2];
   bx[slot][lane] = b[0];
   by[slot][lane] = b[1];
   bz[slot][lane] = b[2];
+  cx[slot][lane] = c ? c[0] : 0.0f;
+  cy[slot][lane] = c ? c[1] : 0.0f;
+  cz[slot][lane] = c ? c[2] : 0.0f;
   weight[slot][lane] = w;
   camera[slot][lane] = camera_index;
 }
@@ -76,12 +81,12 @@ float CostOfLane(const SweepLanes& L, const SweepLanesLayout& Y, const SweepImag
   float lum[kSweepMaxCameras], w[kSweepMaxCameras];
   uint64_t code[kSweepMaxCameras];
   int m = 0;
-  const float t = L.t[lane];
+  const float t = L.t[lane], r = L.s[lane];
   for (int s = 0; s < L.slots; ++s) {
     if (!(L.weight[s][lane] > 0.0f)) continue;
-    const float px = L.ax[s][lane] + t * L.bx[s][lane];
-    const float py = L.ay[s][lane] + t * L.by[s][lane];
-    const float pz = L.az[s][lane] + t * L.bz[s][lane];
+    const float px = L.ax[s][lane] + t * L.bx[s][lane] + r * L.cx[s][lane];
+    const float py = L.ay[s][lane] + t * L.by[s][lane] + r * L.cy[s][lane];
+    const float pz = L.az[s][lane] + t * L.bz[s][lane] + r * L.cz[s][lane];
     if (!(pz > 0.0f)) continue;
     const float inv = 1.0f / pz;
     const int width = Y.width[s][lane], height = Y.height[s][lane];
@@ -116,12 +121,12 @@ float CostOfLane(const SweepLanes& L, const SweepLanesLayout& Y, const SweepImag
 
 void ColourOfLane(const SweepLanes& L, const SweepLanesLayout& Y, const SweepImages& im, int lane, uint8_t* out) {
   float sum[3] = {0.0f, 0.0f, 0.0f}, norm = 0.0f;
-  const float t = L.t[lane];
+  const float t = L.t[lane], r = L.s[lane];
   for (int s = 0; s < L.slots; ++s) {
     if (!(L.weight[s][lane] > 0.0f)) continue;
-    const float px = L.ax[s][lane] + t * L.bx[s][lane];
-    const float py = L.ay[s][lane] + t * L.by[s][lane];
-    const float pz = L.az[s][lane] + t * L.bz[s][lane];
+    const float px = L.ax[s][lane] + t * L.bx[s][lane] + r * L.cx[s][lane];
+    const float py = L.ay[s][lane] + t * L.by[s][lane] + r * L.cy[s][lane];
+    const float pz = L.az[s][lane] + t * L.bz[s][lane] + r * L.cz[s][lane];
     if (!(pz > 0.0f)) continue;
     const int width = Y.width[s][lane], height = Y.height[s][lane];
     const float u = px / pz - 0.5f, v = py / pz - 0.5f;
@@ -148,7 +153,7 @@ void ColourOfLane(const SweepLanes& L, const SweepLanesLayout& Y, const SweepIma
 }
 
 void LoadRaysPortable(const SweepRayBlock& block, int slots, const float* projections, const SweepImages& images,
-                      SweepLanes* lanes, SweepLanesLayout* layout) {
+                      SweepLanes* lanes, SweepLanesLayout* layout, const float* centres) {
   lanes->slots = slots;
   for (int l = 0; l < kSweepLanes; ++l) {
     for (int s = 0; s < slots; ++s) {
@@ -162,7 +167,13 @@ void LoadRaysPortable(const SweepRayBlock& block, int slots, const float* projec
         b[r] = p[4 * r] * d[0] + p[4 * r + 1] * d[1] + p[4 * r + 2] * d[2] + p[4 * r + 3] * d[3];
       }
       const float w = l < block.count ? static_cast<float>(block.weight[s][l]) / 255.0f : 0.0f;
-      lanes->Set(l, s, camera, w, a, b);
+      if (centres) {
+        const float* e = centres + 3 * camera;
+        const float from_centre[3] = {a[0] - e[0], a[1] - e[1], a[2] - e[2]};
+        lanes->Set(l, s, camera, w, e, from_centre, b);
+      } else {
+        lanes->Set(l, s, camera, w, a, b);
+      }
     }
   }
   layout->Fill(*lanes, images);
@@ -193,9 +204,13 @@ LFD_AVX2 inline void PositionAvx2(const SweepLanes& L, const SweepLanesLayout& Y
                                   bool colour, __m256* u, __m256* v, __m256* ok, __m256i* width, __m256i* height) {
   const __m256 zero = _mm256_setzero_ps(), half = _mm256_set1_ps(0.5f);
   const __m256 w = _mm256_load_ps(&L.weight[s][first]);
-  const __m256 px = _mm256_add_ps(_mm256_load_ps(&L.ax[s][first]), _mm256_mul_ps(t, _mm256_load_ps(&L.bx[s][first])));
-  const __m256 py = _mm256_add_ps(_mm256_load_ps(&L.ay[s][first]), _mm256_mul_ps(t, _mm256_load_ps(&L.by[s][first])));
-  const __m256 pz = _mm256_add_ps(_mm256_load_ps(&L.az[s][first]), _mm256_mul_ps(t, _mm256_load_ps(&L.bz[s][first])));
+  const __m256 r = _mm256_load_ps(&L.s[first]);
+  const __m256 px = _mm256_add_ps(_mm256_add_ps(_mm256_load_ps(&L.ax[s][first]), _mm256_mul_ps(t, _mm256_load_ps(&L.bx[s][first]))),
+                                  _mm256_mul_ps(r, _mm256_load_ps(&L.cx[s][first])));
+  const __m256 py = _mm256_add_ps(_mm256_add_ps(_mm256_load_ps(&L.ay[s][first]), _mm256_mul_ps(t, _mm256_load_ps(&L.by[s][first]))),
+                                  _mm256_mul_ps(r, _mm256_load_ps(&L.cy[s][first])));
+  const __m256 pz = _mm256_add_ps(_mm256_add_ps(_mm256_load_ps(&L.az[s][first]), _mm256_mul_ps(t, _mm256_load_ps(&L.bz[s][first]))),
+                                  _mm256_mul_ps(r, _mm256_load_ps(&L.cz[s][first])));
   __m256 m = _mm256_and_ps(_mm256_cmp_ps(w, zero, _CMP_GT_OQ), _mm256_cmp_ps(pz, zero, _CMP_GT_OQ));
   if (colour) {
     *u = _mm256_sub_ps(_mm256_div_ps(px, pz), half);
@@ -362,7 +377,7 @@ LFD_AVX2 void SweepColoursAvx2(const SweepLanes& L, const SweepLanesLayout& Y, c
 static_assert(sizeof(SweepImages::Camera) == 6 * sizeof(int32_t));
 
 LFD_AVX2 void LoadRaysAvx2(const SweepRayBlock& block, int slots, const float* projections, const SweepImages& images,
-                           SweepLanes* lanes, SweepLanesLayout* layout) {
+                           SweepLanes* lanes, SweepLanesLayout* layout, const float* centres) {
   lanes->slots = slots;
   const int* table = reinterpret_cast<const int*>(images.cameras.data());
   for (int first = 0; first < kSweepLanes; first += 8) {
@@ -398,8 +413,19 @@ LFD_AVX2 void LoadRaysAvx2(const SweepRayBlock& block, int slots, const float* p
         const __m256 b = _mm256_add_ps(_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(p[0], d[0]), _mm256_mul_ps(p[1], d[1])),
                                                      _mm256_mul_ps(p[2], d[2])),
                                        _mm256_mul_ps(p[3], d[3]));
-        _mm256_store_ps(a_out[r] + first, a);
-        _mm256_store_ps(b_out[r] + first, b);
+        float* c_out[3] = {lanes->cx[s], lanes->cy[s], lanes->cz[s]};
+        if (centres) {
+          const __m256 e = uniform ? _mm256_set1_ps(centres[3 * first_camera + r])
+                                   : _mm256_i32gather_ps(centres, _mm256_add_epi32(_mm256_mullo_epi32(camera, _mm256_set1_epi32(3)),
+                                                                                   _mm256_set1_epi32(r)), 4);
+          _mm256_store_ps(a_out[r] + first, e);
+          _mm256_store_ps(b_out[r] + first, _mm256_sub_ps(a, e));
+          _mm256_store_ps(c_out[r] + first, b);
+        } else {
+          _mm256_store_ps(a_out[r] + first, a);
+          _mm256_store_ps(b_out[r] + first, b);
+          _mm256_store_ps(c_out[r] + first, _mm256_setzero_ps());
+        }
       }
       _mm256_store_ps(lanes->weight[s] + first, w);
       _mm256_store_si256(reinterpret_cast<__m256i*>(lanes->camera[s] + first), camera);
@@ -427,9 +453,13 @@ LFD_AVX512 inline void PositionAvx512(const SweepLanes& L, const SweepLanesLayou
                                       __m512* u, __m512* v, __mmask16* ok, __m512i* width, __m512i* height) {
   const __m512 zero = _mm512_setzero_ps(), half = _mm512_set1_ps(0.5f);
   const __m512 w = _mm512_load_ps(L.weight[s]);
-  const __m512 px = _mm512_add_ps(_mm512_load_ps(L.ax[s]), _mm512_mul_ps(t, _mm512_load_ps(L.bx[s])));
-  const __m512 py = _mm512_add_ps(_mm512_load_ps(L.ay[s]), _mm512_mul_ps(t, _mm512_load_ps(L.by[s])));
-  const __m512 pz = _mm512_add_ps(_mm512_load_ps(L.az[s]), _mm512_mul_ps(t, _mm512_load_ps(L.bz[s])));
+  const __m512 r = _mm512_load_ps(L.s);
+  const __m512 px = _mm512_add_ps(_mm512_add_ps(_mm512_load_ps(L.ax[s]), _mm512_mul_ps(t, _mm512_load_ps(L.bx[s]))),
+                                  _mm512_mul_ps(r, _mm512_load_ps(L.cx[s])));
+  const __m512 py = _mm512_add_ps(_mm512_add_ps(_mm512_load_ps(L.ay[s]), _mm512_mul_ps(t, _mm512_load_ps(L.by[s]))),
+                                  _mm512_mul_ps(r, _mm512_load_ps(L.cy[s])));
+  const __m512 pz = _mm512_add_ps(_mm512_add_ps(_mm512_load_ps(L.az[s]), _mm512_mul_ps(t, _mm512_load_ps(L.bz[s]))),
+                                  _mm512_mul_ps(r, _mm512_load_ps(L.cz[s])));
   __mmask16 m = _mm512_cmp_ps_mask(w, zero, _CMP_GT_OQ) & _mm512_cmp_ps_mask(pz, zero, _CMP_GT_OQ);
   if (colour) {
     *u = _mm512_sub_ps(_mm512_div_ps(px, pz), half);
@@ -571,7 +601,8 @@ LFD_AVX512 void SweepColoursAvx512(const SweepLanes& L, const SweepLanesLayout& 
 }
 
 LFD_AVX512 void LoadRaysAvx512(const SweepRayBlock& block, int slots, const float* projections,
-                               const SweepImages& images, SweepLanes* lanes, SweepLanesLayout* layout) {
+                               const SweepImages& images, SweepLanes* lanes, SweepLanesLayout* layout,
+                               const float* centres) {
   lanes->slots = slots;
   const int* table = reinterpret_cast<const int*>(images.cameras.data());
   const __mmask16 in = static_cast<__mmask16>((1u << block.count) - 1);
@@ -604,8 +635,20 @@ LFD_AVX512 void LoadRaysAvx512(const SweepRayBlock& block, int slots, const floa
       const __m512 b = _mm512_add_ps(_mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(p[0], d[0]), _mm512_mul_ps(p[1], d[1])),
                                                    _mm512_mul_ps(p[2], d[2])),
                                      _mm512_mul_ps(p[3], d[3]));
-      _mm512_store_ps(a_out[r], a);
-      _mm512_store_ps(b_out[r], b);
+      float* c_out[3] = {lanes->cx[s], lanes->cy[s], lanes->cz[s]};
+      if (centres) {
+        const __m512 e = uniform ? _mm512_set1_ps(centres[3 * first_camera + r])
+                                 : _mm512_i32gather_ps(_mm512_add_epi32(_mm512_mullo_epi32(camera, _mm512_set1_epi32(3)),
+                                                                        _mm512_set1_epi32(r)),
+                                                       centres, 4);
+        _mm512_store_ps(a_out[r], e);
+        _mm512_store_ps(b_out[r], _mm512_sub_ps(a, e));
+        _mm512_store_ps(c_out[r], b);
+      } else {
+        _mm512_store_ps(a_out[r], a);
+        _mm512_store_ps(b_out[r], b);
+        _mm512_store_ps(c_out[r], _mm512_setzero_ps());
+      }
     }
     _mm512_store_ps(lanes->weight[s], w);
     _mm512_store_si512(lanes->camera[s], camera);
@@ -684,12 +727,12 @@ SweepIsa SetSweepIsa(SweepIsa isa) {
 }
 
 void SweepLoadRays(SweepIsa isa, const SweepRayBlock& block, int slots, const float* projections,
-                   const SweepImages& images, SweepLanes* lanes, SweepLanesLayout* layout) {
+                   const SweepImages& images, SweepLanes* lanes, SweepLanesLayout* layout, const float* centres) {
 #ifdef LFD_SWEEP_X86
-  if (isa == SweepIsa::kAvx512) return LoadRaysAvx512(block, slots, projections, images, lanes, layout);
-  if (isa == SweepIsa::kAvx2) return LoadRaysAvx2(block, slots, projections, images, lanes, layout);
+  if (isa == SweepIsa::kAvx512) return LoadRaysAvx512(block, slots, projections, images, lanes, layout, centres);
+  if (isa == SweepIsa::kAvx2) return LoadRaysAvx2(block, slots, projections, images, lanes, layout, centres);
 #endif
-  LoadRaysPortable(block, slots, projections, images, lanes, layout);
+  LoadRaysPortable(block, slots, projections, images, lanes, layout, centres);
 }
 
 void SweepCosts(SweepIsa isa, const SweepLanes& lanes, const SweepLanesLayout& layout, const SweepImages& images,

@@ -46,19 +46,23 @@ struct SweepCostTables {
 // Sixteen rays' cameras (structure of arrays, slot-major) and candidates.
 struct SweepLanes {
   int slots = 0;  // cameras per ray
-  // Per slot and lane: the image position a + t·b (homogeneous, level-0 pixels), the weight (0:
-  // no camera in this slot) and where the camera's texels are.
+  // Per slot and lane: the image position a + t·b + s·c (homogeneous, level-0 pixels; c = 0 for
+  // straight rays, where t is the depth fraction), the weight (0: no camera in this slot) and
+  // the camera.
   alignas(64) float ax[kSweepMaxCameras][kSweepLanes], ay[kSweepMaxCameras][kSweepLanes],
       az[kSweepMaxCameras][kSweepLanes];
   alignas(64) float bx[kSweepMaxCameras][kSweepLanes], by[kSweepMaxCameras][kSweepLanes],
       bz[kSweepMaxCameras][kSweepLanes];
+  alignas(64) float cx[kSweepMaxCameras][kSweepLanes], cy[kSweepMaxCameras][kSweepLanes],
+      cz[kSweepMaxCameras][kSweepLanes];
   alignas(64) float weight[kSweepMaxCameras][kSweepLanes];
   alignas(64) int32_t camera[kSweepMaxCameras][kSweepLanes];
-  alignas(64) float t[kSweepLanes];  // each lane's candidate
+  alignas(64) float t[kSweepLanes], s[kSweepLanes];  // each lane's candidate
 
   // Lane `lane` with no cameras (its costs are +inf, its colour black).
   void Clear(int lane);
-  void Set(int lane, int slot, int camera_index, float w, const float a[3], const float b[3]);
+  void Set(int lane, int slot, int camera_index, float w, const float a[3], const float b[3],
+           const float c[3] = nullptr);
 };
 
 // What a kernel reads besides the lanes: the level's images and, per slot and lane, the
@@ -93,18 +97,22 @@ SweepIsa ActiveSweepIsa();
 SweepIsa SetSweepIsa(SweepIsa isa);
 
 // Lanes 0 … count − 1 from `block` (the others get weight 0): each slot's image position
-// a = P·origin, b = P·step, P the camera's pixel_from_world (`projections`: 12 floats per
-// camera, row-major 3×4), its weight, and where its texels are (`layout`).
+// a = P·origin, b = P·step, c = 0, P the camera's pixel_from_world (`projections`: 12 floats
+// per camera, row-major 3×4), its weight, and where its texels are (`layout`). With `centres`
+// (3 floats per camera: P·X₀ of one world point X₀), for rays whose scene point is
+// X₀ + σ·(origin + z·step − X₀) (retargeting's radial form, depth_sweep.h): a = P·X₀,
+// b = P·origin − a, c = P·step, so that t = σ and s = σ·z give the point.
 void SweepLoadRays(SweepIsa isa, const SweepRayBlock& block, int slots, const float* projections,
-                   const SweepImages& images, SweepLanes* lanes, SweepLanesLayout* layout);
+                   const SweepImages& images, SweepLanes* lanes, SweepLanesLayout* layout,
+                   const float* centres = nullptr);
 
 // cost[lane] for the lanes whose bit is set in `active` (others untouched): the weighted
-// robust pairwise cost of the cameras that see the lane's candidate at t, +inf with fewer than
-// two.
+// robust pairwise cost of the cameras that see the lane's candidate at (t, s), +inf with fewer
+// than two.
 void SweepCosts(SweepIsa isa, const SweepLanes& lanes, const SweepLanesLayout& layout, const SweepImages& images,
                 const SweepCostTables& tables, uint32_t active, float* cost);
 // bgr[3·lane …] for the active lanes: the weighted mean of the cameras' bilinear BGR samples
-// at t at full resolution (images.bgr), black when none sees the point.
+// at (t, s) at full resolution (images.bgr), black when none sees the point.
 void SweepColours(SweepIsa isa, const SweepLanes& lanes, const SweepLanesLayout& layout, const SweepImages& images,
                   uint32_t active, uint8_t* bgr);
 

@@ -60,22 +60,26 @@ void RandomLanes(std::mt19937* rng, const SweepImages& images, int slots, SweepL
       const float z = unit(*rng) < 0.05f ? -1.0f : 0.5f + unit(*rng);
       const float a[3] = {(unit(*rng) * 1.2f - 0.1f) * 2 * c.width * z, (unit(*rng) * 1.2f - 0.1f) * 2 * c.height * z, z};
       const float b[3] = {unit(*rng) * 4 - 2, unit(*rng) * 4 - 2, unit(*rng) * 0.2f - 0.1f};
-      lanes->Set(l, s, camera, unit(*rng) < 0.05f ? 0.0f : unit(*rng), a, b);
+      // Half the lanes radial (a third term s·c), half straight.
+      const float radial[3] = {unit(*rng) * 0.02f - 0.01f, unit(*rng) * 0.02f - 0.01f, unit(*rng) * 0.001f};
+      lanes->Set(l, s, camera, unit(*rng) < 0.05f ? 0.0f : unit(*rng), a, b, l % 2 ? radial : nullptr);
     }
+    if (l % 2) lanes->s[l] = unit(*rng) * 100 - 50;
   }
 }
 
 // A lane's inputs, for a failure message to replay from.
 std::string DescribeLane(const SweepLanes& lanes, const SweepImages& images, int lane) {
-  std::string out = "t = " + std::to_string(lanes.t[lane]);
+  const float t = lanes.t[lane], r = lanes.s[lane];
+  std::string out = "t = " + std::to_string(t) + ", s = " + std::to_string(r);
   for (int s = 0; s < lanes.slots; ++s) {
-    const float pz = lanes.az[s][lane] + lanes.t[lane] * lanes.bz[s][lane];
+    const float px = lanes.ax[s][lane] + t * lanes.bx[s][lane] + r * lanes.cx[s][lane];
+    const float py = lanes.ay[s][lane] + t * lanes.by[s][lane] + r * lanes.cy[s][lane];
+    const float pz = lanes.az[s][lane] + t * lanes.bz[s][lane] + r * lanes.cz[s][lane];
     const float scale = images.cameras[static_cast<size_t>(lanes.camera[s][lane])].scale;
     out += "; slot " + std::to_string(s) + ": camera " + std::to_string(lanes.camera[s][lane]) + " weight " +
-           std::to_string(lanes.weight[s][lane]) + " at (" +
-           std::to_string((lanes.ax[s][lane] + lanes.t[lane] * lanes.bx[s][lane]) / pz * scale - 0.5f) + ", " +
-           std::to_string((lanes.ay[s][lane] + lanes.t[lane] * lanes.by[s][lane]) / pz * scale - 0.5f) + ") z " +
-           std::to_string(pz);
+           std::to_string(lanes.weight[s][lane]) + " at (" + std::to_string(px / pz * scale - 0.5f) + ", " +
+           std::to_string(py / pz * scale - 0.5f) + ") z " + std::to_string(pz);
   }
   return out;
 }
@@ -171,18 +175,24 @@ TEST(SweepKernels, EveryInstructionSetLoadsTheSameLanesToTheBit) {
     const int slots = 2 + trial % 7;
     SweepLanes reference, lanes;
     SweepLanesLayout reference_layout, layout;
-    SweepLoadRays(SweepIsa::kPortable, block, slots, projections.data(), random.images, &reference, &reference_layout);
+    std::vector<float> centres(static_cast<size_t>(3 * cameras));
+    for (auto& c : centres) c = real(rng);
+    const float* radial = trial % 2 ? centres.data() : nullptr;
+    SweepLoadRays(SweepIsa::kPortable, block, slots, projections.data(), random.images, &reference, &reference_layout,
+                  radial);
     for (SweepIsa isa : Available()) {
-      SweepLoadRays(isa, block, slots, projections.data(), random.images, &lanes, &layout);
+      SweepLoadRays(isa, block, slots, projections.data(), random.images, &lanes, &layout, radial);
       ASSERT_EQ(lanes.slots, slots);
       for (int s = 0; s < slots; ++s) {
         for (int l = 0; l < kSweepLanes; ++l) {
           ASSERT_EQ(lanes.weight[s][l], reference.weight[s][l]) << SweepIsaName(isa) << " trial " << trial;
           if (l >= block.count) continue;  // weight 0: the rest is never read
           const float* got[] = {&lanes.ax[s][l], &lanes.ay[s][l], &lanes.az[s][l], &lanes.bx[s][l], &lanes.by[s][l],
-                                &lanes.bz[s][l], &layout.scale[s][l]};
+                                &lanes.bz[s][l], &lanes.cx[s][l], &lanes.cy[s][l], &lanes.cz[s][l],
+                                &layout.scale[s][l]};
           const float* want[] = {&reference.ax[s][l], &reference.ay[s][l], &reference.az[s][l], &reference.bx[s][l],
-                                 &reference.by[s][l], &reference.bz[s][l], &reference_layout.scale[s][l]};
+                                 &reference.by[s][l], &reference.bz[s][l], &reference.cx[s][l], &reference.cy[s][l],
+                                 &reference.cz[s][l], &reference_layout.scale[s][l]};
           for (size_t q = 0; q < std::size(got); ++q) {
             ASSERT_EQ(std::memcmp(got[q], want[q], sizeof(float)), 0)
                 << SweepIsaName(isa) << " trial " << trial << " slot " << s << " lane " << l << " field " << q;
