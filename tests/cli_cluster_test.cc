@@ -173,6 +173,32 @@ TEST_F(LiveCli, AllInFocusNodesRenderThroughTheFrontEndsRetargeting) {
   EXPECT_THAT(bad.err, HasSubstr("reduction none"));
 }
 
+// The same in one process: lfd cluster run's all-in-focus nodes convert every frame through
+// the front end's adaptive function; retargeting plain nodes, or reduced streams, is refused
+// before anything runs, and a front end that fails stops its nodes and names the cause.
+TEST_F(LiveCli, ClusterRunConvertsAllInFocusThroughTheFrontEndsRetargeting) {
+  ASSERT_NO_FATAL_FAILURE(MakeCapture(2));
+  const Result r = Run("cluster run --display " + display + " --capture " + cap +
+                       " --nodes 2 --count 6 --fps 10 --method all-in-focus --retarget adaptive --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["lost"], 0);
+  ASSERT_EQ(j["nodes"].size(), 2u);
+  for (const auto& n : j["nodes"]) {
+    EXPECT_EQ(n["rendered"], 6) << n.dump();
+    EXPECT_EQ(n["retargeted"], 6);
+    EXPECT_EQ(n["failed"], 0);
+  }
+  EXPECT_FALSE(j["front_end"]["retarget"]["median_ms"].is_null());
+  const Result plain = Run("cluster run --display " + display + " --capture " + cap + " --nodes 1 --retarget linear");
+  EXPECT_NE(plain.code, 0);
+  EXPECT_THAT(plain.err, HasSubstr("--method all-in-focus"));
+  const Result reduced = Run("cluster run --display " + display + " --capture " + cap +
+                             " --nodes 1 --count 1 --method all-in-focus --retarget linear --reduce node");
+  EXPECT_EQ(reduced.code, 1);
+  EXPECT_THAT(reduced.err, HasSubstr("reduction none"));
+}
+
 // A node presenting to a shared-memory ring, read as a display driver would (lfd cluster ring).
 TEST_F(LiveCli, ANodesSharedMemoryRingHoldsItsNewestFrame) {
   ASSERT_NO_FATAL_FAILURE(MakeCapture(2));

@@ -127,20 +127,27 @@ function fitForm() {
   $('samples-label').hidden = capture;  // a capture folder's job ray-traces nothing
 }
 
+let renders = 0;  // the newest render() owns the page; an older one still polling stops
+
 async function render() {
+  const mine = ++renders;
   ++pending;  // the previous job's views still on their way show nothing
+  job = null;  // and no eye move asks for its views while the new one starts
   showError('');
   // Nothing of the previous job stays beside the new one.
   for (const id of ['view', 'truth']) $(id).removeAttribute('src');
   $('metrics').textContent = ''; $('latency').textContent = '';
   try {
-    job = await api('/api/jobs?' + jobQuery(), { method: 'POST' });
-    while (job.state === 'running') {
-      $('progress').max = job.modules; $('progress').value = job.modules_done;
-      $('status').textContent = job.stage + ': ' + job.modules_done + ' / ' + job.modules + ' modules';
+    let next = await api('/api/jobs?' + jobQuery(), { method: 'POST' });
+    while (next.state === 'running') {
+      if (mine !== renders) return;
+      $('progress').max = next.modules; $('progress').value = next.modules_done;
+      $('status').textContent = next.stage + ': ' + next.modules_done + ' / ' + next.modules + ' modules';
       await new Promise((r) => setTimeout(r, 300));
-      job = await api('/api/jobs/' + job.job);
+      next = await api('/api/jobs/' + next.job);
     }
+    if (mine !== renders) return;
+    job = next;
     $('progress').value = $('progress').max;
     if (job.state === 'failed') throw new Error(job.error);
     $('status').textContent = (job.scene || job.capture) + ' on ' + job.display + ' (' + job.method + (job.retarget !== 'none' ? ', ' + job.retarget + ' retargeting' : '') + ')';
@@ -148,7 +155,7 @@ async function render() {
     showThumbs();
     showRetargeting();
     await showView();
-  } catch (e) { showError(e.message); }
+  } catch (e) { if (mine === renders) showError(e.message); }
 }
 
 async function start() {

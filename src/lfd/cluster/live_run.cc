@@ -1,6 +1,7 @@
 #include "lfd/cluster/live_run.h"
 
 #include <algorithm>
+#include <atomic>
 #include <memory>
 #include <optional>
 #include <thread>
@@ -327,6 +328,7 @@ nlohmann::json RunCluster(const Display& d, FrameSource& source, const Sim3d& di
   std::vector<LastFramePresenter> last(static_cast<size_t>(o.nodes));
   std::vector<std::unique_ptr<FolderPresenter>> folders;
   std::vector<std::thread> threads;
+  std::atomic<bool> stop_nodes{false};  // the front end failed: the nodes stop, then its error goes on
   for (int k = 0; k < o.nodes; ++k) {
     NodeRunOptions no;
     no.idle_timeout = o.idle_timeout;
@@ -340,11 +342,19 @@ nlohmann::json RunCluster(const Display& d, FrameSource& source, const Sim3d& di
       folders.push_back(std::make_unique<FolderPresenter>(folder));
       no.presenters.push_back(folders.back().get());
     }
-    threads.emplace_back([&, k, no] { reports[static_cast<size_t>(k)] = RunNode(*nodes[k], *subs[k], no); });
+    threads.emplace_back(
+        [&, k, no] { reports[static_cast<size_t>(k)] = RunNode(*nodes[k], *subs[k], no, &stop_nodes); });
   }
   FrontEndOptions fo = o.front_end;
   fo.nodes = o.nodes;  // per-node streams for the nodes that run
-  const FrontEndReport front = RunFrontEnd(source, &d, display_from_world, pub, fo);
+  FrontEndReport front;
+  try {
+    front = RunFrontEnd(source, &d, display_from_world, pub, fo);
+  } catch (...) {
+    stop_nodes = true;
+    for (std::thread& t : threads) t.join();
+    throw;
+  }
   for (std::thread& t : threads) t.join();
   nlohmann::json j = {{"endpoint", endpoint}, {"front_end", front.ToJson()}, {"nodes", nlohmann::json::array()}};
   uint64_t lost = 0;

@@ -556,7 +556,7 @@ bool DepthSweepPlan::CandidateRanges(int level, int i, int j, const std::vector<
   }
   const int coarse_planes = PlanesAt(level + 1);
   auto up = [&](int k) {  // a coarse plane index at this level: k·(n − 1)/(c − 1), rounded half up
-    return (2 * k * (n_planes - 1) + (coarse_planes - 1)) / (2 * (coarse_planes - 1));
+    return static_cast<int>((int64_t{2} * k * (n_planes - 1) + (coarse_planes - 1)) / (int64_t{2} * (coarse_planes - 1)));
   };
   auto at = [&](int x, int y) { return (*coarse)[static_cast<size_t>(y) * coarse_width + x]; };
   const bool walk = level < options_.finest_level;

@@ -158,7 +158,8 @@ class DisplayDepthToScene : public DepthToScene {
 
 // Depth retargeting (thesis Algorithm 1): the depth is display z after retargeting; the
 // candidate's display point goes back to the placed frame through the inverse retargeting
-// (display/depth_retarget.h) and on to the world. Curved: cameras are chosen per candidate.
+// (display/depth_retarget.h) and on to the world. Curved, but radial (Radial()): the sweep
+// chooses a ray's cameras once, along the curve's tangent at the screen.
 class RetargetedDepthToScene : public DepthToScene {
  public:
   RetargetedDepthToScene(const Sim3d& world_from_placed, const DepthRetarget& retarget)

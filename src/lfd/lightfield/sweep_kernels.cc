@@ -18,7 +18,9 @@
 
 // GCC 12's AVX-512 headers start some intrinsics from _mm512_undefined_*(), which its
 // uninitialised-use analysis reports at every caller.
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 
 namespace lfd {
 
@@ -619,7 +621,8 @@ LFD_AVX512 void LoadRaysAvx512(const SweepRayBlock& block, int slots, const floa
     const __m512 w = _mm512_div_ps(_mm512_cvtepi32_ps(weight8), _mm512_set1_ps(255.0f));
     // Neighbouring rays mostly share their cameras: then one camera's row, not a gather.
     const int first_camera = block.count > 0 ? block.camera[s][0] : 0;
-    const bool uniform = (_mm512_cmpeq_epi32_mask(camera, _mm512_set1_epi32(first_camera)) | ~in) == 0xffff;
+    const __mmask16 same = _mm512_cmpeq_epi32_mask(camera, _mm512_set1_epi32(first_camera));
+    const bool uniform = (same & in) == in;  // (a __mmask16's ~ would promote to int)
     const __m512i row = _mm512_mullo_epi32(camera, _mm512_set1_epi32(12));
     float* a_out[3] = {lanes->ax[s], lanes->ay[s], lanes->az[s]};
     float* b_out[3] = {lanes->bx[s], lanes->by[s], lanes->bz[s]};

@@ -57,7 +57,8 @@ CaptureRetargeter::CaptureRetargeter(const CaptureRetargetGeometry& g, const Dep
     : geometry_(g), half_rig_(HalfResolutionRig(*g.rig)), sweep_(sweep),
       mapping_(std::make_unique<DisplayDepthToScene>(g.placed_from_world.Inverse())) {
   LFD_REQUIRE(view_step >= 1 && view_step <= 16, "retargeting: view step {} pixels, expected 1 to 16", view_step);
-  // The views have a quarter of the rays: one level fewer keeps the coarsest level's size.
+  // The views have a quarter of the module's side and the cameras half theirs: one level fewer
+  // keeps the coarsest level's camera footprint (its side halves: 100×75 → 50×38 at step 4).
   sweep_.levels = std::max(1, sweep.levels - 1);
   sweep_.planes = std::max(sweep.planes / 2, 2 << (sweep_.levels - 1));
   sweep_.finest_level = std::min(sweep.finest_level, sweep_.levels - 1);

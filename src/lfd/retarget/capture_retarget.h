@@ -38,6 +38,9 @@ class CaptureRetargeter {
  public:
   // `view_step`: framebuffer pixels between a view's rays.
   CaptureRetargeter(const CaptureRetargetGeometry& geometry, const DepthSweepOptions& sweep, int view_step = 4);
+  // Its plans refer to its own rig and mapping.
+  CaptureRetargeter(const CaptureRetargeter&) = delete;
+  CaptureRetargeter& operator=(const CaptureRetargeter&) = delete;
   // The three saliency views of one frame's camera images (one per rig camera, full size).
   std::vector<SaliencyView> Views(const std::vector<cv::Mat>& cameras);
   // The function of `mode` for one frame.

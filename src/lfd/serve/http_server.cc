@@ -340,15 +340,17 @@ struct LimitedHttpServer::Budget {
   }
 
   // Under `lock` (of `mutex`), on the listening thread: Admit, or — while connections it could
-  // replace are still closing or not yet waiting for their request (a loaded machine's workers
-  // lag behind the listening thread) — Admit once they have, waiting at most `patience`. False:
-  // every connection is in the middle of a request, or none moved in time.
+  // replace are still closing or not yet taken by a free worker (a loaded machine's workers lag
+  // behind the listening thread) — Admit once they have, waiting at most `patience`. False:
+  // nothing is about to make room, or nothing did in time.
   bool AdmitWhenRoom(std::unique_lock<std::mutex>& lock, std::chrono::milliseconds patience) {
     const auto until = std::chrono::steady_clock::now() + patience;
     for (;;) {
       if (stopping) return false;
       if (Admit()) return true;
-      if (reclaiming == 0 && counts.open - busy == 0) return false;
+      // Waiting helps only while a reclaimed connection is closing or a queued one is about to
+      // be taken by a free worker (and become reclaimable); otherwise refuse now.
+      if (reclaiming == 0 && (free_workers == 0 || jobs.empty())) return false;
       if (changed.wait_until(lock, until) == std::cv_status::timeout) return !stopping && Admit();
     }
   }
