@@ -19,24 +19,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include "lfd/util/testing.h"
+
 extern char** environ;
 
 namespace lfd::testing {
-
-// Polls `done` every 20 ms until it holds, for `seconds` at most; true when it held. The
-// end-to-end tests wait this way on what they need — a file, a line in a log, a count — and
-// never for a fixed while, which a loaded machine outlasts (a 300 ms wait for a node to join
-// failed under `ctest -j2` beside other builds). The deadline is generous: it only bounds how
-// long a broken run takes to fail.
-template <typename F>
-bool WaitUntil(F&& done, double seconds = 60) {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (done()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  return done();
-}
 
 // A file's text so far; "" while it does not exist.
 inline std::string FileText(const std::filesystem::path& file) {

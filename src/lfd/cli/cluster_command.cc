@@ -63,6 +63,17 @@ void AddCodingOptions(CLI::App* c, CodingArgs* a) {
   c->add_option("--preset", a->preset, "x264 speed preset")->check(CLI::IsMember(X264Presets()))->capture_default_str();
 }
 
+// The front end's retargeting for `--retarget` (all-in-focus nodes): a function per frame
+// from the cameras; the capture is then placed at the screen-filling scale for every node.
+FrontEndRetarget FrontEndRetargetOf(const RetargetChoice& choice, const Display& display, const CaptureFolder& capture,
+                                    const std::string& capture_name, const DepthSweepOptions& sweep,
+                                    Sim3d* display_from_world) {
+  FrontEndRetarget r{choice.mode, choice.given, CaptureRetargetGeometryOf(display, capture, capture_name), sweep,
+                     choice.options};
+  *display_from_world = r.geometry.placed_from_world;
+  return r;
+}
+
 struct FrontEndArgs {
   std::string capture, rig, endpoint, display, control, barrier, retarget = "none", retarget_options;
   std::vector<std::string> cameras;
@@ -143,10 +154,8 @@ void AddClusterCommands(CLI::App& app) {
     std::optional<FrontEndRetarget> retarget;
     if (retarget_choice.active()) {
       if (!capture || !display) throw UsageError("frontend --retarget needs --capture and --display");
-      retarget = FrontEndRetarget{retarget_choice.mode, retarget_choice.given,
-                                  CaptureRetargetGeometryOf(*display, *capture, f->capture), AllInFocusOptions().sweep,
-                                  retarget_choice.options};
-      display_from_world = retarget->geometry.placed_from_world;
+      retarget = FrontEndRetargetOf(retarget_choice, *display, *capture, f->capture, AllInFocusOptions().sweep,
+                                    &display_from_world);
     }
     FramePublisher pub(f->endpoint);
     std::optional<SwapBarrierCoordinator> coordinator;
@@ -320,10 +329,8 @@ void AddClusterCommands(CLI::App& app) {
     const RetargetChoice retarget_choice = ParseRetargetChoice(c->retarget, c->retarget_options);
     if (retarget_choice.active()) {
       if (!o.node.all_in_focus) throw UsageError("cluster run --retarget needs --method all-in-focus (plain nodes sample the screen plane)");
-      o.front_end.retarget = FrontEndRetarget{retarget_choice.mode, retarget_choice.given,
-                                              CaptureRetargetGeometryOf(d, capture, c->capture),
-                                              o.node.all_in_focus_options.sweep, retarget_choice.options};
-      display_from_world = o.front_end.retarget->geometry.placed_from_world;
+      o.front_end.retarget = FrontEndRetargetOf(retarget_choice, d, capture, c->capture,
+                                                o.node.all_in_focus_options.sweep, &display_from_world);
       o.node.placed_for_retarget = true;
     }
     const Eigen::Vector3d eye = c->eye.empty() ? d.observer() : ParseEye("--eye", c->eye);

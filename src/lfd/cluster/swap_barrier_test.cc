@@ -10,6 +10,7 @@
 #include <zmq.hpp>
 
 #include "lfd/cluster/transport_testing.h"
+#include "lfd/util/testing.h"
 
 namespace lfd {
 namespace {
@@ -48,11 +49,8 @@ TEST(SwapBarrier, NodesPresentEachFrameTogether) {
   std::sort(spread_ms.begin(), spread_ms.end());
   std::printf("nodes apart by %.1f ms (median), %.1f ms (worst)\n", spread_ms[spread_ms.size() / 2], spread_ms.back());
   // The coordinator counts a release after sending it, so the nodes may see the last one first:
-  // wait for its count (deadline 10 s) instead of reading it at once.
-  const auto deadline = Clock::now() + std::chrono::seconds(10);
-  while (coordinator.released() < static_cast<uint64_t>(frames) && Clock::now() < deadline) {
-    std::this_thread::sleep_for(milliseconds(1));
-  }
+  // wait for its count instead of reading it at once.
+  testing::WaitUntil([&] { return coordinator.released() >= static_cast<uint64_t>(frames); }, 10, 1);
   EXPECT_EQ(coordinator.released(), static_cast<uint64_t>(frames));
   EXPECT_EQ(coordinator.timed_out(), 0u);
 }

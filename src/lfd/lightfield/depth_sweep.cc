@@ -262,7 +262,8 @@ int NearestCamerasToRay(const std::vector<Eigen::Vector3d>& centres, const Eigen
 DepthSweepPlan::DepthSweepPlan(const SweepRays& rays, const DepthToScene& mapping, const Rig& rig, double depth_min,
                                double depth_max, const DepthSweepOptions& options)
     : mapping_(mapping), rig_(rig), options_(options), width_(rays.width()), height_(rays.height()),
-      depth_min_(depth_min), depth_max_(depth_max) {
+      depth_min_(depth_min), depth_max_(depth_max),
+      tables_(options.luminance_weight, options.luminance_lambda, options.census_weight, options.census_lambda) {
   options_.CheckFor(width_, height_);
   LFD_REQUIRE(std::isfinite(depth_min) && std::isfinite(depth_max) && depth_min < depth_max,
               "all-in-focus depth range {} … {}: expected a finite, non-empty range (min < max)", depth_min, depth_max);
@@ -333,10 +334,10 @@ DepthSweepPlan::DepthSweepPlan(const SweepRays& rays, const DepthToScene& mappin
             float weights[kMaxCameras];
             Eigen::Vector3d from = pa, along = pb - pa;
             if (radial_) {
-              // Along the preimage's tangent where it crosses the screen (or the range's middle
-              // plane nearest it): on `layers` squeezed to half its depth, 92.3% of rays within
-              // two plane steps, against 85.1% along the unretargeted ray and 93.9% choosing
-              // the cameras per candidate (lightfield/AllInFocus.RetargetedSweep…).
+              // Along the preimage's tangent where it crosses the screen (or the range's end
+              // nearest it): on `layers` squeezed to half its depth, 92.3% of rays within two
+              // plane steps, against 93.9% choosing the cameras per candidate
+              // (lightfield/AllInFocus.RetargetedSweep…).
               const double z = std::clamp(0.0, depth_min_, depth_max_), dz = (depth_max_ - depth_min_) * 1e-3;
               const Eigen::Vector4d xa = mapping_.ScenePoint(ray, z), xb = mapping_.ScenePoint(ray, z + dz);
               from = xa.head<3>() / xa.w();
@@ -609,8 +610,7 @@ void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const
                                 int coarse_width, int coarse_height, std::vector<int>* planes, std::vector<float>* costs,
                                 std::vector<std::array<float, 2>>* neighbours) const {
   const Level& lv = levels_[static_cast<size_t>(level)];
-  const SweepCostTables tables(options_.luminance_weight, options_.luminance_lambda, options_.census_weight,
-                               options_.census_lambda);
+  const SweepCostTables& tables = tables_;
   const SweepImages& images = pyramids.images(std::min(level, pyramids.levels() - 1));
   const PlaneTables plane_tables = TablesOf(level);
   planes->assign(lv.size(), -1);
@@ -739,8 +739,7 @@ void DepthSweepPlan::Sweep(const CameraPyramids& pyramids, DepthSweepResult* res
   // Sub-plane depth: the vertex of the parabola through the costs of the chosen plane and its
   // neighbours (within ±½ plane), so that a surface between two planes is not rounded to one;
   // then the colour there, sixteen rays at a time.
-  const SweepCostTables tables(options_.luminance_weight, options_.luminance_lambda, options_.census_weight,
-                               options_.census_lambda);
+  const SweepCostTables& tables = tables_;
   const SweepImages& images = pyramids.images(0);
   const int planes = PlanesAt(0);
   const PlaneTables plane_tables = TablesOf(0);
@@ -808,8 +807,7 @@ void DepthSweepPlan::ColourAtDepth(const CameraPyramids& pyramids, const cv::Mat
               depth_map.cols, depth_map.rows, depth_map.type(), width_, height_);
   colour->create(height_, width_, CV_8UC3);
   colour->setTo(cv::Scalar::all(0));
-  const SweepCostTables tables(options_.luminance_weight, options_.luminance_lambda, options_.census_weight,
-                               options_.census_lambda);
+  const SweepCostTables& tables = tables_;
   const SweepImages& images = pyramids.images(0);
   const PlaneTables plane_tables;  // colours only
   ParallelFor(height_, 8, [&](int64_t begin, int64_t end, int) {

@@ -279,6 +279,7 @@ class DepthSweepPlan {
   DepthSweepOptions options_;
   int width_ = 0, height_ = 0;
   double depth_min_ = 0.0, depth_max_ = 0.0;
+  SweepCostTables tables_;  // the options' robust costs, made once
   std::vector<Level> levels_;
   std::vector<Eigen::Matrix<double, 3, 4>> projections_;  // pixel_from_world of each camera (no distortion)
   std::vector<float> projections_f_;  // the same, 12 floats row-major per camera (the kernels' table)

@@ -87,8 +87,9 @@ TEST(CaptureRetargeter, ComesAsCloseToTheTrueDepthsFunctionAsFullResolutionSweep
       RetargetFromCapture(RetargetMode::kAdaptive, t.geometry, t.cameras, DepthSweepOptions(), options).retarget;
   const double quick_error = WorstDifference(quick, truth, t.geometry.ranges);
   const double full_error = WorstDifference(full, truth, t.geometry.ranges);
-  std::printf("worst display-depth difference from the true-depth function: quick views %.1f mm, full sweeps %.1f mm\n",
-              quick_error, full_error);
+  std::printf("worst display-depth difference from the true-depth function: quick views %.1f mm, full sweeps %.1f mm; "
+              "between the two %.1f mm\n",
+              quick_error, full_error, WorstDifference(quick, full, t.geometry.ranges));
   EXPECT_LE(quick_error, full_error + 10.0);
   // The views are a quarter of the module in each direction and nearly all of it has a depth.
   const std::vector<SaliencyView> views = fast.Views(t.cameras);

@@ -264,13 +264,15 @@ struct LimitedHttpServer::Budget {
     ::close(wake[1]);
   }
 
-  // A new listen: the pipe empty again.
+  // A new listen (cpp-httplib makes the queue once its loop runs): the pipe empty again.
   void Restart() {
     std::lock_guard<std::mutex> lock(mutex);
     stopping = false;
     char drain[64];
     while (::read(wake[0], drain, sizeof(drain)) > 0) {
     }
+    ++listens;
+    changed.notify_all();
   }
 
   // Under `mutex`: closes the oldest connection waiting for a request (its worker still holds
@@ -393,6 +395,7 @@ struct LimitedHttpServer::Budget {
   std::deque<std::function<void()>> jobs;  // connections waiting for a worker
   std::vector<std::thread> threads;
   int free_workers = 0;  // threads not serving a connection (those starting included)
+  int listens = 0;       // listen loops started
   int busy = 0;          // connections in the middle of a request
   int reclaiming = 0;    // … closed by ReclaimOldest, their workers not done yet
   bool stopping = false;
@@ -456,6 +459,11 @@ LimitedHttpServer::LimitedHttpServer(const HttpLimits& limits) {
 }
 
 LimitedHttpServer::~LimitedHttpServer() { budget_->Stop(); }
+
+bool LimitedHttpServer::WaitUntilListening(std::chrono::milliseconds timeout) const {
+  std::unique_lock<std::mutex> lock(budget_->mutex);
+  return budget_->changed.wait_for(lock, timeout, [&] { return budget_->listens > 0; });
+}
 
 HttpConnectionCounts LimitedHttpServer::connections() const {
   std::lock_guard<std::mutex> lock(budget_->mutex);

@@ -13,6 +13,7 @@
 //
 // Include it last (httplib.h's system headers define macros that Eigen's headers trip on).
 
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -31,6 +32,9 @@ class LimitedHttpServer : public httplib::Server {
   ~LimitedHttpServer() override;
 
   HttpConnectionCounts connections() const;
+  // Until cpp-httplib's listen loop runs (its stop() before then is lost), at most `timeout`;
+  // false when it did not start in time.
+  bool WaitUntilListening(std::chrono::milliseconds timeout) const;
   // After bind: a listen backlog of SOMAXCONN instead of cpp-httplib's 5, so that a burst of
   // connections (a browser opens six) is not made to retry its SYN a second later.
   void WidenBacklog();

@@ -198,7 +198,6 @@ struct ViewerServer::Impl {
   // (a SIGTERM at start-up would be lost): the request is kept and Serve() honours it.
   std::mutex stop_mutex;
   bool stop_requested = false, serving = false;
-  std::atomic<bool> serve_returned{false};
   explicit Impl(const ServeOptions& o) : options(o), server(o.http) {}
 
   ServeOptions options;
@@ -388,20 +387,15 @@ void ViewerServer::Serve() {
     impl_->serving = true;
   }
   impl_->server.listen_after_bind();
-  impl_->serve_returned = true;
 }
 
 void ViewerServer::Stop() {
   std::lock_guard<std::mutex> lock(impl_->stop_mutex);
   impl_->stop_requested = true;
   if (!impl_->serving) return;  // Serve() will not start
-  // Serve() is starting or running: wait until httplib's loop runs (or has ended), then stop it.
-  // (Serve() sets is_running() within microseconds of entering; the deadline only guards a
-  // listen that never starts.)
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (!impl_->server.is_running() && !impl_->serve_returned && std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
+  // Serve() is starting or running: wait until httplib's loop runs, then stop it. (It starts
+  // within microseconds of Serve(); the deadline only guards a listen that never does.)
+  impl_->server.WaitUntilListening(std::chrono::seconds(10));
   impl_->server.stop();
 }
 int ViewerServer::port() const { return impl_->bound_port; }

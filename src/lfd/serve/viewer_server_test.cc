@@ -78,15 +78,10 @@ class Viewer : public testing::TempDirTest {
 
 cv::Mat Png(const std::string& body) { return cv::imdecode(std::vector<uint8_t>(body.begin(), body.end()), cv::IMREAD_COLOR); }
 
-// Waits for `condition` (polled every millisecond) for up to `seconds`; whether it came.
+// Waits for a connection count (polled every millisecond) for up to 20 s; whether it came.
 template <typename F>
-bool Eventually(F condition, double seconds = 20) {
-  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  while (!condition()) {
-    if (std::chrono::steady_clock::now() > until) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
-  return true;
+bool Eventually(F condition) {
+  return testing::WaitUntil(condition, 20, 1);
 }
 
 double MillisecondsSince(std::chrono::steady_clock::time_point start) {

@@ -3,16 +3,33 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <functional>
 #include <random>
 #include <string>
 #include <string_view>
+#include <thread>
 
 #include "lfd/util/error.h"
 
 namespace lfd::testing {
+
+// Polls `done` every `poll_ms` until it holds, for `seconds` at most; true when it held. Tests
+// wait this way on what they need — a file, a line in a log, a count — and never for a fixed
+// while, which a loaded machine outlasts (a 300 ms wait for a node to join failed under
+// `ctest -j2` beside other builds). The deadline is generous: it only bounds how long a broken
+// run takes to fail.
+template <typename F>
+bool WaitUntil(F&& done, double seconds = 60, int poll_ms = 20) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (done()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(poll_ms));
+  }
+  return done();
+}
 
 // True under CI: the environment variable CI is "true", as CI services set it.
 inline bool UnderCi() {
