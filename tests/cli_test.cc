@@ -469,7 +469,7 @@ TEST_F(Cli, StudyAllInFocusWritesItsReport) {
   for (const char* f : {"all-in-focus.md", "screen_depth.png", "screen_eye.jpg"}) {
     EXPECT_TRUE(std::filesystem::exists(dir_ / "s" / f)) << f;
   }
-  EXPECT_THAT(lfd::ReadTextFile(dir_ / "s" / "all-in-focus.md"), HasSubstr("# All-in-focus conversion"));
+  EXPECT_THAT(lfd::ReadTextFile(dir_ / "s" / "all-in-focus.md"), HasSubstr("# Measured"));
 }
 
 TEST_F(Cli, ConvertWithAndWithoutTableAndReduceAnalyze) {

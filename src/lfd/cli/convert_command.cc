@@ -22,6 +22,21 @@
 #include "lfd/util/timer.h"
 
 namespace lfd::cli {
+namespace {
+
+// What the sweep covers, once the first frame has given the scene's range.
+void LogSweepRange(const AllInFocusConverter& converter, int first, int last) {
+  const auto& scene = converter.scene_depth_range();
+  spdlog::info("all-in-focus sweep of modules {}:{}: depth {:.0f} … {:.0f} mm ({}), {} planes{}, {} levels", first,
+               last, converter.depth_min_mm(), converter.depth_max_mm(),
+               scene ? fmt::format("the scene's {:.0f} … {:.0f} mm and the comfortable range", scene->depth_min,
+                                   scene->depth_max)
+                     : "as given",
+               converter.planes(), converter.spacing().inverse_origin ? " in inverse depth" : "",
+               converter.options().sweep.levels);
+}
+
+}  // namespace
 
 void AddConvertCommand(CLI::App& app) {
   struct Args {
@@ -98,9 +113,6 @@ void AddConvertCommand(CLI::App& app) {
       // Plans (rays and cameras, 48 bytes a ray) are kept from frame to frame only for a range.
       all_in_focus.emplace(geometry, first, last, aif_options,
                            range ? AllInFocusConverter::Plans::kKeep : AllInFocusConverter::Plans::kPerCall);
-      spdlog::info("all-in-focus sweep of modules {}:{}: depth {:.0f} … {:.0f} mm, {} planes, {} levels", first, last,
-                   all_in_focus->depth_min_mm(), all_in_focus->depth_max_mm(), aif_options.sweep.planes,
-                   aif_options.sweep.levels);
     } else if (a->on_the_fly) {
       computer.emplace(geometry);
     } else if (!a->table.empty() && std::filesystem::exists(a->table)) {
@@ -128,7 +140,10 @@ void AddConvertCommand(CLI::App& app) {
       CheckCameraImages(capture.rig, cameras);
       const std::filesystem::path frame_folder = range ? std::filesystem::path("frames") / fmt::format("{:06d}", f) : "";
       const std::filesystem::path folder = staging.path() / frame_folder;
-      if (all_in_focus) all_in_focus->Prepare(cameras);
+      if (all_in_focus) {
+        all_in_focus->Prepare(cameras);
+        if (f == f0) LogSweepRange(*all_in_focus, first, last);
+      }
       if (retarget_geometry) {
         const DepthRetarget r =
             retarget_choice.given ? *retarget_choice.given

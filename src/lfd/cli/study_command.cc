@@ -37,118 +37,11 @@
 namespace lfd::cli {
 namespace {
 
-// The hand-written part of docs/all-in-focus.md; the measured part follows it.
-constexpr const char* kMethod = R"md(# All-in-focus conversion
-
-Plain conversion (docs/data-reduction.md) takes every ray's screen point as the scene point, so
-whatever lies off the screen is doubled. All-in-focus conversion (thesis 2.7.3 "light field
-rendering through geometry estimation", after Marton et al.; 4.5.2, the back end) finds the
-depth along every display ray first and samples the cameras there.
-
-```
-lfd convert --method all-in-focus --display lfd72 --capture CAP --out DIR [--depth-out DEPTH] [--options opts.json]
-```
-
-writes `DIR/module_NNN.png` and, with `--depth-out`, `DEPTH/module_NNN.depth.pfm`: the display
-depth (z in mm, towards the viewer positive; +inf where the module pixel has no ray) along each
-rendering ray, the convention of `lfd scene render-display`'s truth.
-
-## The algorithm (`lightfield/depth_sweep.h`)
-
-1. **Per camera and frame** (`CameraPyramids`, once per frame for all of a node's modules): a
-   Gaussian BGR pyramid (cv::pyrDown: 5-tap [1 4 6 4 1]/16, separable, factor 2), its
-   luminance, and a census pyramid: per pixel a 64-bit code, one bit per window neighbour darker
-   than the centre (7×7 by default: 48 bits). The census transform runs 16 pixels at a time
-   with SSE2 (byte planes transposed into codes); Hamming distances use POPCNT, chosen at run
-   time (lfd's baseline is plain x86-64).
-2. **Per module, coarse to fine in display space.** Level l has the module's rays at 1/2^l
-   resolution and `planes`/2^l depth planes evenly over the depth range (default: the display's
-   comfortable range, −500 … +500 mm on lfd72). At the coarsest level every plane is tried; at
-   each finer level the depth is upsampled and `refine_radius` planes are tried around it and
-   around the nearest and farthest depth of the coarse 3×3 neighbourhood (so a ray at an
-   occlusion edge can take either surface), then a median filter removes speckle. Below
-   `finest_level` (default 1) a ray only chooses among the depths of its 2×2 nearest coarse
-   rays and their neighbouring planes (edge-aware upsampling): a quarter of the work for the
-   same picture. Finally the depth is refined below a plane step by the parabola through the
-   chosen plane's cost and its neighbours'.
-3. **At each candidate depth** the scene point comes from one function, `DepthToScene`
-   (display z → point on the rendering ray → world; the retargeting issue substitutes its
-   non-linear mapping, thesis Algorithm 1), and is projected into the `cameras` (4) cameras
-   nearest to the scene ray. For straight mappings the ray's cameras are chosen once; for
-   curved ones they are chosen again at every candidate along the local ray direction (finite
-   differences, thesis 4.5.2). The sweep runs on any batch of rays: a module's rendering rays
-   (`ModuleRays`) or a camera's own pixel rays (`CameraPixelRays`, used for the HCI data).
-4. **Cost** over each pair of those cameras, weighted by w_i·w_j:
-   ρ(|L_i − L_j|, λ_L) + ρ(H(c_i, c_j), λ_C) with ρ(d, λ) = 1 − e^(−d/λ) — luminance
-   difference (local depth variation) plus Hamming distance of census codes (texture and depth
-   edges, robust to gain between cameras), each made robust as in AD-Census (Mei et al. 2011)
-   so that a camera that sees an occluder adds at most 1. λ_L = 10 grey levels (AD-Census);
-   λ_C = 16 bits, a third of the 48-bit code, so that both terms weigh alike on texture.
-5. **Colour**: the weighted mean of those cameras' bilinear samples at the chosen depth. w_i
-   falls linearly from 1 at the ray to 0 at the first camera left out, so the camera set
-   changes across the image without a seam.
-
-## Options (`--options FILE.json`; unknown keys are refused, values checked with the option named)
-
-| key | default | meaning |
-|---|---|---|
-| `levels` | 4 | pyramid levels (1: every plane at full resolution — the brute-force reference) |
-| `planes` | 128 | depth planes at full resolution; level l has planes/2^l (≥ 2 at the coarsest) |
-| `finest_level` | 1 | the finest level searched; finer ones choose among their coarse neighbours' depths |
-| `refine_radius` | 3 | planes tried on either side of each candidate centre at every finer level |
-| `census_width`, `census_height` | 7, 7 | census window, odd sides, at most 64 neighbours |
-| `luminance_weight`, `census_weight` | 1, 1 | α, β |
-| `luminance_lambda`, `census_lambda` | 10, 16 | λ_L (grey levels), λ_C (bits) |
-| `median_size` | 5 | median filter of the depth after each searched level (1: none) |
-| `edge_candidates` | true | also search around the coarse neighbourhood's nearest and farthest depth |
-| `cameras` | 4 | cameras matched and blended per ray (2 … 8) |
-| `depth_min_mm`, `depth_max_mm` | −back, +front comfortable depth | the swept display-space range |
-
-The defaults were chosen on `default`'s node 8 and three modules of `layers` against the ray
-tracer's truth (emulated PSNR first, bad-ray rate second); `refine_radius` went from 2 to 3
-when the captures began to average each pixel's area (bad-ray rate on node 9 28.1% → 22.9%,
-below the brute-force sweep's 24.8%, at the same node time; `levels` 3 instead gave 22.0% but
-cost 9% more). Tried and measured worse, so not kept:
-occlusion handling by the cameras on one side of the ray alone (Kang, Szeliski & Chai 2001:
-−0.5 dB on default, −1 dB on layers, the two-camera halves match too weakly), a smoothness
-cost towards the coarse depth, sharper (Gaussian) and blurrier (pyramid level 1) colour
-sampling, and colour from 1–3 instead of 4 cameras (within 0.3 dB). On the HCI rows (sub-pixel
-disparities between neighbouring views) coarse levels lose the fine structure: there two levels
-or a full-resolution sweep do best (the HCI table below).
-
-Speed (docs/performance.md, `bench/all_in_focus_bench`): one render node's frame — four lfd72
-modules from linear18 — takes about 0.57 s on this machine's two cores (1.77 frames/s; the
-issue's target is 5), 46% of it in the finest level's choice among coarse depths; the
-brute-force sweep with the same cost is 12.7× slower per module.
-
-## Pixels are areas (what limited the picture)
-
-Every ray-traced picture here — the cameras' images and the module images the truth is made
-of — averages 3×3 rays over each pixel (`--pixel-samples`, renderers.h `PixelSampling`): a
-camera pixel integrates the light over its area and a projector pixel emits over its own.
-Until 2026-12-15 a pixel was one ray through its centre. The ground's texture has texels far
-finer than a pixel (linear18's 640×480 cameras with 55° field of view see the 1594 mm screen
-from 2.5 m at about 3.9 mm a pixel, against the modules' 1.85 mm), and point samples alias it
-into noise that no blend of camera pixels predicts. With one ray a pixel, the colour rule at
-the ray tracer's *true* depth (the same blend of cameras, at the depth of each pixel's centre)
-scored 27.47 dB (mean of the five eyes) on `default`, all-in-focus 27.80 dB and plain 26.65 dB: no estimate could
-reach 30 dB. With pixels as areas the same conversion scores 30.95 / 31.06 dB at the central
-and lateral (x = 184 mm) eyes, plain 27.85 / 29.71 dB (../shared/acceptance/all-in-focus.sh);
-with `refine_radius` 2, 2×2 rays a pixel gave 30.16 / 30.32 dB, 3×3 30.91 / 31.01 dB and 4×4
-31.10 / 31.25 dB (`--pixel-samples` on both `lfd scene render-rig` and `render-display`,
-2026-12-15). The colour rule at the true depth
-is no longer above the estimate (its row in the tables below): the true depth belongs to a
-pixel's centre ray, while the sweep picks the depth at which the cameras agree over the
-pixel's area, and scores up to 0.6 dB above it. The rest is camera resolution: 3.9 mm camera
-pixels against 1.85 mm module pixels. Fewer cameras per ray do not sharpen the colour: with one ray a pixel, `"cameras"` 2, 3 and 4 scored 27.44,
-27.73 and 27.73 dB at the central eye.
-)md";
-
 struct StudyOptions {
   std::string out;
   std::string display = "lfd72";
   std::string rig = "linear18";
-  std::vector<std::string> scenes = {"default", "towers", "layers"};
+  std::vector<std::string> scenes = {"default", "towers", "layers", "courtyard"};
   std::vector<int> aif_counts = {4, 6, 9, 12};  // camera counts of the camera-count study (plain: 5×)
   std::string data = "../shared/data";
   bool quick = false;  // fewer eyes, no SSIM, no camera-count study (for tests)
@@ -168,6 +61,8 @@ struct AifRun {
   std::vector<cv::Mat> depth;
   double seconds = 0;
   double depth_min = 0, depth_max = 0, step = 0;
+  int planes = 0;
+  bool inverse = false;
 };
 
 // `true_depth` (all modules' ray-traced depth): also the colour rule at that depth, clamped to
@@ -181,13 +76,20 @@ AifRun RunAllInFocus(const ConversionGeometry& g, const std::vector<cv::Mat>& ca
   const bool node = last - first <= 8;
   AllInFocusConverter converter(g, first, last, options,
                                 node ? AllInFocusConverter::Plans::kKeep : AllInFocusConverter::Plans::kPerCall);
-  if (node) converter.PlanAll();
-  r.depth_min = converter.depth_min_mm();
-  r.depth_max = converter.depth_max_mm();
-  r.step = (r.depth_max - r.depth_min) / (options.sweep.planes - 1);
+  if (node) {
+    converter.PlanAll();
+    converter.Prepare(cameras);  // the scene's range and the plans, once per node
+  }
   r.images.images.resize(static_cast<size_t>(g.display->num_modules()));
   Timer timer;
   converter.Prepare(cameras);
+  r.depth_min = converter.depth_min_mm();
+  r.depth_max = converter.depth_max_mm();
+  r.planes = converter.planes();
+  r.inverse = converter.spacing().inverse_origin.has_value();
+  // Depth is scored against one tolerance whatever range and spacing the sweep chose: the plane
+  // step of `planes` evenly over the display's comfortable range (7.9 mm on lfd72).
+  r.step = (g.display->comfortable_front_mm() + g.display->comfortable_back_mm()) / (options.sweep.planes - 1);
   DepthSweepResult result;
   for (int m = first; m < last; ++m) {
     converter.Convert(m, &result);
@@ -268,8 +170,9 @@ struct Study {
   explicit Study(const StudyOptions& options) : o(options), staging(options.out, output_kind::kStudy), dir(staging.path()), d(LoadDisplay(o.display)) {}
 
   void Run() {
-    md = kMethod;
-    md += "\n# Measured\n\nDisplay " + d.name() + ", rig " + o.rig + " (cameras on the observer line), frame 0.\n\n";
+    // Only the measured part: scripts/all_in_focus_report.sh puts it after docs/all-in-focus.md's
+    // hand-written method, which no run changes.
+    md = "# Measured\n\nDisplay " + d.name() + ", rig " + o.rig + " (cameras on the observer line), frame 0.\n\n";
     for (const std::string& s : o.scenes) SceneStudy(s);
     if (!o.quick) CameraCount();
     Hci();
@@ -312,18 +215,21 @@ struct Study {
     nlohmann::json j = {{"scene", name},
                         {"cameras", rig.cameras.size()},
                         {"depth", {{"rays", depth.rays}, {"bad_ray_rate", depth.bad}, {"mean_abs_error_mm", depth.mae_mm},
-                                   {"outside_range", depth.outside}, {"plane_step_mm", aif.step}}},
+                                   {"outside_range", depth.outside}, {"plane_step_mm", aif.step},
+                                   {"swept_mm", {aif.depth_min, aif.depth_max}}, {"planes", aif.planes}}},
                         {"all_in_focus_s", aif.seconds},
                         {"all_in_focus", {{"mean_psnr", aif_scores.mean_vs_truth.psnr_db}, {"eyes", EyesJson(aif_scores)}}},
                         {"plain", {{"mean_psnr", plain_scores.mean_vs_truth.psnr_db}, {"eyes", EyesJson(plain_scores)}}},
                         {"colour_at_true_depth",
                          {{"mean_psnr", oracle_scores.mean_vs_truth.psnr_db}, {"eyes", EyesJson(oracle_scores)}}}};
-    md += fmt::format("## {}\n\nDepth along the display rays against the ray tracer ({} rays with a hit; plane step {:.1f} "
-                      "mm over {:.0f} … {:.0f} mm; {:.1f}% of them truly outside that range, scored against its end): "
-                      "**bad-ray rate {:.1f}%** (|Δz| > two plane steps), **mean |Δz| {:.1f} mm**. All 72 modules in "
+    md += fmt::format("## {}\n\nDepth along the display rays against the ray tracer ({} rays with a hit; swept over {:.0f} … "
+                      "{:.0f} mm in {} planes{}; {:.1f}% of the rays truly outside that range, scored against its end): "
+                      "**bad-ray rate {:.1f}%** (|Δz| > 2 × {:.1f} mm, two plane steps over the comfortable range), "
+                      "**mean |Δz| {:.1f} mm**. All 72 modules in "
                       "{:.1f} s (each module's rays planned, one at a time).\n\nEmulated eyes on the observer line, PSNR (dB) / SSIM against the emulated ray-traced "
                       "module images:\n\n| method |",
-                      name, depth.rays, aif.step, aif.depth_min, aif.depth_max, 100 * depth.outside, 100 * depth.bad,
+                      name, depth.rays, aif.depth_min, aif.depth_max, aif.planes, aif.inverse ? " evenly in inverse depth" : "",
+                      100 * depth.outside, 100 * depth.bad, aif.step,
                       depth.mae_mm, aif.seconds);
     for (const EyeQuality& e : aif_scores.eyes) md += fmt::format(" eye x = {:.0f} |", e.eye.x());
     md += " mean PSNR |\n|---|";

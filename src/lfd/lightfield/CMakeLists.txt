@@ -1,7 +1,7 @@
 find_package(OpenCV 4.6 REQUIRED COMPONENTS imgproc videoio)
 
 lfd_add_library(lightfield
-  SOURCES capture_frames.cc conversion_table.cc plain_converter.cc census.cc sweep_kernels.cc depth_sweep.cc all_in_focus.cc stereo_metrics.cc camera_depth.cc
+  SOURCES capture_frames.cc conversion_table.cc plain_converter.cc census.cc sweep_kernels.cc depth_sweep.cc all_in_focus.cc scene_depth_range.cc stereo_metrics.cc camera_depth.cc
   DEPS lfd_display lfd_capture lfd_util opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio)
 
 # The kernels' portable, AVX2 and AVX-512 paths give the same bits only if no path fuses a

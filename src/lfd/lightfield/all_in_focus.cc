@@ -22,9 +22,12 @@ void AllInFocusOptions::Check() const {
 AllInFocusOptions AllInFocusOptionsFromJson(const JsonValue& json) {
   if (!json.IsObject()) json.Fail("an object of all-in-focus options");
   AllInFocusOptions o;
-  o.sweep = DepthSweepOptionsFromJson(json, DepthSweepOptions(), {"depth_min_mm", "depth_max_mm"});
+  o.sweep = DepthSweepOptionsFromJson(json, DepthSweepOptions(),
+                                      {"depth_min_mm", "depth_max_mm", "scene_range", "inverse_depth"});
   if (auto j = json.Find("depth_min_mm")) o.depth_min_mm = j->AsDouble();
   if (auto j = json.Find("depth_max_mm")) o.depth_max_mm = j->AsDouble();
+  if (auto j = json.Find("scene_range")) o.scene_range = j->AsBool();
+  if (auto j = json.Find("inverse_depth")) o.inverse_depth = j->AsBool();
   try {
     o.Check();
   } catch (const InputError& e) {
@@ -37,6 +40,8 @@ nlohmann::json AllInFocusOptionsToJson(const AllInFocusOptions& o, const Display
   nlohmann::json j = DepthSweepOptionsToJson(o.sweep);
   j["depth_min_mm"] = o.depth_min_mm.value_or(-d.comfortable_back_mm());
   j["depth_max_mm"] = o.depth_max_mm.value_or(d.comfortable_front_mm());
+  j["scene_range"] = o.scene_range;
+  j["inverse_depth"] = o.inverse_depth;
   return j;
 }
 
@@ -56,15 +61,7 @@ AllInFocusConverter::AllInFocusConverter(const ConversionGeometry& geometry, int
   LFD_REQUIRE(first >= 0 && last <= d.num_modules() && first < last, "all-in-focus: modules {}:{} out of range 0:{}",
               first, last, d.num_modules());
   options_.Check();
-  depth_min_ = options_.depth_min_mm.value_or(-d.comfortable_back_mm());
-  depth_max_ = options_.depth_max_mm.value_or(d.comfortable_front_mm());
-  LFD_REQUIRE(depth_min_ < depth_max_, "all-in-focus depth range {} … {} mm: expected depth_min_mm < depth_max_mm",
-              depth_min_, depth_max_);
-  // The rendering rays start on the observer line in front of the screen: the range must end
-  // before it.
-  LFD_REQUIRE(depth_max_ < d.observer().z(),
-              "all-in-focus option depth_max_mm = {}: expected less than the observer distance {} mm", depth_max_,
-              d.observer().z());
+  UpdateRange();
   for (const Camera& c : geometry.rig->cameras) {
     LFD_REQUIRE(!c.HasDistortion(),
                 "all-in-focus: camera {} has lens distortion; undistort its images (and zero its coefficients) first",
@@ -86,9 +83,47 @@ const DepthSweepPlan& AllInFocusConverter::PlanOf(int module) {
   auto& plan = plans_[static_cast<size_t>(k)];
   if (!plan) {
     plan = std::make_unique<DepthSweepPlan>(*rays_[static_cast<size_t>(k)], *mapping_, *geometry_.rig, depth_min_,
-                                            depth_max_, options_.sweep);
+                                            depth_max_, sweep_, spacing_);
   }
   return *plan;
+}
+
+bool AllInFocusConverter::RangeFromScene() const {
+  return options_.scene_range && !retargeted_ && !(options_.depth_min_mm && options_.depth_max_mm);
+}
+
+void AllInFocusConverter::UpdateRange() {
+  const Display& d = *geometry_.display;
+  const double back = -d.comfortable_back_mm(), front = d.comfortable_front_mm();
+  depth_min_ = options_.depth_min_mm.value_or(back);
+  depth_max_ = options_.depth_max_mm.value_or(front);
+  const bool widened = RangeFromScene() && scene_depth_range_ &&
+                       (scene_depth_range_->depth_min < depth_min_ || scene_depth_range_->depth_max > depth_max_);
+  if (widened) {
+    if (!options_.depth_min_mm) depth_min_ = std::min(depth_min_, scene_depth_range_->depth_min);
+    if (!options_.depth_max_mm) depth_max_ = std::max(depth_max_, scene_depth_range_->depth_max);
+  }
+  LFD_REQUIRE(depth_min_ < depth_max_, "all-in-focus depth range {} … {} mm: expected depth_min_mm < depth_max_mm",
+              depth_min_, depth_max_);
+  // The rendering rays start on the observer line in front of the screen: the range must end
+  // before it.
+  LFD_REQUIRE(depth_max_ < d.observer().z(),
+              "all-in-focus option depth_max_mm = {}: expected less than the observer distance {} mm", depth_max_,
+              d.observer().z());
+  const double origin = MeanCameraDisplayZ(geometry_);
+  spacing_ = {};
+  // Inverse depth only where every plane lies before the cameras.
+  if (options_.inverse_depth && origin > depth_max_) spacing_.inverse_origin = origin;
+  sweep_ = options_.sweep;
+  if (widened) {
+    // The step at the screen kept: as many more planes as the range is wider in the spacing's
+    // measure than the comfortable range, in whole coarsest-level steps, at most 4×.
+    auto measure = [&](double z) { return spacing_.inverse_origin ? 1.0 / (*spacing_.inverse_origin - z) : z; };
+    const double ratio = (measure(depth_max_) - measure(depth_min_)) / (measure(front) - measure(back));
+    const int unit = 1 << (sweep_.levels - 1);
+    const int planes = static_cast<int>(std::ceil(std::min(4.0, ratio) * sweep_.planes / unit)) * unit;
+    sweep_.planes = std::max(sweep_.planes, planes);
+  }
 }
 
 void AllInFocusConverter::SetRetarget(const std::optional<DepthRetarget>& retarget) {
@@ -106,9 +141,15 @@ void AllInFocusConverter::SetRetarget(const std::optional<DepthRetarget>& retarg
   } else {
     mapping_ = std::make_unique<DisplayDepthToScene>(world_from_frame);
   }
+  retargeted_ = retarget.has_value();
+  UpdateRange();
 }
 
 void AllInFocusConverter::PlanAll() {
+  if (RangeFromScene() && !range_looked_for_) {
+    plan_all_pending_ = true;  // the plans depend on the range the first frame gives
+    return;
+  }
   for (int m = first_; m < first_ + static_cast<int>(plans_.size()); ++m) PlanOf(m);
 }
 
@@ -118,6 +159,20 @@ void AllInFocusConverter::Release(int module) {
 
 void AllInFocusConverter::Prepare(const std::vector<cv::Mat>& cameras) {
   pyramids_.Build(*geometry_.rig, cameras, options_.sweep);
+  if (RangeFromScene() && !range_looked_for_) {
+    range_looked_for_ = true;
+    scene_depth_range_ = EstimateSceneDepthRange(geometry_, pyramids_);
+    const double min = depth_min_, max = depth_max_;
+    const int planes = sweep_.planes;
+    UpdateRange();
+    if (depth_min_ != min || depth_max_ != max || sweep_.planes != planes) {
+      for (auto& plan : plans_) plan.reset();
+    }
+  }
+  if (plan_all_pending_) {
+    plan_all_pending_ = false;
+    PlanAll();
+  }
 }
 
 void AllInFocusConverter::ColourAtDepth(int module, const cv::Mat& depth, cv::Mat* colour) {

@@ -71,6 +71,7 @@ TEST(Census, SimdCodesMatchTheDefinition) {
 struct Plane {
   Eigen::Vector3d centre;
   double half_width, half_height;
+  double tile = 0.2;  // m of plane per half texture tile (features of a few camera pixels at 2–3 m)
 };
 Scene TexturedPlanes(const std::vector<Plane>& planes) {
   Scene s;
@@ -85,7 +86,7 @@ Scene TexturedPlanes(const std::vector<Plane>& planes) {
                                           Eigen::Vector3f(0.1f, 0.15f, 0.3f) * static_cast<float>(i + 1),
                                           Eigen::Vector3f(0.95f, 0.9f, 0.7f), 70 + static_cast<uint32_t>(i), 24, 3));
     Mesh m = MakeQuad(fmt::format("plane{}", i), p.centre, Eigen::Vector3d(p.half_width, 0, 0),
-                      Eigen::Vector3d(0, p.half_height, 0), p.half_width / 0.2, p.half_height / 0.2);
+                      Eigen::Vector3d(0, p.half_height, 0), p.half_width / p.tile, p.half_height / p.tile);
     m.texture = static_cast<int>(i);
     m.object_id = static_cast<int>(i) + 1;
     s.meshes.push_back(std::move(m));
@@ -198,6 +199,73 @@ TEST(AllInFocus, KeepsTheOcclusionEdgeOfAPlaneInFront) {
   EXPECT_GT(found_front, truth_front * 95 / 100);
   EXPECT_LT(fattened, truth_front * 5 / 100);
   EXPECT_GT(aif.psnr_db, plain.psnr_db + 2.0);
+}
+
+TEST(DepthSweep, InverseDepthPlanesAreEvenInDisparityAndExactAtTheEnds) {
+  const SweepSetup s("layers", 4);
+  const DisplayDepthToScene mapping(s.display_from_world.Inverse());
+  const ModuleRays rays(s.display, 36, 8);
+  DepthSweepOptions o;
+  o.levels = 2;
+  o.planes = 32;
+  const double origin = 2500;
+  const DepthSweepPlan plan(rays, mapping, s.rig, -3000, 400, o, PlaneSpacing{origin});
+  for (int level : {0, 1}) {
+    const int n = plan.PlanesAt(level);
+    EXPECT_EQ(plan.PlaneDepth(level, 0), -3000);
+    EXPECT_EQ(plan.PlaneDepth(level, n - 1), 400);
+    const double step = 1 / (origin - plan.PlaneDepth(level, 1)) - 1 / (origin - plan.PlaneDepth(level, 0));
+    for (int k = 1; k < n; ++k) {
+      const double d = 1 / (origin - plan.PlaneDepth(level, k)) - 1 / (origin - plan.PlaneDepth(level, k - 1));
+      EXPECT_NEAR(d, step, 1e-12) << "level " << level << " plane " << k;
+    }
+  }
+  // Far planes farther apart than near ones; linear spacing unchanged.
+  EXPECT_GT(plan.PlaneDepth(0, 1) - plan.PlaneDepth(0, 0), 5 * (plan.PlaneDepth(0, 31) - plan.PlaneDepth(0, 30)));
+  const DepthSweepPlan linear(rays, mapping, s.rig, -3000, 400, o);
+  EXPECT_DOUBLE_EQ(linear.PlaneDepth(0, 10), -3000 + 3400.0 * 10 / 31);
+  // An origin within or before the range is refused.
+  EXPECT_THROW(DepthSweepPlan(rays, mapping, s.rig, -3000, 400, o, PlaneSpacing{300.0}), InputError);
+}
+
+// A textured wall 3 m behind the screen, far outside lfd72's comfortable ±500 mm, behind a
+// plane in front: the range comes from the scene (the wall's depth swept, its depth found),
+// where the display's range would clamp it to −500 mm and take the wrong camera pixels.
+TEST(AllInFocus, TheSweptRangeComesFromTheSceneAndReachesADeepBackdrop) {
+  const double wall_z = -3.0;  // world m; display ≈ −2990 mm
+  const SweepSetup s(TexturedPlanes({{Eigen::Vector3d(0.3, 0.0, 0.2), 0.3, 0.3}, {Eigen::Vector3d(0, 0, wall_z), 6.0, 3.5, 1.5}}), 8);
+  const int m = 36;
+  AllInFocusConverter converter(s.Geometry(), m, m + 1, AllInFocusOptions());
+  converter.Prepare(s.cameras);
+  ASSERT_TRUE(converter.scene_depth_range().has_value());
+  const double wall = wall_z * s.display_from_world.scale;
+  std::printf("scene range %.0f … %.0f mm from %d rays (wall at %.0f mm): swept %.0f … %.0f mm in %d planes\n",
+              converter.scene_depth_range()->depth_min, converter.scene_depth_range()->depth_max,
+              converter.scene_depth_range()->rays, wall, converter.depth_min_mm(), converter.depth_max_mm(),
+              converter.planes());
+  EXPECT_NEAR(converter.scene_depth_range()->depth_min, wall, 150);
+  EXPECT_LE(converter.depth_min_mm(), wall + 150);
+  EXPECT_EQ(converter.depth_max_mm(), s.display.comfortable_front_mm());
+  EXPECT_GT(converter.planes(), 128);
+  DepthSweepResult r;
+  converter.Convert(m, &r);
+  const RenderedImage truth = s.Truth(m);
+  cv::Mat on_wall = cv::abs(truth.depth - wall) < 50;
+  const double share = ShareWithin(r.depth, truth.depth, 0.05 * std::abs(wall), on_wall);
+  // Without the scene's range: every wall ray at the range's end, −500 mm.
+  AllInFocusOptions display_range;
+  display_range.scene_range = false;
+  AllInFocusConverter clamped(s.Geometry(), m, m + 1, display_range);
+  clamped.Prepare(s.cameras);
+  DepthSweepResult rc;
+  clamped.Convert(m, &rc);
+  const ImageMetrics wide = CompareImages(truth.colour, r.colour), narrow = CompareImages(truth.colour, rc.colour);
+  std::printf("wall rays within 5%%: %.1f%%; PSNR %.2f dB against %.2f dB with the display's range\n", 100 * share,
+              wide.psnr_db, narrow.psnr_db);
+  EXPECT_GT(share, 0.8);
+  EXPECT_GT(wide.psnr_db, narrow.psnr_db + 1.0);
+  EXPECT_FALSE(clamped.scene_depth_range().has_value());
+  EXPECT_EQ(clamped.depth_min_mm(), -s.display.comfortable_back_mm());
 }
 
 TEST(AllInFocus, UntexturedCamerasGiveFiniteDepthAndTheirColour) {

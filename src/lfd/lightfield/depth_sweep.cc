@@ -1,6 +1,7 @@
 #include "lfd/lightfield/depth_sweep.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <iterator>
@@ -47,6 +48,8 @@ void DepthSweepOptions::Check() const {
               census_lambda);
   LFD_REQUIRE(median_size >= 1 && median_size % 2 == 1 && median_size <= 7,
               "all-in-focus option median_size = {}: expected 1, 3, 5 or 7", median_size);
+  LFD_REQUIRE(std::isfinite(plain_margin) && plain_margin >= 0 && plain_margin <= 2,
+              "all-in-focus option plain_margin = {}: expected 0 (never) to 2", plain_margin);
   LFD_REQUIRE(cameras >= 2 && cameras <= DepthSweepPlan::kMaxCameras,
               "all-in-focus option cameras = {}: expected 2 to {}", cameras, DepthSweepPlan::kMaxCameras);
 }
@@ -69,7 +72,7 @@ DepthSweepOptions DepthSweepOptionsFromJson(const JsonValue& json, DepthSweepOpt
   std::vector<std::string_view> keys = {"levels",        "planes",           "refine_radius",   "census_width",
                                         "census_height", "luminance_weight", "census_weight",   "luminance_lambda",
                                         "census_lambda", "median_size",      "edge_candidates", "finest_level",
-                                        "cameras"};
+                                        "cameras",       "plain_margin"};
   keys.insert(keys.end(), also_allowed.begin(), also_allowed.end());
   json.ExpectOnlyKeys(keys);
   auto get_int = [&](const char* key, int* v) {
@@ -91,6 +94,7 @@ DepthSweepOptions DepthSweepOptionsFromJson(const JsonValue& json, DepthSweepOpt
   get_int("median_size", &o.median_size);
   if (auto j = json.Find("edge_candidates")) o.edge_candidates = j->AsBool();
   get_int("cameras", &o.cameras);
+  get_double("plain_margin", &o.plain_margin);
   try {
     o.Check();
   } catch (const InputError& e) {
@@ -112,7 +116,8 @@ nlohmann::json DepthSweepOptionsToJson(const DepthSweepOptions& o) {
           {"census_lambda", o.census_lambda},
           {"median_size", o.median_size},
           {"edge_candidates", o.edge_candidates},
-          {"cameras", o.cameras}};
+          {"cameras", o.cameras},
+          {"plain_margin", o.plain_margin}};
 }
 
 // --------------------------------------------------------------------------------- pyramids
@@ -259,14 +264,22 @@ int NearestCamerasToRay(const std::vector<Eigen::Vector3d>& centres, const Eigen
 
 // ------------------------------------------------------------------------------------ plan
 
+void PlaneSpacing::CheckFor(double depth_min, double depth_max) const {
+  if (!inverse_origin) return;
+  LFD_REQUIRE(std::isfinite(*inverse_origin) && *inverse_origin > depth_max && depth_max > depth_min,
+              "all-in-focus plane spacing in inverse depth from {}: expected an origin beyond the depth range {} … {}",
+              *inverse_origin, depth_min, depth_max);
+}
+
 DepthSweepPlan::DepthSweepPlan(const SweepRays& rays, const DepthToScene& mapping, const Rig& rig, double depth_min,
-                               double depth_max, const DepthSweepOptions& options)
+                               double depth_max, const DepthSweepOptions& options, const PlaneSpacing& spacing)
     : mapping_(mapping), rig_(rig), options_(options), width_(rays.width()), height_(rays.height()),
-      depth_min_(depth_min), depth_max_(depth_max),
+      depth_min_(depth_min), depth_max_(depth_max), spacing_(spacing),
       tables_(options.luminance_weight, options.luminance_lambda, options.census_weight, options.census_lambda) {
   options_.CheckFor(width_, height_);
   LFD_REQUIRE(std::isfinite(depth_min) && std::isfinite(depth_max) && depth_min < depth_max,
               "all-in-focus depth range {} … {}: expected a finite, non-empty range (min < max)", depth_min, depth_max);
+  spacing.CheckFor(depth_min, depth_max);
   LFD_REQUIRE(rig.cameras.size() >= 2 && rig.cameras.size() <= 255, "all-in-focus: rig {} has {} camera(s), expected 2 to 255",
               rig.name, rig.cameras.size());
   for (const Camera& c : rig.cameras) {
@@ -384,7 +397,16 @@ SweepRayBlock DepthSweepPlan::Level::Block(size_t first, int count) const {
 
 double DepthSweepPlan::PlaneDepth(int level, int k) const {
   const int n = PlanesAt(level);
-  return depth_min_ + (depth_max_ - depth_min_) * k / (n - 1);
+  if (k == 0) return depth_min_;  // exact at both ends
+  if (k == n - 1) return depth_max_;
+  return DepthAtFraction(static_cast<double>(k) / (n - 1));
+}
+
+double DepthSweepPlan::DepthAtFraction(double f) const {
+  if (!spacing_.inverse_origin) return depth_min_ + (depth_max_ - depth_min_) * f;
+  const double o = *spacing_.inverse_origin;
+  const double u0 = 1.0 / (o - depth_min_), u1 = 1.0 / (o - depth_max_);
+  return o - 1.0 / (u0 + (u1 - u0) * f);
 }
 
 // ------------------------------------------------------------------------------- the sweep
@@ -535,9 +557,11 @@ DepthSweepPlan::PlaneTables DepthSweepPlan::TablesOf(int level) const {
     float t, s;
     if (radial_) {
       CandidateAt(PlaneDepth(level, k), &t, &s);
-    } else {
+    } else if (!spacing_.inverse_origin) {
       t = static_cast<float>(k) / static_cast<float>(n - 1);  // exact at both ends
       s = 0.0f;
+    } else {
+      CandidateAt(PlaneDepth(level, k), &t, &s);
     }
     p.t.push_back(t);
     p.s.push_back(s);
@@ -606,18 +630,21 @@ bool DepthSweepPlan::CandidateRanges(int level, int i, int j, const std::vector<
   return walk;
 }
 
-void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const std::vector<int>* coarse,
-                                int coarse_width, int coarse_height, std::vector<int>* planes, std::vector<float>* costs,
-                                std::vector<std::array<float, 2>>* neighbours) const {
+void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const LevelResult* coarse,
+                                LevelResult* out) const {
   const Level& lv = levels_[static_cast<size_t>(level)];
+  const Level* upper = coarse ? &levels_[static_cast<size_t>(level + 1)] : nullptr;
+  const std::vector<int>* coarse_planes = coarse ? &coarse->planes : nullptr;
   const SweepCostTables& tables = tables_;
   const SweepImages& images = pyramids.images(std::min(level, pyramids.levels() - 1));
   const PlaneTables plane_tables = TablesOf(level);
-  planes->assign(lv.size(), -1);
-  costs->assign(lv.size(), kNoCost);
-  if (neighbours) neighbours->clear();
+  out->planes.assign(lv.size(), -1);
+  out->costs.assign(lv.size(), kNoCost);
+  out->neighbours.clear();
+  out->margins.clear();
   const bool walk = coarse && level < options_.finest_level;
-  if (neighbours && walk) neighbours->assign(lv.size(), {kNoCost, kNoCost});
+  if (walk) out->neighbours.assign(lv.size(), {kNoCost, kNoCost});
+  if (!coarse) out->margins.assign(lv.size(), kUnknown);
   ParallelFor(lv.height, 4, [&](int64_t begin, int64_t end, int) {
     Group group(*this, level, images, tables, plane_tables);
     RaySearch searches[kSweepLanes];
@@ -627,30 +654,34 @@ void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const
         for (int l = 0; l < group.count; ++l) {
           if (!lv.Valid(static_cast<size_t>(group.first + l))) continue;
           int lo[4], hi[4], ranges;
-          const bool w = CandidateRanges(level, i0 + l, static_cast<int>(j), coarse, coarse_width, coarse_height, lo, hi, &ranges);
-          searches[l].Start(lo, hi, ranges, PlanesAt(level), w);
+          const bool w = CandidateRanges(level, i0 + l, static_cast<int>(j), coarse_planes, upper ? upper->width : 0,
+                                         upper ? upper->height : 0, lo, hi, &ranges);
+          searches[l].Start(lo, hi, ranges, PlanesAt(level), w, /*minima=*/!coarse);
           group.searching |= 1u << l;
         }
         group.Run(searches);
         for (uint32_t m = group.searching; m; m &= m - 1) {
           const int l = __builtin_ctz(m);
           const size_t idx = static_cast<size_t>(group.first + l);
-          (*planes)[idx] = searches[l].best();
-          (*costs)[idx] = searches[l].cost();
-          if (walk && neighbours) (*neighbours)[idx] = {searches[l].below(), searches[l].above()};
+          out->planes[idx] = searches[l].best();
+          out->costs[idx] = searches[l].cost();
+          if (walk) out->neighbours[idx] = {searches[l].below(), searches[l].above()};
+          if (!coarse) out->margins[idx] = searches[l].margin();
         }
       }
     }
   });
-  if (options_.median_size > 1) MedianFilter(level, planes, costs, neighbours);
+  if (options_.median_size > 1) MedianFilter(level, out);
 }
 
 // Median filter of the plane indices over the valid rays of each window: cv::medianBlur (SIMD)
 // where the window lies inside the level and holds only rays; the exact rule, by hand, at the
 // borders and beside rays that miss the screen.
-void DepthSweepPlan::MedianFilter(int level, std::vector<int>* planes, std::vector<float>* costs,
-                                  std::vector<std::array<float, 2>>* neighbours) const {
+void DepthSweepPlan::MedianFilter(int level, LevelResult* result) const {
   const Level& lv = levels_[static_cast<size_t>(level)];
+  std::vector<int>* planes = &result->planes;
+  std::vector<float>* costs = &result->costs;
+  std::vector<std::array<float, 2>>* neighbours = &result->neighbours;
   const int h = options_.median_size / 2;
   std::vector<int> filtered(planes->size());
   cv::Mat fast, hand;
@@ -663,7 +694,7 @@ void DepthSweepPlan::MedianFilter(int level, std::vector<int>* planes, std::vect
     cv::medianBlur(index, fast, options_.median_size);
     cv::dilate(invalid, hand, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * h + 1, 2 * h + 1)));
   }
-  const bool moved_costs = neighbours && !neighbours->empty();
+  const bool moved_costs = !neighbours->empty();
   ParallelFor(lv.height, 8, [&](int64_t begin, int64_t end, int) {
     int window[49];
     for (int64_t j = begin; j < end; ++j) {
@@ -718,23 +749,39 @@ void DepthSweepPlan::Sweep(const CameraPyramids& pyramids, DepthSweepResult* res
   LFD_REQUIRE(pyramids.cameras() == static_cast<int>(rig_.cameras.size()),
               "all-in-focus: pyramids of {} cameras for a rig of {}", pyramids.cameras(), rig_.cameras.size());
   LFD_REQUIRE(pyramids.levels() >= 1, "all-in-focus: empty pyramids");
-  std::vector<int> coarse, fine;
-  std::vector<float> costs;
-  std::vector<std::array<float, 2>> neighbours;  // level 0's plane ±1 costs, when its search gave them
+  LevelResult coarse, fine;
+  std::vector<float> margins;  // the coarsest level's
   Timer timer;
   for (int l = options_.levels - 1; l >= 0; --l) {
-    const Level* upper = l + 1 < options_.levels ? &levels_[static_cast<size_t>(l + 1)] : nullptr;
-    SweepLevel(l, pyramids, upper ? &coarse : nullptr, upper ? upper->width : 0, upper ? upper->height : 0, &fine,
-               &costs, l == 0 ? &neighbours : nullptr);
-    coarse.swap(fine);
+    SweepLevel(l, pyramids, l + 1 < options_.levels ? &coarse : nullptr, &fine);
+    if (l == options_.levels - 1) margins.swap(fine.margins);
+    std::swap(coarse, fine);
     if (timings) timings->level_s[l] += timer.ElapsedSeconds();
     timer.Restart();
   }
+  FinalPass(pyramids, coarse, margins, result);
+  if (timings) timings->final_s += timer.ElapsedSeconds();
+}
+
+void DepthSweepPlan::FinalPass(const CameraPyramids& pyramids, const LevelResult& level0,
+                               const std::vector<float>& margins, DepthSweepResult* result) const {
+  const std::vector<int>& coarse = level0.planes;
+  const std::vector<float>& costs = level0.costs;
+  const std::vector<std::array<float, 2>>& neighbours = level0.neighbours;
+  const Level& top = levels_.back();
+  const int shift = options_.levels - 1;
+  auto margin_of = [&](int i, int j) {
+    return margins[static_cast<size_t>(std::min(j >> shift, top.height - 1)) * top.width + std::min(i >> shift, top.width - 1)];
+  };
+  const bool plain_fallback = options_.plain_margin > 0 && depth_min_ <= 0.0 && depth_max_ >= 0.0;
+  std::atomic<int64_t> plain_rays{0};
   result->depth.create(height_, width_, CV_32F);
   result->cost.create(height_, width_, CV_32F);
+  result->margin.create(height_, width_, CV_32F);
   result->colour.create(height_, width_, CV_8UC3);
   result->depth.setTo(std::numeric_limits<float>::infinity());
   result->cost.setTo(std::numeric_limits<float>::infinity());
+  result->margin.setTo(std::numeric_limits<float>::quiet_NaN());
   result->colour.setTo(cv::Scalar::all(0));
   // Sub-plane depth: the vertex of the parabola through the costs of the chosen plane and its
   // neighbours (within ±½ plane), so that a surface between two planes is not rounded to one;
@@ -752,12 +799,20 @@ void DepthSweepPlan::Sweep(const CameraPyramids& pyramids, DepthSweepResult* res
     int missing[kSweepLanes][3], fills[kSweepLanes][3], n_missing[kSweepLanes];
     double z[kSweepLanes];
     alignas(64) uint8_t bgr[3 * kSweepLanes];
+    int64_t plain_here = 0;
     for (int64_t j = begin; j < end; ++j) {
       for (int i0 = 0; i0 < width_; i0 += kSweepLanes) {
         group.Load(static_cast<int>(j) * width_ + i0, std::min(kSweepLanes, width_ - i0));
+        uint32_t plain = 0;  // lanes that take the screen plane
         for (int l = 0; l < group.count; ++l) {
           const size_t idx = static_cast<size_t>(group.first + l);
           if (!levels_[0].Valid(idx) || coarse[idx] < 0) continue;
+          const float margin = margin_of(i0 + l, static_cast<int>(j));
+          result->margin.ptr<float>(static_cast<int>(j))[i0 + l] = margin;
+          if (plain_fallback && margin < options_.plain_margin) {
+            plain |= 1u << l;
+            continue;
+          }
           group.searching |= 1u << l;
           const int k = coarse[idx];
           for (int d = 0; d < 3; ++d) c[l][d] = neighbours.empty() ? kUnknown : (d == 1 ? costs[idx] : neighbours[idx][d / 2]);
@@ -786,19 +841,27 @@ void DepthSweepPlan::Sweep(const CameraPyramids& pyramids, DepthSweepResult* res
               c[l][1] <= c[l][2]) {
             offset = std::clamp(0.5 * (c[l][0] - c[l][2]) / curvature, -0.5, 0.5);
           }
-          z[l] = depth_min_ + (depth_max_ - depth_min_) * (k + offset) / (planes - 1);
+          z[l] = DepthAtFraction((k + offset) / (planes - 1));
           result->depth.ptr<float>(static_cast<int>(j))[i0 + l] = static_cast<float>(z[l]);
           result->cost.ptr<float>(static_cast<int>(j))[i0 + l] = c[l][1];
         }
-        group.Colours(group.searching, z, bgr);
-        for (uint32_t m = group.searching; m; m &= m - 1) {
+        for (uint32_t m = plain; m; m &= m - 1) {
+          const int l = __builtin_ctz(m);
+          z[l] = 0.0;
+          result->depth.ptr<float>(static_cast<int>(j))[i0 + l] = 0.0f;
+          result->cost.ptr<float>(static_cast<int>(j))[i0 + l] = kUnknown;
+        }
+        plain_here += __builtin_popcount(plain);
+        group.Colours(group.searching | plain, z, bgr);
+        for (uint32_t m = group.searching | plain; m; m &= m - 1) {
           const int l = __builtin_ctz(m);
           std::memcpy(result->colour.ptr<uint8_t>(static_cast<int>(j)) + 3 * (i0 + l), bgr + 3 * l, 3);
         }
       }
     }
+    plain_rays += plain_here;
   });
-  if (timings) timings->final_s += timer.ElapsedSeconds();
+  result->plain_rays = plain_rays.load();
 }
 
 void DepthSweepPlan::ColourAtDepth(const CameraPyramids& pyramids, const cv::Mat& depth_map, cv::Mat* colour) const {

@@ -73,6 +73,11 @@ struct DepthSweepOptions {
   bool edge_candidates = true;
   // Cameras matched and blended per ray: the nearest to the scene ray.
   int cameras = 4;
+  // Rays whose coarsest-level margin is below this take the screen plane (depth 0: plain
+  // conversion's sampling) where the range holds it: the costs could not tell their depth
+  // (untextured or repetitive content), and a wrong depth far off the screen is worse than
+  // plain's. 0: never.
+  double plain_margin = 0.0;
 
   // InputError naming the option when a value is out of range.
   void Check() const;
@@ -202,7 +207,24 @@ struct DepthSweepTimings {
 struct DepthSweepResult {
   cv::Mat colour;  // CV_8UC3, width × height (black where there is no ray)
   cv::Mat depth;   // CV_32F depth value of every ray (+inf where there is no ray)
-  cv::Mat cost;    // CV_32F matching cost of the chosen plane (0…α+β; +inf where no camera pair sees it)
+  cv::Mat cost;    // CV_32F matching cost of the chosen plane (0…α+β; +inf where no camera pair sees it, NaN
+                   // where the ray took the screen plane for want of margin)
+  // CV_32F margin of the coarsest level's search (RaySearch::margin: how much more the second
+  // minimum costs; +inf for one clear minimum, NaN where there is no ray).
+  cv::Mat margin;
+  int64_t plain_rays = 0;  // rays given the screen plane for want of margin (DepthSweepOptions::plain_margin)
+};
+
+// How a sweep's planes are spaced over its depth range: evenly in the depth value (the
+// default; right where the depth value already is a disparity), or evenly in 1/(origin −
+// depth), the disparity of cameras standing at depth `origin` and looking towards lower depths
+// (display z, cameras on the observer line): near planes closer together, far ones farther
+// apart, each step about the same shift in the cameras' images, so that a deep range costs no
+// more planes than the cameras can tell apart.
+struct PlaneSpacing {
+  std::optional<double> inverse_origin;
+  // InputError unless the origin lies beyond `depth_max`.
+  void CheckFor(double depth_min, double depth_max) const;
 };
 
 // The static part of a sweep: the rays of every level and, for straight scene rays, their
@@ -210,7 +232,7 @@ struct DepthSweepResult {
 class DepthSweepPlan {
  public:
   DepthSweepPlan(const SweepRays& rays, const DepthToScene& mapping, const Rig& rig, double depth_min,
-                 double depth_max, const DepthSweepOptions& options);
+                 double depth_max, const DepthSweepOptions& options, const PlaneSpacing& spacing = {});
   // Sweeps one frame's pyramids (built with the same options' census window and enough levels):
   // the depth of every ray, then its colour there.
   void Sweep(const CameraPyramids& pyramids, DepthSweepResult* result, DepthSweepTimings* timings = nullptr) const;
@@ -225,6 +247,10 @@ class DepthSweepPlan {
   double depth_max() const { return depth_max_; }
   // Depth value of plane k of level l (planes >> l planes over the range).
   double PlaneDepth(int level, int k) const;
+  // Depth value at fraction f of the range's planes (0: depth_min, 1: depth_max; between
+  // planes in the spacing's own measure).
+  double DepthAtFraction(double f) const;
+  const PlaneSpacing& spacing() const { return spacing_; }
   int PlanesAt(int level) const { return options_.planes >> level; }
   const DepthSweepOptions& options() const { return options_; }
 
@@ -259,18 +285,25 @@ class DepthSweepPlan {
   };
   PlaneTables TablesOf(int level) const;
   void CandidateAt(double depth, float* t, float* s) const;
-  // The searched planes of level `level` from the coarser level's (none at the coarsest), and
-  // their costs; `neighbours`: where the level's search evaluates each ray's plane ±1 (levels
-  // below the finest searched one), their costs.
-  void SweepLevel(int level, const CameraPyramids& pyramids, const std::vector<int>* coarse, int coarse_width,
-                  int coarse_height, std::vector<int>* planes, std::vector<float>* costs,
-                  std::vector<std::array<float, 2>>* neighbours) const;
+  // One level's search: per ray the plane found (−1: no ray) and its cost; at walk levels
+  // (below the finest searched one) the costs of the planes either side; at the coarsest
+  // level, where every plane is tried, each ray's margin (RaySearch::margin).
+  struct LevelResult {
+    std::vector<int> planes;
+    std::vector<float> costs;
+    std::vector<std::array<float, 2>> neighbours;
+    std::vector<float> margins;
+  };
+  // Level `level` searched around the coarser level's planes (`coarse`; none at the coarsest).
+  void SweepLevel(int level, const CameraPyramids& pyramids, const LevelResult* coarse, LevelResult* out) const;
   // The candidate plane ranges of ray (i, j) of a level (sorted by lo); false: a walk level.
   bool CandidateRanges(int level, int i, int j, const std::vector<int>* coarse, int coarse_width, int coarse_height,
                        int* lo, int* hi, int* ranges) const;
   // The median filter of a level's plane indices (and the ±1 costs that moved with them).
-  void MedianFilter(int level, std::vector<int>* planes, std::vector<float>* costs,
-                    std::vector<std::array<float, 2>>* neighbours) const;
+  void MedianFilter(int level, LevelResult* result) const;
+  // Level 0's sub-plane depth and colour from its search (and the coarsest level's margins).
+  void FinalPass(const CameraPyramids& pyramids, const LevelResult& level0, const std::vector<float>& margins,
+                 DepthSweepResult* result) const;
   // Lane `lane` set up for a curved mapping's cameras at depth `depth` (position at t = 0).
   void LoadCurved(const Ray& ray, double depth, int lane, SweepLanes* lanes) const;
 
@@ -279,6 +312,7 @@ class DepthSweepPlan {
   DepthSweepOptions options_;
   int width_ = 0, height_ = 0;
   double depth_min_ = 0.0, depth_max_ = 0.0;
+  PlaneSpacing spacing_;
   SweepCostTables tables_;  // the options' robust costs, made once
   std::vector<Level> levels_;
   std::vector<Eigen::Matrix<double, 3, 4>> projections_;  // pixel_from_world of each camera (no distortion)

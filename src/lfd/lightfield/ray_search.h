@@ -17,7 +17,8 @@ class RaySearch {
   // once), the first on ties. With `walk` (levels below the finest searched one), then the
   // planes either side of the best are tried and the best moves to a better neighbour, at most
   // twice; their costs are kept for the sub-plane depth. No range: plane `planes` / 2.
-  void Start(const int* lo, const int* hi, int ranges, int planes, bool walk) {
+  // With `minima`, the local minima of the ranges' costs are kept for margin().
+  void Start(const int* lo, const int* hi, int ranges, int planes, bool walk, bool minima = false) {
     ranges_ = std::min(ranges, kMaxRanges);
     for (int q = 0; q < ranges_; ++q) {
       lo_[q] = lo[q];
@@ -27,11 +28,14 @@ class RaySearch {
     walk_ = walk;
     state_ = kRanges;
     q_ = 0;
-    k_ = ranges_ > 0 ? lo_[0] : 0;
+    range_start_ = k_ = ranges_ > 0 ? lo_[0] : 0;
     done_hi_ = -1;
     best_ = -1;
     cost_ = below_ = above_ = kNoCost;
     moves_ = 0;
+    minima_ = minima;
+    n_minima_ = 0;
+    previous_ = before_previous_ = kNoCost;
   }
 
   // The plane to evaluate next; −1 when the search is over.
@@ -41,8 +45,9 @@ class RaySearch {
         case kRanges:
           if (q_ < ranges_) {
             if (k_ <= hi_[q_]) return k_;
+            if (minima_) EndOfRange();
             done_hi_ = std::max(done_hi_, hi_[q_]);
-            if (++q_ < ranges_) k_ = std::max(lo_[q_], done_hi_ + 1);
+            if (++q_ < ranges_) range_start_ = k_ = std::max(lo_[q_], done_hi_ + 1);
             continue;
           }
           // No camera pair sees any candidate: the middle one, so that depth stays finite.
@@ -98,6 +103,7 @@ class RaySearch {
           cost_ = cost;
           best_ = k_;
         }
+        if (minima_) Track(cost);
         ++k_;
         break;
       case kBelow:
@@ -122,6 +128,16 @@ class RaySearch {
     }
   }
 
+  // With `minima`: how much more the best local minimum more than `apart` planes from the best
+  // costs than the best (+inf when there is none: one clear minimum). Small margins mark
+  // depths the costs cannot tell: untextured areas (every plane alike) and repetitive texture
+  // (a minimum every period) — issue 27's confidence.
+  float margin(int apart = 2) const {
+    for (int i = 0; i < n_minima_; ++i) {
+      if (minimum_plane_[i] > best_ + apart || minimum_plane_[i] < best_ - apart) return minimum_cost_[i] - cost_;
+    }
+    return kNoCost;
+  }
   int best() const { return best_; }
   float cost() const { return cost_; }
   // With `walk`: the costs of planes best − 1 and best + 1 (+inf beyond the range).
@@ -129,11 +145,41 @@ class RaySearch {
   float above() const { return above_; }
 
  private:
-  static constexpr int kMaxRanges = 4;
+  static constexpr int kMaxRanges = 4, kMaxMinima = 6;
+  // Plane k_ − 1 is a local minimum when its cost is below the next and at most the one before.
+  void Track(float cost) {
+    const bool first = k_ == range_start_;
+    if (first) {
+      before_previous_ = kNoCost;
+    } else if (previous_ < cost && previous_ <= before_previous_) {
+      Keep(previous_, k_ - 1);
+    }
+    before_previous_ = first ? kNoCost : previous_;
+    previous_ = cost;
+  }
+  void EndOfRange() {
+    if (k_ > range_start_ && previous_ <= before_previous_) Keep(previous_, k_ - 1);
+    previous_ = before_previous_ = kNoCost;
+  }
+  // The kMaxMinima lowest minima, by cost.
+  void Keep(float cost, int plane) {
+    const bool full = n_minima_ == kMaxMinima;
+    if (full && cost >= minimum_cost_[kMaxMinima - 1]) return;
+    int i = full ? kMaxMinima - 1 : n_minima_++;
+    while (i > 0 && minimum_cost_[i - 1] > cost) {
+      minimum_cost_[i] = minimum_cost_[i - 1];
+      minimum_plane_[i] = minimum_plane_[i - 1];
+      --i;
+    }
+    minimum_cost_[i] = cost;
+    minimum_plane_[i] = plane;
+  }
   enum State { kRanges, kBelow, kAbove, kWalk, kWalkBelow, kWalkAbove, kDone };
   int lo_[kMaxRanges] = {}, hi_[kMaxRanges] = {};
   int ranges_ = 0, planes_ = 0, q_ = 0, k_ = 0, done_hi_ = -1, best_ = -1, moves_ = 0;
-  bool walk_ = false;
+  bool walk_ = false, minima_ = false;
+  int range_start_ = 0, n_minima_ = 0, minimum_plane_[kMaxMinima] = {};
+  float minimum_cost_[kMaxMinima] = {}, previous_ = kNoCost, before_previous_ = kNoCost;
   State state_ = kDone;
   float cost_ = kNoCost, below_ = kNoCost, above_ = kNoCost;
 };

@@ -275,5 +275,40 @@ TEST(RaySearch, FindsTheFirstMinimumAndWalksAtMostTwice) {
   }
 }
 
+// The margin against the rule written out for one full range (the coarsest level's search):
+// the local minima (below the next plane, at most the one before; the range's ends count), the
+// lowest more than `apart` planes from the best, less the best's cost.
+TEST(RaySearch, MarginIsTheSecondMinimumApartFromTheBest) {
+  std::mt19937 rng(5);
+  for (int trial = 0; trial < 3000; ++trial) {
+    const int planes = 3 + static_cast<int>(rng() % 40);
+    std::vector<float> cost(static_cast<size_t>(planes));
+    for (auto& c : cost) c = static_cast<float>(rng() % (trial % 3 == 0 ? 3 : 30));
+    const int lo = 0, hi = planes - 1;
+    RaySearch search;
+    search.Start(&lo, &hi, 1, planes, false, /*minima=*/true);
+    for (int k; (k = search.Next()) >= 0;) search.Report(cost[static_cast<size_t>(k)]);
+    const int best = search.best();
+    float second = RaySearch::kNoCost;
+    for (int k = 0; k < planes; ++k) {
+      const float c = cost[static_cast<size_t>(k)];
+      const bool below_next = k == planes - 1 || c < cost[static_cast<size_t>(k + 1)];
+      const bool at_most_before = k == 0 || c <= cost[static_cast<size_t>(k - 1)];
+      if (below_next && at_most_before && std::abs(k - best) > 2) second = std::min(second, c);
+    }
+    const float want = second == RaySearch::kNoCost ? RaySearch::kNoCost : second - search.cost();
+    ASSERT_EQ(search.margin(), want) << "trial " << trial;
+  }
+  // One clear minimum: no margin to speak of; two equal ones far apart: none at all.
+  const float one[] = {5, 4, 3, 1, 3, 4, 5}, two[] = {1, 4, 5, 5, 4, 1, 6};
+  const int lo = 0, hi = 6;
+  for (const float* c : {one, two}) {
+    RaySearch search;
+    search.Start(&lo, &hi, 1, 7, false, true);
+    for (int k; (k = search.Next()) >= 0;) search.Report(c[k]);
+    EXPECT_EQ(search.margin(), c == one ? RaySearch::kNoCost : 0.0f);
+  }
+}
+
 }  // namespace
 }  // namespace lfd

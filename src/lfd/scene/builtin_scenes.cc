@@ -211,9 +211,56 @@ Scene TelepresenceScene() {
   return s;
 }
 
+// Content made to defeat depth estimation, not for it (issue 27: all-in-focus tuned on noise
+// textures failed on an external capture of this kind): exactly periodic patterns (a checker
+// floor, a brick wall), large untextured areas (a plain panel, a plain sphere), specular
+// highlights that move with the viewer, thin poles and a rail a few pixels wide, and a finely
+// textured backdrop 12 m behind the region of interest — about 3 m behind the screen once
+// placed, far outside the display's comfortable range.
+Scene CourtyardScene() {
+  Scene s;
+  s.name = "courtyard";
+  s.viewpoint = V3(0, 1.3, 0);
+  s.roi.centre = V3(0, 1.2, -4.0);
+  s.roi.extents = V3(5.0, 2.8, 4.0);
+  s.behind_screen_fraction = 0.1;
+  s.placement_pitch_deg = 8.0;
+  const int floor = AddTexture(s, MakeRegularCheckerTexture("checker floor", 256, 8, C3(0.85f, 0.85f, 0.8f),
+                                                            C3(0.15f, 0.15f, 0.2f)));
+  const int bricks = AddTexture(s, MakeBrickTexture("bricks", 512, 16, C3(0.62f, 0.27f, 0.18f),
+                                                    C3(0.82f, 0.8f, 0.74f), 61));
+  const int leaves = AddTexture(s, MakeNoiseTexture("backdrop", 1024, C3(0.1f, 0.3f, 0.12f),
+                                                    C3(0.75f, 0.85f, 0.5f), 62, 48, 4));
+  const int marble = AddTexture(s, MakeNoiseTexture("marble", 256, C3(0.35f, 0.1f, 0.1f),
+                                                    C3(0.9f, 0.55f, 0.45f), 63, 6, 4));
+  const int metal = AddTexture(s, MakeRegularCheckerTexture("stripes", 64, 16, C3(0.75f, 0.75f, 0.78f),
+                                                            C3(0.35f, 0.35f, 0.4f)));
+  Add(s, MakeQuad("backdrop", V3(0, 5.0, -16.0), V3(16, 0, 0), V3(0, 8.0, 0), 6, 3), leaves, 0);
+  Add(s, MakeQuad("checker floor", V3(0, 0, -5.0), V3(3.5, 0, 0), V3(0, 0, -3.5), 3.5, 3.5), floor, 0);
+  Add(s, MakeQuad("brick wall", V3(-1.3, 1.3, -5.6), V3(1.3, 0, 0), V3(0, 1.3, 0), 1.3, 1.3), bricks, 1);
+  Add(s, MakeQuad("plain panel", V3(1.4, 1.2, -4.8), V3(0.9, 0, 0), V3(0, 1.0, 0)), -1, 2, {},
+      C3(0.78f, 0.76f, 0.72f));
+  Mesh glossy = MakeSphere("glossy sphere", V3(-0.8, 0.5, -3.0), 0.45, 96, 48, 2);
+  glossy.specular = 0.6f;
+  glossy.shininess = 60.0f;
+  Add(s, std::move(glossy), marble, 3);
+  Mesh shiny = MakeSphere("plain shiny sphere", V3(0.9, 0.4, -2.7), 0.38, 96, 48);
+  shiny.specular = 0.9f;
+  shiny.shininess = 120.0f;
+  Add(s, std::move(shiny), -1, 4, {}, C3(0.25f, 0.35f, 0.6f));
+  // Thin poles (2 cm across: a few pixels in the cameras) and a rail between them.
+  for (int k = 0; k < 9; ++k) {
+    Add(s, MakeCylinder("pole" + std::to_string(k), V3(-2.0 + 0.5 * k, 0, -3.6), 0.012, 1.9, 12, 4), metal, 5);
+  }
+  Add(s, MakeBox("rail", V3(0, 1.0, -3.6), V3(4.1, 0.02, 0.02), 8), metal, 5);
+  return s;
+}
+
 }  // namespace
 
-std::vector<std::string> BuiltinSceneNames() { return {"default", "layers", "screen", "telepresence", "towers"}; }
+std::vector<std::string> BuiltinSceneNames() {
+  return {"courtyard", "default", "layers", "screen", "telepresence", "towers"};
+}
 
 bool IsBuiltinScene(const std::string& name) {
   for (const auto& n : BuiltinSceneNames()) {
@@ -225,11 +272,12 @@ bool IsBuiltinScene(const std::string& name) {
 Scene MakeBuiltinScene(const std::string& name) {
   if (name == "default") return DefaultScene();
   if (name == "towers") return TowersScene();
+  if (name == "courtyard") return CourtyardScene();
   if (name == "layers") return LayersScene();
   if (name == "screen") return ScreenScene();
   if (name == "telepresence") return TelepresenceScene();
   ThrowInputError("unknown scene \"{}\" (expected a scene JSON file, a .gltf/.glb/.obj model, or "
-                  "one of: default, layers, screen, telepresence, towers)",
+                  "one of: courtyard, default, layers, screen, telepresence, towers)",
                   name);
 }
 

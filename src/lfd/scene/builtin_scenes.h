@@ -4,7 +4,10 @@
 //    12 m in front of the viewer (our "Sungliders", thesis 4.6.1);
 //  - towers: about 7.7 m deep, towers on a ground (our "Zenith");
 //  - layers: textured fronto-parallel planes at known depths, one exactly on the screen plane;
-//  - screen: one textured plane on the screen plane, filling a 16:9 screen.
+//  - screen: one textured plane on the screen plane, filling a 16:9 screen;
+//  - courtyard: content that defeats depth estimation — periodic checkers and bricks, plain
+//    untextured areas, specular spheres, thin poles, a textured backdrop far behind the screen;
+//  - telepresence: a person-sized figure before a room (thesis 3.7).
 
 #include <string>
 #include <vector>

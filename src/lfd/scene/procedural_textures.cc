@@ -92,6 +92,34 @@ Texture MakeCheckerTexture(const std::string& name, int size, int cells, const E
   return t;
 }
 
+Texture MakeRegularCheckerTexture(const std::string& name, int size, int cells, const Eigen::Vector3f& a,
+                                  const Eigen::Vector3f& b) {
+  Texture t = Blank(name, size, size);
+  for (int y = 0; y < size; ++y) {
+    for (int x = 0; x < size; ++x) Put(t, x, y, ((x * cells / size + y * cells / size) % 2) ? b : a);
+  }
+  return t;
+}
+
+Texture MakeBrickTexture(const std::string& name, int size, int rows, const Eigen::Vector3f& a,
+                         const Eigen::Vector3f& b, uint32_t seed) {
+  Texture t = Blank(name, size, size);
+  const float course = static_cast<float>(size) / rows;  // a course's height; bricks are twice as long
+  const float mortar = std::max(1.0f, 0.12f * course);
+  for (int y = 0; y < size; ++y) {
+    const int row = static_cast<int>(y / course);
+    const float in_course = y - row * course;
+    for (int x = 0; x < size; ++x) {
+      // Alternate courses shift by half a brick (running bond); the texture tiles since rows is even.
+      const float along = std::fmod(x + (row % 2) * course + size, 2.0f * course);
+      const bool joint = in_course < mortar || along < mortar;
+      const float n = Fractal((x + 0.5f) / size, (y + 0.5f) / size, 32, 2, seed);
+      Put(t, x, y, joint ? b : a * (0.95f + 0.1f * n));
+    }
+  }
+  return t;
+}
+
 Texture MakeCoarseTexture(const std::string& name, int width, int height, uint32_t seed) {
   Texture t = Blank(name, width, height);
   for (int y = 0; y < height; ++y) {

@@ -175,7 +175,13 @@ void RayTracer::Impl::Shade(const Ray& ray, unsigned geom_id, unsigned prim_id, 
   }
   const double lambert = std::max(0.0, n.dot(light_dir));
   const float shade = static_cast<float>(source->lighting.ambient + source->lighting.diffuse * lambert);
-  hit.colour = (colour * shade).cwiseMin(1.0f);
+  colour *= shade;
+  if (m.specular > 0.0f) {
+    const Eigen::Vector3d half = (light_dir - ray.direction.normalized()).normalized();
+    const double highlight = std::pow(std::max(0.0, n.dot(half)), static_cast<double>(m.shininess));
+    colour.array() += static_cast<float>(m.specular * highlight);
+  }
+  hit.colour = colour.cwiseMin(1.0f);
 }
 
 void RayTracer::Trace(const Ray* rays, int n, Hit* hits) const { Trace(rays, nullptr, n, hits); }

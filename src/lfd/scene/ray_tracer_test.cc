@@ -323,6 +323,39 @@ TEST(RayTracer, ViewsFromEyesOutOfRangeAreRefusedNamingTheEye) {
   }
 }
 
+// courtyard's content is what defeats depth estimation: its highlights move with the viewer,
+// its floor repeats exactly, its backdrop lies far behind the screen once placed.
+TEST(BuiltinScenes, CourtyardHasMovingHighlightsPeriodicTextureAndADeepBackdrop) {
+  const Display display = LoadDisplayPreset("lfd72");
+  const Scene scene = MakeBuiltinScene("courtyard");
+  const Sim3d display_from_world = DisplayFromWorld(scene, display);
+  const RayTracer tracer(scene, display_from_world);
+  // The shiny sphere's brightest pixel moves between two eyes 500 mm apart more than its
+  // centre does (a highlight is view-dependent; the matte texture is not).
+  auto brightest = [&](double eye_x) {
+    const RenderedImage v = RenderView(tracer, display, Eigen::Vector3d(eye_x, 0, 2500), 533, 300);
+    cv::Mat gray;
+    cv::cvtColor(v.colour, gray, cv::COLOR_BGR2GRAY);
+    cv::Point at;
+    cv::minMaxLoc(gray, nullptr, nullptr, nullptr, &at);
+    return at;
+  };
+  const cv::Point a = brightest(-250), b = brightest(250);
+  EXPECT_GT(std::abs(a.x - b.x), 3) << "highlight at " << a << " and " << b;
+  // The floor's texture repeats exactly: shifting it by one checker period changes nothing.
+  const Texture& floor = scene.textures[0];
+  const int period = floor.width / 4;  // 8 squares: a period is two
+  for (int y = 0; y < floor.height; y += 7)
+    for (int x = 0; x + period < floor.width; x += 5)
+      ASSERT_EQ(floor.rgb[3 * (y * floor.width + x)], floor.rgb[3 * (y * floor.width + x + period)]);
+  // The backdrop is metres behind the screen, far beyond the comfortable range.
+  double backdrop_z = 0;
+  for (const Mesh& m : scene.meshes) {
+    if (m.name == "backdrop") backdrop_z = (display_from_world * m.positions[0].cast<double>()).z();
+  }
+  EXPECT_LT(backdrop_z, -4 * display.comfortable_back_mm());
+}
+
 TEST(BuiltinScenes, DefaultAndTowersHaveTheirDepths) {
   const Scene d = MakeBuiltinScene("default");
   EXPECT_NEAR(d.roi.extents.z(), 10.5, 1.0);  // "about 10 m deep" (Sungliders: 10.2 m)

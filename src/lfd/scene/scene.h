@@ -44,11 +44,17 @@ struct Mesh {
   std::vector<Eigen::Vector3i> triangles;  // indices into positions
   Eigen::Vector3f colour = Eigen::Vector3f::Ones();  // base colour, multiplies the texture
   int texture = -1;                                   // index into Scene::textures, or −1
+  // A white Blinn-Phong highlight, specular · max(0, n·h)^shininess added to the shaded colour
+  // (h halfway between the light and the viewer): view-dependent, so every camera and every
+  // display ray sees it elsewhere. 0: matte.
+  float specular = 0.0f;
+  float shininess = 40.0f;
   Eigen::Affine3d world_from_object = Eigen::Affine3d::Identity();
   Motion motion;
 };
 
-// Shading: colour = base · texture · (ambient + diffuse · max(0, n·l)), two-sided, no noise.
+// Shading: colour = base · texture · (ambient + diffuse · max(0, n·l)) + the mesh's highlight,
+// two-sided, no noise.
 struct Lighting {
   Eigen::Vector3d direction_to_light = Eigen::Vector3d(0.3, 0.8, 0.5).normalized();
   double ambient = 0.35;

@@ -55,7 +55,7 @@ Scene SceneFromJson(const JsonValue& json, const std::filesystem::path& base_fol
   if (models.Size() == 0) models.Fail("a list of at least one model");
   for (size_t i = 0; i < models.Size(); ++i) {
     const JsonValue m = models.At(i);
-    m.ExpectOnlyKeys({"file", "translation", "rotation_deg", "scale", "motion"});
+    m.ExpectOnlyKeys({"file", "translation", "rotation_deg", "scale", "motion", "specular", "shininess"});
     const std::filesystem::path file = base_folder / m.Get("file").AsString();
     Eigen::Affine3d world_from_model = Eigen::Affine3d::Identity();
     if (m.Has("translation")) world_from_model.translate(Vec3(m.Get("translation")));
@@ -69,6 +69,17 @@ Scene SceneFromJson(const JsonValue& json, const std::filesystem::path& base_fol
       LoadModel(file, world_from_model, static_cast<int>(i), scene);
     } catch (const InputError& e) {
       ThrowInputError("{}: {}.file: {}", json.source(), m.path(), e.what());
+    }
+    // A highlight on every mesh of the model (Mesh::specular, Mesh::shininess).
+    if (m.Has("specular")) {
+      const double specular = BoundedNonNegative(m.Get("specular"));
+      if (specular > 1.0) m.Get("specular").Fail("a highlight strength from 0 to 1");
+      for (size_t k = first; k < scene.meshes.size(); ++k) scene.meshes[k].specular = static_cast<float>(specular);
+    }
+    if (m.Has("shininess")) {
+      const double shininess = BoundedPositive(m.Get("shininess"));
+      if (shininess > 10000) m.Get("shininess").Fail("a Blinn-Phong exponent from 0 to 10000");
+      for (size_t k = first; k < scene.meshes.size(); ++k) scene.meshes[k].shininess = static_cast<float>(shininess);
     }
     if (m.Has("motion")) {
       const JsonValue motion = m.Get("motion");

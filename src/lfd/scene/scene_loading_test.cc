@@ -94,7 +94,7 @@ TEST_F(SharedModels, SceneJsonPlacesModels) {
     "models": [
       {"file": ")" << (kModels / "bunny.obj").string() << R"(", "translation": [0, 0, -1], "scale": 2.0},
       {"file": ")" << (kModels / "glTF2/BoxTextured-glTF/BoxTextured.gltf").string() << R"(", "translation": [1, 0, -2],
-       "motion": {"amplitude": [0.1, 0, 0], "period_frames": 20}}
+       "motion": {"amplitude": [0.1, 0, 0], "period_frames": 20}, "specular": 0.5, "shininess": 80}
     ],
     "roi": {"centre": [0.5, 0, -1.5], "extents": [3, 2, 2]},
     "lighting": {"direction": [0, 1, 1], "ambient": 0.3},
@@ -111,6 +111,10 @@ TEST_F(SharedModels, SceneJsonPlacesModels) {
   // The box moves over frames; the bunny does not.
   EXPECT_NE(scene.meshes.back().motion.OffsetAt(5).x(), 0.0);
   EXPECT_EQ(scene.meshes.front().motion.OffsetAt(5), Eigen::Vector3d::Zero());
+  // The box has a highlight; the bunny stays matte.
+  EXPECT_EQ(scene.meshes.back().specular, 0.5f);
+  EXPECT_EQ(scene.meshes.back().shininess, 80.0f);
+  EXPECT_EQ(scene.meshes.front().specular, 0.0f);
   ASSERT_TRUE(scene.display_from_world.has_value());
   EXPECT_LT(((*scene.display_from_world) * Eigen::Vector3d(0, 0, 1) - Eigen::Vector3d(0, 0, 150)).norm(), 1e-9);
   const auto info = SceneSummaryJson(scene);
@@ -137,6 +141,8 @@ TEST_F(SharedModels, BadInputGivesClearErrors) {
       {R"({"models": [{"file": ")" + box + R"(", "colour": 1}]})", "models[0].colour"},
       {R"({"models": [{"file": ")" + box + R"(", "scale": -1}]})", "models[0].scale"},
       {R"({"models": [{"file": "nothere.obj"}]})", "nothere.obj"},
+      {R"({"models": [{"file": ")" + box + R"(", "specular": 1.5}]})", "models[0].specular"},
+      {R"({"models": [{"file": ")" + box + R"(", "shininess": 0}]})", "models[0].shininess"},
       {R"({"models": []})", "models"},
       {R"({"models": [{"file": ")" + box + R"("}], "roi": {"centre": [0, 0, 0], "extents": [1, 0, 1]}})", "roi.extents[1]"},
       {R"({"models": [{"file": ")" + box + R"("}], "background": [2, 0, 0]})", "background"},
@@ -148,7 +154,7 @@ TEST_F(SharedModels, BadInputGivesClearErrors) {
     EXPECT_THAT(e, HasSubstr(field)) << text;
     EXPECT_THAT(e, HasSubstr("bad.json")) << text;
   }
-  EXPECT_THAT(error_of("no_such_scene"), HasSubstr("default, layers, screen, telepresence, towers"));
+  EXPECT_THAT(error_of("no_such_scene"), HasSubstr("courtyard, default, layers, screen, telepresence, towers"));
 }
 
 // Indices inside glTF files that tinygltf does not check are checked by the loader.
