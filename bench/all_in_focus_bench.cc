@@ -72,10 +72,13 @@ void BM_AllInFocusColour(benchmark::State& state) {
 BENCHMARK(BM_AllInFocusColour)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // A node's frame: pyramids once, then its four modules (the 5 frames/s target: ≤ 200 ms).
-void BM_AllInFocusNode(benchmark::State& state) {
+// A node's frames with `options`; the first frame (the scene's depth range and the plans, once
+// per node) before the clock.
+void RunNode(benchmark::State& state, const AllInFocusOptions& options) {
   Fixture& f = Get();
-  AllInFocusConverter converter(f.geometry, kFirst, kLast, AllInFocusOptions());
+  AllInFocusConverter converter(f.geometry, kFirst, kLast, options);
   converter.PlanAll();
+  converter.Prepare(f.cameras);
   DepthSweepResult result;
   DepthSweepTimings timings;
   double pyramids_s = 0;
@@ -95,8 +98,22 @@ void BM_AllInFocusNode(benchmark::State& state) {
   for (int l = 0; l < converter.options().sweep.levels; ++l)
     state.counters["level" + std::to_string(l) + "_ms"] = 1e3 * timings.level_s[l] / n;
   state.counters["subplane_colour_ms"] = 1e3 * timings.final_s / n;
+  state.counters["planes"] = converter.planes();
+  state.counters["depth_min_mm"] = converter.depth_min_mm();
 }
+
+void BM_AllInFocusNode(benchmark::State& state) { RunNode(state, AllInFocusOptions()); }
 BENCHMARK(BM_AllInFocusNode)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
+
+// The same with the display's comfortable range in planes evenly in z (the sweep before issue
+// 27's scene range and inverse depth), in the same run for the ratio.
+void BM_AllInFocusNodeDisplayRange(benchmark::State& state) {
+  AllInFocusOptions o;
+  o.scene_range = false;
+  o.inverse_depth = false;
+  RunNode(state, o);
+}
+BENCHMARK(BM_AllInFocusNodeDisplayRange)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
 
 // The front end's adaptive retargeting function from one frame's cameras (thesis 4.5.1), the
 // `default` capture placed at the screen-filling scale: arg 1, CaptureRetargeter (three

@@ -161,7 +161,8 @@ void AllInFocusConverter::Prepare(const std::vector<cv::Mat>& cameras) {
   pyramids_.Build(*geometry_.rig, cameras, options_.sweep);
   if (RangeFromScene() && !range_looked_for_) {
     range_looked_for_ = true;
-    scene_depth_range_ = EstimateSceneDepthRange(geometry_, pyramids_);
+    const Display& d = *geometry_.display;
+    scene_depth_range_ = EstimateSceneDepthRange(geometry_, pyramids_, -d.comfortable_back_mm(), d.comfortable_front_mm());
     const double min = depth_min_, max = depth_max_;
     const int planes = sweep_.planes;
     UpdateRange();

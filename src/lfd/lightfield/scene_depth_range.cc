@@ -37,6 +37,7 @@ void SceneDepthRangeOptions::Check() const {
   LFD_REQUIRE(std::isfinite(far_factor) && far_factor > 1 && far_factor <= 1000,
               "scene depth range option far_factor = {}: expected more than 1, at most 1000", far_factor);
   LFD_REQUIRE(tail >= 0 && tail < 0.5, "scene depth range option tail = {}: expected 0 to 0.5", tail);
+  LFD_REQUIRE(min_share >= 0 && min_share <= 1, "scene depth range option min_share = {}: expected 0 to 1", min_share);
   LFD_REQUIRE(max_cost > 0 && max_cost <= 1, "scene depth range option max_cost = {}: expected more than 0, at most 1",
               max_cost);
 }
@@ -48,8 +49,8 @@ double MeanCameraDisplayZ(const ConversionGeometry& geometry) {
 }
 
 std::optional<SceneDepthRange> EstimateSceneDepthRange(const ConversionGeometry& geometry,
-                                                       const CameraPyramids& pyramids,
-                                                       const SceneDepthRangeOptions& options) {
+                                                       const CameraPyramids& pyramids, double within_min,
+                                                       double within_max, const SceneDepthRangeOptions& options) {
   options.Check();
   const Rig& rig = *geometry.rig;
   double nearest_camera = std::numeric_limits<double>::infinity();
@@ -66,6 +67,7 @@ std::optional<SceneDepthRange> EstimateSceneDepthRange(const ConversionGeometry&
   const DisplayDepthToScene mapping(geometry.display_from_world.Inverse());
   const PlaneSpacing spacing{origin};
   std::vector<float> depths;
+  int64_t sampled = 0;
   const int n = std::min<int>(options.cameras, static_cast<int>(rig.cameras.size()));
   const double max_cost = options.max_cost * (sweep.luminance_weight + sweep.census_weight);
   for (int k = 0; k < n; ++k) {
@@ -80,6 +82,7 @@ std::optional<SceneDepthRange> EstimateSceneDepthRange(const ConversionGeometry&
     plan.Sweep(pyramids, &result);
     for (int j = 0; j < result.depth.rows; ++j) {
       for (int i = 0; i < result.depth.cols; ++i) {
+        sampled += std::isfinite(result.depth.at<float>(j, i));
         const float z = result.depth.at<float>(j, i), cost = result.cost.at<float>(j, i);
         const float margin = result.margin.at<float>(j, i);
         // A ray whose best plane is at either end of the wide range lies beyond it (the sky) or
@@ -96,6 +99,16 @@ std::optional<SceneDepthRange> EstimateSceneDepthRange(const ConversionGeometry&
   range.depth_min = depths[skip];
   range.depth_max = depths[depths.size() - 1 - skip];
   range.rays = static_cast<int>(depths.size());
+  // Content beyond `within` counts only where it covers an area: at least `min_share` of the
+  // rays sampled (matched ones, not the 1% at the end). A line of false matches — a horizontal
+  // edge such as `default`'s horizon, which cameras in a row cannot place — does not.
+  const auto beyond = [&](auto outside) {
+    return static_cast<double>(std::count_if(depths.begin(), depths.end(), outside)) <
+           options.min_share * static_cast<double>(sampled);
+  };
+  if (beyond([&](float z) { return z < within_min; })) range.depth_min = std::max(range.depth_min, within_min);
+  if (beyond([&](float z) { return z > within_max; })) range.depth_max = std::min(range.depth_max, within_max);
+  range.depth_min = std::min(range.depth_min, range.depth_max);
   return range;
 }
 

@@ -35,6 +35,9 @@ struct SceneDepthRangeOptions {
   // Rays whose second cost minimum is within this of the best are ignored: the costs cannot
   // tell their depth (untextured areas pick the range's end, repetitive ones a period off).
   double min_margin = 0.05;
+  // Content beyond the given range widens it only where at least this share of the sampled
+  // rays match there: a backdrop covers an area, a line of false matches does not.
+  double min_share = 0.05;
 
   void Check() const;
 };
@@ -45,11 +48,12 @@ struct SceneDepthRange {
 };
 
 // The display-space depth range (z, mm) of the scene that `pyramids` show, for cameras
-// standing in front of the screen (each camera's display z beyond `near_limit_mm`);
-// nullopt when too few rays matched (fewer than 100) or the cameras stand elsewhere.
+// standing in front of the screen; an end beyond [within_min, within_max] (the comfortable
+// range) only where enough rays match there (`min_share`). nullopt when too few rays matched
+// (fewer than 100) or a camera stands behind the screen.
 std::optional<SceneDepthRange> EstimateSceneDepthRange(const ConversionGeometry& geometry,
-                                                       const CameraPyramids& pyramids,
-                                                       const SceneDepthRangeOptions& options = {});
+                                                       const CameraPyramids& pyramids, double within_min,
+                                                       double within_max, const SceneDepthRangeOptions& options = {});
 
 // The rig's mean camera z in the display frame: the origin of the sweep's inverse-depth
 // spacing (PlaneSpacing).
