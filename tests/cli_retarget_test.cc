@@ -92,6 +92,27 @@ TEST_F(Cli, ConvertRetargetsThroughTheFunctionItMeasures) {
   EXPECT_THAT(plain.err, HasSubstr("--method all-in-focus"));
 }
 
+// A capture placed metrically (capture.json's explicit display_from_world) is retargeted too: the
+// region to fit is the depth range its cameras see in that placement.
+TEST_F(Cli, AnExplicitlyPlacedCaptureIsRetargeted) {
+  const std::string display = WriteFile("tiny.json", kTinyDisplay);
+  const std::string rig = WriteFile("rig.json", kTinyRig);
+  const std::string cap = (dir_ / "cap").string();
+  ASSERT_EQ(Run("scene render-rig --scene default --rig " + rig + " --on-observer-line " + display + " --out " + cap).code, 0);
+  nlohmann::json j = nlohmann::json::parse(std::ifstream(dir_ / "cap" / "capture.json"));
+  // 10 mm a metre, the region of interest's centre (0, 1.6, −6.75) on the screen.
+  j["placement"] = {{"display_from_world", {{"scale", 10}, {"rotation_wxyz", {1, 0, 0, 0}}, {"translation", {0, -16, 67.5}}}}};
+  std::ofstream(dir_ / "cap" / "capture.json") << j.dump();
+  const Result r = Run("convert --method all-in-focus --display " + display + " --capture " + cap +
+                       " --retarget adaptive --out " + (dir_ / "aif").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "aif" / "module_000.png"));
+  const auto fn = nlohmann::json::parse(std::ifstream(dir_ / "aif" / "retarget.json"));
+  EXPECT_GE(fn["placed_z"].size(), 2u);
+  const Result a = Run("retarget analyze --display " + display + " --capture " + cap + " --json");
+  ASSERT_EQ(a.code, 0) << a.err;
+}
+
 TEST_F(Cli, BadRetargetInputIsNamed) {
   const std::string display = WriteFile("tiny.json", kTinyDisplay);
   const std::string base = "scene render-view --scene default --display " + display + " --eye 0,0,400 --out " +

@@ -27,14 +27,10 @@ struct AnalyzeArgs {
   bool json = false;
 };
 
-// The capture's retargeting geometry; InputError when it cannot be placed at the filling scale.
+// The capture's retargeting geometry (its region of interest, or its explicit placement and the
+// depth range its cameras see); InputError naming the capture when it has neither.
 CaptureRetargetGeometry CaptureGeometry(const CaptureFolder& capture, const Display& d) {
-  LFD_REQUIRE(!capture.display_from_world, "{}: the capture has an explicit placement (display_from_world); "
-              "retargeting needs its region of interest instead", (capture.folder / "capture.json").string());
-  LFD_REQUIRE(capture.rig.roi.has_value(), "{}: the rig has no \"roi\" (region of interest) to retarget",
-              (capture.folder / "rig.json").string());
-  return MakeCaptureRetargetGeometry(d, capture.rig, *capture.rig.roi, capture.behind_screen_fraction,
-                                     capture.pitch_deg);
+  return CaptureRetargetGeometryOf(d, capture, (capture.folder / "capture.json").string());
 }
 
 void Analyze(const AnalyzeArgs& a) {

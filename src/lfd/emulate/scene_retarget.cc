@@ -1,6 +1,8 @@
 #include "lfd/emulate/scene_retarget.h"
 
 #include "lfd/display/placement.h"
+#include "lfd/lightfield/capture_frames.h"
+#include "lfd/retarget/capture_retarget.h"
 #include "lfd/scene/placement.h"
 #include "lfd/scene/ray_tracer.h"
 #include "lfd/scene/renderers.h"
@@ -61,8 +63,12 @@ SceneRetarget RetargetScene(const Scene& scene, const Display& display, const Re
 
 CaptureRetargetGeometry CaptureRetargetGeometryOf(const Display& d, const CaptureFolder& capture,
                                                   const std::string& capture_name) {
-  LFD_REQUIRE(!capture.display_from_world && capture.rig.roi.has_value(),
-              "{}: retargeting needs the capture's region of interest (the rig's \"roi\") and no explicit "
+  if (capture.display_from_world) {
+    CaptureFrameReader reader(capture);
+    return MakePlacedCaptureRetargetGeometry(d, capture.rig, *capture.display_from_world, reader.Read(0));
+  }
+  LFD_REQUIRE(capture.rig.roi.has_value(),
+              "{}: retargeting needs the capture's region of interest (the rig's \"roi\") or an explicit "
               "display_from_world", capture_name);
   return MakeCaptureRetargetGeometry(d, capture.rig, *capture.rig.roi, capture.behind_screen_fraction, capture.pitch_deg);
 }

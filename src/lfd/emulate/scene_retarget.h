@@ -50,9 +50,10 @@ DepthSaliency SceneSaliency(const RayTracer& placed_tracer, const Display& displ
 // The function for a synthetic scene; adaptive measures its saliency with SceneSaliency.
 SceneRetarget RetargetScene(const Scene& scene, const Display& display, const RetargetChoice& choice, int frame = 0);
 
-// A capture's retargeting geometry (its region of interest placed at the screen-filling
-// scale); InputError naming `capture_name` when the capture has no region of interest or an
-// explicit display_from_world.
+// A capture's retargeting geometry: its region of interest placed at the screen-filling scale,
+// or with an explicit display_from_world that placement and the depth range its first frame's
+// cameras see (MakePlacedCaptureRetargetGeometry); InputError naming `capture_name` when the
+// capture has neither.
 CaptureRetargetGeometry CaptureRetargetGeometryOf(const Display& display, const CaptureFolder& capture,
                                                   const std::string& capture_name);
 

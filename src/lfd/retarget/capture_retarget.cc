@@ -20,6 +20,31 @@ CaptureRetargetGeometry MakeCaptureRetargetGeometry(const Display& display, cons
   return g;
 }
 
+CaptureRetargetGeometry MakePlacedCaptureRetargetGeometry(const Display& display, const Rig& rig,
+                                                          const Sim3d& display_from_world,
+                                                          const std::vector<cv::Mat>& first_frame) {
+  CaptureRetargetGeometry g;
+  g.display = &display;
+  g.rig = &rig;
+  g.placed_from_world = display_from_world;
+  double far = -display.comfortable_back_mm(), near = display.comfortable_front_mm();
+  CameraPyramids pyramids;
+  const DepthSweepOptions sweep;
+  pyramids.Build(rig, first_frame, sweep);
+  const ConversionGeometry placed{&display, &rig, display_from_world};
+  // All of what the cameras match, with 2% trimmed at either end: the region to fit is the
+  // scene's, even where little of it lies beyond the comfortable range.
+  SceneDepthRangeOptions o;
+  o.min_share = 0.0;
+  o.tail = 0.02;
+  if (const auto range = EstimateSceneDepthRange(placed, pyramids, far, near, o); range && range->depth_min < range->depth_max) {
+    far = range->depth_min;
+    near = range->depth_max;
+  }
+  g.ranges = MakeRetargetRanges(display, far, near);
+  return g;
+}
+
 std::vector<SaliencyView> CaptureSaliencyViews(const CaptureRetargetGeometry& g, const std::vector<cv::Mat>& cameras,
                                                const DepthSweepOptions& sweep) {
   AllInFocusOptions o;

@@ -29,6 +29,14 @@ CaptureRetargetGeometry MakeCaptureRetargetGeometry(const Display& display, cons
                                                     const RegionOfInterest& roi, double behind_screen_fraction,
                                                     double pitch_deg);
 
+// A capture placed metrically (an explicit display_from_world, no region of interest to fit):
+// the placement as given and, as the region to fit, the depth range the cameras see in it
+// (EstimateSceneDepthRange on `first_frame`; the display's comfortable range where it cannot
+// be found), so the function fits what is there.
+CaptureRetargetGeometry MakePlacedCaptureRetargetGeometry(const Display& display, const Rig& rig,
+                                                          const Sim3d& display_from_world,
+                                                          const std::vector<cv::Mat>& first_frame);
+
 // The front end's retargeting kept over a video (thesis 4.5.1 at the frame rate): the three
 // saliency views are swept at a quarter of the module resolution from the cameras at half theirs
 // (cv::pyrDown, the rig's intrinsics scaled to match), with every plan built once — so a frame

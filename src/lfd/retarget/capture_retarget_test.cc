@@ -54,6 +54,26 @@ TEST(HalfResolutionRig, ProjectsWherePyrDownMovesThePixels) {
   EXPECT_NEAR(q.y(), 100.5, 1e-9);
 }
 
+// A capture placed metrically (its explicit display_from_world the screen-filling placement, no
+// region of interest): the region to fit is the depth range its cameras see, close to the
+// region of interest's own placed range, and the function fits that range into the display's.
+TEST(CaptureRetargeter, AnExplicitlyPlacedCaptureFitsTheDepthRangeItsCamerasSee) {
+  const TowersCapture& t = Towers();
+  const CaptureRetargetGeometry placed =
+      MakePlacedCaptureRetargetGeometry(t.display, t.rig, t.geometry.placed_from_world, t.cameras);
+  std::printf("region of interest placed: %.0f … %.0f mm; seen by the cameras: %.0f … %.0f mm\n",
+              t.geometry.ranges.scene_far, t.geometry.ranges.scene_near, placed.ranges.scene_far,
+              placed.ranges.scene_near);
+  EXPECT_EQ(placed.placed_from_world.scale, t.geometry.placed_from_world.scale);
+  const double depth = t.geometry.ranges.scene_near - t.geometry.ranges.scene_far;
+  EXPECT_NEAR(placed.ranges.scene_far, t.geometry.ranges.scene_far, 0.2 * depth);
+  EXPECT_NEAR(placed.ranges.scene_near, t.geometry.ranges.scene_near, 0.2 * depth);
+  CaptureRetargeter retargeter(placed, DepthSweepOptions());
+  const DepthRetarget f = retargeter.Retarget(RetargetMode::kAdaptive, t.cameras, RetargetOptions()).retarget;
+  EXPECT_NEAR(f.DisplayZ(placed.ranges.scene_far), -t.display.comfortable_back_mm(), 1.0);
+  EXPECT_NEAR(f.DisplayZ(placed.ranges.scene_near), t.display.comfortable_front_mm(), 1.0);
+}
+
 // The largest difference in display depth between two functions over the scene's depth range.
 double WorstDifference(const DepthRetarget& a, const DepthRetarget& b, const RetargetRanges& ranges) {
   double worst = 0.0;
