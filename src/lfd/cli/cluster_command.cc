@@ -63,17 +63,6 @@ void AddCodingOptions(CLI::App* c, CodingArgs* a) {
   c->add_option("--preset", a->preset, "x264 speed preset")->check(CLI::IsMember(X264Presets()))->capture_default_str();
 }
 
-// The front end's retargeting for `--retarget` (all-in-focus nodes): a function per frame
-// from the cameras; the capture is then placed at the screen-filling scale for every node.
-FrontEndRetarget FrontEndRetargetOf(const RetargetChoice& choice, const Display& display, const CaptureFolder& capture,
-                                    const std::string& capture_name, const DepthSweepOptions& sweep,
-                                    Sim3d* display_from_world) {
-  FrontEndRetarget r{choice.mode, choice.given, CaptureRetargetGeometryOf(display, capture, capture_name), sweep,
-                     choice.options};
-  *display_from_world = r.geometry.placed_from_world;
-  return r;
-}
-
 struct FrontEndArgs {
   std::string capture, rig, endpoint, display, control, barrier, retarget = "none", retarget_options;
   std::vector<std::string> cameras;

@@ -7,6 +7,7 @@
 // coded size); later issues add retargeting and the cluster.
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <memory>
 
 #include <opencv2/core.hpp>
@@ -84,6 +85,7 @@ struct DemoRun {
     Retargeting();
     DataReduction();
     LiveCluster();
+    LiveAllInFocus();
     ParallaxAndSummary();
   }
 
@@ -373,6 +375,41 @@ struct DemoRun {
     }
   }
 
+  // The thesis' live setup (4.5, 8.1.2): the same capture through the front end's adaptive
+  // retargeting into two all-in-focus nodes, 8 frames at 4 frames/s (--quick: 4), read into
+  // memory first as cameras deliver them; each node's frame rate and latency.
+  void LiveAllInFocus() {
+    ClusterRunOptions o;
+    o.nodes = 2;
+    o.front_end.fps = 4.0;
+    o.front_end.count = this->o.quick ? 4 : 8;
+    o.node.all_in_focus = true;
+    o.node.placed_for_retarget = true;
+    Sim3d placed_from_world;
+    RetargetChoice choice;
+    choice.mode = RetargetMode::kAdaptive;
+    o.front_end.retarget =
+        FrontEndRetargetOf(choice, d, *capture, "the demo's capture", o.node.all_in_focus_options.sweep, &placed_from_world);
+    CaptureFrameSource source(*capture, /*preload=*/true);
+    nlohmann::json j = RunCluster(d, source, placed_from_world, o);
+    double slowest = std::numeric_limits<double>::infinity();
+    for (const auto& n : j["nodes"]) slowest = std::min(slowest, n.value("fps", 0.0));
+    j["slowest_node_fps"] = slowest;
+    summary["live_all_in_focus"] = j;
+    std::printf("\nlive all-in-focus: front end (adaptive retargeting from the cameras) + %d all-in-focus nodes, %llu "
+                "frames sent at %.0f frames/s\n",
+                o.nodes, static_cast<unsigned long long>(j["front_end"]["sent"].get<uint64_t>()), o.front_end.fps);
+    for (const auto& n : j["nodes"]) {
+      std::printf("  node %d: rendered %llu (retargeted %llu), lost %llu, %.2f frames/s, latency median %.0f ms, p99 "
+                  "%.0f ms\n",
+                  n["node"].get<int>(), static_cast<unsigned long long>(n["rendered"].get<uint64_t>()),
+                  static_cast<unsigned long long>(n.value("retargeted", uint64_t{0})),
+                  static_cast<unsigned long long>(n["lost"].get<uint64_t>()), n.value("fps", 0.0),
+                  n["latency"]["median_ms"].is_null() ? 0.0 : n["latency"]["median_ms"].get<double>(),
+                  n["latency"]["p99_ms"].is_null() ? 0.0 : n["latency"]["p99_ms"].get<double>());
+    }
+  }
+
   void ParallaxAndSummary() {
     const Emulator emulator(d);
     std::vector<cv::Mat> frames;
@@ -427,6 +464,9 @@ struct DemoRun {
     row("end-to-end PSNR after coding (dB)", number(summary, {"data_reduction", "end_to_end_psnr_db"}), "{:.2f}");
     row("live cluster: frames sent", number(summary, {"live_cluster", "front_end", "sent"}), "{:.0f}");
     row("live cluster: frames lost", number(summary, {"live_cluster", "lost"}), "{:.0f}");
+    row("live all-in-focus (adaptive retargeting): slowest node's frames/s",
+        number(summary, {"live_all_in_focus", "slowest_node_fps"}), "{:.2f}");
+    row("live all-in-focus: frames lost", number(summary, {"live_all_in_focus", "lost"}), "{:.0f}");
   }
 
   // What the steps share.

@@ -10,4 +10,13 @@ void AddRetargetOptions(CLI::App* command, std::string* retarget, std::string* o
   command->add_option("--retarget-options", *options_file, "Retargeting options (JSON; docs/retargeting.md)");
 }
 
+FrontEndRetarget FrontEndRetargetOf(const RetargetChoice& choice, const Display& display, const CaptureFolder& capture,
+                                    const std::string& capture_name, const DepthSweepOptions& sweep,
+                                    Sim3d* display_from_world) {
+  FrontEndRetarget r{choice.mode, choice.given, CaptureRetargetGeometryOf(display, capture, capture_name), sweep,
+                     choice.options};
+  *display_from_world = r.geometry.placed_from_world;
+  return r;
+}
+
 }  // namespace lfd::cli

@@ -72,7 +72,7 @@ DepthSweepOptions DepthSweepOptionsFromJson(const JsonValue& json, DepthSweepOpt
   std::vector<std::string_view> keys = {"levels",        "planes",           "refine_radius",   "census_width",
                                         "census_height", "luminance_weight", "census_weight",   "luminance_lambda",
                                         "census_lambda", "median_size",      "edge_candidates", "finest_level",
-                                        "cameras",       "plain_margin"};
+                                        "cameras",       "plain_margin",     "smooth_interpolation"};
   keys.insert(keys.end(), also_allowed.begin(), also_allowed.end());
   json.ExpectOnlyKeys(keys);
   auto get_int = [&](const char* key, int* v) {
@@ -93,6 +93,7 @@ DepthSweepOptions DepthSweepOptionsFromJson(const JsonValue& json, DepthSweepOpt
   get_double("census_lambda", &o.census_lambda);
   get_int("median_size", &o.median_size);
   if (auto j = json.Find("edge_candidates")) o.edge_candidates = j->AsBool();
+  if (auto j = json.Find("smooth_interpolation")) o.smooth_interpolation = j->AsBool();
   get_int("cameras", &o.cameras);
   get_double("plain_margin", &o.plain_margin);
   try {
@@ -117,7 +118,8 @@ nlohmann::json DepthSweepOptionsToJson(const DepthSweepOptions& o) {
           {"median_size", o.median_size},
           {"edge_candidates", o.edge_candidates},
           {"cameras", o.cameras},
-          {"plain_margin", o.plain_margin}};
+          {"plain_margin", o.plain_margin},
+          {"smooth_interpolation", o.smooth_interpolation}};
 }
 
 // --------------------------------------------------------------------------------- pyramids
@@ -630,6 +632,44 @@ bool DepthSweepPlan::CandidateRanges(int level, int i, int j, const std::vector<
   return walk;
 }
 
+namespace {
+
+// The plane index below a plane step: the vertex of the parabola through a plane's cost and its
+// neighbours' (within ±½; 0 where a neighbour is unknown or the plane is no minimum).
+double SubPlaneOffset(float below, float centre, float above) {
+  const float curvature = below - 2 * centre + above;
+  if (!std::isfinite(curvature) || !(curvature > 0) || !(centre <= below) || !(centre <= above)) return 0.0;
+  return std::clamp(0.5 * (below - above) / curvature, -0.5, 0.5);
+}
+
+}  // namespace
+
+bool DepthSweepPlan::InterpolateSmooth(const LevelResult& coarse, int i, int j, float* fraction) const {
+  const Level& up = levels_[1];
+  // The ray's position among level 1's rays (whose centres are at (k + ½)·2 in level 0's units).
+  const double x = 0.5 * (i - 0.5), y = 0.5 * (j - 0.5);
+  const int xa = static_cast<int>(std::floor(x)), ya = static_cast<int>(std::floor(y));
+  const double wx = x - xa, wy = y - ya;
+  const int x0 = std::clamp(xa, 0, up.width - 1), x1 = std::clamp(xa + 1, 0, up.width - 1);
+  const int y0 = std::clamp(ya, 0, up.height - 1), y1 = std::clamp(ya + 1, 0, up.height - 1);
+  const size_t at[4] = {static_cast<size_t>(y0) * up.width + x0, static_cast<size_t>(y0) * up.width + x1,
+                        static_cast<size_t>(y1) * up.width + x0, static_cast<size_t>(y1) * up.width + x1};
+  int lo = std::numeric_limits<int>::max(), hi = -1;
+  for (const size_t a : at) {
+    lo = std::min(lo, coarse.planes[a]);
+    hi = std::max(hi, coarse.planes[a]);
+  }
+  if (lo < 0 || hi - lo > 1) return false;  // a ray missing, or an edge: searched
+  double k[4];
+  for (int q = 0; q < 4; ++q) {
+    const size_t a = at[q];
+    k[q] = coarse.planes[a] + SubPlaneOffset(coarse.neighbours[a][0], coarse.costs[a], coarse.neighbours[a][1]);
+  }
+  const double k1 = (1 - wy) * ((1 - wx) * k[0] + wx * k[1]) + wy * ((1 - wx) * k[2] + wx * k[3]);
+  *fraction = static_cast<float>(k1 * (PlanesAt(0) - 1) / (PlanesAt(1) - 1));
+  return true;
+}
+
 void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const LevelResult* coarse,
                                 LevelResult* out) const {
   const Level& lv = levels_[static_cast<size_t>(level)];
@@ -643,7 +683,12 @@ void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const
   out->neighbours.clear();
   out->margins.clear();
   const bool walk = coarse && level < options_.finest_level;
-  if (walk) out->neighbours.assign(lv.size(), {kNoCost, kNoCost});
+  // Level 1 keeps its best planes' neighbours for level 0's interpolation.
+  const bool keep_neighbours = walk || (level == 1 && options_.smooth_interpolation);
+  const bool interpolate = walk && level == 0 && options_.smooth_interpolation && !coarse->neighbours.empty();
+  out->fractions.clear();
+  if (keep_neighbours) out->neighbours.assign(lv.size(), {kUnknown, kUnknown});
+  if (interpolate) out->fractions.assign(lv.size(), kUnknown);
   if (!coarse) out->margins.assign(lv.size(), kUnknown);
   ParallelFor(lv.height, 4, [&](int64_t begin, int64_t end, int) {
     Group group(*this, level, images, tables, plane_tables);
@@ -652,7 +697,15 @@ void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const
       for (int i0 = 0; i0 < lv.width; i0 += kSweepLanes) {
         group.Load(static_cast<int>(j) * lv.width + i0, std::min(kSweepLanes, lv.width - i0));
         for (int l = 0; l < group.count; ++l) {
-          if (!lv.Valid(static_cast<size_t>(group.first + l))) continue;
+          const size_t idx = static_cast<size_t>(group.first + l);
+          if (!lv.Valid(idx)) continue;
+          if (interpolate && InterpolateSmooth(*coarse, i0 + l, static_cast<int>(j), &out->fractions[idx])) {
+            out->planes[idx] = std::clamp(static_cast<int>(std::lround(out->fractions[idx])), 0, PlanesAt(0) - 1);
+            out->costs[idx] = coarse->costs[static_cast<size_t>(std::min(static_cast<int>(j) / 2, upper->height - 1)) *
+                                                upper->width +
+                                            std::min((i0 + l) / 2, upper->width - 1)];
+            continue;
+          }
           int lo[4], hi[4], ranges;
           const bool w = CandidateRanges(level, i0 + l, static_cast<int>(j), coarse_planes, upper ? upper->width : 0,
                                          upper ? upper->height : 0, lo, hi, &ranges);
@@ -665,7 +718,7 @@ void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const
           const size_t idx = static_cast<size_t>(group.first + l);
           out->planes[idx] = searches[l].best();
           out->costs[idx] = searches[l].cost();
-          if (walk) out->neighbours[idx] = {searches[l].below(), searches[l].above()};
+          if (keep_neighbours) out->neighbours[idx] = {searches[l].below(), searches[l].above()};
           if (!coarse) out->margins[idx] = searches[l].margin();
         }
       }
@@ -803,7 +856,8 @@ void DepthSweepPlan::FinalPass(const CameraPyramids& pyramids, const LevelResult
     for (int64_t j = begin; j < end; ++j) {
       for (int i0 = 0; i0 < width_; i0 += kSweepLanes) {
         group.Load(static_cast<int>(j) * width_ + i0, std::min(kSweepLanes, width_ - i0));
-        uint32_t plain = 0;  // lanes that take the screen plane
+        uint32_t plain = 0;         // lanes that take the screen plane
+        uint32_t interpolated = 0;  // lanes whose depth level 0 interpolated
         for (int l = 0; l < group.count; ++l) {
           const size_t idx = static_cast<size_t>(group.first + l);
           if (!levels_[0].Valid(idx) || coarse[idx] < 0) continue;
@@ -811,6 +865,13 @@ void DepthSweepPlan::FinalPass(const CameraPyramids& pyramids, const LevelResult
           result->margin.ptr<float>(static_cast<int>(j))[i0 + l] = margin;
           if (plain_fallback && margin < options_.plain_margin) {
             plain |= 1u << l;
+            continue;
+          }
+          if (!level0.fractions.empty() && !std::isnan(level0.fractions[idx])) {
+            interpolated |= 1u << l;
+            z[l] = DepthAtFraction(std::clamp<double>(level0.fractions[idx], 0.0, planes - 1) / (planes - 1));
+            result->depth.ptr<float>(static_cast<int>(j))[i0 + l] = static_cast<float>(z[l]);
+            result->cost.ptr<float>(static_cast<int>(j))[i0 + l] = costs[idx];
             continue;
           }
           group.searching |= 1u << l;
@@ -835,13 +896,7 @@ void DepthSweepPlan::FinalPass(const CameraPyramids& pyramids, const LevelResult
           const int l = __builtin_ctz(m);
           for (int q = 0; q < n_missing[l]; ++q) c[l][fills[l][q]] = found[l][q];
           const int k = coarse[static_cast<size_t>(group.first + l)];
-          double offset = 0.0;
-          const float curvature = c[l][0] - 2 * c[l][1] + c[l][2];
-          if (k > 0 && k < planes - 1 && std::isfinite(curvature) && curvature > 0 && c[l][1] <= c[l][0] &&
-              c[l][1] <= c[l][2]) {
-            offset = std::clamp(0.5 * (c[l][0] - c[l][2]) / curvature, -0.5, 0.5);
-          }
-          z[l] = DepthAtFraction((k + offset) / (planes - 1));
+          z[l] = DepthAtFraction((k + SubPlaneOffset(c[l][0], c[l][1], c[l][2])) / (planes - 1));
           result->depth.ptr<float>(static_cast<int>(j))[i0 + l] = static_cast<float>(z[l]);
           result->cost.ptr<float>(static_cast<int>(j))[i0 + l] = c[l][1];
         }
@@ -852,8 +907,9 @@ void DepthSweepPlan::FinalPass(const CameraPyramids& pyramids, const LevelResult
           result->cost.ptr<float>(static_cast<int>(j))[i0 + l] = kUnknown;
         }
         plain_here += __builtin_popcount(plain);
-        group.Colours(group.searching | plain, z, bgr);
-        for (uint32_t m = group.searching | plain; m; m &= m - 1) {
+        const uint32_t coloured = group.searching | plain | interpolated;
+        group.Colours(coloured, z, bgr);
+        for (uint32_t m = coloured; m; m &= m - 1) {
           const int l = __builtin_ctz(m);
           std::memcpy(result->colour.ptr<uint8_t>(static_cast<int>(j)) + 3 * (i0 + l), bgr + 3 * l, 3);
         }

@@ -73,6 +73,11 @@ struct DepthSweepOptions {
   bool edge_candidates = true;
   // Cameras matched and blended per ray: the nearest to the scene ray.
   int cameras = 4;
+  // Below the finest searched level, rays whose 2×2 nearest coarse rays lie within one plane of
+  // each other take the bilinear interpolation of those rays' sub-plane depths instead of a
+  // search of their own: only edges are searched at full resolution (issue 27: "fewer
+  // candidates where the coarse level is confident").
+  bool smooth_interpolation = true;
   // Rays whose coarsest-level margin is below this take the screen plane (depth 0: plain
   // conversion's sampling) where the range holds it: the costs could not tell their depth
   // (untextured or repetitive content), and a wrong depth far off the screen is worse than
@@ -293,7 +298,14 @@ class DepthSweepPlan {
     std::vector<float> costs;
     std::vector<std::array<float, 2>> neighbours;
     std::vector<float> margins;
+    // Level 0 with smooth_interpolation: the plane index (level 0's, below a plane step) of
+    // the rays whose depth was interpolated rather than searched; NaN for the others.
+    std::vector<float> fractions;
   };
+  // Level 0's depth for ray (i, j) where its 2×2 nearest level-1 rays lie within one plane of
+  // each other: their sub-plane depths interpolated bilinearly (`fraction`, level 0's plane
+  // index); false at edges and beside rays without a depth.
+  bool InterpolateSmooth(const LevelResult& coarse, int i, int j, float* fraction) const;
   // Level `level` searched around the coarser level's planes (`coarse`; none at the coarsest).
   void SweepLevel(int level, const CameraPyramids& pyramids, const LevelResult* coarse, LevelResult* out) const;
   // The candidate plane ranges of ray (i, j) of a level (sorted by lo); false: a walk level.

@@ -12,6 +12,7 @@ namespace lfd {
 class RaySearch {
  public:
   static constexpr float kNoCost = std::numeric_limits<float>::infinity();
+  static constexpr float kUnknown = std::numeric_limits<float>::quiet_NaN();
 
   // The best of the planes in ranges [lo_i, hi_i] (sorted by lo; a plane in two ranges is tried
   // once), the first on ties. With `walk` (levels below the finest searched one), then the
@@ -31,7 +32,9 @@ class RaySearch {
     range_start_ = k_ = ranges_ > 0 ? lo_[0] : 0;
     done_hi_ = -1;
     best_ = -1;
-    cost_ = below_ = above_ = kNoCost;
+    cost_ = kNoCost;
+    below_ = above_ = kUnknown;
+    last_k_ = -2;
     moves_ = 0;
     minima_ = minima;
     n_minima_ = 0;
@@ -100,10 +103,18 @@ class RaySearch {
     switch (state_) {
       case kRanges:
         if (cost < cost_) {
+          // The best's neighbours as far as the ranges give them: the plane before if it was
+          // the last one tried, the one after if it comes next.
+          below_ = k_ - 1 == last_k_ ? last_cost_ : kUnknown;
+          above_ = kUnknown;
           cost_ = cost;
           best_ = k_;
+        } else if (k_ == best_ + 1) {
+          above_ = cost;
         }
         if (minima_) Track(cost);
+        last_k_ = k_;
+        last_cost_ = cost;
         ++k_;
         break;
       case kBelow:
@@ -140,7 +151,8 @@ class RaySearch {
   }
   int best() const { return best_; }
   float cost() const { return cost_; }
-  // With `walk`: the costs of planes best − 1 and best + 1 (+inf beyond the range).
+  // The costs of planes best − 1 and best + 1: with `walk` always (+inf beyond the planes);
+  // otherwise where the ranges tried them next to the best (NaN where they did not).
   float below() const { return below_; }
   float above() const { return above_; }
 
@@ -178,6 +190,8 @@ class RaySearch {
   int lo_[kMaxRanges] = {}, hi_[kMaxRanges] = {};
   int ranges_ = 0, planes_ = 0, q_ = 0, k_ = 0, done_hi_ = -1, best_ = -1, moves_ = 0;
   bool walk_ = false, minima_ = false;
+  int last_k_ = -2;  // the plane last tried in the ranges and its cost
+  float last_cost_ = kNoCost;
   int range_start_ = 0, n_minima_ = 0, minimum_plane_[kMaxMinima] = {};
   float minimum_cost_[kMaxMinima] = {}, previous_ = kNoCost, before_previous_ = kNoCost;
   State state_ = kDone;

@@ -271,6 +271,16 @@ TEST(RaySearch, FindsTheFirstMinimumAndWalksAtMostTwice) {
     ASSERT_EQ(search.cost(), best_cost) << "trial " << trial;
     if (!walk) {
       for (int k = 0; k < planes; ++k) EXPECT_LE(tried[static_cast<size_t>(k)], 1) << "plane " << k << " tried twice";
+      // The best's neighbours where the ranges tried them (level 0's interpolation needs them).
+      for (const auto& [value, k] : {std::pair{search.below(), best - 1}, std::pair{search.above(), best + 1}}) {
+        const bool was_tried = k >= 0 && k < planes && tried[static_cast<size_t>(k)];
+        if (std::isnan(value)) continue;
+        ASSERT_TRUE(was_tried) << "trial " << trial;
+        EXPECT_EQ(value, cost[static_cast<size_t>(k)]) << "trial " << trial;
+      }
+      const bool contiguous = best > 0 && best + 1 < planes && tried[static_cast<size_t>(best - 1)] &&
+                              tried[static_cast<size_t>(best + 1)] && ranges == 1;
+      if (contiguous) EXPECT_FALSE(std::isnan(search.below()) || std::isnan(search.above())) << "trial " << trial;
     }
   }
 }
