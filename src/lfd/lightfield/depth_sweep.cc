@@ -644,7 +644,18 @@ double SubPlaneOffset(float below, float centre, float above) {
 
 }  // namespace
 
-bool DepthSweepPlan::InterpolateSmooth(const LevelResult& coarse, int i, int j, float* fraction) const {
+std::vector<float> DepthSweepPlan::SubPlaneIndices(const LevelResult& level) const {
+  std::vector<float> k(level.planes.size());
+  for (size_t a = 0; a < k.size(); ++a) {
+    k[a] = level.planes[a] < 0 ? kUnknown
+                               : static_cast<float>(level.planes[a] + SubPlaneOffset(level.neighbours[a][0], level.costs[a],
+                                                                                     level.neighbours[a][1]));
+  }
+  return k;
+}
+
+bool DepthSweepPlan::InterpolateSmooth(const LevelResult& coarse, const std::vector<float>& coarse_k, int i, int j,
+                                       float* fraction) const {
   const Level& up = levels_[1];
   // The ray's position among level 1's rays (whose centres are at (k + ½)·2 in level 0's units).
   const double x = 0.5 * (i - 0.5), y = 0.5 * (j - 0.5);
@@ -661,10 +672,7 @@ bool DepthSweepPlan::InterpolateSmooth(const LevelResult& coarse, int i, int j, 
   }
   if (lo < 0 || hi - lo > 1) return false;  // a ray missing, or an edge: searched
   double k[4];
-  for (int q = 0; q < 4; ++q) {
-    const size_t a = at[q];
-    k[q] = coarse.planes[a] + SubPlaneOffset(coarse.neighbours[a][0], coarse.costs[a], coarse.neighbours[a][1]);
-  }
+  for (int q = 0; q < 4; ++q) k[q] = coarse_k[at[q]];
   const double k1 = (1 - wy) * ((1 - wx) * k[0] + wx * k[1]) + wy * ((1 - wx) * k[2] + wx * k[3]);
   *fraction = static_cast<float>(k1 * (PlanesAt(0) - 1) / (PlanesAt(1) - 1));
   return true;
@@ -689,17 +697,19 @@ void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const
   out->fractions.clear();
   if (keep_neighbours) out->neighbours.assign(lv.size(), {kUnknown, kUnknown});
   if (interpolate) out->fractions.assign(lv.size(), kUnknown);
+  const std::vector<float> coarse_k = interpolate ? SubPlaneIndices(*coarse) : std::vector<float>();
   if (!coarse) out->margins.assign(lv.size(), kUnknown);
   ParallelFor(lv.height, 4, [&](int64_t begin, int64_t end, int) {
     Group group(*this, level, images, tables, plane_tables);
     RaySearch searches[kSweepLanes];
     for (int64_t j = begin; j < end; ++j) {
       for (int i0 = 0; i0 < lv.width; i0 += kSweepLanes) {
-        group.Load(static_cast<int>(j) * lv.width + i0, std::min(kSweepLanes, lv.width - i0));
-        for (int l = 0; l < group.count; ++l) {
-          const size_t idx = static_cast<size_t>(group.first + l);
+        const int first = static_cast<int>(j) * lv.width + i0, count = std::min(kSweepLanes, lv.width - i0);
+        uint32_t searching = 0;
+        for (int l = 0; l < count; ++l) {
+          const size_t idx = static_cast<size_t>(first + l);
           if (!lv.Valid(idx)) continue;
-          if (interpolate && InterpolateSmooth(*coarse, i0 + l, static_cast<int>(j), &out->fractions[idx])) {
+          if (interpolate && InterpolateSmooth(*coarse, coarse_k, i0 + l, static_cast<int>(j), &out->fractions[idx])) {
             out->planes[idx] = std::clamp(static_cast<int>(std::lround(out->fractions[idx])), 0, PlanesAt(0) - 1);
             out->costs[idx] = coarse->costs[static_cast<size_t>(std::min(static_cast<int>(j) / 2, upper->height - 1)) *
                                                 upper->width +
@@ -710,8 +720,11 @@ void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const
           const bool w = CandidateRanges(level, i0 + l, static_cast<int>(j), coarse_planes, upper ? upper->width : 0,
                                          upper ? upper->height : 0, lo, hi, &ranges);
           searches[l].Start(lo, hi, ranges, PlanesAt(level), w, /*minima=*/!coarse);
-          group.searching |= 1u << l;
+          searching |= 1u << l;
         }
+        if (!searching) continue;  // every ray interpolated: nothing to load
+        group.Load(first, count);
+        group.searching = searching;
         group.Run(searches);
         for (uint32_t m = group.searching; m; m &= m - 1) {
           const int l = __builtin_ctz(m);

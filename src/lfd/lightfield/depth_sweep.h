@@ -303,9 +303,12 @@ class DepthSweepPlan {
     std::vector<float> fractions;
   };
   // Level 0's depth for ray (i, j) where its 2×2 nearest level-1 rays lie within one plane of
-  // each other: their sub-plane depths interpolated bilinearly (`fraction`, level 0's plane
-  // index); false at edges and beside rays without a depth.
-  bool InterpolateSmooth(const LevelResult& coarse, int i, int j, float* fraction) const;
+  // each other: their sub-plane depths (`coarse_k`, SubPlaneIndices) interpolated bilinearly
+  // (`fraction`, level 0's plane index); false at edges and beside rays without a depth.
+  bool InterpolateSmooth(const LevelResult& coarse, const std::vector<float>& coarse_k, int i, int j,
+                         float* fraction) const;
+  // Each ray's plane index below a plane step (its parabola; NaN where it has no depth).
+  std::vector<float> SubPlaneIndices(const LevelResult& level) const;
   // Level `level` searched around the coarser level's planes (`coarse`; none at the coarsest).
   void SweepLevel(int level, const CameraPyramids& pyramids, const LevelResult* coarse, LevelResult* out) const;
   // The candidate plane ranges of ray (i, j) of a level (sorted by lo); false: a walk level.
