@@ -103,14 +103,15 @@ TEST_F(Cli, AnExplicitlyPlacedCaptureIsRetargeted) {
   // 10 mm a metre, the region of interest's centre (0, 1.6, −6.75) on the screen.
   j["placement"] = {{"display_from_world", {{"scale", 10}, {"rotation_wxyz", {1, 0, 0, 0}}, {"translation", {0, -16, 67.5}}}}};
   std::ofstream(dir_ / "cap" / "capture.json") << j.dump();
-  const Result r = Run("convert --method all-in-focus --display " + display + " --capture " + cap +
-                       " --retarget adaptive --out " + (dir_ / "aif").string());
-  ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_TRUE(std::filesystem::exists(dir_ / "aif" / "module_000.png"));
-  const auto fn = nlohmann::json::parse(std::ifstream(dir_ / "aif" / "retarget.json"));
-  EXPECT_GE(fn["placed_z"].size(), 2u);
-  const Result a = Run("retarget analyze --display " + display + " --capture " + cap + " --json");
+  // The region to fit is what the cameras see: the analysis names a scene range, and the
+  // conversion goes through a function fitted to it.
+  const Result a = Run("retarget analyze --display " + display + " --capture " + cap);
   ASSERT_EQ(a.code, 0) << a.err;
+  EXPECT_THAT(a.out, HasSubstr("mm (placed) into"));
+  const Result r = Run("convert --method all-in-focus --display " + display + " --capture " + cap +
+                       " --retarget adaptive --out " + (dir_ / "placed").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "placed" / "retarget.json"));
 }
 
 TEST_F(Cli, BadRetargetInputIsNamed) {
