@@ -30,6 +30,7 @@ AllInFocusOptions BruteForce() {
   AllInFocusOptions o;
   o.sweep.levels = 1;
   o.sweep.finest_level = 0;
+  o.sweep.margins = false;  // the reference uses no margins
   return o;
 }
 

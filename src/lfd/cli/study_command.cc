@@ -258,6 +258,7 @@ struct Study {
     const auto [first, last] = d.ModulesOfNode(d.num_nodes() / 2);
     AllInFocusOptions brute;
     brute.sweep.levels = 1;
+    brute.sweep.margins = false;  // the reference uses no margins
     brute.sweep.finest_level = 0;
     const AifRun fine = RunAllInFocus(g, cameras, first, last, AllInFocusOptions());
     const AifRun full = RunAllInFocus(g, cameras, first, last, brute);

@@ -50,6 +50,8 @@ void DepthSweepOptions::Check() const {
               "all-in-focus option median_size = {}: expected 1, 3, 5 or 7", median_size);
   LFD_REQUIRE(std::isfinite(plain_margin) && plain_margin >= 0 && plain_margin <= 2,
               "all-in-focus option plain_margin = {}: expected 0 (never) to 2", plain_margin);
+  LFD_REQUIRE(margins || plain_margin == 0,
+              "all-in-focus options margins = false and plain_margin = {}: the fallback needs the margins", plain_margin);
   LFD_REQUIRE(cameras >= 2 && cameras <= DepthSweepPlan::kMaxCameras,
               "all-in-focus option cameras = {}: expected 2 to {}", cameras, DepthSweepPlan::kMaxCameras);
 }
@@ -72,7 +74,8 @@ DepthSweepOptions DepthSweepOptionsFromJson(const JsonValue& json, DepthSweepOpt
   std::vector<std::string_view> keys = {"levels",        "planes",           "refine_radius",   "census_width",
                                         "census_height", "luminance_weight", "census_weight",   "luminance_lambda",
                                         "census_lambda", "median_size",      "edge_candidates", "finest_level",
-                                        "cameras",       "plain_margin",     "smooth_interpolation"};
+                                        "cameras",       "plain_margin",     "smooth_interpolation",
+                                        "margins"};
   keys.insert(keys.end(), also_allowed.begin(), also_allowed.end());
   json.ExpectOnlyKeys(keys);
   auto get_int = [&](const char* key, int* v) {
@@ -94,6 +97,7 @@ DepthSweepOptions DepthSweepOptionsFromJson(const JsonValue& json, DepthSweepOpt
   get_int("median_size", &o.median_size);
   if (auto j = json.Find("edge_candidates")) o.edge_candidates = j->AsBool();
   if (auto j = json.Find("smooth_interpolation")) o.smooth_interpolation = j->AsBool();
+  if (auto j = json.Find("margins")) o.margins = j->AsBool();
   get_int("cameras", &o.cameras);
   get_double("plain_margin", &o.plain_margin);
   try {
@@ -119,7 +123,8 @@ nlohmann::json DepthSweepOptionsToJson(const DepthSweepOptions& o) {
           {"edge_candidates", o.edge_candidates},
           {"cameras", o.cameras},
           {"plain_margin", o.plain_margin},
-          {"smooth_interpolation", o.smooth_interpolation}};
+          {"smooth_interpolation", o.smooth_interpolation},
+          {"margins", o.margins}};
 }
 
 // --------------------------------------------------------------------------------- pyramids
@@ -719,7 +724,7 @@ void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const
           int lo[4], hi[4], ranges;
           const bool w = CandidateRanges(level, i0 + l, static_cast<int>(j), coarse_planes, upper ? upper->width : 0,
                                          upper ? upper->height : 0, lo, hi, &ranges);
-          searches[l].Start(lo, hi, ranges, PlanesAt(level), w, /*minima=*/!coarse);
+          searches[l].Start(lo, hi, ranges, PlanesAt(level), w, /*minima=*/!coarse && options_.margins);
           searching |= 1u << l;
         }
         if (!searching) continue;  // every ray interpolated: nothing to load

@@ -73,6 +73,10 @@ struct DepthSweepOptions {
   bool edge_candidates = true;
   // Cameras matched and blended per ray: the nearest to the scene ray.
   int cameras = 4;
+  // Keep the coarsest level's margins (DepthSweepResult::margin: the scene's depth range and
+  // plain_margin need them). A sweep of every plane at full resolution pays ≈ 2 ns a candidate
+  // for them; the brute-force reference, which does not use them, turns them off.
+  bool margins = true;
   // Below the finest searched level, rays whose 2×2 nearest coarse rays lie within one plane of
   // each other take the bilinear interpolation of those rays' sub-plane depths instead of a
   // search of their own: only edges are searched at full resolution (issue 27: "fewer
