@@ -116,6 +116,14 @@ void BM_AllInFocusNodeDisplayRange(benchmark::State& state) {
 }
 BENCHMARK(BM_AllInFocusNodeDisplayRange)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
 
+// The same with level 0 interpolating where the coarse level agrees (smooth_interpolation).
+void BM_AllInFocusNodeInterpolated(benchmark::State& state) {
+  AllInFocusOptions o;
+  o.sweep.smooth_interpolation = true;
+  RunNode(state, o);
+}
+BENCHMARK(BM_AllInFocusNodeInterpolated)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
+
 // The front end's adaptive retargeting function from one frame's cameras (thesis 4.5.1), the
 // `default` capture placed at the screen-filling scale: arg 1, CaptureRetargeter (three
 // quarter-size views from half-size cameras, plans kept; what lfd frontend and cluster run

@@ -149,8 +149,8 @@ struct Swept {
   RenderedImage truth;
   double step = 0;
 };
-Swept SweepModule(const SweepSetup& s, int m) {
-  AllInFocusConverter converter(s.Geometry(), m, m + 1, AllInFocusOptions());
+Swept SweepModule(const SweepSetup& s, int m, const AllInFocusOptions& options = {}) {
+  AllInFocusConverter converter(s.Geometry(), m, m + 1, options);
   converter.Prepare(s.cameras);
   Swept w;
   converter.Convert(m, &w.result);
@@ -168,10 +168,17 @@ TEST(AllInFocus, RecoversTexturedPlanesAtKnownDepthsWithinOnePlaneStep) {
     const ImageMetrics aif = CompareImages(w.truth.colour, w.result.colour);
     std::printf("plane at world z %.2f: %.1f%% of rays within one plane step (%.1f mm), PSNR %.2f dB\n", z, 100 * ok,
                 w.step, aif.psnr_db);
-    // Level 0 interpolates level 1's sub-plane depth where the coarse rays agree
-    // (smooth_interpolation): within a plane step for 94–100% of the rays (98–100% searching
-    // every ray), the emulated eyes within 0.02 dB (docs/all-in-focus.md).
-    EXPECT_GT(ok, 0.92) << "plane at world z " << z;
+    EXPECT_GT(ok, 0.95) << "plane at world z " << z;
+    // Level 0 interpolating where the coarse rays agree: fewer rays within a step, the
+    // picture a little below (lfd72's depth of field hides it on the display).
+    AllInFocusOptions fast;
+    fast.sweep.smooth_interpolation = true;
+    const Swept f = SweepModule(s, m, fast);
+    const double fast_ok = ShareWithin(f.result.depth, f.truth.depth, f.step);
+    const ImageMetrics fast_aif = CompareImages(f.truth.colour, f.result.colour);
+    std::printf("  interpolated: %.1f%% within one plane step, PSNR %.2f dB\n", 100 * fast_ok, fast_aif.psnr_db);
+    EXPECT_GT(fast_ok, 0.9) << "plane at world z " << z;
+    EXPECT_GT(fast_aif.psnr_db, aif.psnr_db - 2.5) << "plane at world z " << z;
   }
 }
 

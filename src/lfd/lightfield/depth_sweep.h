@@ -80,8 +80,10 @@ struct DepthSweepOptions {
   // Below the finest searched level, rays whose 2×2 nearest coarse rays lie within one plane of
   // each other take the bilinear interpolation of those rays' sub-plane depths instead of a
   // search of their own: only edges are searched at full resolution (issue 27: "fewer
-  // candidates where the coarse level is confident").
-  bool smooth_interpolation = true;
+  // candidates where the coarse level is confident"). A node's frame 318 → 229 ms and the
+  // emulated eyes within 0.03 dB, but depth within two plane steps for fewer rays (default's
+  // node 9: 34.8% bad rays against 23.0%), so off by default: a choice for live nodes.
+  bool smooth_interpolation = false;
   // Rays whose coarsest-level margin is below this take the screen plane (depth 0: plain
   // conversion's sampling) where the range holds it: the costs could not tell their depth
   // (untextured or repetitive content), and a wrong depth far off the screen is worse than
