@@ -84,7 +84,7 @@ double WorstDifference(const DepthRetarget& a, const DepthRetarget& b, const Ret
 
 // Judged against the function from the ray tracer's true depth and colour of the three views:
 // the front end's quarter-size views from half-size cameras come at least as close to it as
-// the full-resolution sweeps (towers: 114 mm against 132 mm at worst, 2026-12-21).
+// the full-resolution sweeps (towers: 88 mm against 140 mm at worst, 2026-12-21).
 TEST(CaptureRetargeter, ComesAsCloseToTheTrueDepthsFunctionAsFullResolutionSweeps) {
   const TowersCapture& t = Towers();
   const RetargetOptions options;
