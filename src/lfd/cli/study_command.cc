@@ -278,7 +278,7 @@ struct Study {
   // rectified), set up as its documentation suggests (MODE_SGBM_3WAY, a matcher made once),
   // each left camera's disparity turned into camera depth Z = f·B/d, and each display ray's
   // depth taken where the point on it at a plane agrees best with the depth map of the camera
-  // nearest to the ray (the same planes as ours). Quality and time on the same modules.
+  // nearest to the ray (128 planes evenly over our range). Quality and time on the same modules.
   void SgbmPeer(const ConversionGeometry& g, const std::vector<cv::Mat>& cameras, const std::vector<cv::Mat>& truth,
                 const AifRun& ours, int first, int last, nlohmann::json* j) {
     const Rig& rig = *g.rig;

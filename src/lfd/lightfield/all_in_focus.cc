@@ -38,8 +38,11 @@ AllInFocusOptions AllInFocusOptionsFromJson(const JsonValue& json) {
 
 nlohmann::json AllInFocusOptionsToJson(const AllInFocusOptions& o, const Display& d) {
   nlohmann::json j = DepthSweepOptionsToJson(o.sweep);
-  j["depth_min_mm"] = o.depth_min_mm.value_or(-d.comfortable_back_mm());
-  j["depth_max_mm"] = o.depth_max_mm.value_or(d.comfortable_front_mm());
+  // The ends as given (a run reads them back to the same sweep); an end left open is the
+  // comfortable range's, widened to the scene's at the first frame (scene_range).
+  if (o.depth_min_mm) j["depth_min_mm"] = *o.depth_min_mm;
+  if (o.depth_max_mm) j["depth_max_mm"] = *o.depth_max_mm;
+  (void)d;
   j["scene_range"] = o.scene_range;
   j["inverse_depth"] = o.inverse_depth;
   return j;
@@ -94,14 +97,23 @@ bool AllInFocusConverter::RangeFromScene() const {
 
 void AllInFocusConverter::UpdateRange() {
   const Display& d = *geometry_.display;
-  const double back = -d.comfortable_back_mm(), front = d.comfortable_front_mm();
-  depth_min_ = options_.depth_min_mm.value_or(back);
-  depth_max_ = options_.depth_max_mm.value_or(front);
-  const bool widened = RangeFromScene() && scene_depth_range_ &&
-                       (scene_depth_range_->depth_min < depth_min_ || scene_depth_range_->depth_max > depth_max_);
-  if (widened) {
-    if (!options_.depth_min_mm) depth_min_ = std::min(depth_min_, scene_depth_range_->depth_min);
-    if (!options_.depth_max_mm) depth_max_ = std::max(depth_max_, scene_depth_range_->depth_max);
+  // The range the options give (each end the option's or the comfortable range's), then each
+  // end the options leave open widened to the scene's.
+  const double given_min = options_.depth_min_mm.value_or(-d.comfortable_back_mm());
+  const double given_max = options_.depth_max_mm.value_or(d.comfortable_front_mm());
+  depth_min_ = given_min;
+  depth_max_ = given_max;
+  bool widened = false;
+  if (RangeFromScene() && scene_depth_range_) {
+    if (!options_.depth_min_mm && scene_depth_range_->depth_min < depth_min_) {
+      depth_min_ = scene_depth_range_->depth_min;
+      widened = true;
+    }
+    if (!options_.depth_max_mm && scene_depth_range_->depth_max > depth_max_) {
+      // Never as far as the observer line, where the rendering rays start.
+      depth_max_ = std::max(depth_max_, std::min(scene_depth_range_->depth_max, 0.5 * d.observer().z()));
+      widened = depth_max_ > given_max || widened;
+    }
   }
   LFD_REQUIRE(depth_min_ < depth_max_, "all-in-focus depth range {} … {} mm: expected depth_min_mm < depth_max_mm",
               depth_min_, depth_max_);
@@ -116,10 +128,10 @@ void AllInFocusConverter::UpdateRange() {
   if (options_.inverse_depth && origin > depth_max_) spacing_.inverse_origin = origin;
   sweep_ = options_.sweep;
   if (widened) {
-    // The step at the screen kept: as many more planes as the range is wider in the spacing's
-    // measure than the comfortable range, in whole coarsest-level steps, at most 4×.
+    // The step kept: as many more planes as the range is wider, in the spacing's measure, than
+    // the one the options give, in whole coarsest-level steps, at most 4×.
     auto measure = [&](double z) { return spacing_.inverse_origin ? 1.0 / (*spacing_.inverse_origin - z) : z; };
-    const double ratio = (measure(depth_max_) - measure(depth_min_)) / (measure(front) - measure(back));
+    const double ratio = (measure(depth_max_) - measure(depth_min_)) / (measure(given_max) - measure(given_min));
     const int unit = 1 << (sweep_.levels - 1);
     const int planes = static_cast<int>(std::ceil(std::min(4.0, ratio) * sweep_.planes / unit)) * unit;
     sweep_.planes = std::max(sweep_.planes, planes);

@@ -276,6 +276,14 @@ TEST(AllInFocus, TheSweptRangeComesFromTheSceneAndReachesADeepBackdrop) {
   EXPECT_GT(wide.psnr_db, narrow.psnr_db + 1.0);
   EXPECT_FALSE(clamped.scene_depth_range().has_value());
   EXPECT_EQ(clamped.depth_min_mm(), -s.display.comfortable_back_mm());
+  // An end the options give is kept, and so is the plane count for it.
+  AllInFocusOptions given;
+  given.depth_min_mm = -2000;
+  AllInFocusConverter bounded(s.Geometry(), m, m + 1, given);
+  bounded.Prepare(s.cameras);
+  EXPECT_EQ(bounded.depth_min_mm(), -2000);
+  EXPECT_EQ(bounded.depth_max_mm(), s.display.comfortable_front_mm());
+  EXPECT_EQ(bounded.planes(), given.sweep.planes);
 }
 
 TEST(AllInFocus, UntexturedCamerasGiveFiniteDepthAndTheirColour) {

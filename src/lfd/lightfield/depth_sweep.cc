@@ -889,7 +889,8 @@ void DepthSweepPlan::FinalPass(const CameraPyramids& pyramids, const LevelResult
             interpolated |= 1u << l;
             z[l] = DepthAtFraction(std::clamp<double>(level0.fractions[idx], 0.0, planes - 1) / (planes - 1));
             result->depth.ptr<float>(static_cast<int>(j))[i0 + l] = static_cast<float>(z[l]);
-            result->cost.ptr<float>(static_cast<int>(j))[i0 + l] = costs[idx];
+            // Level 1's cost (unknown where its median moved the plane by more than one).
+            result->cost.ptr<float>(static_cast<int>(j))[i0 + l] = std::isnan(costs[idx]) ? kNoCost : costs[idx];
             continue;
           }
           group.searching |= 1u << l;

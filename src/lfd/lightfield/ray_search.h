@@ -48,9 +48,18 @@ class RaySearch {
         case kRanges:
           if (q_ < ranges_) {
             if (k_ <= hi_[q_]) return k_;
-            if (minima_) EndOfRange();
             done_hi_ = std::max(done_hi_, hi_[q_]);
-            if (++q_ < ranges_) range_start_ = k_ = std::max(lo_[q_], done_hi_ + 1);
+            if (++q_ < ranges_) {
+              // A range that goes on where the last one stopped continues its minima.
+              const int next = std::max(lo_[q_], done_hi_ + 1);
+              if (next != k_) {
+                if (minima_) EndOfRange();
+                range_start_ = next;
+              }
+              k_ = next;
+              continue;
+            }
+            if (minima_) EndOfRange();
             continue;
           }
           // No camera pair sees any candidate: the middle one, so that depth stays finite.
@@ -109,7 +118,7 @@ class RaySearch {
           above_ = kUnknown;
           cost_ = cost;
           best_ = k_;
-        } else if (k_ == best_ + 1) {
+        } else if (best_ >= 0 && k_ == best_ + 1) {
           above_ = cost;
         }
         if (minima_) Track(cost);

@@ -53,6 +53,11 @@ std::optional<SceneDepthRange> EstimateSceneDepthRange(const ConversionGeometry&
                                                        double within_max, const SceneDepthRangeOptions& options) {
   options.Check();
   const Rig& rig = *geometry.rig;
+  for (const Camera& c : rig.cameras) {
+    LFD_REQUIRE(!c.HasDistortion(),
+                "scene depth range: camera {} has lens distortion; undistort its images (and zero its coefficients) first",
+                c.name);
+  }
   double nearest_camera = std::numeric_limits<double>::infinity();
   for (const Camera& c : rig.cameras) nearest_camera = std::min(nearest_camera, (geometry.display_from_world * c.Centre()).z());
   if (!(nearest_camera > 0)) return std::nullopt;  // cameras behind the screen: no "in front" to sweep from
@@ -85,8 +90,8 @@ std::optional<SceneDepthRange> EstimateSceneDepthRange(const ConversionGeometry&
         sampled += std::isfinite(result.depth.at<float>(j, i));
         const float z = result.depth.at<float>(j, i), cost = result.cost.at<float>(j, i);
         const float margin = result.margin.at<float>(j, i);
-        // A ray whose best plane is at either end of the wide range lies beyond it (the sky) or
-        // could not be told (a plain area's ties go to the first plane).
+        // A ray whose depth lies within a plane of either end of the wide range lies beyond it
+        // (the sky) or could not be told (a plain area's ties go to the first plane).
         const bool inside = z > end_far && z < end_near;
         if (inside && std::isfinite(cost) && cost <= max_cost && margin >= options.min_margin) depths.push_back(z);
       }

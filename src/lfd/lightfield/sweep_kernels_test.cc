@@ -318,6 +318,22 @@ TEST(RaySearch, MarginIsTheSecondMinimumApartFromTheBest) {
     for (int k; (k = search.Next()) >= 0;) search.Report(c[k]);
     EXPECT_EQ(search.margin(), c == one ? RaySearch::kNoCost : 0.0f);
   }
+  // Overlapping ranges go on as one: falling costs have one minimum, at the end.
+  const float falling[] = {10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0};
+  const int los[] = {0, 3}, his[] = {5, 10};
+  RaySearch overlapping;
+  overlapping.Start(los, his, 2, 11, false, true);
+  for (int k; (k = overlapping.Next()) >= 0;) overlapping.Report(falling[k]);
+  EXPECT_EQ(overlapping.best(), 10);
+  EXPECT_EQ(overlapping.margin(), RaySearch::kNoCost);
+  EXPECT_EQ(overlapping.below(), 1.0f);
+  EXPECT_TRUE(std::isnan(overlapping.above()));
+  // No finite cost anywhere: the middle plane, its neighbours unknown.
+  RaySearch blind;
+  blind.Start(&lo, &hi, 1, 7, false, true);
+  for (int k; (k = blind.Next()) >= 0;) blind.Report(RaySearch::kNoCost);
+  EXPECT_EQ(blind.best(), 3);
+  EXPECT_TRUE(std::isnan(blind.below()) && std::isnan(blind.above()));
 }
 
 }  // namespace

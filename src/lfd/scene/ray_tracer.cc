@@ -176,7 +176,7 @@ void RayTracer::Impl::Shade(const Ray& ray, unsigned geom_id, unsigned prim_id, 
   const double lambert = std::max(0.0, n.dot(light_dir));
   const float shade = static_cast<float>(source->lighting.ambient + source->lighting.diffuse * lambert);
   colour *= shade;
-  if (m.specular > 0.0f) {
+  if (m.specular > 0.0f && lambert > 0.0) {  // only where the light reaches the face
     const Eigen::Vector3d half = (light_dir - ray.direction.normalized()).normalized();
     const double highlight = std::pow(std::max(0.0, n.dot(half)), static_cast<double>(m.shininess));
     colour.array() += static_cast<float>(m.specular * highlight);

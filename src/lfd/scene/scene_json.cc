@@ -78,7 +78,7 @@ Scene SceneFromJson(const JsonValue& json, const std::filesystem::path& base_fol
     }
     if (m.Has("shininess")) {
       const double shininess = BoundedPositive(m.Get("shininess"));
-      if (shininess > 10000) m.Get("shininess").Fail("a Blinn-Phong exponent from 0 to 10000");
+      if (shininess > 10000) m.Get("shininess").Fail("a Blinn-Phong exponent more than 0, at most 10000");
       for (size_t k = first; k < scene.meshes.size(); ++k) scene.meshes[k].shininess = static_cast<float>(shininess);
     }
     if (m.Has("motion")) {
