@@ -30,7 +30,6 @@ AllInFocusOptions BruteForce() {
   AllInFocusOptions o;
   o.sweep.levels = 1;
   o.sweep.finest_level = 0;
-  o.sweep.margins = false;  // the reference uses no margins
   return o;
 }
 
@@ -82,7 +81,7 @@ void RunNode(benchmark::State& state, const AllInFocusOptions& options) {
   converter.Prepare(f.cameras);
   DepthSweepResult result;
   DepthSweepTimings timings;
-  double pyramids_s = 0;
+  double pyramids_s = 0, rays = 0, interpolated = 0;
   for (auto _ : state) {
     Timer timer;
     converter.Prepare(f.cameras);
@@ -90,6 +89,8 @@ void RunNode(benchmark::State& state, const AllInFocusOptions& options) {
     for (int m = kFirst; m < kLast; ++m) {
       converter.Convert(m, &result, &timings);
       benchmark::DoNotOptimize(result.colour.data);
+      rays += static_cast<double>(result.depth.total());
+      interpolated += static_cast<double>(result.interpolated_rays);
     }
   }
   state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
@@ -100,6 +101,7 @@ void RunNode(benchmark::State& state, const AllInFocusOptions& options) {
     state.counters["level" + std::to_string(l) + "_ms"] = 1e3 * timings.level_s[l] / n;
   state.counters["subplane_colour_ms"] = 1e3 * timings.final_s / n;
   state.counters["planes"] = converter.planes();
+  state.counters["interpolated_share"] = interpolated / rays;  // smooth_interpolation: rays not searched
   state.counters["depth_min_mm"] = converter.depth_min_mm();
 }
 

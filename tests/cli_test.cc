@@ -460,6 +460,7 @@ TEST_F(Cli, StudyAllInFocusWritesItsReport) {
                        " --scene screen --quick --data " + (dir_ / "no-data").string() + " --out " + (dir_ / "s").string());
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(std::ifstream(dir_ / "s" / "study.json"));
+  EXPECT_TRUE(j.contains("all_in_focus_options"));  // the sweeps' options, as run
   ASSERT_EQ(j["scenes"].size(), 1u);
   const auto& scene = j["scenes"][0];
   for (const char* key : {"depth", "all_in_focus", "plain", "colour_at_true_depth", "brute_force", "stereo_sgbm_peer"}) {

@@ -177,7 +177,7 @@ void AddConvertCommand(CLI::App& app) {
         nlohmann::json depth_render = render;
         depth_render["depth"] = "module_{module:03d}.depth.pfm";
         depth_render["depth_unit"] = "display-space z (mm) of the depth found along each rendering ray; +inf: no ray";
-        depth_render["options"] = AllInFocusOptionsToJson(aif_options, d);
+        depth_render["options"] = AllInFocusOptionsToJson(aif_options);
         WriteJsonFile(depth_staging->path() / frame_folder / "render.json", depth_render);
       }
     }

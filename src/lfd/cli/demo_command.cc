@@ -53,6 +53,20 @@ namespace {
 
 std::string EyeLabel(const Eigen::Vector3d& eye) { return fmt::format("({:.0f}, {:.0f}, {:.0f})", eye.x(), eye.y(), eye.z()); }
 
+// One line per node of a live run's report (RunCluster's "nodes"): frames rendered (and
+// retargeted, where the front end retargets), lost, the node's frame rate and its latency.
+void PrintLiveNodes(const nlohmann::json& nodes) {
+  const auto ms = [](const nlohmann::json& v) { return v.is_null() ? 0.0 : v.get<double>(); };
+  for (const auto& n : nodes) {
+    const uint64_t retargeted = n.value("retargeted", uint64_t{0});
+    std::printf("  node %d: rendered %llu%s, lost %llu, %.2f frames/s, latency median %.0f ms, p99 %.0f ms\n",
+                n["node"].get<int>(), static_cast<unsigned long long>(n["rendered"].get<uint64_t>()),
+                retargeted ? fmt::format(" (retargeted {})", retargeted).c_str() : "",
+                static_cast<unsigned long long>(n["lost"].get<uint64_t>()), n.value("fps", 0.0),
+                ms(n["latency"]["median_ms"]), ms(n["latency"]["p99_ms"]));
+  }
+}
+
 struct DemoOptions {
   std::string out = "out/demo";
   std::string display = "lfd72";
@@ -272,7 +286,7 @@ struct DemoRun {
         {"convert_s_including_plans", aif_convert_s},
         {"folder", "all_in_focus"},
         {"depth_picture", "all_in_focus/" + depth_picture},
-        {"options", AllInFocusOptionsToJson(converter.options(), d)},
+        {"options", AllInFocusOptionsToJson(converter.options())},
         {"mean_vs_truth", {{"psnr", aif.mean_vs_truth.psnr_db}, {"ssim", aif.mean_vs_truth.ssim}}},
         {"eyes", eyes}};
   }
@@ -366,13 +380,7 @@ struct DemoRun {
                 o.nodes, j["endpoint"].get<std::string>().c_str(),
                 static_cast<unsigned long long>(j["front_end"]["sent"].get<uint64_t>()),
                 j["front_end"]["bytes_per_frame_total"].get<double>() / 1e3);
-    for (const auto& n : j["nodes"]) {
-      std::printf("  node %d: rendered %llu, lost %llu, latency median %.0f ms, p99 %.0f ms\n", n["node"].get<int>(),
-                  static_cast<unsigned long long>(n["rendered"].get<uint64_t>()),
-                  static_cast<unsigned long long>(n["lost"].get<uint64_t>()),
-                  n["latency"]["median_ms"].is_null() ? 0.0 : n["latency"]["median_ms"].get<double>(),
-                  n["latency"]["p99_ms"].is_null() ? 0.0 : n["latency"]["p99_ms"].get<double>());
-    }
+    PrintLiveNodes(j["nodes"]);
   }
 
   // The thesis' live setup (4.5, 8.1.2): the same capture through the front end's adaptive
@@ -399,15 +407,7 @@ struct DemoRun {
     std::printf("\nlive all-in-focus: front end (adaptive retargeting from the cameras) + %d all-in-focus nodes, %llu "
                 "frames sent at %.0f frames/s\n",
                 o.nodes, static_cast<unsigned long long>(j["front_end"]["sent"].get<uint64_t>()), o.front_end.fps);
-    for (const auto& n : j["nodes"]) {
-      std::printf("  node %d: rendered %llu (retargeted %llu), lost %llu, %.2f frames/s, latency median %.0f ms, p99 "
-                  "%.0f ms\n",
-                  n["node"].get<int>(), static_cast<unsigned long long>(n["rendered"].get<uint64_t>()),
-                  static_cast<unsigned long long>(n.value("retargeted", uint64_t{0})),
-                  static_cast<unsigned long long>(n["lost"].get<uint64_t>()), n.value("fps", 0.0),
-                  n["latency"]["median_ms"].is_null() ? 0.0 : n["latency"]["median_ms"].get<double>(),
-                  n["latency"]["p99_ms"].is_null() ? 0.0 : n["latency"]["p99_ms"].get<double>());
-    }
+    PrintLiveNodes(j["nodes"]);
   }
 
   void ParallaxAndSummary() {

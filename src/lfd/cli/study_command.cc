@@ -46,6 +46,7 @@ struct StudyOptions {
   std::string data = "../shared/data";
   bool quick = false;  // fewer eyes, no SSIM, no camera-count study (for tests)
   int pixel_samples = PixelSampling::kGroundTruthPerAxis;  // rays a pixel side in every ray-traced picture
+  std::string aif_options;  // an all-in-focus options file for every sweep of the study (empty: the defaults)
 };
 
 
@@ -167,7 +168,9 @@ std::string EyeRow(const std::string& name, const ViewScores& v) {
 }
 
 struct Study {
-  explicit Study(const StudyOptions& options) : o(options), staging(options.out, output_kind::kStudy), dir(staging.path()), d(LoadDisplay(o.display)) {}
+  explicit Study(const StudyOptions& options)
+      : o(options), staging(options.out, output_kind::kStudy), dir(staging.path()), d(LoadDisplay(o.display)),
+        options_(o.aif_options.empty() ? AllInFocusOptions() : AllInFocusOptionsFromJson(JsonValue::Load(o.aif_options))) {}
 
   void Run() {
     // Only the measured part: scripts/all_in_focus_report.sh puts it after docs/all-in-focus.md's
@@ -177,6 +180,7 @@ struct Study {
     if (!o.quick) CameraCount();
     Hci();
     Middlebury();
+    json["all_in_focus_options"] = AllInFocusOptionsToJson(options_);
     WriteJsonFile(dir / "study.json", json);
     WriteFileAtomic(dir / "all-in-focus.md", md);
     staging.Commit();
@@ -204,9 +208,8 @@ struct Study {
     q.ssim = !o.quick;
     q.pixel_samples = o.pixel_samples;
     const QualityReference reference = MakeQualityReference(scene, d, q, &truth);
-    const AllInFocusOptions options;
     ModuleImages oracle;  // the colour rule at the ray tracer's depth
-    const AifRun aif = RunAllInFocus(g, cameras, 0, d.num_modules(), options, &truth_depth, &oracle);
+    const AifRun aif = RunAllInFocus(g, cameras, 0, d.num_modules(), options_, &truth_depth, &oracle);
     const ViewScores aif_scores = ScoreModuleImages(d, aif.images, reference, q);
     const ViewScores plain_scores = ScoreModuleImages(d, RunPlain(g, cameras), reference, q);
     const ViewScores oracle_scores = ScoreModuleImages(d, oracle, reference, q);
@@ -256,11 +259,10 @@ struct Study {
   void BruteForce(const ConversionGeometry& g, const std::vector<cv::Mat>& cameras, const std::vector<cv::Mat>& truth,
                   nlohmann::json* j) {
     const auto [first, last] = d.ModulesOfNode(d.num_nodes() / 2);
-    AllInFocusOptions brute;
+    AllInFocusOptions brute = options_;
     brute.sweep.levels = 1;
-    brute.sweep.margins = false;  // the reference uses no margins
     brute.sweep.finest_level = 0;
-    const AifRun fine = RunAllInFocus(g, cameras, first, last, AllInFocusOptions());
+    const AifRun fine = RunAllInFocus(g, cameras, first, last, options_);
     const AifRun full = RunAllInFocus(g, cameras, first, last, brute);
     const DepthScore a = ScoreDepth(fine.depth, truth, first, fine.depth_min, fine.depth_max, fine.step);
     const DepthScore b = ScoreDepth(full.depth, truth, first, full.depth_min, full.depth_max, full.step);
@@ -312,7 +314,7 @@ struct Study {
     const double sgbm_s = timer.ElapsedSeconds();
     timer.Restart();
     const Sim3d world_from_display = g.display_from_world.Inverse();
-    const int planes = AllInFocusOptions().sweep.planes;
+    const int planes = options_.sweep.planes;
     std::vector<cv::Mat> found;
     for (int m = first; m < last; ++m) {
       const ModuleProjection& p = d.module(m);
@@ -391,7 +393,7 @@ struct Study {
         const Rig placed = PlaceRigOnObserverLine(rig, scene, d);
         const ConversionGeometry g{&d, &placed, DisplayFromWorld(scene, d)};
         const std::vector<cv::Mat> cameras = Capture(scene, placed, PixelSampling{o.pixel_samples});
-        const ModuleImages images = aif ? RunAllInFocus(g, cameras, 0, d.num_modules(), AllInFocusOptions()).images
+        const ModuleImages images = aif ? RunAllInFocus(g, cameras, 0, d.num_modules(), options_).images
                                         : RunPlain(g, cameras);
         return ScoreModuleImages(d, images, reference, q).mean_vs_truth.psnr_db;
       };
@@ -493,6 +495,7 @@ struct Study {
   StagingFolder staging;
   const std::filesystem::path& dir;
   const Display d;
+  const AllInFocusOptions options_;  // every sweep's options (--options)
   nlohmann::json json = {{"scenes", nlohmann::json::array()}};
   std::string md;
 };
@@ -511,6 +514,7 @@ void AddStudyCommands(CLI::App& app) {
   aif->add_option("--counts", o->aif_counts, "Camera counts of the camera-count study")->capture_default_str();
   aif->add_option("--data", o->data, "The shared data folder (hci/, middlebury/)")->capture_default_str();
   aif->add_flag("--quick", o->quick, "Three eyes, no SSIM, no camera-count study");
+  aif->add_option("--options", o->aif_options, "All-in-focus options file for every sweep (JSON, docs/all-in-focus.md)");
   AddPixelSamplesOption(aif, &o->pixel_samples);
   aif->callback([o] {
     RequireReplaceableOutputFolder(o->out, output_kind::kStudy);

@@ -32,6 +32,11 @@ struct SwapBarrierCoordinator::Impl {
   std::map<uint64_t, Pending> frames;
 };
 
+bool SwapBarrierCoordinator::WaitReleased(uint64_t frames, std::chrono::milliseconds timeout) const {
+  std::unique_lock<std::mutex> lock(released_mutex_);
+  return released_changed_.wait_for(lock, timeout, [&] { return released_ >= frames; });
+}
+
 SwapBarrierCoordinator::SwapBarrierCoordinator(const std::string& endpoint, int nodes, std::chrono::milliseconds timeout)
     : impl_(std::make_unique<Impl>()) {
   LFD_REQUIRE(nodes >= 1, "swap barrier: {} nodes, expected ≥ 1", nodes);
@@ -50,8 +55,12 @@ SwapBarrierCoordinator::SwapBarrierCoordinator(const std::string& endpoint, int 
         m.socket.send(zmq::buffer(id), zmq::send_flags::sndmore | zmq::send_flags::dontwait);
         m.socket.send(zmq::buffer(go), zmq::send_flags::dontwait);
       }
-      ++released_;
       if (by_timeout) ++timed_out_;
+      {
+        std::lock_guard<std::mutex> lock(released_mutex_);
+        ++released_;
+      }
+      released_changed_.notify_all();
       return m.frames.erase(it);
     };
     while (!stop_) {

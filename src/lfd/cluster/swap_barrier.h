@@ -8,8 +8,10 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <thread>
 
@@ -25,11 +27,16 @@ class SwapBarrierCoordinator {
   uint64_t released() const { return released_; }  // frames released
   uint64_t timed_out() const { return timed_out_; }  // of them, released by the timeout
   uint64_t refused() const { return refused_; }      // malformed messages (logged, ignored)
+  // Until `frames` frames are released (counted after their go is sent), at most `timeout`;
+  // whether they were.
+  bool WaitReleased(uint64_t frames, std::chrono::milliseconds timeout) const;
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
   std::atomic<uint64_t> released_{0}, timed_out_{0}, refused_{0};
+  mutable std::mutex released_mutex_;
+  mutable std::condition_variable released_changed_;
   std::atomic<bool> stop_{false};
   std::thread thread_;
 };

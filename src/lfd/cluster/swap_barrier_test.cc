@@ -50,7 +50,7 @@ TEST(SwapBarrier, NodesPresentEachFrameTogether) {
   std::printf("nodes apart by %.1f ms (median), %.1f ms (worst)\n", spread_ms[spread_ms.size() / 2], spread_ms.back());
   // The coordinator counts a release after sending it, so the nodes may see the last one first:
   // wait for its count instead of reading it at once.
-  testing::WaitUntil([&] { return coordinator.released() >= static_cast<uint64_t>(frames); }, 10, 1);
+  EXPECT_TRUE(coordinator.WaitReleased(static_cast<uint64_t>(frames), std::chrono::seconds(10)));
   EXPECT_EQ(coordinator.released(), static_cast<uint64_t>(frames));
   EXPECT_EQ(coordinator.timed_out(), 0u);
 }

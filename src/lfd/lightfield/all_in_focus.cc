@@ -36,13 +36,12 @@ AllInFocusOptions AllInFocusOptionsFromJson(const JsonValue& json) {
   return o;
 }
 
-nlohmann::json AllInFocusOptionsToJson(const AllInFocusOptions& o, const Display& d) {
+nlohmann::json AllInFocusOptionsToJson(const AllInFocusOptions& o) {
   nlohmann::json j = DepthSweepOptionsToJson(o.sweep);
   // The ends as given (a run reads them back to the same sweep); an end left open is the
   // comfortable range's, widened to the scene's at the first frame (scene_range).
   if (o.depth_min_mm) j["depth_min_mm"] = *o.depth_min_mm;
   if (o.depth_max_mm) j["depth_max_mm"] = *o.depth_max_mm;
-  (void)d;
   j["scene_range"] = o.scene_range;
   j["inverse_depth"] = o.inverse_depth;
   return j;
@@ -92,7 +91,8 @@ const DepthSweepPlan& AllInFocusConverter::PlanOf(int module) {
 }
 
 bool AllInFocusConverter::RangeFromScene() const {
-  return options_.scene_range && !retargeted_ && !(options_.depth_min_mm && options_.depth_max_mm);
+  const bool retargeted = dynamic_cast<const RetargetedDepthToScene*>(mapping_.get()) != nullptr;
+  return options_.scene_range && !retargeted && !(options_.depth_min_mm && options_.depth_max_mm);
 }
 
 void AllInFocusConverter::UpdateRange() {
@@ -153,7 +153,6 @@ void AllInFocusConverter::SetRetarget(const std::optional<DepthRetarget>& retarg
   } else {
     mapping_ = std::make_unique<DisplayDepthToScene>(world_from_frame);
   }
-  retargeted_ = retarget.has_value();
   UpdateRange();
 }
 

@@ -37,7 +37,7 @@ struct AllInFocusOptions {
 
 // Reads an options file: {"depth_min_mm", "depth_max_mm", and the sweep options' keys}.
 AllInFocusOptions AllInFocusOptionsFromJson(const JsonValue& json);
-nlohmann::json AllInFocusOptionsToJson(const AllInFocusOptions& options, const Display& display);
+nlohmann::json AllInFocusOptionsToJson(const AllInFocusOptions& options);
 
 // The rendering rays of one module: level-0 position (x, y) is the framebuffer position
 // (x·step, y·step) — step 1: every pixel; 4: a view a quarter of the module's size.
@@ -106,7 +106,7 @@ class AllInFocusConverter {
   double depth_min_ = 0, depth_max_ = 0;
   DepthSweepOptions sweep_;  // the options' sweep with the plane count for the range
   PlaneSpacing spacing_;
-  bool retargeted_ = false, range_looked_for_ = false, plan_all_pending_ = false;
+  bool range_looked_for_ = false, plan_all_pending_ = false;
   std::optional<SceneDepthRange> scene_depth_range_;
   int first_ = 0;
   std::unique_ptr<DepthToScene> mapping_;

@@ -50,8 +50,6 @@ void DepthSweepOptions::Check() const {
               "all-in-focus option median_size = {}: expected 1, 3, 5 or 7", median_size);
   LFD_REQUIRE(std::isfinite(plain_margin) && plain_margin >= 0 && plain_margin <= 2,
               "all-in-focus option plain_margin = {}: expected 0 (never) to 2", plain_margin);
-  LFD_REQUIRE(margins || plain_margin == 0,
-              "all-in-focus options margins = false and plain_margin = {}: the fallback needs the margins", plain_margin);
   LFD_REQUIRE(cameras >= 2 && cameras <= DepthSweepPlan::kMaxCameras,
               "all-in-focus option cameras = {}: expected 2 to {}", cameras, DepthSweepPlan::kMaxCameras);
 }
@@ -704,9 +702,11 @@ void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const
   if (interpolate) out->fractions.assign(lv.size(), kUnknown);
   const std::vector<float> coarse_k = interpolate ? SubPlaneIndices(*coarse) : std::vector<float>();
   if (!coarse) out->margins.assign(lv.size(), kUnknown);
+  std::atomic<int64_t> interpolated{0};
   ParallelFor(lv.height, 4, [&](int64_t begin, int64_t end, int) {
     Group group(*this, level, images, tables, plane_tables);
     RaySearch searches[kSweepLanes];
+    int64_t interpolated_here = 0;
     for (int64_t j = begin; j < end; ++j) {
       for (int i0 = 0; i0 < lv.width; i0 += kSweepLanes) {
         const int first = static_cast<int>(j) * lv.width + i0, count = std::min(kSweepLanes, lv.width - i0);
@@ -719,12 +719,13 @@ void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const
             out->costs[idx] = coarse->costs[static_cast<size_t>(std::min(static_cast<int>(j) / 2, upper->height - 1)) *
                                                 upper->width +
                                             std::min((i0 + l) / 2, upper->width - 1)];
+            ++interpolated_here;
             continue;
           }
           int lo[4], hi[4], ranges;
           const bool w = CandidateRanges(level, i0 + l, static_cast<int>(j), coarse_planes, upper ? upper->width : 0,
                                          upper ? upper->height : 0, lo, hi, &ranges);
-          searches[l].Start(lo, hi, ranges, PlanesAt(level), w, /*minima=*/!coarse && options_.margins);
+          searches[l].Start(lo, hi, ranges, PlanesAt(level), w, /*minima=*/!coarse && (options_.margins || options_.plain_margin > 0));
           searching |= 1u << l;
         }
         if (!searching) continue;  // every ray interpolated: nothing to load
@@ -741,7 +742,9 @@ void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const
         }
       }
     }
+    interpolated += interpolated_here;
   });
+  out->interpolated = interpolated.load();
   if (options_.median_size > 1) MedianFilter(level, out);
 }
 
@@ -937,6 +940,7 @@ void DepthSweepPlan::FinalPass(const CameraPyramids& pyramids, const LevelResult
     plain_rays += plain_here;
   });
   result->plain_rays = plain_rays.load();
+  result->interpolated_rays = level0.interpolated;
 }
 
 void DepthSweepPlan::ColourAtDepth(const CameraPyramids& pyramids, const cv::Mat& depth_map, cv::Mat* colour) const {

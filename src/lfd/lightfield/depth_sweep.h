@@ -73,10 +73,10 @@ struct DepthSweepOptions {
   bool edge_candidates = true;
   // Cameras matched and blended per ray: the nearest to the scene ray.
   int cameras = 4;
-  // Keep the coarsest level's margins (DepthSweepResult::margin: the scene's depth range and
-  // plain_margin need them). A sweep of every plane at full resolution pays ≈ 2 ns a candidate
-  // for them; the brute-force reference, which does not use them, turns them off.
-  bool margins = true;
+  // Keep the coarsest level's margins (DepthSweepResult::margin; NaN where not kept): the
+  // scene's depth range asks for them, plain_margin > 0 keeps them whatever this says. Off by
+  // default: a sweep of every plane at full resolution pays ≈ 2.4 ns a candidate for them.
+  bool margins = false;
   // Below the finest searched level, rays whose 2×2 nearest coarse rays lie within one plane of
   // each other take the bilinear interpolation of those rays' sub-plane depths instead of a
   // search of their own: only edges are searched at full resolution (issue 27: "fewer
@@ -221,9 +221,11 @@ struct DepthSweepResult {
   cv::Mat cost;    // CV_32F matching cost of the chosen plane (0…α+β; +inf where no camera pair sees it, NaN
                    // where the ray took the screen plane for want of margin)
   // CV_32F margin of the coarsest level's search (RaySearch::margin: how much more the second
-  // minimum costs; +inf for one clear minimum, NaN where there is no ray).
+  // minimum costs; +inf for one clear minimum, NaN where there is no ray or margins are not kept:
+  // DepthSweepOptions::margins).
   cv::Mat margin;
   int64_t plain_rays = 0;  // rays given the screen plane for want of margin (DepthSweepOptions::plain_margin)
+  int64_t interpolated_rays = 0;  // rays whose depth level 0 interpolated (DepthSweepOptions::smooth_interpolation)
 };
 
 // How a sweep's planes are spaced over its depth range: evenly in the depth value (the
@@ -307,6 +309,7 @@ class DepthSweepPlan {
     // Level 0 with smooth_interpolation: the plane index (level 0's, below a plane step) of
     // the rays whose depth was interpolated rather than searched; NaN for the others.
     std::vector<float> fractions;
+    int64_t interpolated = 0;  // how many of them
   };
   // Level 0's depth for ray (i, j) where its 2×2 nearest level-1 rays lie within one plane of
   // each other: their sub-plane depths (`coarse_k`, SubPlaneIndices) interpolated bilinearly

@@ -68,6 +68,7 @@ std::optional<SceneDepthRange> EstimateSceneDepthRange(const ConversionGeometry&
   sweep.finest_level = 0;
   sweep.planes = options.planes;
   sweep.median_size = 3;
+  sweep.margins = true;  // rays the costs cannot place are left out
   sweep.cameras = std::min<int>(4, static_cast<int>(rig.cameras.size()));
   const DisplayDepthToScene mapping(geometry.display_from_world.Inverse());
   const PlaneSpacing spacing{origin};
