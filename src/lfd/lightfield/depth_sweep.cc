@@ -796,22 +796,17 @@ void DepthSweepPlan::MedianFilter(int level, LevelResult* result) const {
           std::nth_element(window, window + n / 2, window + n);
           filtered[idx] = window[n / 2];
         }
-        // The plane ±1 costs a walk level found are for the plane before filtering: moved by
-        // one plane, two of the new plane's three costs are known; NaN marks the ones to find.
+        // The plane ±1 costs a walk level found are for the plane before filtering. A ray the
+        // median moved takes the plane itself, without a sub-plane offset: its neighbours'
+        // costs are +inf (not evaluated; SubPlaneOffset gives 0) and its cost is the one
+        // found where it moved by one plane, NaN (evaluated by the final pass) otherwise.
+        // Evaluating the missing costs cost a node's frame ≈ 20 ms (0.48 candidates a ray at
+        // level 0) and bought nothing: default's node 9 23.05% bad rays either way.
         if (moved_costs && filtered[idx] != (*planes)[idx]) {
           auto& nb = (*neighbours)[idx];
           const int moved = filtered[idx] - (*planes)[idx];
-          const float below = nb[0], centre = (*costs)[idx], above = nb[1];
-          if (moved == 1) {
-            nb = {centre, kUnknown};
-            (*costs)[idx] = above;
-          } else if (moved == -1) {
-            nb = {kUnknown, centre};
-            (*costs)[idx] = below;
-          } else {
-            nb = {kUnknown, kUnknown};
-            (*costs)[idx] = kUnknown;
-          }
+          (*costs)[idx] = moved == 1 ? nb[1] : moved == -1 ? nb[0] : kUnknown;
+          nb = {kNoCost, kNoCost};
         }
       }
     }

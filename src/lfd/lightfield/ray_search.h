@@ -5,6 +5,7 @@
 // costs come one at a time or sixteen at a time, so the result does not depend on the kernel.
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 namespace lfd {
@@ -20,17 +21,20 @@ class RaySearch {
   // twice; their costs are kept for the sub-plane depth. No range: plane `planes` / 2.
   // With `minima`, the local minima of the ranges' costs are kept for margin().
   void Start(const int* lo, const int* hi, int ranges, int planes, bool walk, bool minima = false) {
-    ranges_ = std::min(ranges, kMaxRanges);
-    for (int q = 0; q < ranges_; ++q) {
-      lo_[q] = lo[q];
-      hi_[q] = hi[q];
+    // The ranges' union as disjoint intervals, in order (ranges that overlap or touch go on as
+    // one: their minima continue).
+    ranges_ = 0;
+    for (int q = 0; q < std::min(ranges, kMaxRanges); ++q) {
+      if (ranges_ > 0 && lo[q] <= hi_[ranges_ - 1] + 1) {
+        hi_[ranges_ - 1] = std::max(hi_[ranges_ - 1], hi[q]);
+      } else {
+        lo_[ranges_] = lo[q];
+        hi_[ranges_++] = hi[q];
+      }
     }
     planes_ = planes;
     walk_ = walk;
-    state_ = kRanges;
     q_ = 0;
-    range_start_ = k_ = ranges_ > 0 ? lo_[0] : 0;
-    done_hi_ = -1;
     best_ = -1;
     cost_ = kNoCost;
     below_ = above_ = kUnknown;
@@ -39,113 +43,35 @@ class RaySearch {
     minima_ = minima;
     n_minima_ = 0;
     previous_ = before_previous_ = kNoCost;
+    if (ranges_ > 0) {
+      phase_ = kRanges;
+      next_ = k_ = lo_[0];
+    } else {
+      k_ = 0;
+      EndOfRanges();
+    }
   }
 
   // The plane to evaluate next; −1 when the search is over.
-  int Next() {
-    for (;;) {
-      switch (state_) {
-        case kRanges:
-          if (q_ < ranges_) {
-            if (k_ <= hi_[q_]) return k_;
-            done_hi_ = std::max(done_hi_, hi_[q_]);
-            if (++q_ < ranges_) {
-              // A range that goes on where the last one stopped continues its minima.
-              const int next = std::max(lo_[q_], done_hi_ + 1);
-              if (next != k_) {
-                if (minima_) EndOfRange();
-                range_start_ = next;
-              }
-              k_ = next;
-              continue;
-            }
-            if (minima_) EndOfRange();
-            continue;
-          }
-          // No camera pair sees any candidate: the middle one, so that depth stays finite.
-          if (best_ < 0) best_ = ranges_ > 0 ? (lo_[0] + hi_[0]) / 2 : planes_ / 2;
-          state_ = walk_ ? kBelow : kDone;
-          continue;
-        case kBelow:
-          if (best_ - 1 >= 0) return best_ - 1;
-          below_ = kNoCost;
-          state_ = kAbove;
-          continue;
-        case kAbove:
-          if (best_ + 1 < planes_) return best_ + 1;
-          above_ = kNoCost;
-          state_ = kWalk;
-          continue;
-        case kWalk:
-          if (moves_ < 2 && (below_ < cost_ || above_ < cost_)) {
-            ++moves_;
-            if (below_ < above_) {
-              above_ = cost_;
-              cost_ = below_;
-              --best_;
-              state_ = kWalkBelow;
-              if (best_ - 1 >= 0) return best_ - 1;
-              below_ = kNoCost;
-            } else {
-              below_ = cost_;
-              cost_ = above_;
-              ++best_;
-              state_ = kWalkAbove;
-              if (best_ + 1 < planes_) return best_ + 1;
-              above_ = kNoCost;
-            }
-            state_ = kWalk;
-            continue;
-          }
-          state_ = kDone;
-          continue;
-        case kWalkBelow:
-        case kWalkAbove:
-        case kDone:
-          return -1;
-      }
-    }
-  }
+  int Next() const { return next_; }
 
-  // The cost of the plane Next() returned.
+  // The cost of the plane Next() returned. The search moves on to its next plane here, so
+  // that Next() is a load (the sweep asks sixteen searches for their plane every round).
   void Report(float cost) {
-    switch (state_) {
+    switch (phase_) {
       case kRanges:
-        if (cost < cost_) {
-          // The best's neighbours as far as the ranges give them: the plane before if it was
-          // the last one tried, the one after if it comes next.
-          below_ = k_ - 1 == last_k_ ? last_cost_ : kUnknown;
-          above_ = kUnknown;
-          cost_ = cost;
-          best_ = k_;
-        } else if (best_ >= 0 && k_ == best_ + 1) {
-          above_ = cost;
-        }
-        if (minima_) Track(cost);
-        last_k_ = k_;
-        last_cost_ = cost;
-        ++k_;
-        break;
+        ReportInRange(cost);
+        return;
       case kBelow:
         below_ = cost;
-        state_ = kAbove;
         break;
       case kAbove:
         above_ = cost;
-        state_ = kWalk;
         break;
-      case kWalkBelow:
-        below_ = cost;
-        state_ = kWalk;
-        break;
-      case kWalkAbove:
-        above_ = cost;
-        state_ = kWalk;
-        break;
-      case kWalk:
       case kDone:
-        break;
+        return;
     }
+    Walk();
   }
 
   // With `minima`: how much more the best local minimum more than `apart` planes from the best
@@ -167,9 +93,80 @@ class RaySearch {
 
  private:
   static constexpr int kMaxRanges = 4, kMaxMinima = 6;
+  enum Phase { kRanges, kBelow, kAbove, kDone };
+
+  void ReportInRange(float cost) {
+    if (cost < cost_) {
+      // The best's neighbours as far as the ranges give them: the plane before if it was the
+      // last one tried, the one after if it comes next.
+      below_ = k_ - 1 == last_k_ ? last_cost_ : kUnknown;
+      above_ = kUnknown;
+      cost_ = cost;
+      best_ = k_;
+    } else if (best_ >= 0 && k_ == best_ + 1) {
+      above_ = cost;
+    }
+    if (minima_) Track(cost);
+    last_k_ = k_;
+    last_cost_ = cost;
+    if (++k_ <= hi_[q_]) {
+      next_ = k_;
+      return;
+    }
+    if (minima_) EndOfRange();
+    if (++q_ < ranges_) {
+      next_ = k_ = lo_[q_];
+      return;
+    }
+    EndOfRanges();
+  }
+  void EndOfRanges() {
+    // No camera pair sees any candidate: the middle one, so that depth stays finite.
+    if (best_ < 0) best_ = ranges_ > 0 ? (lo_[0] + hi_[0]) / 2 : planes_ / 2;
+    if (walk_) return Walk();
+    phase_ = kDone;
+    next_ = -1;
+  }
+  // The walk: the best's unknown neighbours first (those the ranges tried are known), then a
+  // move to the better neighbour while one is better, at most twice.
+  void Walk() {
+    for (;;) {
+      if (std::isnan(below_)) {
+        if (best_ - 1 >= 0) {
+          phase_ = kBelow;
+          next_ = best_ - 1;
+          return;
+        }
+        below_ = kNoCost;
+      }
+      if (std::isnan(above_)) {
+        if (best_ + 1 < planes_) {
+          phase_ = kAbove;
+          next_ = best_ + 1;
+          return;
+        }
+        above_ = kNoCost;
+      }
+      if (moves_ == 2 || !(below_ < cost_ || above_ < cost_)) break;
+      ++moves_;
+      if (below_ < above_) {
+        above_ = cost_;
+        cost_ = below_;
+        --best_;
+        below_ = kUnknown;
+      } else {
+        below_ = cost_;
+        cost_ = above_;
+        ++best_;
+        above_ = kUnknown;
+      }
+    }
+    phase_ = kDone;
+    next_ = -1;
+  }
   // Plane k_ − 1 is a local minimum when its cost is below the next and at most the one before.
   void Track(float cost) {
-    const bool first = k_ == range_start_;
+    const bool first = k_ == lo_[q_];
     if (first) {
       before_previous_ = kNoCost;
     } else if (previous_ < cost && previous_ <= before_previous_) {
@@ -178,8 +175,9 @@ class RaySearch {
     before_previous_ = first ? kNoCost : previous_;
     previous_ = cost;
   }
+  // At the end of an interval (k_ one past it): its last plane is a minimum when at most the one before.
   void EndOfRange() {
-    if (k_ > range_start_ && previous_ <= before_previous_) Keep(previous_, k_ - 1);
+    if (previous_ <= before_previous_) Keep(previous_, k_ - 1);
     previous_ = before_previous_ = kNoCost;
   }
   // The kMaxMinima lowest minima, by cost.
@@ -195,15 +193,14 @@ class RaySearch {
     minimum_cost_[i] = cost;
     minimum_plane_[i] = plane;
   }
-  enum State { kRanges, kBelow, kAbove, kWalk, kWalkBelow, kWalkAbove, kDone };
-  int lo_[kMaxRanges] = {}, hi_[kMaxRanges] = {};
-  int ranges_ = 0, planes_ = 0, q_ = 0, k_ = 0, done_hi_ = -1, best_ = -1, moves_ = 0;
+  int lo_[kMaxRanges], hi_[kMaxRanges];
+  int ranges_ = 0, planes_ = 0, q_ = 0, k_ = 0, best_ = -1, moves_ = 0, next_ = -1;
   bool walk_ = false, minima_ = false;
   int last_k_ = -2;  // the plane last tried in the ranges and its cost
   float last_cost_ = kNoCost;
-  int range_start_ = 0, n_minima_ = 0, minimum_plane_[kMaxMinima] = {};
-  float minimum_cost_[kMaxMinima] = {}, previous_ = kNoCost, before_previous_ = kNoCost;
-  State state_ = kDone;
+  int n_minima_ = 0, minimum_plane_[kMaxMinima];
+  float minimum_cost_[kMaxMinima], previous_ = kNoCost, before_previous_ = kNoCost;
+  Phase phase_ = kDone;
   float cost_ = kNoCost, below_ = kNoCost, above_ = kNoCost;
 };
 

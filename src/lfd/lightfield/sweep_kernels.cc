@@ -30,7 +30,7 @@ constexpr float kNoCost = std::numeric_limits<float>::infinity();
 
 SweepCostTables::SweepCostTables(double luminance_weight, double luminance_lambda, double census_weight,
                                  double census_lambda) {
-  for (int d = 0; d < 256; ++d) luminance[d] = static_cast<float>(luminance_weight * (1.0 - std::exp(-d / luminance_lambda)));
+  for (int d = 0; d < kSweepLuminanceSteps; ++d) luminance[d] = static_cast<float>(luminance_weight * (1.0 - std::exp(-d / luminance_lambda)));
   for (int d = 0; d < 80; ++d) census[d] = static_cast<float>(census_weight * (1.0 - std::exp(-d / census_lambda)));
 }
 
@@ -112,7 +112,7 @@ float CostOfLane(const SweepLanes& L, const SweepLanesLayout& Y, const SweepImag
   for (int i = 0; i < m; ++i) {
     for (int j = i + 1; j < m; ++j) {
       const float ww = w[i] * w[j];
-      const int dl = std::min(255, static_cast<int>(std::abs(lum[i] - lum[j]) + 0.5f));
+      const int dl = std::min(kSweepLuminanceSteps - 1, static_cast<int>(std::abs(lum[i] - lum[j]) + 0.5f));
       const int dc = __builtin_popcountll(code[i] ^ code[j]);
       sum += ww * (tab.luminance[dl] + tab.census[dc]);
       norm += ww;
@@ -292,7 +292,7 @@ LFD_AVX2 __m256 CostsAvx2(const SweepLanes& L, const SweepLanesLayout& Y, const 
   for (int s = 0; s < L.slots; ++s) SampleSlotAvx2(L, Y, im, s, first, t, &slot[s]);
   __m256 sum = _mm256_setzero_ps(), norm = _mm256_setzero_ps();
   const __m256 sign = _mm256_set1_ps(-0.0f), half = _mm256_set1_ps(0.5f);
-  const __m256i max_dl = _mm256_set1_epi32(255);
+  const __m256i max_dl = _mm256_set1_epi32(kSweepLuminanceSteps - 1);
   const __m256i pack = _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7);
   for (int i = 0; i < L.slots; ++i) {
     for (int j = i + 1; j < L.slots; ++j) {
@@ -530,6 +530,25 @@ LFD_AVX512 void SampleSlotAvx512(const SweepLanes& L, const SweepLanesLayout& Y,
   out->ok = ok;
 }
 
+// A cost table's first 64 entries in four registers: lookups by two permutes and a blend
+// instead of a gather (a 16-lane gather is the kernel's most expensive instruction).
+struct TableAvx512 {
+  __m512 q[4];
+  float last;  // entry 64 (a 64-bit census window's all-different codes)
+  LFD_AVX512 explicit TableAvx512(const float* table) : last(table[64]) {
+    for (int k = 0; k < 4; ++k) q[k] = _mm512_load_ps(table + 16 * k);
+  }
+  // Entries 0 … 63.
+  LFD_AVX512 __m512 Lookup(__m512i index) const {
+    const __m512 lo = _mm512_permutex2var_ps(q[0], index, q[1]), hi = _mm512_permutex2var_ps(q[2], index, q[3]);
+    return _mm512_mask_blend_ps(_mm512_test_epi32_mask(index, _mm512_set1_epi32(32)), lo, hi);
+  }
+  // Entries 0 … 64.
+  LFD_AVX512 __m512 LookupWithLast(__m512i index) const {
+    return _mm512_mask_blend_ps(_mm512_cmpeq_epi32_mask(index, _mm512_set1_epi32(64)), Lookup(index), _mm512_set1_ps(last));
+  }
+};
+
 LFD_AVX512 void SweepCostsAvx512(const SweepLanes& L, const SweepLanesLayout& Y, const SweepImages& im,
                                  const SweepCostTables& tab, uint32_t active, float* cost) {
   Avx512Slot slot[kSweepMaxCameras];
@@ -537,18 +556,19 @@ LFD_AVX512 void SweepCostsAvx512(const SweepLanes& L, const SweepLanesLayout& Y,
   for (int s = 0; s < L.slots; ++s) SampleSlotAvx512(L, Y, im, s, t, &slot[s]);
   __m512 sum = _mm512_setzero_ps(), norm = _mm512_setzero_ps();
   const __m512 half = _mm512_set1_ps(0.5f);
-  const __m512i max_dl = _mm512_set1_epi32(255);
+  const __m512i max_dl = _mm512_set1_epi32(kSweepLuminanceSteps - 1);
+  const TableAvx512 luminance(tab.luminance), census(tab.census);
   for (int i = 0; i < L.slots; ++i) {
     for (int j = i + 1; j < L.slots; ++j) {
       const __mmask16 pair = slot[i].ok & slot[j].ok;
       const __m512 ww = _mm512_mul_ps(slot[i].w, slot[j].w);
       const __m512 diff = _mm512_abs_ps(_mm512_sub_ps(slot[i].lum, slot[j].lum));
       const __m512i dl = _mm512_min_epi32(max_dl, _mm512_cvttps_epi32(_mm512_add_ps(diff, half)));
-      const __m512 lt = _mm512_mask_i32gather_ps(_mm512_setzero_ps(), pair, dl, tab.luminance, 4);
+      const __m512 lt = luminance.Lookup(dl);
       const __m256i c_lo = _mm512_cvtepi64_epi32(_mm512_popcnt_epi64(_mm512_xor_si512(slot[i].code_lo, slot[j].code_lo)));
       const __m256i c_hi = _mm512_cvtepi64_epi32(_mm512_popcnt_epi64(_mm512_xor_si512(slot[i].code_hi, slot[j].code_hi)));
       const __m512i dc = _mm512_inserti64x4(_mm512_castsi256_si512(c_lo), c_hi, 1);
-      const __m512 ct = _mm512_mask_i32gather_ps(_mm512_setzero_ps(), pair, dc, tab.census, 4);
+      const __m512 ct = census.LookupWithLast(dc);
       sum = _mm512_mask_add_ps(sum, pair, sum, _mm512_mul_ps(ww, _mm512_add_ps(lt, ct)));
       norm = _mm512_mask_add_ps(norm, pair, norm, ww);
     }

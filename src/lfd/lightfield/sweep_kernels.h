@@ -35,10 +35,14 @@ struct SweepImages {
 // Bytes past the end of a gray or BGR buffer that a kernel may read (and ignores).
 constexpr int kSweepImagePadding = 8;
 
-// Robust cost tables ρ(d, λ)·weight (depth_sweep.h) for integer luminance differences and
-// Hamming distances.
+// Luminance differences from this many grey levels on cost the same (ρ(63, 10) = 0.998 of the
+// most): the AVX-512 kernel then looks the table up in registers.
+constexpr int kSweepLuminanceSteps = 64;
+
+// Robust cost tables ρ(d, λ)·weight (depth_sweep.h) for integer luminance differences (0 …
+// kSweepLuminanceSteps − 1) and Hamming distances (0 … 64).
 struct SweepCostTables {
-  alignas(64) float luminance[256];
+  alignas(64) float luminance[kSweepLuminanceSteps];
   alignas(64) float census[80];  // 0 … 64 used
   SweepCostTables(double luminance_weight, double luminance_lambda, double census_weight, double census_lambda);
 };
