@@ -307,6 +307,12 @@ DepthSweepPlan::DepthSweepPlan(const SweepRays& rays, const DepthToScene& mappin
     }
   }
   levels_.resize(static_cast<size_t>(options_.levels));
+  up_.resize(static_cast<size_t>(options_.levels));
+  for (int l = 0; l + 1 < options_.levels; ++l) {
+    // Coarse plane k at level l: k·(n − 1)/(c − 1), rounded half up.
+    const int64_t n = PlanesAt(l), c = PlanesAt(l + 1);
+    for (int64_t k = 0; k < c; ++k) up_[static_cast<size_t>(l)].push_back(static_cast<int>((2 * k * (n - 1) + (c - 1)) / (2 * (c - 1))));
+  }
   for (int l = 0; l < options_.levels; ++l) {
     Level& level = levels_[static_cast<size_t>(l)];
     const int step = 1 << l;
@@ -584,10 +590,8 @@ bool DepthSweepPlan::CandidateRanges(int level, int i, int j, const std::vector<
     *ranges = 1;
     return false;
   }
-  const int coarse_planes = PlanesAt(level + 1);
-  auto up = [&](int k) {  // a coarse plane index at this level: k·(n − 1)/(c − 1), rounded half up
-    return static_cast<int>((int64_t{2} * k * (n_planes - 1) + (coarse_planes - 1)) / (int64_t{2} * (coarse_planes - 1)));
-  };
+  const std::vector<int>& up_table = up_[static_cast<size_t>(level)];
+  auto up = [&](int k) { return up_table[static_cast<size_t>(k)]; };
   auto at = [&](int x, int y) { return (*coarse)[static_cast<size_t>(y) * coarse_width + x]; };
   const bool walk = level < options_.finest_level;
   int c[4], m = 0;
@@ -750,7 +754,8 @@ void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const
 
 // Median filter of the plane indices over the valid rays of each window: cv::medianBlur (SIMD)
 // where the window lies inside the level and holds only rays; the exact rule, by hand, at the
-// borders and beside rays that miss the screen.
+// borders and beside rays that miss the screen. Bands of rows in parallel, each with the
+// window's half height of rows more on either side (so a band's medians are the whole level's).
 void DepthSweepPlan::MedianFilter(int level, LevelResult* result) const {
   const Level& lv = levels_[static_cast<size_t>(level)];
   std::vector<int>* planes = &result->planes;
@@ -758,29 +763,34 @@ void DepthSweepPlan::MedianFilter(int level, LevelResult* result) const {
   std::vector<std::array<float, 2>>* neighbours = &result->neighbours;
   const int h = options_.median_size / 2;
   std::vector<int> filtered(planes->size());
-  cv::Mat fast, hand;
-  if (PlanesAt(level) <= 256 && lv.width > 2 * h && lv.height > 2 * h) {
-    cv::Mat index(lv.height, lv.width, CV_8U), invalid(lv.height, lv.width, CV_8U);
-    for (size_t k = 0; k < planes->size(); ++k) {
-      index.data[k] = static_cast<uint8_t>(std::max(0, (*planes)[k]));
-      invalid.data[k] = (*planes)[k] < 0 ? 255 : 0;
-    }
-    cv::medianBlur(index, fast, options_.median_size);
-    cv::dilate(invalid, hand, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * h + 1, 2 * h + 1)));
-  }
+  const bool simd = PlanesAt(level) <= 256 && lv.width > 2 * h && lv.height > 2 * h;
   const bool moved_costs = !neighbours->empty();
-  ParallelFor(lv.height, 8, [&](int64_t begin, int64_t end, int) {
+  ParallelFor(lv.height, 32, [&](int64_t begin, int64_t end, int) {
+    const int b0 = std::max(0, static_cast<int>(begin) - h), b1 = std::min(lv.height, static_cast<int>(end) + h);
+    cv::Mat fast, hand;
+    if (simd) {
+      cv::Mat index(b1 - b0, lv.width, CV_8U), invalid(b1 - b0, lv.width, CV_8U);
+      const int* p = planes->data() + static_cast<size_t>(b0) * lv.width;
+      for (size_t k = 0; k < index.total(); ++k) {
+        index.data[k] = static_cast<uint8_t>(std::max(0, p[k]));
+        invalid.data[k] = p[k] < 0 ? 255 : 0;
+      }
+      cv::medianBlur(index, fast, options_.median_size);
+      cv::dilate(invalid, hand, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * h + 1, 2 * h + 1)));
+    }
     int window[49];
     for (int64_t j = begin; j < end; ++j) {
       const bool row_inside = j >= h && j < lv.height - h;
+      const uint8_t* fast_row = simd ? fast.ptr<uint8_t>(static_cast<int>(j) - b0) : nullptr;
+      const uint8_t* hand_row = simd ? hand.ptr<uint8_t>(static_cast<int>(j) - b0) : nullptr;
       for (int i = 0; i < lv.width; ++i) {
         const size_t idx = static_cast<size_t>(j) * lv.width + i;
         if ((*planes)[idx] < 0) {
           filtered[idx] = -1;
           continue;
         }
-        if (!fast.empty() && row_inside && i >= h && i < lv.width - h && !hand.data[idx]) {
-          filtered[idx] = fast.data[idx];
+        if (simd && row_inside && i >= h && i < lv.width - h && !hand_row[i]) {
+          filtered[idx] = fast_row[i];
         } else {
           int n = 0;
           for (int dy = -h; dy <= h; ++dy) {

@@ -339,6 +339,9 @@ class DepthSweepPlan {
   PlaneSpacing spacing_;
   SweepCostTables tables_;  // the options' robust costs, made once
   std::vector<Level> levels_;
+  // Per level l below the coarsest: level l + 1's plane indices as level l's (a table: the
+  // division it holds cost level 0's candidate ranges a fifth of their time).
+  std::vector<std::vector<int>> up_;
   std::vector<Eigen::Matrix<double, 3, 4>> projections_;  // pixel_from_world of each camera (no distortion)
   std::vector<float> projections_f_;  // the same, 12 floats row-major per camera (the kernels' table)
   bool radial_ = false;                // planned in the mapping's radial form: origin/direction are Q's
