@@ -854,14 +854,11 @@ void DepthSweepPlan::FinalPass(const CameraPyramids& pyramids, const LevelResult
   };
   const bool plain_fallback = options_.plain_margin > 0 && depth_min_ <= 0.0 && depth_max_ >= 0.0;
   std::atomic<int64_t> plain_rays{0};
+  // Every element is written below, row by row in parallel (no serial fill first).
   result->depth.create(height_, width_, CV_32F);
   result->cost.create(height_, width_, CV_32F);
   result->margin.create(height_, width_, CV_32F);
   result->colour.create(height_, width_, CV_8UC3);
-  result->depth.setTo(std::numeric_limits<float>::infinity());
-  result->cost.setTo(std::numeric_limits<float>::infinity());
-  result->margin.setTo(std::numeric_limits<float>::quiet_NaN());
-  result->colour.setTo(cv::Scalar::all(0));
   // Sub-plane depth: the vertex of the parabola through the costs of the chosen plane and its
   // neighbours (within ±½ plane), so that a surface between two planes is not rounded to one;
   // then the colour there, sixteen rays at a time.
@@ -880,15 +877,25 @@ void DepthSweepPlan::FinalPass(const CameraPyramids& pyramids, const LevelResult
     alignas(64) uint8_t bgr[3 * kSweepLanes];
     int64_t plain_here = 0;
     for (int64_t j = begin; j < end; ++j) {
+      float* depth_row = result->depth.ptr<float>(static_cast<int>(j));
+      float* cost_row = result->cost.ptr<float>(static_cast<int>(j));
+      float* margin_row = result->margin.ptr<float>(static_cast<int>(j));
+      uint8_t* colour_row = result->colour.ptr<uint8_t>(static_cast<int>(j));
       for (int i0 = 0; i0 < width_; i0 += kSweepLanes) {
         group.Load(static_cast<int>(j) * width_ + i0, std::min(kSweepLanes, width_ - i0));
         uint32_t plain = 0;         // lanes that take the screen plane
         uint32_t interpolated = 0;  // lanes whose depth level 0 interpolated
+        uint32_t evaluate = 0;      // lanes with costs to find
         for (int l = 0; l < group.count; ++l) {
           const size_t idx = static_cast<size_t>(group.first + l);
-          if (!levels_[0].Valid(idx) || coarse[idx] < 0) continue;
-          const float margin = margin_of(i0 + l, static_cast<int>(j));
-          result->margin.ptr<float>(static_cast<int>(j))[i0 + l] = margin;
+          const int i = i0 + l;
+          if (!levels_[0].Valid(idx) || coarse[idx] < 0) {  // no ray
+            depth_row[i] = cost_row[i] = kNoCost;
+            margin_row[i] = kUnknown;
+            continue;
+          }
+          const float margin = margin_of(i, static_cast<int>(j));
+          margin_row[i] = margin;
           if (plain_fallback && margin < options_.plain_margin) {
             plain |= 1u << l;
             continue;
@@ -896,9 +903,9 @@ void DepthSweepPlan::FinalPass(const CameraPyramids& pyramids, const LevelResult
           if (!level0.fractions.empty() && !std::isnan(level0.fractions[idx])) {
             interpolated |= 1u << l;
             z[l] = DepthAtFraction(std::clamp<double>(level0.fractions[idx], 0.0, planes - 1) / (planes - 1));
-            result->depth.ptr<float>(static_cast<int>(j))[i0 + l] = static_cast<float>(z[l]);
+            depth_row[i] = static_cast<float>(z[l]);
             // Level 1's cost (unknown where its median moved the plane by more than one).
-            result->cost.ptr<float>(static_cast<int>(j))[i0 + l] = std::isnan(costs[idx]) ? kNoCost : costs[idx];
+            cost_row[i] = std::isnan(costs[idx]) ? kNoCost : costs[idx];
             continue;
           }
           group.searching |= 1u << l;
@@ -917,29 +924,27 @@ void DepthSweepPlan::FinalPass(const CameraPyramids& pyramids, const LevelResult
             fills[l][n++] = d;
           }
           lists[l].Start(missing[l], found[l], n);
+          if (n > 0) evaluate |= 1u << l;
         }
-        group.Run(lists);
+        if (evaluate) group.Run(lists);
         for (uint32_t m = group.searching; m; m &= m - 1) {
           const int l = __builtin_ctz(m);
           for (int q = 0; q < n_missing[l]; ++q) c[l][fills[l][q]] = found[l][q];
           const int k = coarse[static_cast<size_t>(group.first + l)];
           z[l] = DepthAtFraction((k + SubPlaneOffset(c[l][0], c[l][1], c[l][2])) / (planes - 1));
-          result->depth.ptr<float>(static_cast<int>(j))[i0 + l] = static_cast<float>(z[l]);
-          result->cost.ptr<float>(static_cast<int>(j))[i0 + l] = c[l][1];
+          depth_row[i0 + l] = static_cast<float>(z[l]);
+          cost_row[i0 + l] = c[l][1];
         }
         for (uint32_t m = plain; m; m &= m - 1) {
           const int l = __builtin_ctz(m);
           z[l] = 0.0;
-          result->depth.ptr<float>(static_cast<int>(j))[i0 + l] = 0.0f;
-          result->cost.ptr<float>(static_cast<int>(j))[i0 + l] = kUnknown;
+          depth_row[i0 + l] = 0.0f;
+          cost_row[i0 + l] = kUnknown;
         }
         plain_here += __builtin_popcount(plain);
         const uint32_t coloured = group.searching | plain | interpolated;
-        group.Colours(coloured, z, bgr);
-        for (uint32_t m = coloured; m; m &= m - 1) {
-          const int l = __builtin_ctz(m);
-          std::memcpy(result->colour.ptr<uint8_t>(static_cast<int>(j)) + 3 * (i0 + l), bgr + 3 * l, 3);
-        }
+        group.Colours(coloured, z, bgr);  // black in the other lanes
+        std::memcpy(colour_row + 3 * i0, bgr, 3 * static_cast<size_t>(group.count));
       }
     }
     plain_rays += plain_here;
