@@ -11,6 +11,7 @@
 
 #include "bench/node_capture.h"
 #include "lfd/lightfield/all_in_focus.h"
+#include "lfd/lightfield/sweep_kernels.h"
 #include "lfd/retarget/capture_retarget.h"
 #include "lfd/util/timer.h"
 
@@ -71,6 +72,46 @@ void BM_AllInFocusColour(benchmark::State& state) {
 }
 BENCHMARK(BM_AllInFocusColour)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The cost kernel alone (arg: 0 portable, 1 AVX2, 2 AVX-512): sixteen neighbouring rays, each
+// seen by four neighbouring cameras at neighbouring pixels, swept over 128 planes (each plane
+// shifts the cameras' pixels as a disparity would) on the node's level-0 images. Its
+// candidates per second are the rate the whole sweep would reach with no bookkeeping.
+void BM_SweepCostKernel(benchmark::State& state) {
+  const SweepIsa isa = static_cast<SweepIsa>(state.range(0));
+  if (isa > BestSweepIsa()) {
+    state.SkipWithError("this processor lacks the instruction set");
+    return;
+  }
+  Fixture& f = Get();
+  CameraPyramids pyramids;
+  pyramids.Build(f.rig, f.cameras, DepthSweepOptions());
+  const SweepImages& images = pyramids.images(0);
+  const SweepCostTables tables(1.0, 10.0, 1.0, 16.0);
+  SweepLanes lanes;
+  lanes.slots = 4;
+  for (int l = 0; l < kSweepLanes; ++l) {
+    for (int s = 0; s < 4; ++s) {
+      const float u = 200.0f + l + 3.0f * s, v = 240.0f;
+      const float a[3] = {u, v, 1.0f}, step[3] = {40.0f * (s - 1.5f), 0.0f, 0.0f};
+      lanes.Set(l, s, 7 + s, 1.0f - 0.2f * s, a, step);
+    }
+  }
+  SweepLanesLayout layout;
+  layout.Fill(lanes, images);
+  alignas(64) float cost[kSweepLanes];
+  int64_t candidates = 0;
+  for (auto _ : state) {
+    for (int k = 0; k < 128; ++k) {
+      for (int l = 0; l < kSweepLanes; ++l) lanes.t[l] = k / 127.0f;
+      SweepCosts(isa, lanes, layout, images, tables, 0xffff, cost);
+      benchmark::DoNotOptimize(cost[0]);
+    }
+    candidates += 128 * kSweepLanes;
+  }
+  state.counters["candidates_per_s"] = benchmark::Counter(static_cast<double>(candidates), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_SweepCostKernel)->ArgName("isa")->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
+
 // A node's frame: pyramids once, then its four modules (the 5 frames/s target: ≤ 200 ms).
 // A node's frames with `options`; the first frame (the scene's depth range and the plans, once
 // per node) before the clock.
@@ -100,6 +141,12 @@ void RunNode(benchmark::State& state, const AllInFocusOptions& options) {
   for (int l = 0; l < converter.options().sweep.levels; ++l)
     state.counters["level" + std::to_string(l) + "_ms"] = 1e3 * timings.level_s[l] / n;
   state.counters["subplane_colour_ms"] = 1e3 * timings.final_s / n;
+  // Candidates (ray × depth plane) a frame and per second of the frame: how far the kernel's
+  // rate (BM_SweepCostKernel) is from the whole sweep's.
+  double candidates = static_cast<double>(timings.final_candidates);
+  for (int l = 0; l < converter.options().sweep.levels; ++l) candidates += static_cast<double>(timings.level_candidates[l]);
+  state.counters["candidates_per_frame"] = candidates / n;
+  state.counters["candidates_per_s"] = benchmark::Counter(candidates, benchmark::Counter::kIsRate);
   state.counters["planes"] = converter.planes();
   state.counters["interpolated_share"] = interpolated / rays;  // smooth_interpolation: rays not searched
   state.counters["depth_min_mm"] = converter.depth_min_mm();

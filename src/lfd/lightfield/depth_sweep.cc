@@ -479,6 +479,7 @@ struct DepthSweepPlan::Group {
   bool tabulated;           // straight or radial: lanes loaded once per ray
   int first = 0, count = 0;  // rays first … first + count − 1 in lanes 0 … count − 1
   uint32_t searching = 0;    // lanes whose ray is searched
+  int64_t evaluated = 0;     // candidates evaluated (lanes × rounds that had one)
   SweepLanes lanes;
   SweepLanesLayout layout;
 
@@ -522,6 +523,7 @@ struct DepthSweepPlan::Group {
         }
       }
       if (!active) return;
+      evaluated += __builtin_popcount(active);
       if (!tabulated) layout.Fill(lanes, images);
       SweepCosts(isa, lanes, layout, images, tables, active, cost);
       for (uint32_t m = active; m; m &= m - 1) {
@@ -706,7 +708,7 @@ void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const
   if (interpolate) out->fractions.assign(lv.size(), kUnknown);
   const std::vector<float> coarse_k = interpolate ? SubPlaneIndices(*coarse) : std::vector<float>();
   if (!coarse) out->margins.assign(lv.size(), kUnknown);
-  std::atomic<int64_t> interpolated{0};
+  std::atomic<int64_t> interpolated{0}, evaluated{0};
   ParallelFor(lv.height, 4, [&](int64_t begin, int64_t end, int) {
     Group group(*this, level, images, tables, plane_tables);
     RaySearch searches[kSweepLanes];
@@ -747,8 +749,10 @@ void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const
       }
     }
     interpolated += interpolated_here;
+    evaluated += group.evaluated;
   });
   out->interpolated = interpolated.load();
+  out->candidates = evaluated.load();
   if (options_.median_size > 1) MedianFilter(level, out);
 }
 
@@ -835,15 +839,21 @@ void DepthSweepPlan::Sweep(const CameraPyramids& pyramids, DepthSweepResult* res
     SweepLevel(l, pyramids, l + 1 < options_.levels ? &coarse : nullptr, &fine);
     if (l == options_.levels - 1) margins.swap(fine.margins);
     std::swap(coarse, fine);
-    if (timings) timings->level_s[l] += timer.ElapsedSeconds();
+    if (timings) {
+      timings->level_s[l] += timer.ElapsedSeconds();
+      timings->level_candidates[l] += coarse.candidates;
+    }
     timer.Restart();
   }
-  FinalPass(pyramids, coarse, margins, result);
-  if (timings) timings->final_s += timer.ElapsedSeconds();
+  const int64_t final_candidates = FinalPass(pyramids, coarse, margins, result);
+  if (timings) {
+    timings->final_s += timer.ElapsedSeconds();
+    timings->final_candidates += final_candidates;
+  }
 }
 
-void DepthSweepPlan::FinalPass(const CameraPyramids& pyramids, const LevelResult& level0,
-                               const std::vector<float>& margins, DepthSweepResult* result) const {
+int64_t DepthSweepPlan::FinalPass(const CameraPyramids& pyramids, const LevelResult& level0,
+                                  const std::vector<float>& margins, DepthSweepResult* result) const {
   const std::vector<int>& coarse = level0.planes;
   const std::vector<float>& costs = level0.costs;
   const std::vector<std::array<float, 2>>& neighbours = level0.neighbours;
@@ -853,7 +863,7 @@ void DepthSweepPlan::FinalPass(const CameraPyramids& pyramids, const LevelResult
     return margins[static_cast<size_t>(std::min(j >> shift, top.height - 1)) * top.width + std::min(i >> shift, top.width - 1)];
   };
   const bool plain_fallback = options_.plain_margin > 0 && depth_min_ <= 0.0 && depth_max_ >= 0.0;
-  std::atomic<int64_t> plain_rays{0};
+  std::atomic<int64_t> plain_rays{0}, evaluated{0};
   // Every element is written below, row by row in parallel (no serial fill first).
   result->depth.create(height_, width_, CV_32F);
   result->cost.create(height_, width_, CV_32F);
@@ -948,8 +958,10 @@ void DepthSweepPlan::FinalPass(const CameraPyramids& pyramids, const LevelResult
       }
     }
     plain_rays += plain_here;
+    evaluated += group.evaluated;
   });
   result->plain_rays = plain_rays.load();
+  return evaluated.load();
   result->interpolated_rays = level0.interpolated;
 }
 

@@ -266,6 +266,16 @@ TEST(RaySearch, FindsTheFirstMinimumAndWalksAtMostTwice) {
       }
       EXPECT_EQ(search.below(), below) << trial;
       EXPECT_EQ(search.above(), above) << trial;
+      // The walk evaluates a neighbour only where the ranges left its cost unknown: at most the
+      // two neighbours and one plane per move beyond the ranges' planes.
+      int in_ranges = 0, evaluations = 0;
+      for (int k = 0; k < planes; ++k) {
+        bool in = false;
+        for (int q = 0; q < ranges; ++q) in |= k >= lo[q] && k <= hi[q];
+        in_ranges += in;
+        evaluations += tried[static_cast<size_t>(k)];
+      }
+      EXPECT_LE(evaluations, in_ranges + 4) << "trial " << trial;
     }
     ASSERT_EQ(search.best(), best) << "trial " << trial;
     ASSERT_EQ(search.cost(), best_cost) << "trial " << trial;
@@ -283,6 +293,20 @@ TEST(RaySearch, FindsTheFirstMinimumAndWalksAtMostTwice) {
       if (contiguous) EXPECT_FALSE(std::isnan(search.below()) || std::isnan(search.above())) << "trial " << trial;
     }
   }
+}
+
+// A walk whose ranges already tried the best's neighbours evaluates nothing more.
+TEST(RaySearch, TheWalkDoesNotEvaluateNeighboursTheRangesTried) {
+  const float v[] = {6, 5, 4, 1, 4, 5, 6};
+  const int lo = 0, hi = 6;
+  RaySearch search;
+  search.Start(&lo, &hi, 1, 7, /*walk=*/true);
+  int evaluations = 0;
+  for (int k; (k = search.Next()) >= 0; ++evaluations) search.Report(v[k]);
+  EXPECT_EQ(evaluations, 7);
+  EXPECT_EQ(search.best(), 3);
+  EXPECT_EQ(search.below(), 4.0f);
+  EXPECT_EQ(search.above(), 4.0f);
 }
 
 // The margin against the rule written out for one full range (the coarsest level's search):
