@@ -533,6 +533,17 @@ struct DepthSweepPlan::Group {
     }
   }
 
+  // cost[lane] for the lanes in `active` at plane[lane] (tabulated mappings).
+  void Evaluate(const int* plane, uint32_t active, float* cost) {
+    for (uint32_t m = active; m; m &= m - 1) {
+      const int l = __builtin_ctz(m);
+      lanes.t[l] = planes.t[static_cast<size_t>(plane[l])];
+      lanes.s[l] = planes.s[static_cast<size_t>(plane[l])];
+    }
+    evaluated += __builtin_popcount(active);
+    SweepCosts(isa, lanes, layout, images, tables, active, cost);
+  }
+
   // The colours of the lanes in `which` at display depths z[lane] (level 0).
   void Colours(uint32_t which, const double* z, uint8_t* bgr) {
     if (!tabulated) {
@@ -712,6 +723,8 @@ void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const
   ParallelFor(lv.height, 4, [&](int64_t begin, int64_t end, int) {
     Group group(*this, level, images, tables, plane_tables);
     RaySearch searches[kSweepLanes];
+    WalkLanes walks;
+    const bool walk_lanes = walk && group.tabulated;  // the walk's rounds for all lanes at once
     int64_t interpolated_here = 0;
     for (int64_t j = begin; j < end; ++j) {
       for (int i0 = 0; i0 < lv.width; i0 += kSweepLanes) {
@@ -731,11 +744,28 @@ void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const
           int lo[4], hi[4], ranges;
           const bool w = CandidateRanges(level, i0 + l, static_cast<int>(j), coarse_planes, upper ? upper->width : 0,
                                          upper ? upper->height : 0, lo, hi, &ranges);
-          searches[l].Start(lo, hi, ranges, PlanesAt(level), w, /*minima=*/!coarse && (options_.margins || options_.plain_margin > 0));
+          if (walk_lanes) {
+            walks.Set(l, lo, ranges);  // a walk level's ranges are single planes
+          } else {
+            searches[l].Start(lo, hi, ranges, PlanesAt(level), w,
+                              /*minima=*/!coarse && (options_.margins || options_.plain_margin > 0));
+          }
           searching |= 1u << l;
         }
         if (!searching) continue;  // every ray interpolated: nothing to load
         group.Load(first, count);
+        if (walk_lanes) {
+          walks.Run(searching, PlanesAt(level),
+                    [&](const int* plane, uint32_t active, float* cost) { group.Evaluate(plane, active, cost); });
+          for (uint32_t m = searching; m; m &= m - 1) {
+            const int l = __builtin_ctz(m);
+            const size_t idx = static_cast<size_t>(first + l);
+            out->planes[idx] = walks.best(l);
+            out->costs[idx] = walks.cost(l);
+            out->neighbours[idx] = {walks.below(l), walks.above(l)};
+          }
+          continue;
+        }
         group.searching = searching;
         group.Run(searches);
         for (uint32_t m = group.searching; m; m &= m - 1) {

@@ -204,4 +204,108 @@ class RaySearch {
   float cost_ = kNoCost, below_ = kNoCost, above_ = kNoCost;
 };
 
+// The walk of up to sixteen rays side by side (walk levels, tabulated mappings), in rounds all
+// lanes take together: each ray's candidates (its 2×2 coarse rays' planes), then both
+// neighbours of the best, then up to two moves to a better neighbour. It gives every ray the
+// plane, cost and neighbour costs RaySearch gives it with `walk` — a walk level's candidates
+// are never neighbours (a coarse step is at least two planes, so the ranges never tell a
+// neighbour's cost) — in short loops over the lanes instead of a state machine per ray.
+class WalkLanes {
+ public:
+  static constexpr int kLanes = 16;
+  static constexpr float kNoCost = RaySearch::kNoCost;
+
+  // Lane `lane`'s candidates (1 to 4, sorted; equal ones are tried once).
+  void Set(int lane, const int* sorted, int n) {
+    int m = 0;
+    for (int q = 0; q < n; ++q) {
+      if (m == 0 || sorted[q] != candidates_[m - 1][lane]) candidates_[m++][lane] = sorted[q];
+    }
+    count_[lane] = m;
+  }
+
+  // Runs the walks of the lanes in `lanes` over `planes` planes; `evaluate(plane, active,
+  // cost)` fills cost[l] for the lanes l set in `active`, at plane[l].
+  template <typename Evaluate>
+  void Run(uint32_t lanes, int planes, Evaluate&& evaluate) {
+    int plane[kLanes];
+    float cost[kLanes];
+    int rounds = 0;
+    for (int l = 0; l < kLanes; ++l) {
+      best_[l] = -1;
+      cost_[l] = kNoCost;
+      if (lanes >> l & 1) rounds = std::max(rounds, count_[l]);
+    }
+    // The candidates, the first of equal costs winning.
+    for (int r = 0; r < rounds; ++r) {
+      uint32_t active = 0;
+      for (int l = 0; l < kLanes; ++l) {
+        plane[l] = candidates_[r][l];
+        if ((lanes >> l & 1) && r < count_[l]) active |= 1u << l;
+      }
+      evaluate(plane, active, cost);
+      for (int l = 0; l < kLanes; ++l) {
+        const bool better = (active >> l & 1) && cost[l] < cost_[l];
+        best_[l] = better ? plane[l] : best_[l];
+        cost_[l] = better ? cost[l] : cost_[l];
+      }
+    }
+    for (int l = 0; l < kLanes; ++l) {
+      if (best_[l] < 0) best_[l] = candidates_[0][l];  // no camera pair saw any: the first
+    }
+    // Both neighbours (+inf beyond the planes).
+    for (const int side : {-1, 1}) {
+      uint32_t active = 0;
+      for (int l = 0; l < kLanes; ++l) {
+        plane[l] = best_[l] + side;
+        if ((lanes >> l & 1) && plane[l] >= 0 && plane[l] < planes) active |= 1u << l;
+      }
+      evaluate(plane, active, cost);
+      float* to = side < 0 ? below_ : above_;
+      for (int l = 0; l < kLanes; ++l) to[l] = (active >> l & 1) ? cost[l] : kNoCost;
+    }
+    // Up to two moves to the better neighbour; the one beyond it is evaluated next.
+    int side_of[kLanes];
+    for (int move = 0; move < 2; ++move) {
+      uint32_t active = 0, moving = 0;
+      for (int l = 0; l < kLanes; ++l) {
+        if (!(lanes >> l & 1) || !(below_[l] < cost_[l] || above_[l] < cost_[l])) continue;
+        moving |= 1u << l;
+        if (below_[l] < above_[l]) {
+          above_[l] = cost_[l];
+          cost_[l] = below_[l];
+          plane[l] = --best_[l] - 1;
+          side_of[l] = -1;
+        } else {
+          below_[l] = cost_[l];
+          cost_[l] = above_[l];
+          plane[l] = ++best_[l] + 1;
+          side_of[l] = 1;
+        }
+        if (plane[l] >= 0 && plane[l] < planes) {
+          active |= 1u << l;
+        } else {
+          (side_of[l] < 0 ? below_ : above_)[l] = kNoCost;
+        }
+      }
+      if (!moving) break;
+      if (active) evaluate(plane, active, cost);
+      for (uint32_t m = active; m; m &= m - 1) {
+        const int l = __builtin_ctz(m);
+        (side_of[l] < 0 ? below_ : above_)[l] = cost[l];
+      }
+    }
+  }
+
+  int best(int lane) const { return best_[lane]; }
+  float cost(int lane) const { return cost_[lane]; }
+  float below(int lane) const { return below_[lane]; }
+  float above(int lane) const { return above_[lane]; }
+
+ private:
+  int candidates_[4][kLanes] = {}, count_[kLanes] = {};
+  int best_[kLanes];
+  float cost_[kLanes], below_[kLanes], above_[kLanes];
+};
+
 }  // namespace lfd
