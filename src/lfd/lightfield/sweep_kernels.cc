@@ -622,6 +622,24 @@ LFD_AVX512 void SweepColoursAvx512(const SweepLanes& L, const SweepLanesLayout& 
   }
 }
 
+// One slot's cameras over a block: all the same (uniform), two (the first lane's and the last
+// lane's), or any.
+struct SlotCamerasAvx512 {
+  int first, last;
+  bool uniform, two;
+  __mmask16 is_last;
+  // Entry `field` of each lane's camera in a table of `stride` floats per camera (`index`:
+  // each lane's entry, for the gather).
+  LFD_AVX512 __m512 Pick(const float* table, int stride, int field, __m512i index) const {
+    if (uniform) return _mm512_set1_ps(table[stride * first + field]);
+    if (two) {
+      return _mm512_mask_blend_ps(is_last, _mm512_set1_ps(table[stride * first + field]),
+                                  _mm512_set1_ps(table[stride * last + field]));
+    }
+    return _mm512_i32gather_ps(index, table, 4);
+  }
+};
+
 LFD_AVX512 void LoadRaysAvx512(const SweepRayBlock& block, int slots, const float* projections,
                                const SweepImages& images, SweepLanes* lanes, SweepLanesLayout* layout,
                                const float* centres) {
@@ -639,18 +657,26 @@ LFD_AVX512 void LoadRaysAvx512(const SweepRayBlock& block, int slots, const floa
     const __m512i weight8 =
         _mm512_maskz_mov_epi32(in, _mm512_cvtepu8_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(block.weight[s]))));
     const __m512 w = _mm512_div_ps(_mm512_cvtepi32_ps(weight8), _mm512_set1_ps(255.0f));
-    // Neighbouring rays mostly share their cameras: then one camera's row, not a gather.
+    // Neighbouring rays mostly share their cameras: then one camera's row, not a gather; where
+    // the slot's camera changes within the block (three blocks in ten on a node), mostly two
+    // cameras' rows blended.
     const int first_camera = block.count > 0 ? block.camera[s][0] : 0;
+    const int last_camera = block.count > 0 ? block.camera[s][block.count - 1] : 0;
     const __mmask16 same = _mm512_cmpeq_epi32_mask(camera, _mm512_set1_epi32(first_camera));
+    const __mmask16 is_last = _mm512_cmpeq_epi32_mask(camera, _mm512_set1_epi32(last_camera));
     const bool uniform = (same & in) == in;  // (a __mmask16's ~ would promote to int)
+    const bool two = !uniform && ((same | is_last) & in) == in;
     const __m512i row = _mm512_mullo_epi32(camera, _mm512_set1_epi32(12));
+    const SlotCamerasAvx512 cams{first_camera, last_camera, uniform, two, is_last};
+    auto pick_ps = [&](const float* table, int stride, int field, __m512i index) {
+      return cams.Pick(table, stride, field, index);
+    };
     float* a_out[3] = {lanes->ax[s], lanes->ay[s], lanes->az[s]};
     float* b_out[3] = {lanes->bx[s], lanes->by[s], lanes->bz[s]};
     for (int r = 0; r < 3; ++r) {
       __m512 p[4];
       for (int c = 0; c < 4; ++c) {
-        p[c] = uniform ? _mm512_set1_ps(projections[12 * first_camera + 4 * r + c])
-                       : _mm512_i32gather_ps(_mm512_add_epi32(row, _mm512_set1_epi32(4 * r + c)), projections, 4);
+        p[c] = pick_ps(projections, 12, 4 * r + c, _mm512_add_epi32(row, _mm512_set1_epi32(4 * r + c)));
       }
       const __m512 a = _mm512_add_ps(_mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(p[0], o[0]), _mm512_mul_ps(p[1], o[1])),
                                                    _mm512_mul_ps(p[2], o[2])),
@@ -660,10 +686,8 @@ LFD_AVX512 void LoadRaysAvx512(const SweepRayBlock& block, int slots, const floa
                                      _mm512_mul_ps(p[3], d[3]));
       float* c_out[3] = {lanes->cx[s], lanes->cy[s], lanes->cz[s]};
       if (centres) {
-        const __m512 e = uniform ? _mm512_set1_ps(centres[3 * first_camera + r])
-                                 : _mm512_i32gather_ps(_mm512_add_epi32(_mm512_mullo_epi32(camera, _mm512_set1_epi32(3)),
-                                                                        _mm512_set1_epi32(r)),
-                                                       centres, 4);
+        const __m512 e = pick_ps(centres, 3, r,
+                                 _mm512_add_epi32(_mm512_mullo_epi32(camera, _mm512_set1_epi32(3)), _mm512_set1_epi32(r)));
         _mm512_store_ps(a_out[r], e);
         _mm512_store_ps(b_out[r], _mm512_sub_ps(a, e));
         _mm512_store_ps(c_out[r], b);
@@ -679,8 +703,16 @@ LFD_AVX512 void LoadRaysAvx512(const SweepRayBlock& block, int slots, const floa
     int32_t* fields[6] = {layout->gray_offset[s], layout->census_offset[s], layout->bgr_offset[s],
                           layout->width[s],       layout->height[s],        reinterpret_cast<int32_t*>(layout->scale[s])};
     for (int f = 0; f < 6; ++f) {
-      _mm512_store_si512(fields[f], uniform ? _mm512_set1_epi32(table[6 * first_camera + f])
-                                            : _mm512_i32gather_epi32(_mm512_add_epi32(entry, _mm512_set1_epi32(f)), table, 4));
+      __m512i value;
+      if (uniform) {
+        value = _mm512_set1_epi32(table[6 * first_camera + f]);
+      } else if (two) {
+        value = _mm512_mask_blend_epi32(is_last, _mm512_set1_epi32(table[6 * first_camera + f]),
+                                        _mm512_set1_epi32(table[6 * last_camera + f]));
+      } else {
+        value = _mm512_i32gather_epi32(_mm512_add_epi32(entry, _mm512_set1_epi32(f)), table, 4);
+      }
+      _mm512_store_si512(fields[f], value);
     }
   }
 }

@@ -145,7 +145,8 @@ TEST(SweepKernels, EveryInstructionSetLoadsTheSameLanesToTheBit) {
   std::vector<float> projections(static_cast<size_t>(12 * cameras));
   for (auto& p : projections) p = real(rng);
   for (int trial = 0; trial < 300; ++trial) {
-    // Arrays padded by 16 like a plan's; a third of the blocks share one camera per slot.
+    // Arrays padded by 16 like a plan's; a third of the blocks share one camera per slot, a
+    // third change from one camera to another within the block (AVX-512's two shortcuts).
     std::vector<float> origin[4], step[4];
     std::vector<uint8_t> camera[kSweepMaxCameras], weight[kSweepMaxCameras];
     for (int c = 0; c < 4; ++c) {
@@ -154,12 +155,16 @@ TEST(SweepKernels, EveryInstructionSetLoadsTheSameLanesToTheBit) {
         for (auto& x : *v) x = real(rng);
       }
     }
-    const bool shared = trial % 3 == 0;
+    const bool shared = trial % 3 == 0, two = trial % 3 == 1;
     for (int k = 0; k < kSweepMaxCameras; ++k) {
       camera[k].resize(2 * kSweepLanes);
       weight[k].resize(2 * kSweepLanes);
-      const int one = static_cast<int>(rng() % cameras);
-      for (auto& c : camera[k]) c = static_cast<uint8_t>(shared ? one : static_cast<int>(rng() % cameras));
+      const int one = static_cast<int>(rng() % cameras), other = static_cast<int>(rng() % cameras);
+      const size_t change = rng() % kSweepLanes;
+      for (size_t l = 0; l < camera[k].size(); ++l) {
+        const int c = shared ? one : two ? (l < change ? one : other) : static_cast<int>(rng() % cameras);
+        camera[k][l] = static_cast<uint8_t>(c);
+      }
       for (auto& w : weight[k]) w = static_cast<uint8_t>(rng() % 4 == 0 ? 0 : rng() % 256);
     }
     SweepRayBlock block;
