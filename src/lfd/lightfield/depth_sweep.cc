@@ -593,6 +593,36 @@ DepthSweepPlan::PlaneTables DepthSweepPlan::TablesOf(int level) const {
   return p;
 }
 
+namespace {
+
+// A walk level's candidates for ray i of a row: the planes (`up`: at this level) of its 2×2
+// nearest coarse rays, sorted (rays without a depth left out; equal ones kept); their count.
+// `row0`, `row1`: the coarse rows above and below the ray.
+inline int WalkCandidates(const int* row0, const int* row1, int coarse_width, const int* up, int i, int* sorted) {
+  const int x0 = std::clamp((i - 1) >> 1, 0, coarse_width - 1), x1 = std::min(x0 + 1, coarse_width - 1);
+  constexpr int kNone = std::numeric_limits<int>::max();
+  int k[4] = {row0[x0], row0[x1], row1[x0], row1[x1]};
+  for (int& v : k) v = v < 0 ? kNone : up[v];
+  // A sorting network of four.
+  auto order = [](int& a, int& b) {
+    const int lo = std::min(a, b), hi = std::max(a, b);
+    a = lo;
+    b = hi;
+  };
+  order(k[0], k[1]);
+  order(k[2], k[3]);
+  order(k[0], k[2]);
+  order(k[1], k[3]);
+  order(k[1], k[2]);
+  int n = 0;
+  for (const int v : k) {
+    if (v != kNone) sorted[n++] = v;
+  }
+  return n;
+}
+
+}  // namespace
+
 bool DepthSweepPlan::CandidateRanges(int level, int i, int j, const std::vector<int>* coarse, int coarse_width,
                                      int coarse_height, int* lo, int* hi, int* ranges) const {
   const int n_planes = PlanesAt(level);
@@ -611,11 +641,9 @@ bool DepthSweepPlan::CandidateRanges(int level, int i, int j, const std::vector<
   if (walk) {
     // Below the finest depth level: the depth of one of the 2×2 nearest coarse rays, the one
     // this ray matches best (edge-aware upsampling).
-    const int i0 = std::clamp((i - 1) >> 1, 0, coarse_width - 1), i1 = std::min(i0 + 1, coarse_width - 1);
     const int j0 = std::clamp((j - 1) >> 1, 0, coarse_height - 1), j1 = std::min(j0 + 1, coarse_height - 1);
-    for (const int k : {at(i0, j0), at(i1, j0), at(i0, j1), at(i1, j1)}) {
-      if (k >= 0) c[m++] = up(k);
-    }
+    m = WalkCandidates(coarse->data() + static_cast<size_t>(j0) * coarse_width,
+                       coarse->data() + static_cast<size_t>(j1) * coarse_width, coarse_width, up_table.data(), i, c);
   } else {
     const int ci = std::min(i / 2, coarse_width - 1), cj = std::min(j / 2, coarse_height - 1);
     int centres[3] = {at(ci, cj), -1, -1};
@@ -727,6 +755,14 @@ void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const
     const bool walk_lanes = walk && group.tabulated;  // the walk's rounds for all lanes at once
     int64_t interpolated_here = 0;
     for (int64_t j = begin; j < end; ++j) {
+      // A walk level's coarse rows above and below this row.
+      const int* walk_row0 = nullptr;
+      const int* walk_row1 = nullptr;
+      if (walk_lanes) {
+        const int j0 = std::clamp((static_cast<int>(j) - 1) >> 1, 0, upper->height - 1), j1 = std::min(j0 + 1, upper->height - 1);
+        walk_row0 = coarse->planes.data() + static_cast<size_t>(j0) * upper->width;
+        walk_row1 = coarse->planes.data() + static_cast<size_t>(j1) * upper->width;
+      }
       for (int i0 = 0; i0 < lv.width; i0 += kSweepLanes) {
         const int first = static_cast<int>(j) * lv.width + i0, count = std::min(kSweepLanes, lv.width - i0);
         uint32_t searching = 0;
@@ -742,14 +778,18 @@ void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const
             continue;
           }
           int lo[4], hi[4], ranges;
+          if (walk_lanes) {
+            const int n = WalkCandidates(walk_row0, walk_row1, upper->width, up_[static_cast<size_t>(level)].data(),
+                                         i0 + l, lo);
+            if (n == 0) lo[0] = PlanesAt(level) / 2;  // no coarse depth: the middle
+            walks.Set(l, lo, std::max(n, 1));
+            searching |= 1u << l;
+            continue;
+          }
           const bool w = CandidateRanges(level, i0 + l, static_cast<int>(j), coarse_planes, upper ? upper->width : 0,
                                          upper ? upper->height : 0, lo, hi, &ranges);
-          if (walk_lanes) {
-            walks.Set(l, lo, ranges);  // a walk level's ranges are single planes
-          } else {
-            searches[l].Start(lo, hi, ranges, PlanesAt(level), w,
-                              /*minima=*/!coarse && (options_.margins || options_.plain_margin > 0));
-          }
+          searches[l].Start(lo, hi, ranges, PlanesAt(level), w,
+                            /*minima=*/!coarse && (options_.margins || options_.plain_margin > 0));
           searching |= 1u << l;
         }
         if (!searching) continue;  // every ray interpolated: nothing to load
