@@ -623,8 +623,47 @@ inline int WalkCandidates(const int* row0, const int* row1, int coarse_width, co
 
 }  // namespace
 
-bool DepthSweepPlan::CandidateRanges(int level, int i, int j, const std::vector<int>* coarse, int coarse_width,
-                                     int coarse_height, int* lo, int* hi, int* ranges) const {
+void DepthSweepPlan::CoarseDepths::Set(const std::vector<int>& coarse_planes, int w, int h, bool extremes) {
+  planes = coarse_planes.data();
+  width = w;
+  height = h;
+  nearest.clear();
+  farthest.clear();
+  if (!extremes) return;
+  // Separable 3×3 minimum and maximum over the rays with a depth (−1: none; INT_MAX stands for
+  // it in the minimum).
+  constexpr int kNone = std::numeric_limits<int>::max();
+  const size_t n = coarse_planes.size();
+  std::vector<int> row_min(n), row_max(n);
+  for (int y = 0; y < h; ++y) {
+    const int* p = planes + static_cast<size_t>(y) * w;
+    int* mn = row_min.data() + static_cast<size_t>(y) * w;
+    int* mx = row_max.data() + static_cast<size_t>(y) * w;
+    for (int x = 0; x < w; ++x) {
+      int lo = kNone, hi = -1;
+      for (int dx = std::max(0, x - 1); dx <= std::min(w - 1, x + 1); ++dx) {
+        lo = std::min(lo, p[dx] < 0 ? kNone : p[dx]);
+        hi = std::max(hi, p[dx]);
+      }
+      mn[x] = lo;
+      mx[x] = hi;
+    }
+  }
+  nearest.resize(n);
+  farthest.resize(n);
+  for (int y = 0; y < h; ++y) {
+    const size_t row = static_cast<size_t>(y) * w;
+    const size_t above = static_cast<size_t>(std::max(0, y - 1)) * w, below = static_cast<size_t>(std::min(h - 1, y + 1)) * w;
+    for (int x = 0; x < w; ++x) {
+      const int lo = std::min({row_min[above + x], row_min[row + x], row_min[below + x]});
+      nearest[row + x] = lo == kNone ? -1 : lo;
+      farthest[row + x] = std::max({row_max[above + x], row_max[row + x], row_max[below + x]});
+    }
+  }
+}
+
+bool DepthSweepPlan::CandidateRanges(int level, int i, int j, const CoarseDepths* coarse, int* lo, int* hi,
+                                     int* ranges) const {
   const int n_planes = PlanesAt(level);
   *ranges = 0;
   if (!coarse) {
@@ -633,44 +672,27 @@ bool DepthSweepPlan::CandidateRanges(int level, int i, int j, const std::vector<
     *ranges = 1;
     return false;
   }
-  const std::vector<int>& up_table = up_[static_cast<size_t>(level)];
-  auto up = [&](int k) { return up_table[static_cast<size_t>(k)]; };
-  auto at = [&](int x, int y) { return (*coarse)[static_cast<size_t>(y) * coarse_width + x]; };
+  const int* up = up_[static_cast<size_t>(level)].data();
+  const int coarse_width = coarse->width, coarse_height = coarse->height;
   const bool walk = level < options_.finest_level;
   int c[4], m = 0;
   if (walk) {
     // Below the finest depth level: the depth of one of the 2×2 nearest coarse rays, the one
     // this ray matches best (edge-aware upsampling).
     const int j0 = std::clamp((j - 1) >> 1, 0, coarse_height - 1), j1 = std::min(j0 + 1, coarse_height - 1);
-    m = WalkCandidates(coarse->data() + static_cast<size_t>(j0) * coarse_width,
-                       coarse->data() + static_cast<size_t>(j1) * coarse_width, coarse_width, up_table.data(), i, c);
+    m = WalkCandidates(coarse->planes + static_cast<size_t>(j0) * coarse_width,
+                       coarse->planes + static_cast<size_t>(j1) * coarse_width, coarse_width, up, i, c);
   } else {
-    const int ci = std::min(i / 2, coarse_width - 1), cj = std::min(j / 2, coarse_height - 1);
-    int centres[3] = {at(ci, cj), -1, -1};
-    if (options_.edge_candidates) {
-      // Also the nearest and farthest depth of the coarse 3×3 neighbourhood.
-      int mn = std::numeric_limits<int>::max(), mx = -1;
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int x = ci + dx, y = cj + dy;
-          if (x < 0 || y < 0 || x >= coarse_width || y >= coarse_height || at(x, y) < 0) continue;
-          mn = std::min(mn, at(x, y));
-          mx = std::max(mx, at(x, y));
-        }
-      }
-      if (mx >= 0) {
-        centres[1] = mn;
-        centres[2] = mx;
-      }
-    }
-    for (int k : centres) {
-      if (k >= 0) c[m++] = up(k);
+    // The coarse ray's plane and, with edge_candidates, the nearest and farthest plane of its
+    // 3×3 neighbourhood: in that order they are sorted (the neighbourhood holds the ray).
+    const size_t a = static_cast<size_t>(std::min(j / 2, coarse_height - 1)) * coarse_width +
+                     std::min(i / 2, coarse_width - 1);
+    const bool edges = !coarse->nearest.empty();
+    for (const int k : {edges ? coarse->nearest[a] : -1, coarse->planes[a], edges ? coarse->farthest[a] : -1}) {
+      if (k >= 0) c[m++] = up[k];
     }
   }
   if (m == 0) c[m++] = n_planes / 2;  // no coarse depth: around the middle
-  for (int a = 1; a < m; ++a) {       // at most four: insertion sort
-    for (int b = a; b > 0 && c[b - 1] > c[b]; --b) std::swap(c[b - 1], c[b]);
-  }
   const int radius = walk ? 0 : options_.refine_radius;
   for (int k = 0; k < m; ++k) {
     lo[k] = std::max(0, c[k] - radius);
@@ -730,7 +752,11 @@ void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const
                                 LevelResult* out) const {
   const Level& lv = levels_[static_cast<size_t>(level)];
   const Level* upper = coarse ? &levels_[static_cast<size_t>(level + 1)] : nullptr;
-  const std::vector<int>* coarse_planes = coarse ? &coarse->planes : nullptr;
+  CoarseDepths coarse_depths;
+  if (coarse) {
+    coarse_depths.Set(coarse->planes, upper->width, upper->height,
+                      /*extremes=*/options_.edge_candidates && level >= options_.finest_level);
+  }
   const SweepCostTables& tables = tables_;
   const SweepImages& images = pyramids.images(std::min(level, pyramids.levels() - 1));
   const PlaneTables plane_tables = TablesOf(level);
@@ -786,8 +812,8 @@ void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const
             searching |= 1u << l;
             continue;
           }
-          const bool w = CandidateRanges(level, i0 + l, static_cast<int>(j), coarse_planes, upper ? upper->width : 0,
-                                         upper ? upper->height : 0, lo, hi, &ranges);
+          const bool w =
+              CandidateRanges(level, i0 + l, static_cast<int>(j), coarse ? &coarse_depths : nullptr, lo, hi, &ranges);
           searches[l].Start(lo, hi, ranges, PlanesAt(level), w,
                             /*minima=*/!coarse && (options_.margins || options_.plain_margin > 0));
           searching |= 1u << l;

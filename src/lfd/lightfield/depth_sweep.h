@@ -324,9 +324,18 @@ class DepthSweepPlan {
   std::vector<float> SubPlaneIndices(const LevelResult& level) const;
   // Level `level` searched around the coarser level's planes (`coarse`; none at the coarsest).
   void SweepLevel(int level, const CameraPyramids& pyramids, const LevelResult* coarse, LevelResult* out) const;
-  // The candidate plane ranges of ray (i, j) of a level (sorted by lo); false: a walk level.
-  bool CandidateRanges(int level, int i, int j, const std::vector<int>* coarse, int coarse_width, int coarse_height,
-                       int* lo, int* hi, int* ranges) const;
+  // The coarser level's planes (−1: no ray) and, for the edge candidates, each coarse ray's
+  // nearest and farthest plane over its 3×3 neighbourhood (found once per level: per ray they
+  // cost level 1 ≈ 5 ms a node's frame).
+  struct CoarseDepths {
+    const int* planes = nullptr;
+    int width = 0, height = 0;
+    std::vector<int> nearest, farthest;
+    void Set(const std::vector<int>& coarse_planes, int w, int h, bool extremes);
+  };
+  // The candidate plane ranges of ray (i, j) of a level (sorted by lo; no coarse level: every
+  // plane); false: a walk level.
+  bool CandidateRanges(int level, int i, int j, const CoarseDepths* coarse, int* lo, int* hi, int* ranges) const;
   // The median filter of a level's plane indices (and the ±1 costs that moved with them).
   void MedianFilter(int level, LevelResult* result) const;
   // Level 0's sub-plane depth and colour from its search (and the coarsest level's margins);
