@@ -773,12 +773,17 @@ void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const
   if (interpolate) out->fractions.assign(lv.size(), kUnknown);
   const std::vector<float> coarse_k = interpolate ? SubPlaneIndices(*coarse) : std::vector<float>();
   if (!coarse) out->margins.assign(lv.size(), kUnknown);
+  const bool minima = !coarse && (options_.margins || options_.plain_margin > 0);  // the coarsest level's margins
   std::atomic<int64_t> interpolated{0}, evaluated{0};
   ParallelFor(lv.height, 4, [&](int64_t begin, int64_t end, int) {
     Group group(*this, level, images, tables, plane_tables);
     RaySearch searches[kSweepLanes];
     WalkLanes walks;
-    const bool walk_lanes = walk && group.tabulated;  // the walk's rounds for all lanes at once
+    RangeLanes ranges_of;
+    // Rounds all lanes take together where the mapping is tabulated: the walk, and searched
+    // levels that keep only the best plane.
+    const bool walk_lanes = walk && group.tabulated;
+    const bool range_lanes = !walk && group.tabulated && !keep_neighbours && !minima;
     int64_t interpolated_here = 0;
     for (int64_t j = begin; j < end; ++j) {
       // A walk level's coarse rows above and below this row.
@@ -814,12 +819,25 @@ void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const
           }
           const bool w =
               CandidateRanges(level, i0 + l, static_cast<int>(j), coarse ? &coarse_depths : nullptr, lo, hi, &ranges);
-          searches[l].Start(lo, hi, ranges, PlanesAt(level), w,
-                            /*minima=*/!coarse && (options_.margins || options_.plain_margin > 0));
+          if (range_lanes) {
+            ranges_of.Set(l, lo, hi, ranges);
+          } else {
+            searches[l].Start(lo, hi, ranges, PlanesAt(level), w, minima);
+          }
           searching |= 1u << l;
         }
         if (!searching) continue;  // every ray interpolated: nothing to load
         group.Load(first, count);
+        if (range_lanes) {
+          ranges_of.Run(searching,
+                        [&](const int* plane, uint32_t active, float* cost) { group.Evaluate(plane, active, cost); });
+          for (uint32_t m = searching; m; m &= m - 1) {
+            const int l = __builtin_ctz(m);
+            out->planes[static_cast<size_t>(first + l)] = ranges_of.best(l);
+            out->costs[static_cast<size_t>(first + l)] = ranges_of.cost(l);
+          }
+          continue;
+        }
         if (walk_lanes) {
           walks.Run(searching, PlanesAt(level),
                     [&](const int* plane, uint32_t active, float* cost) { group.Evaluate(plane, active, cost); });

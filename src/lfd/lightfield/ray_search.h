@@ -204,6 +204,76 @@ class RaySearch {
   float cost_ = kNoCost, below_ = kNoCost, above_ = kNoCost;
 };
 
+// The searches of up to sixteen rays side by side at a searched level where only the best
+// plane is wanted (no neighbours' costs, no minima): every round each lane tries the next
+// plane of its ranges' union, in order. The same plane and cost as RaySearch (the first
+// minimum; with no finite cost, the middle of the first range) in short loops over the lanes.
+class RangeLanes {
+ public:
+  static constexpr int kLanes = 16;
+  static constexpr float kNoCost = RaySearch::kNoCost;
+
+  // Lane `lane`'s ranges [lo_i, hi_i] (1 to 4, sorted by lo).
+  void Set(int lane, const int* lo, const int* hi, int ranges) {
+    int n = 0;
+    for (int q = 0; q < std::min(ranges, kMaxRanges); ++q) {
+      if (n > 0 && lo[q] <= hi_[n - 1][lane] + 1) {
+        hi_[n - 1][lane] = std::max(hi_[n - 1][lane], hi[q]);
+      } else {
+        lo_[n][lane] = lo[q];
+        hi_[n++][lane] = hi[q];
+      }
+    }
+    count_[lane] = 0;
+    for (int q = 0; q < n; ++q) count_[lane] += hi_[q][lane] - lo_[q][lane] + 1;
+    first_[lane] = n > 0 ? (lo_[0][lane] + hi_[0][lane]) / 2 : 0;
+  }
+
+  // Runs the searches of the lanes in `lanes`; `evaluate(plane, active, cost)` fills cost[l]
+  // for the lanes l set in `active`, at plane[l].
+  template <typename Evaluate>
+  void Run(uint32_t lanes, Evaluate&& evaluate) {
+    int plane[kLanes], q[kLanes];
+    float cost[kLanes];
+    int rounds = 0;
+    for (int l = 0; l < kLanes; ++l) {
+      best_[l] = -1;
+      cost_[l] = kNoCost;
+      q[l] = 0;
+      plane[l] = lo_[0][l];
+      if (lanes >> l & 1) rounds = std::max(rounds, count_[l]);
+    }
+    for (int r = 0; r < rounds; ++r) {
+      uint32_t active = 0;
+      for (int l = 0; l < kLanes; ++l) {
+        if ((lanes >> l & 1) && r < count_[l]) active |= 1u << l;
+      }
+      evaluate(plane, active, cost);
+      for (int l = 0; l < kLanes; ++l) {
+        const bool better = (active >> l & 1) && cost[l] < cost_[l];
+        best_[l] = better ? plane[l] : best_[l];
+        cost_[l] = better ? cost[l] : cost_[l];
+        // On to the next plane of the union (past its end the lane is inactive).
+        const bool next_range = plane[l] >= hi_[q[l]][l] && q[l] + 1 < kMaxRanges;
+        q[l] += next_range;
+        plane[l] = next_range ? lo_[q[l]][l] : plane[l] + 1;
+      }
+    }
+    for (int l = 0; l < kLanes; ++l) {
+      if (best_[l] < 0) best_[l] = first_[l];  // no camera pair saw any: the middle of the first
+    }
+  }
+
+  int best(int lane) const { return best_[lane]; }
+  float cost(int lane) const { return cost_[lane]; }
+
+ private:
+  static constexpr int kMaxRanges = 4;
+  int lo_[kMaxRanges][kLanes] = {}, hi_[kMaxRanges][kLanes] = {}, count_[kLanes] = {}, first_[kLanes] = {};
+  int best_[kLanes];
+  float cost_[kLanes];
+};
+
 // The walk of up to sixteen rays side by side (walk levels, tabulated mappings), in rounds all
 // lanes take together: each ray's candidates (its 2×2 coarse rays' planes), then both
 // neighbours of the best, then up to two moves to a better neighbour. It gives every ray the

@@ -300,6 +300,70 @@ TEST(RaySearch, FindsTheFirstMinimumAndWalksAtMostTwice) {
   }
 }
 
+// WalkLanes and RangeLanes give every lane what RaySearch gives its ray, on random costs: walk
+// levels' candidates (single planes at least two apart, some equal) and searched levels' ranges.
+TEST(RaySearch, LanesSearchLikeOneRaySearchPerRay) {
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 400; ++trial) {
+    const int planes = 8 + static_cast<int>(rng() % 120);
+    std::vector<std::vector<float>> cost(WalkLanes::kLanes, std::vector<float>(static_cast<size_t>(planes)));
+    for (auto& c : cost) {
+      for (auto& v : c) v = rng() % 7 == 0 ? RaySearch::kNoCost : static_cast<float>(rng() % 12);
+    }
+    auto evaluate = [&](const int* plane, uint32_t active, float* out) {
+      for (int l = 0; l < WalkLanes::kLanes; ++l) {
+        if (active >> l & 1) out[l] = cost[static_cast<size_t>(l)][static_cast<size_t>(plane[l])];
+      }
+    };
+    const uint32_t lanes = trial % 5 == 0 ? 0xffffu : static_cast<uint32_t>(rng() & 0xffff);
+    const bool walk = trial % 2 == 0;
+    WalkLanes walks;
+    RangeLanes ranges;
+    RaySearch reference[WalkLanes::kLanes];
+    for (int l = 0; l < WalkLanes::kLanes; ++l) {
+      int lo[4], hi[4];
+      const int n = 1 + static_cast<int>(rng() % 4);
+      if (walk) {  // sorted single planes, two or more apart or equal
+        int k = static_cast<int>(rng() % 4);
+        for (int q = 0; q < n; ++q) {
+          lo[q] = hi[q] = std::min(k, planes - 1);
+          k += rng() % 3 == 0 ? 0 : 2 + static_cast<int>(rng() % 6);
+        }
+        walks.Set(l, lo, n);
+      } else {
+        for (int q = 0; q < n; ++q) {
+          const int centre = static_cast<int>(rng() % planes), r = static_cast<int>(rng() % 5);
+          lo[q] = std::max(0, centre - r);
+          hi[q] = std::min(planes - 1, centre + r);
+        }
+        for (int a = 1; a < n; ++a)
+          for (int b = a; b > 0 && lo[b - 1] > lo[b]; --b) std::swap(lo[b - 1], lo[b]), std::swap(hi[b - 1], hi[b]);
+        ranges.Set(l, lo, hi, n);
+      }
+      reference[l].Start(lo, hi, n, planes, walk);
+      for (int k; (k = reference[l].Next()) >= 0;) reference[l].Report(cost[static_cast<size_t>(l)][static_cast<size_t>(k)]);
+    }
+    if (walk) {
+      walks.Run(lanes, planes, evaluate);
+    } else {
+      ranges.Run(lanes, evaluate);
+    }
+    for (int l = 0; l < WalkLanes::kLanes; ++l) {
+      if (!(lanes >> l & 1)) continue;
+      const RaySearch& want = reference[l];
+      if (walk) {
+        ASSERT_EQ(walks.best(l), want.best()) << "trial " << trial << " lane " << l;
+        ASSERT_EQ(walks.cost(l), want.cost()) << "trial " << trial << " lane " << l;
+        ASSERT_EQ(walks.below(l), want.below()) << "trial " << trial << " lane " << l;
+        ASSERT_EQ(walks.above(l), want.above()) << "trial " << trial << " lane " << l;
+      } else {
+        ASSERT_EQ(ranges.best(l), want.best()) << "trial " << trial << " lane " << l;
+        ASSERT_EQ(ranges.cost(l), want.cost()) << "trial " << trial << " lane " << l;
+      }
+    }
+  }
+}
+
 // A walk whose ranges already tried the best's neighbours evaluates nothing more.
 TEST(RaySearch, TheWalkDoesNotEvaluateNeighboursTheRangesTried) {
   const float v[] = {6, 5, 4, 1, 4, 5, 6};
