@@ -90,6 +90,7 @@ void BM_SweepCostKernel(benchmark::State& state) {
   SweepLanes lanes;
   lanes.slots = 4;
   for (int l = 0; l < kSweepLanes; ++l) {
+    lanes.Clear(l);
     for (int s = 0; s < 4; ++s) {
       const float u = 200.0f + l + 3.0f * s, v = 240.0f;
       const float a[3] = {u, v, 1.0f}, step[3] = {40.0f * (s - 1.5f), 0.0f, 0.0f};

@@ -52,6 +52,7 @@ void SweepLanes::Set(int lane, int slot, int camera_index, float w, const float 
   bx[slot][lane] = b[0];
   by[slot][lane] = b[1];
   bz[slot][lane] = b[2];
+  if (c && (c[0] != 0.0f || c[1] != 0.0f || c[2] != 0.0f)) straight = false;
   cx[slot][lane] = c ? c[0] : 0.0f;
   cy[slot][lane] = c ? c[1] : 0.0f;
   cz[slot][lane] = c ? c[2] : 0.0f;
@@ -157,6 +158,7 @@ void ColourOfLane(const SweepLanes& L, const SweepLanesLayout& Y, const SweepIma
 void LoadRaysPortable(const SweepRayBlock& block, int slots, const float* projections, const SweepImages& images,
                       SweepLanes* lanes, SweepLanesLayout* layout, const float* centres) {
   lanes->slots = slots;
+  lanes->straight = centres == nullptr;
   for (int l = 0; l < kSweepLanes; ++l) {
     for (int s = 0; s < slots; ++s) {
       const int camera = l < block.count ? block.camera[s][l] : 0;
@@ -207,12 +209,14 @@ LFD_AVX2 inline void PositionAvx2(const SweepLanes& L, const SweepLanesLayout& Y
   const __m256 zero = _mm256_setzero_ps(), half = _mm256_set1_ps(0.5f);
   const __m256 w = _mm256_load_ps(&L.weight[s][first]);
   const __m256 r = _mm256_load_ps(&L.s[first]);
-  const __m256 px = _mm256_add_ps(_mm256_add_ps(_mm256_load_ps(&L.ax[s][first]), _mm256_mul_ps(t, _mm256_load_ps(&L.bx[s][first]))),
-                                  _mm256_mul_ps(r, _mm256_load_ps(&L.cx[s][first])));
-  const __m256 py = _mm256_add_ps(_mm256_add_ps(_mm256_load_ps(&L.ay[s][first]), _mm256_mul_ps(t, _mm256_load_ps(&L.by[s][first]))),
-                                  _mm256_mul_ps(r, _mm256_load_ps(&L.cy[s][first])));
-  const __m256 pz = _mm256_add_ps(_mm256_add_ps(_mm256_load_ps(&L.az[s][first]), _mm256_mul_ps(t, _mm256_load_ps(&L.bz[s][first]))),
-                                  _mm256_mul_ps(r, _mm256_load_ps(&L.cz[s][first])));
+  __m256 px = _mm256_add_ps(_mm256_load_ps(&L.ax[s][first]), _mm256_mul_ps(t, _mm256_load_ps(&L.bx[s][first])));
+  __m256 py = _mm256_add_ps(_mm256_load_ps(&L.ay[s][first]), _mm256_mul_ps(t, _mm256_load_ps(&L.by[s][first])));
+  __m256 pz = _mm256_add_ps(_mm256_load_ps(&L.az[s][first]), _mm256_mul_ps(t, _mm256_load_ps(&L.bz[s][first])));
+  if (!L.straight) {  // (for straight lanes s·c adds ±0, which changes no result)
+    px = _mm256_add_ps(px, _mm256_mul_ps(r, _mm256_load_ps(&L.cx[s][first])));
+    py = _mm256_add_ps(py, _mm256_mul_ps(r, _mm256_load_ps(&L.cy[s][first])));
+    pz = _mm256_add_ps(pz, _mm256_mul_ps(r, _mm256_load_ps(&L.cz[s][first])));
+  }
   __m256 m = _mm256_and_ps(_mm256_cmp_ps(w, zero, _CMP_GT_OQ), _mm256_cmp_ps(pz, zero, _CMP_GT_OQ));
   if (colour) {
     *u = _mm256_sub_ps(_mm256_div_ps(px, pz), half);
@@ -381,6 +385,7 @@ static_assert(sizeof(SweepImages::Camera) == 6 * sizeof(int32_t));
 LFD_AVX2 void LoadRaysAvx2(const SweepRayBlock& block, int slots, const float* projections, const SweepImages& images,
                            SweepLanes* lanes, SweepLanesLayout* layout, const float* centres) {
   lanes->slots = slots;
+  lanes->straight = centres == nullptr;
   const int* table = reinterpret_cast<const int*>(images.cameras.data());
   for (int first = 0; first < kSweepLanes; first += 8) {
     const __m256i lane = _mm256_add_epi32(_mm256_set1_epi32(first), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
@@ -456,12 +461,14 @@ LFD_AVX512 inline void PositionAvx512(const SweepLanes& L, const SweepLanesLayou
   const __m512 zero = _mm512_setzero_ps(), half = _mm512_set1_ps(0.5f);
   const __m512 w = _mm512_load_ps(L.weight[s]);
   const __m512 r = _mm512_load_ps(L.s);
-  const __m512 px = _mm512_add_ps(_mm512_add_ps(_mm512_load_ps(L.ax[s]), _mm512_mul_ps(t, _mm512_load_ps(L.bx[s]))),
-                                  _mm512_mul_ps(r, _mm512_load_ps(L.cx[s])));
-  const __m512 py = _mm512_add_ps(_mm512_add_ps(_mm512_load_ps(L.ay[s]), _mm512_mul_ps(t, _mm512_load_ps(L.by[s]))),
-                                  _mm512_mul_ps(r, _mm512_load_ps(L.cy[s])));
-  const __m512 pz = _mm512_add_ps(_mm512_add_ps(_mm512_load_ps(L.az[s]), _mm512_mul_ps(t, _mm512_load_ps(L.bz[s]))),
-                                  _mm512_mul_ps(r, _mm512_load_ps(L.cz[s])));
+  __m512 px = _mm512_add_ps(_mm512_load_ps(L.ax[s]), _mm512_mul_ps(t, _mm512_load_ps(L.bx[s])));
+  __m512 py = _mm512_add_ps(_mm512_load_ps(L.ay[s]), _mm512_mul_ps(t, _mm512_load_ps(L.by[s])));
+  __m512 pz = _mm512_add_ps(_mm512_load_ps(L.az[s]), _mm512_mul_ps(t, _mm512_load_ps(L.bz[s])));
+  if (!L.straight) {  // (for straight lanes s·c adds ±0, which changes no result)
+    px = _mm512_add_ps(px, _mm512_mul_ps(r, _mm512_load_ps(L.cx[s])));
+    py = _mm512_add_ps(py, _mm512_mul_ps(r, _mm512_load_ps(L.cy[s])));
+    pz = _mm512_add_ps(pz, _mm512_mul_ps(r, _mm512_load_ps(L.cz[s])));
+  }
   __mmask16 m = _mm512_cmp_ps_mask(w, zero, _CMP_GT_OQ) & _mm512_cmp_ps_mask(pz, zero, _CMP_GT_OQ);
   if (colour) {
     *u = _mm512_sub_ps(_mm512_div_ps(px, pz), half);
@@ -644,6 +651,7 @@ LFD_AVX512 void LoadRaysAvx512(const SweepRayBlock& block, int slots, const floa
                                const SweepImages& images, SweepLanes* lanes, SweepLanesLayout* layout,
                                const float* centres) {
   lanes->slots = slots;
+  lanes->straight = centres == nullptr;
   const int* table = reinterpret_cast<const int*>(images.cameras.data());
   const __mmask16 in = static_cast<__mmask16>((1u << block.count) - 1);
   __m512 o[4], d[4];

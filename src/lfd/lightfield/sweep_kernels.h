@@ -62,6 +62,9 @@ struct SweepLanes {
   alignas(64) float weight[kSweepMaxCameras][kSweepLanes];
   alignas(64) int32_t camera[kSweepMaxCameras][kSweepLanes];
   alignas(64) float t[kSweepLanes], s[kSweepLanes];  // each lane's candidate
+  // Every c is 0 (no lane radial): the kernels skip the s·c terms (SweepLoadRays without
+  // centres sets it; Set with a non-zero c clears it).
+  bool straight = true;
 
   // Lane `lane` with no cameras (its costs are +inf, its colour black).
   void Clear(int lane);

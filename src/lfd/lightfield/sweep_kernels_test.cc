@@ -46,9 +46,12 @@ struct RandomImages {
 
 // Lanes whose candidates fall inside, across the edges of and outside their cameras, behind
 // them (z ≤ 0), with weight 0, and with cameras missing.
-void RandomLanes(std::mt19937* rng, const SweepImages& images, int slots, SweepLanes* lanes) {
+// With `radial`, half the lanes radial (a third term s·c); otherwise every lane straight (the
+// kernels' shortcut without s·c).
+void RandomLanes(std::mt19937* rng, const SweepImages& images, int slots, bool radial_lanes, SweepLanes* lanes) {
   std::uniform_real_distribution<float> unit(0.0f, 1.0f);
   lanes->slots = slots;
+  lanes->straight = true;
   for (int l = 0; l < kSweepLanes; ++l) {
     lanes->Clear(l);
     lanes->t[l] = unit(*rng);
@@ -60,11 +63,10 @@ void RandomLanes(std::mt19937* rng, const SweepImages& images, int slots, SweepL
       const float z = unit(*rng) < 0.05f ? -1.0f : 0.5f + unit(*rng);
       const float a[3] = {(unit(*rng) * 1.2f - 0.1f) * 2 * c.width * z, (unit(*rng) * 1.2f - 0.1f) * 2 * c.height * z, z};
       const float b[3] = {unit(*rng) * 4 - 2, unit(*rng) * 4 - 2, unit(*rng) * 0.2f - 0.1f};
-      // Half the lanes radial (a third term s·c), half straight.
       const float radial[3] = {unit(*rng) * 0.02f - 0.01f, unit(*rng) * 0.02f - 0.01f, unit(*rng) * 0.001f};
-      lanes->Set(l, s, camera, unit(*rng) < 0.05f ? 0.0f : unit(*rng), a, b, l % 2 ? radial : nullptr);
+      lanes->Set(l, s, camera, unit(*rng) < 0.05f ? 0.0f : unit(*rng), a, b, radial_lanes && l % 2 ? radial : nullptr);
     }
-    if (l % 2) lanes->s[l] = unit(*rng) * 100 - 50;
+    lanes->s[l] = radial_lanes && l % 2 ? unit(*rng) * 100 - 50 : 0.0f;
   }
 }
 
@@ -100,7 +102,8 @@ TEST(SweepKernels, EveryInstructionSetGivesTheSameCostsAndColoursToTheBit) {
   int finite = 0, coloured = 0;
   for (int trial = 0; trial < 400; ++trial) {
     SweepLanes lanes;
-    RandomLanes(&rng, random.images, 2 + trial % 7, &lanes);
+    RandomLanes(&rng, random.images, 2 + trial % 7, /*radial_lanes=*/trial % 2 == 0, &lanes);
+    ASSERT_EQ(lanes.straight, trial % 2 == 1);
     SweepLanesLayout layout, full_layout;
     layout.Fill(lanes, random.images);
     full_layout.Fill(lanes, full);
