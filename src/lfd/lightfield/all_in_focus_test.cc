@@ -178,6 +178,9 @@ TEST(AllInFocus, RecoversTexturedPlanesAtKnownDepthsWithinOnePlaneStep) {
     const ImageMetrics fast_aif = CompareImages(f.truth.colour, f.result.colour);
     std::printf("  interpolated: %.1f%% within one plane step, PSNR %.2f dB\n", 100 * fast_ok, fast_aif.psnr_db);
     EXPECT_GT(fast_ok, 0.9) << "plane at world z " << z;
+    // A plane: most rays' coarse rays agree, and the result says how many were interpolated.
+    EXPECT_GT(f.result.interpolated_rays, static_cast<int64_t>(f.result.depth.total() / 2)) << "plane at world z " << z;
+    EXPECT_EQ(w.result.interpolated_rays, 0);
     EXPECT_GT(fast_aif.psnr_db, aif.psnr_db - 2.5) << "plane at world z " << z;
   }
 }

@@ -1075,8 +1075,8 @@ int64_t DepthSweepPlan::FinalPass(const CameraPyramids& pyramids, const LevelRes
     evaluated += group.evaluated;
   });
   result->plain_rays = plain_rays.load();
-  return evaluated.load();
   result->interpolated_rays = level0.interpolated;
+  return evaluated.load();
 }
 
 void DepthSweepPlan::ColourAtDepth(const CameraPyramids& pyramids, const cv::Mat& depth_map, cv::Mat* colour) const {
