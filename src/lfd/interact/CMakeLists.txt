@@ -7,7 +7,9 @@ lfd_add_library(interact
 lfd_add_test(interact interact_test
   SOURCES leap_frame_test.cc leap_calibration_test.cc touch_test.cc synthetic_hands_test.cc gestures_test.cc leap_service_test.cc touch_study_test.cc
   DEPS lfd_interact)
-target_compile_definitions(interact_test PRIVATE LFD_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data")
+if(TARGET interact_test)  # (none with -DLFD_BUILD_TESTS=OFF)
+  target_compile_definitions(interact_test PRIVATE LFD_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data")
+endif()
 
 # websocketpp 0.8.2 (Debian 12) does not compile as C++20 (template-ids on constructors and
 # destructors); the two files that include it are C++17, behind interfaces that do not show it.

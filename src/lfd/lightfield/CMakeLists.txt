@@ -12,4 +12,6 @@ lfd_add_test(lightfield lightfield_test
   SOURCES conversion_test.cc capture_frames_test.cc all_in_focus_test.cc sweep_kernels_test.cc stereo_metrics_test.cc
   DEPS lfd_lightfield lfd_scene lfd_emulate)
 # Real external data (../shared/data, docs/all-in-focus.md); LFD_SHARED_DATA overrides it.
-target_compile_definitions(lightfield_test PRIVATE LFD_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+if(TARGET lightfield_test)  # (none with -DLFD_BUILD_TESTS=OFF)
+  target_compile_definitions(lightfield_test PRIVATE LFD_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+endif()
