@@ -5,6 +5,7 @@
 // costs come one at a time or sixteen at a time, so the result does not depend on the kernel.
 
 #include <algorithm>
+#include <cstdint>
 #include <cmath>
 #include <limits>
 
@@ -204,6 +205,16 @@ class RaySearch {
   float cost_ = kNoCost, below_ = kNoCost, above_ = kNoCost;
 };
 
+// Lanes in `active` whose cost is below their best's take the plane (the first of equal costs
+// stays: candidates come in increasing plane order).
+inline void KeepBetter(uint32_t active, const int* plane, const float* cost, int* best, float* best_cost) {
+  for (int l = 0; l < 16; ++l) {
+    const bool better = (active >> l & 1) && cost[l] < best_cost[l];
+    best[l] = better ? plane[l] : best[l];
+    best_cost[l] = better ? cost[l] : best_cost[l];
+  }
+}
+
 // The searches of up to sixteen rays side by side at a searched level where only the best
 // plane is wanted (no neighbours' costs, no minima): every round each lane tries the next
 // plane of its ranges' union, in order. The same plane and cost as RaySearch (the first
@@ -249,10 +260,8 @@ class RangeLanes {
         if ((lanes >> l & 1) && r < count_[l]) active |= 1u << l;
       }
       evaluate(plane, active, cost);
+      KeepBetter(active, plane, cost, best_, cost_);
       for (int l = 0; l < kLanes; ++l) {
-        const bool better = (active >> l & 1) && cost[l] < cost_[l];
-        best_[l] = better ? plane[l] : best_[l];
-        cost_[l] = better ? cost[l] : cost_[l];
         // On to the next plane of the union (past its end the lane is inactive).
         const bool next_range = plane[l] >= hi_[q[l]][l] && q[l] + 1 < kMaxRanges;
         q[l] += next_range;
@@ -314,11 +323,7 @@ class WalkLanes {
         if ((lanes >> l & 1) && r < count_[l]) active |= 1u << l;
       }
       evaluate(plane, active, cost);
-      for (int l = 0; l < kLanes; ++l) {
-        const bool better = (active >> l & 1) && cost[l] < cost_[l];
-        best_[l] = better ? plane[l] : best_[l];
-        cost_[l] = better ? cost[l] : cost_[l];
-      }
+      KeepBetter(active, plane, cost, best_, cost_);
     }
     for (int l = 0; l < kLanes; ++l) {
       if (best_[l] < 0) best_[l] = candidates_[0][l];  // no camera pair saw any: the first
