@@ -676,15 +676,12 @@ LFD_AVX512 void LoadRaysAvx512(const SweepRayBlock& block, int slots, const floa
     const bool two = !uniform && ((same | is_last) & in) == in;
     const __m512i row = _mm512_mullo_epi32(camera, _mm512_set1_epi32(12));
     const SlotCamerasAvx512 cams{first_camera, last_camera, uniform, two, is_last};
-    auto pick_ps = [&](const float* table, int stride, int field, __m512i index) {
-      return cams.Pick(table, stride, field, index);
-    };
     float* a_out[3] = {lanes->ax[s], lanes->ay[s], lanes->az[s]};
     float* b_out[3] = {lanes->bx[s], lanes->by[s], lanes->bz[s]};
     for (int r = 0; r < 3; ++r) {
       __m512 p[4];
       for (int c = 0; c < 4; ++c) {
-        p[c] = pick_ps(projections, 12, 4 * r + c, _mm512_add_epi32(row, _mm512_set1_epi32(4 * r + c)));
+        p[c] = cams.Pick(projections, 12, 4 * r + c, _mm512_add_epi32(row, _mm512_set1_epi32(4 * r + c)));
       }
       const __m512 a = _mm512_add_ps(_mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(p[0], o[0]), _mm512_mul_ps(p[1], o[1])),
                                                    _mm512_mul_ps(p[2], o[2])),
@@ -694,7 +691,7 @@ LFD_AVX512 void LoadRaysAvx512(const SweepRayBlock& block, int slots, const floa
                                      _mm512_mul_ps(p[3], d[3]));
       float* c_out[3] = {lanes->cx[s], lanes->cy[s], lanes->cz[s]};
       if (centres) {
-        const __m512 e = pick_ps(centres, 3, r,
+        const __m512 e = cams.Pick(centres, 3, r,
                                  _mm512_add_epi32(_mm512_mullo_epi32(camera, _mm512_set1_epi32(3)), _mm512_set1_epi32(r)));
         _mm512_store_ps(a_out[r], e);
         _mm512_store_ps(b_out[r], _mm512_sub_ps(a, e));
