@@ -466,8 +466,9 @@ void DepthSweepPlan::LoadCurved(const Ray& ray, double depth, int lane, SweepLan
   }
 }
 
-// Up to sixteen consecutive rays of one row of a level in the kernels' lanes, each with its own
-// search: every round asks each search for its next plane and evaluates all of them at once.
+// Up to sixteen consecutive rays of one row of a level in the kernels' lanes: Run drives one
+// search object per lane (RaySearch, PlaneList) and Evaluate one round of WalkLanes or
+// RangeLanes; either way each round evaluates every lane's candidate at once.
 struct DepthSweepPlan::Group {
   const DepthSweepPlan& plan;
   const Level& level;
@@ -1028,7 +1029,7 @@ int64_t DepthSweepPlan::FinalPass(const CameraPyramids& pyramids, const LevelRes
             interpolated |= 1u << l;
             z[l] = DepthAtFraction(std::clamp<double>(level0.fractions[idx], 0.0, planes - 1) / (planes - 1));
             depth_row[i] = static_cast<float>(z[l]);
-            // Level 1's cost (unknown where its median moved the plane by more than one).
+            // Level 1's cost (unknown where a median moved the plane by more than one).
             cost_row[i] = std::isnan(costs[idx]) ? kNoCost : costs[idx];
             continue;
           }

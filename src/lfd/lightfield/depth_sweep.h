@@ -64,6 +64,7 @@ struct DepthSweepOptions {
   // Cost weights α, β and robust scales λ_L (grey levels), λ_C (bits). With λ_C ≈ a third of the
   // census bits and λ_L = 10 (AD-Census' values) the two terms weigh alike on texture; the
   // census term alone decides on gain differences and the luminance term on faint texture.
+  // Luminance differences from 64 grey levels on cost the same (kSweepLuminanceSteps).
   double luminance_weight = 1.0, census_weight = 1.0;
   double luminance_lambda = 10.0, census_lambda = 16.0;
   // Median filter of the depth after every level (odd; 1: none).

@@ -11,28 +11,36 @@
 
 namespace lfd {
 
+// The union of `ranges` ranges [lo_i, hi_i] (sorted by lo, lo_i ≤ hi_i; at most `max`) as
+// disjoint intervals in order, ranges that overlap or touch merged (their minima continue);
+// their count. `stride`: the distance between consecutive outputs.
+inline int MergeRanges(const int* lo, const int* hi, int ranges, int max, int* out_lo, int* out_hi, int stride = 1) {
+  int n = 0;
+  for (int q = 0; q < std::min(ranges, max); ++q) {
+    if (n > 0 && lo[q] <= out_hi[(n - 1) * stride] + 1) {
+      out_hi[(n - 1) * stride] = std::max(out_hi[(n - 1) * stride], hi[q]);
+    } else {
+      out_lo[n * stride] = lo[q];
+      out_hi[n++ * stride] = hi[q];
+    }
+  }
+  return n;
+}
+
 class RaySearch {
  public:
   static constexpr float kNoCost = std::numeric_limits<float>::infinity();
   static constexpr float kUnknown = std::numeric_limits<float>::quiet_NaN();
 
-  // The best of the planes in ranges [lo_i, hi_i] (sorted by lo; a plane in two ranges is tried
-  // once), the first on ties. With `walk` (levels below the finest searched one), then the
-  // planes either side of the best are tried and the best moves to a better neighbour, at most
-  // twice; their costs are kept for the sub-plane depth. No range: plane `planes` / 2.
-  // With `minima`, the local minima of the ranges' costs are kept for margin().
+  // The best of the planes in ranges [lo_i, hi_i] (sorted by lo, lo_i ≤ hi_i; a plane in two
+  // ranges is tried once), the first on ties; with no finite cost, the middle of the first
+  // range as given. With `walk` (levels below the finest searched one), then the best's
+  // neighbours whose costs the ranges did not give are tried and the best moves to a better
+  // neighbour, at most twice; their costs are kept for the sub-plane depth. No range: plane
+  // `planes` / 2. With `minima`, the local minima of the ranges' costs are kept for margin().
   void Start(const int* lo, const int* hi, int ranges, int planes, bool walk, bool minima = false) {
-    // The ranges' union as disjoint intervals, in order (ranges that overlap or touch go on as
-    // one: their minima continue).
-    ranges_ = 0;
-    for (int q = 0; q < std::min(ranges, kMaxRanges); ++q) {
-      if (ranges_ > 0 && lo[q] <= hi_[ranges_ - 1] + 1) {
-        hi_[ranges_ - 1] = std::max(hi_[ranges_ - 1], hi[q]);
-      } else {
-        lo_[ranges_] = lo[q];
-        hi_[ranges_++] = hi[q];
-      }
-    }
+    ranges_ = MergeRanges(lo, hi, ranges, kMaxRanges, lo_, hi_);
+    fallback_ = ranges > 0 ? (lo[0] + hi[0]) / 2 : planes / 2;
     planes_ = planes;
     walk_ = walk;
     q_ = 0;
@@ -57,8 +65,10 @@ class RaySearch {
   int Next() const { return next_; }
 
   // The cost of the plane Next() returned. The search moves on to its next plane here, so
-  // that Next() is a load (the sweep asks sixteen searches for their plane every round).
+  // that Next() is a load (the sweep asks sixteen searches for their plane every round). A
+  // NaN counts as +inf (NaN marks the walk's unknown neighbours).
   void Report(float cost) {
+    if (std::isnan(cost)) cost = kNoCost;
     switch (phase_) {
       case kRanges:
         ReportInRange(cost);
@@ -123,7 +133,7 @@ class RaySearch {
   }
   void EndOfRanges() {
     // No camera pair sees any candidate: the middle one, so that depth stays finite.
-    if (best_ < 0) best_ = ranges_ > 0 ? (lo_[0] + hi_[0]) / 2 : planes_ / 2;
+    if (best_ < 0) best_ = fallback_;
     if (walk_) return Walk();
     phase_ = kDone;
     next_ = -1;
@@ -196,6 +206,7 @@ class RaySearch {
   }
   int lo_[kMaxRanges], hi_[kMaxRanges];
   int ranges_ = 0, planes_ = 0, q_ = 0, k_ = 0, best_ = -1, moves_ = 0, next_ = -1;
+  int fallback_ = 0;  // the best where no candidate has a finite cost
   bool walk_ = false, minima_ = false;
   int last_k_ = -2;  // the plane last tried in the ranges and its cost
   float last_cost_ = kNoCost;
@@ -218,26 +229,19 @@ inline void KeepBetter(uint32_t active, const int* plane, const float* cost, int
 // The searches of up to sixteen rays side by side at a searched level where only the best
 // plane is wanted (no neighbours' costs, no minima): every round each lane tries the next
 // plane of its ranges' union, in order. The same plane and cost as RaySearch (the first
-// minimum; with no finite cost, the middle of the first range) in short loops over the lanes.
+// minimum; with no finite cost, the middle of the first range as given) in short loops over
+// the lanes. Costs are never NaN (the kernels give +inf where no camera pair sees a point).
 class RangeLanes {
  public:
   static constexpr int kLanes = 16;
   static constexpr float kNoCost = RaySearch::kNoCost;
 
-  // Lane `lane`'s ranges [lo_i, hi_i] (1 to 4, sorted by lo).
+  // Lane `lane`'s ranges [lo_i, hi_i] (1 to 4, sorted by lo, lo_i ≤ hi_i).
   void Set(int lane, const int* lo, const int* hi, int ranges) {
-    int n = 0;
-    for (int q = 0; q < std::min(ranges, kMaxRanges); ++q) {
-      if (n > 0 && lo[q] <= hi_[n - 1][lane] + 1) {
-        hi_[n - 1][lane] = std::max(hi_[n - 1][lane], hi[q]);
-      } else {
-        lo_[n][lane] = lo[q];
-        hi_[n++][lane] = hi[q];
-      }
-    }
+    const int n = MergeRanges(lo, hi, ranges, kMaxRanges, &lo_[0][lane], &hi_[0][lane], kLanes);
     count_[lane] = 0;
     for (int q = 0; q < n; ++q) count_[lane] += hi_[q][lane] - lo_[q][lane] + 1;
-    first_[lane] = n > 0 ? (lo_[0][lane] + hi_[0][lane]) / 2 : 0;
+    first_[lane] = ranges > 0 ? (lo[0] + hi[0]) / 2 : 0;
   }
 
   // Runs the searches of the lanes in `lanes`; `evaluate(plane, active, cost)` fills cost[l]

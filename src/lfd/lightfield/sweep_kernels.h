@@ -35,8 +35,9 @@ struct SweepImages {
 // Bytes past the end of a gray or BGR buffer that a kernel may read (and ignores).
 constexpr int kSweepImagePadding = 8;
 
-// Luminance differences from this many grey levels on cost the same (ρ(63, 10) = 0.998 of the
-// most): the AVX-512 kernel then looks the table up in registers.
+// Luminance differences from this many grey levels on cost the same: the AVX-512 kernel then
+// looks the table up in registers. At the default λ_L = 10, ρ(63) is 0.998 of the most; a
+// larger luminance_lambda makes the clamp coarser (ρ(63, 30) = 0.88).
 constexpr int kSweepLuminanceSteps = 64;
 
 // Robust cost tables ρ(d, λ)·weight (depth_sweep.h) for integer luminance differences (0 …

@@ -367,6 +367,24 @@ TEST(RaySearch, LanesSearchLikeOneRaySearchPerRay) {
   }
 }
 
+// With no finite cost the best is the middle of the first range as given, not of the first
+// merged interval (level 1's edge ranges overlap wherever the coarse depths are close).
+TEST(RaySearch, NoFiniteCostTakesTheMiddleOfTheFirstRangeAsGiven) {
+  const int lo[] = {0, 0, 26}, hi[] = {1, 5, 30};
+  RaySearch search;
+  search.Start(lo, hi, 3, 32, /*walk=*/false);
+  for (int k; (k = search.Next()) >= 0;) search.Report(RaySearch::kNoCost);
+  EXPECT_EQ(search.best(), 0);
+  RangeLanes lanes;
+  lanes.Set(3, lo, hi, 3);
+  lanes.Run(1u << 3, [](const int*, uint32_t active, float* cost) {
+    for (int l = 0; l < RangeLanes::kLanes; ++l) {
+      if (active >> l & 1) cost[l] = RangeLanes::kNoCost;
+    }
+  });
+  EXPECT_EQ(lanes.best(3), 0);
+}
+
 // A walk whose ranges already tried the best's neighbours evaluates nothing more.
 TEST(RaySearch, TheWalkDoesNotEvaluateNeighboursTheRangesTried) {
   const float v[] = {6, 5, 4, 1, 4, 5, 6};
