@@ -749,6 +749,17 @@ bool DepthSweepPlan::InterpolateSmooth(const LevelResult& coarse, const std::vec
   return true;
 }
 
+bool DepthSweepPlan::TakeInterpolated(const LevelResult& coarse, const std::vector<float>& coarse_k, int i, int j,
+                                      LevelResult* out) const {
+  const Level& lv = levels_[0];
+  const Level& up = levels_[1];
+  const size_t idx = static_cast<size_t>(j) * lv.width + i;
+  if (!InterpolateSmooth(coarse, coarse_k, i, j, &out->fractions[idx])) return false;
+  out->planes[idx] = std::clamp(static_cast<int>(std::lround(out->fractions[idx])), 0, PlanesAt(0) - 1);
+  out->costs[idx] = coarse.costs[static_cast<size_t>(std::min(j / 2, up.height - 1)) * up.width + std::min(i / 2, up.width - 1)];
+  return true;
+}
+
 void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const LevelResult* coarse,
                                 LevelResult* out) const {
   const Level& lv = levels_[static_cast<size_t>(level)];
@@ -801,11 +812,7 @@ void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const
         for (int l = 0; l < count; ++l) {
           const size_t idx = static_cast<size_t>(first + l);
           if (!lv.Valid(idx)) continue;
-          if (interpolate && InterpolateSmooth(*coarse, coarse_k, i0 + l, static_cast<int>(j), &out->fractions[idx])) {
-            out->planes[idx] = std::clamp(static_cast<int>(std::lround(out->fractions[idx])), 0, PlanesAt(0) - 1);
-            out->costs[idx] = coarse->costs[static_cast<size_t>(std::min(static_cast<int>(j) / 2, upper->height - 1)) *
-                                                upper->width +
-                                            std::min((i0 + l) / 2, upper->width - 1)];
+          if (interpolate && TakeInterpolated(*coarse, coarse_k, i0 + l, static_cast<int>(j), out)) {
             ++interpolated_here;
             continue;
           }
@@ -829,37 +836,31 @@ void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const
         }
         if (!searching) continue;  // every ray interpolated: nothing to load
         group.Load(first, count);
+        auto evaluate = [&](const int* plane, uint32_t active, float* cost) { group.Evaluate(plane, active, cost); };
         if (range_lanes) {
-          ranges_of.Run(searching,
-                        [&](const int* plane, uint32_t active, float* cost) { group.Evaluate(plane, active, cost); });
-          for (uint32_t m = searching; m; m &= m - 1) {
-            const int l = __builtin_ctz(m);
-            out->planes[static_cast<size_t>(first + l)] = ranges_of.best(l);
-            out->costs[static_cast<size_t>(first + l)] = ranges_of.cost(l);
-          }
-          continue;
+          ranges_of.Run(searching, evaluate);
+        } else if (walk_lanes) {
+          walks.Run(searching, PlanesAt(level), evaluate);
+        } else {
+          group.searching = searching;
+          group.Run(searches);
         }
-        if (walk_lanes) {
-          walks.Run(searching, PlanesAt(level),
-                    [&](const int* plane, uint32_t active, float* cost) { group.Evaluate(plane, active, cost); });
-          for (uint32_t m = searching; m; m &= m - 1) {
-            const int l = __builtin_ctz(m);
-            const size_t idx = static_cast<size_t>(first + l);
+        for (uint32_t m = searching; m; m &= m - 1) {
+          const int l = __builtin_ctz(m);
+          const size_t idx = static_cast<size_t>(first + l);
+          if (range_lanes) {
+            out->planes[idx] = ranges_of.best(l);
+            out->costs[idx] = ranges_of.cost(l);
+          } else if (walk_lanes) {
             out->planes[idx] = walks.best(l);
             out->costs[idx] = walks.cost(l);
             out->neighbours[idx] = {walks.below(l), walks.above(l)};
+          } else {
+            out->planes[idx] = searches[l].best();
+            out->costs[idx] = searches[l].cost();
+            if (keep_neighbours) out->neighbours[idx] = {searches[l].below(), searches[l].above()};
+            if (!coarse) out->margins[idx] = searches[l].margin();
           }
-          continue;
-        }
-        group.searching = searching;
-        group.Run(searches);
-        for (uint32_t m = group.searching; m; m &= m - 1) {
-          const int l = __builtin_ctz(m);
-          const size_t idx = static_cast<size_t>(group.first + l);
-          out->planes[idx] = searches[l].best();
-          out->costs[idx] = searches[l].cost();
-          if (keep_neighbours) out->neighbours[idx] = {searches[l].below(), searches[l].above()};
-          if (!coarse) out->margins[idx] = searches[l].margin();
         }
       }
     }

@@ -321,6 +321,10 @@ class DepthSweepPlan {
   // (`fraction`, level 0's plane index); false at edges and beside rays without a depth.
   bool InterpolateSmooth(const LevelResult& coarse, const std::vector<float>& coarse_k, int i, int j,
                          float* fraction) const;
+  // Level 0's ray (i, j) given its interpolated depth, plane and level 1's cost in `out` where
+  // InterpolateSmooth gives one; false otherwise.
+  bool TakeInterpolated(const LevelResult& coarse, const std::vector<float>& coarse_k, int i, int j,
+                        LevelResult* out) const;
   // Each ray's plane index below a plane step (its parabola; NaN where it has no depth).
   std::vector<float> SubPlaneIndices(const LevelResult& level) const;
   // Level `level` searched around the coarser level's planes (`coarse`; none at the coarsest).
