@@ -143,11 +143,18 @@ void RunNode(benchmark::State& state, const AllInFocusOptions& options) {
     state.counters["level" + std::to_string(l) + "_ms"] = 1e3 * timings.level_s[l] / n;
   state.counters["subplane_colour_ms"] = 1e3 * timings.final_s / n;
   // Candidates (ray × depth plane) a frame and per second of the frame: how far the kernel's
-  // rate (BM_SweepCostKernel) is from the whole sweep's.
-  double candidates = static_cast<double>(timings.final_candidates);
-  for (int l = 0; l < converter.options().sweep.levels; ++l) candidates += static_cast<double>(timings.level_candidates[l]);
-  state.counters["candidates_per_frame"] = candidates / n;
-  state.counters["candidates_per_s"] = benchmark::Counter(candidates, benchmark::Counter::kIsRate);
+  // rate (BM_SweepCostKernel) is from the whole sweep's; the kernel's calls a frame and how
+  // many of each call's sixteen lanes had a candidate, per level.
+  SweepWork work = timings.final_work;
+  for (int l = 0; l < converter.options().sweep.levels; ++l) {
+    const SweepWork& w = timings.level_work[l];
+    work += w;
+    state.counters["level" + std::to_string(l) + "_lanes_busy"] =
+        static_cast<double>(w.candidates) / std::max<double>(1.0, static_cast<double>(w.kernel_calls));
+  }
+  state.counters["candidates_per_frame"] = static_cast<double>(work.candidates) / n;
+  state.counters["kernel_calls_per_frame"] = static_cast<double>(work.kernel_calls) / n;
+  state.counters["candidates_per_s"] = benchmark::Counter(static_cast<double>(work.candidates), benchmark::Counter::kIsRate);
   state.counters["planes"] = converter.planes();
   state.counters["interpolated_share"] = interpolated / rays;  // smooth_interpolation: rays not searched
   state.counters["depth_min_mm"] = converter.depth_min_mm();

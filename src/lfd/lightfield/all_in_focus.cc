@@ -103,18 +103,12 @@ void AllInFocusConverter::UpdateRange() {
   const double given_max = options_.depth_max_mm.value_or(d.comfortable_front_mm());
   depth_min_ = given_min;
   depth_max_ = given_max;
-  bool widened = false;
   if (RangeFromScene() && scene_depth_range_) {
-    if (!options_.depth_min_mm && scene_depth_range_->depth_min < depth_min_) {
-      depth_min_ = scene_depth_range_->depth_min;
-      widened = true;
-    }
-    if (!options_.depth_max_mm && scene_depth_range_->depth_max > depth_max_) {
-      // Never as far as the observer line, where the rendering rays start.
-      depth_max_ = std::max(depth_max_, std::min(scene_depth_range_->depth_max, 0.5 * d.observer().z()));
-      widened = depth_max_ > given_max || widened;
-    }
+    if (!options_.depth_min_mm) depth_min_ = std::min(depth_min_, scene_depth_range_->depth_min);
+    // Never as far as the observer line, where the rendering rays start.
+    if (!options_.depth_max_mm) depth_max_ = std::max(depth_max_, std::min(scene_depth_range_->depth_max, 0.5 * d.observer().z()));
   }
+  const bool widened = depth_min_ < given_min || depth_max_ > given_max;
   LFD_REQUIRE(depth_min_ < depth_max_, "all-in-focus depth range {} … {} mm: expected depth_min_mm < depth_max_mm",
               depth_min_, depth_max_);
   // The rendering rays start on the observer line in front of the screen: the range must end

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <iterator>
 #include <limits>
+#include <utility>
 
 #include <opencv2/imgproc.hpp>
 
@@ -481,6 +482,7 @@ struct DepthSweepPlan::Group {
   int first = 0, count = 0;  // rays first … first + count − 1 in lanes 0 … count − 1
   uint32_t searching = 0;    // lanes whose ray is searched
   int64_t evaluated = 0;     // candidates evaluated (lanes × rounds that had one)
+  int64_t calls = 0;         // cost kernel calls (rounds)
   SweepLanes lanes;
   SweepLanesLayout layout;
 
@@ -506,6 +508,7 @@ struct DepthSweepPlan::Group {
   template <typename Search>
   void Run(Search* searches) {
     float cost[kSweepLanes];
+    int plane[kSweepLanes];
     if (!tabulated) {
       for (int l = 0; l < kSweepLanes; ++l) lanes.Clear(l);
     }
@@ -513,20 +516,11 @@ struct DepthSweepPlan::Group {
       uint32_t active = 0;
       for (uint32_t m = searching; m; m &= m - 1) {
         const int l = __builtin_ctz(m);
-        const int k = searches[l].Next();
-        if (k < 0) continue;
-        active |= 1u << l;
-        if (tabulated) {
-          lanes.t[l] = planes.t[static_cast<size_t>(k)];
-          lanes.s[l] = planes.s[static_cast<size_t>(k)];
-        } else {
-          plan.LoadCurved(RayOf(l), plan.PlaneDepth(level_index, k), l, &lanes);
-        }
+        plane[l] = searches[l].Next();
+        if (plane[l] >= 0) active |= 1u << l;
       }
       if (!active) return;
-      evaluated += __builtin_popcount(active);
-      if (!tabulated) layout.Fill(lanes, images);
-      SweepCosts(isa, lanes, layout, images, tables, active, cost);
+      Evaluate(plane, active, cost);
       for (uint32_t m = active; m; m &= m - 1) {
         const int l = __builtin_ctz(m);
         searches[l].Report(cost[l]);
@@ -534,14 +528,20 @@ struct DepthSweepPlan::Group {
     }
   }
 
-  // cost[lane] for the lanes in `active` at plane[lane] (tabulated mappings).
+  // cost[lane] for the lanes in `active` at plane[lane]: one kernel call.
   void Evaluate(const int* plane, uint32_t active, float* cost) {
     for (uint32_t m = active; m; m &= m - 1) {
       const int l = __builtin_ctz(m);
-      lanes.t[l] = planes.t[static_cast<size_t>(plane[l])];
-      lanes.s[l] = planes.s[static_cast<size_t>(plane[l])];
+      if (tabulated) {
+        lanes.t[l] = planes.t[static_cast<size_t>(plane[l])];
+        lanes.s[l] = planes.s[static_cast<size_t>(plane[l])];
+      } else {
+        plan.LoadCurved(RayOf(l), plan.PlaneDepth(level_index, plane[l]), l, &lanes);
+      }
     }
+    if (!tabulated) layout.Fill(lanes, images);
     evaluated += __builtin_popcount(active);
+    ++calls;
     SweepCosts(isa, lanes, layout, images, tables, active, cost);
   }
 
@@ -622,6 +622,12 @@ inline int WalkCandidates(const int* row0, const int* row1, int coarse_width, co
   return n;
 }
 
+// A walk level's coarse rows above and below its row j (for WalkCandidates).
+inline std::pair<const int*, const int*> WalkRows(const int* coarse, int coarse_width, int coarse_height, int j) {
+  const int j0 = std::clamp((j - 1) >> 1, 0, coarse_height - 1), j1 = std::min(j0 + 1, coarse_height - 1);
+  return {coarse + static_cast<size_t>(j0) * coarse_width, coarse + static_cast<size_t>(j1) * coarse_width};
+}
+
 }  // namespace
 
 void DepthSweepPlan::CoarseDepths::Set(const std::vector<int>& coarse_planes, int w, int h, bool extremes) {
@@ -680,9 +686,8 @@ bool DepthSweepPlan::CandidateRanges(int level, int i, int j, const CoarseDepths
   if (walk) {
     // Below the finest depth level: the depth of one of the 2×2 nearest coarse rays, the one
     // this ray matches best (edge-aware upsampling).
-    const int j0 = std::clamp((j - 1) >> 1, 0, coarse_height - 1), j1 = std::min(j0 + 1, coarse_height - 1);
-    m = WalkCandidates(coarse->planes + static_cast<size_t>(j0) * coarse_width,
-                       coarse->planes + static_cast<size_t>(j1) * coarse_width, coarse_width, up, i, c);
+    const auto [row0, row1] = WalkRows(coarse->planes, coarse_width, coarse_height, j);
+    m = WalkCandidates(row0, row1, coarse_width, up, i, c);
   } else {
     // The coarse ray's plane and, with edge_candidates, the nearest and farthest plane of its
     // 3×3 neighbourhood: in that order they are sorted (the neighbourhood holds the ray).
@@ -786,7 +791,7 @@ void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const
   const std::vector<float> coarse_k = interpolate ? SubPlaneIndices(*coarse) : std::vector<float>();
   if (!coarse) out->margins.assign(lv.size(), kUnknown);
   const bool minima = !coarse && (options_.margins || options_.plain_margin > 0);  // the coarsest level's margins
-  std::atomic<int64_t> interpolated{0}, evaluated{0};
+  std::atomic<int64_t> interpolated{0}, evaluated{0}, calls{0};
   ParallelFor(lv.height, 4, [&](int64_t begin, int64_t end, int) {
     Group group(*this, level, images, tables, plane_tables);
     RaySearch searches[kSweepLanes];
@@ -798,14 +803,11 @@ void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const
     const bool range_lanes = !walk && group.tabulated && !keep_neighbours && !minima;
     int64_t interpolated_here = 0;
     for (int64_t j = begin; j < end; ++j) {
-      // A walk level's coarse rows above and below this row.
-      const int* walk_row0 = nullptr;
-      const int* walk_row1 = nullptr;
-      if (walk_lanes) {
-        const int j0 = std::clamp((static_cast<int>(j) - 1) >> 1, 0, upper->height - 1), j1 = std::min(j0 + 1, upper->height - 1);
-        walk_row0 = coarse->planes.data() + static_cast<size_t>(j0) * upper->width;
-        walk_row1 = coarse->planes.data() + static_cast<size_t>(j1) * upper->width;
-      }
+      // A walk takes its candidates straight from its row's two coarse rows (per ray,
+      // CandidateRanges' clamps cost level 0 ≈ 6 ms of a node's frame).
+      const auto [walk_row0, walk_row1] =
+          walk_lanes ? WalkRows(coarse->planes.data(), upper->width, upper->height, static_cast<int>(j))
+                     : std::pair<const int*, const int*>{};
       for (int i0 = 0; i0 < lv.width; i0 += kSweepLanes) {
         const int first = static_cast<int>(j) * lv.width + i0, count = std::min(kSweepLanes, lv.width - i0);
         uint32_t searching = 0;
@@ -820,7 +822,7 @@ void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const
           if (walk_lanes) {
             const int n = WalkCandidates(walk_row0, walk_row1, upper->width, up_[static_cast<size_t>(level)].data(),
                                          i0 + l, lo);
-            if (n == 0) lo[0] = PlanesAt(level) / 2;  // no coarse depth: the middle
+            if (n == 0) lo[0] = PlanesAt(level) / 2;  // no coarse depth: the middle, as CandidateRanges
             walks.Set(l, lo, std::max(n, 1));
             searching |= 1u << l;
             continue;
@@ -866,9 +868,10 @@ void DepthSweepPlan::SweepLevel(int level, const CameraPyramids& pyramids, const
     }
     interpolated += interpolated_here;
     evaluated += group.evaluated;
+    calls += group.calls;
   });
   out->interpolated = interpolated.load();
-  out->candidates = evaluated.load();
+  out->work = {evaluated.load(), calls.load()};
   if (options_.median_size > 1) MedianFilter(level, out);
 }
 
@@ -957,19 +960,19 @@ void DepthSweepPlan::Sweep(const CameraPyramids& pyramids, DepthSweepResult* res
     std::swap(coarse, fine);
     if (timings) {
       timings->level_s[l] += timer.ElapsedSeconds();
-      timings->level_candidates[l] += coarse.candidates;
+      timings->level_work[l] += coarse.work;
     }
     timer.Restart();
   }
-  const int64_t final_candidates = FinalPass(pyramids, coarse, margins, result);
+  const SweepWork final_work = FinalPass(pyramids, coarse, margins, result);
   if (timings) {
     timings->final_s += timer.ElapsedSeconds();
-    timings->final_candidates += final_candidates;
+    timings->final_work += final_work;
   }
 }
 
-int64_t DepthSweepPlan::FinalPass(const CameraPyramids& pyramids, const LevelResult& level0,
-                                  const std::vector<float>& margins, DepthSweepResult* result) const {
+SweepWork DepthSweepPlan::FinalPass(const CameraPyramids& pyramids, const LevelResult& level0,
+                                    const std::vector<float>& margins, DepthSweepResult* result) const {
   const std::vector<int>& coarse = level0.planes;
   const std::vector<float>& costs = level0.costs;
   const std::vector<std::array<float, 2>>& neighbours = level0.neighbours;
@@ -979,7 +982,7 @@ int64_t DepthSweepPlan::FinalPass(const CameraPyramids& pyramids, const LevelRes
     return margins[static_cast<size_t>(std::min(j >> shift, top.height - 1)) * top.width + std::min(i >> shift, top.width - 1)];
   };
   const bool plain_fallback = options_.plain_margin > 0 && depth_min_ <= 0.0 && depth_max_ >= 0.0;
-  std::atomic<int64_t> plain_rays{0}, evaluated{0};
+  std::atomic<int64_t> plain_rays{0}, evaluated{0}, calls{0};
   // Every element is written below, row by row in parallel (no serial fill first).
   result->depth.create(height_, width_, CV_32F);
   result->cost.create(height_, width_, CV_32F);
@@ -1015,7 +1018,7 @@ int64_t DepthSweepPlan::FinalPass(const CameraPyramids& pyramids, const LevelRes
         for (int l = 0; l < group.count; ++l) {
           const size_t idx = static_cast<size_t>(group.first + l);
           const int i = i0 + l;
-          if (!levels_[0].Valid(idx) || coarse[idx] < 0) {  // no ray
+          if (coarse[idx] < 0) {  // no ray (the search gives every ray with one a plane)
             depth_row[i] = cost_row[i] = kNoCost;
             margin_row[i] = kUnknown;
             continue;
@@ -1075,10 +1078,11 @@ int64_t DepthSweepPlan::FinalPass(const CameraPyramids& pyramids, const LevelRes
     }
     plain_rays += plain_here;
     evaluated += group.evaluated;
+    calls += group.calls;
   });
   result->plain_rays = plain_rays.load();
   result->interpolated_rays = level0.interpolated;
-  return evaluated.load();
+  return {evaluated.load(), calls.load()};
 }
 
 void DepthSweepPlan::ColourAtDepth(const CameraPyramids& pyramids, const cv::Mat& depth_map, cv::Mat* colour) const {

@@ -211,12 +211,22 @@ class SweepRays {
 
 // Where a sweep's time goes (seconds, summed over calls): each level's search (level 0 the
 // finest), and the last pass (sub-plane depth and colour).
+// Work of a sweep's step: candidates (ray × depth) evaluated, and the cost kernel's calls
+// (sixteen lanes each: candidates / (16 · calls) is how full the lanes were).
+struct SweepWork {
+  int64_t candidates = 0, kernel_calls = 0;
+  SweepWork& operator+=(const SweepWork& w) {
+    candidates += w.candidates;
+    kernel_calls += w.kernel_calls;
+    return *this;
+  }
+};
+
 struct DepthSweepTimings {
   double level_s[12] = {};
   double final_s = 0.0;
-  // Candidates (ray × depth) evaluated by each level's search and by the last pass.
-  int64_t level_candidates[12] = {};
-  int64_t final_candidates = 0;
+  SweepWork level_work[12];  // each level's search
+  SweepWork final_work;      // the last pass's
 };
 
 struct DepthSweepResult {
@@ -314,7 +324,7 @@ class DepthSweepPlan {
     // the rays whose depth was interpolated rather than searched; NaN for the others.
     std::vector<float> fractions;
     int64_t interpolated = 0;  // how many of them
-    int64_t candidates = 0;    // candidates the search evaluated
+    SweepWork work;            // the search's
   };
   // Level 0's depth for ray (i, j) where its 2×2 nearest level-1 rays lie within one plane of
   // each other: their sub-plane depths (`coarse_k`, SubPlaneIndices) interpolated bilinearly
@@ -344,9 +354,9 @@ class DepthSweepPlan {
   // The median filter of a level's plane indices (and the ±1 costs that moved with them).
   void MedianFilter(int level, LevelResult* result) const;
   // Level 0's sub-plane depth and colour from its search (and the coarsest level's margins);
-  // the candidates it evaluated.
-  int64_t FinalPass(const CameraPyramids& pyramids, const LevelResult& level0, const std::vector<float>& margins,
-                 DepthSweepResult* result) const;
+  // the costs it evaluated.
+  SweepWork FinalPass(const CameraPyramids& pyramids, const LevelResult& level0, const std::vector<float>& margins,
+                      DepthSweepResult* result) const;
   // Lane `lane` set up for a curved mapping's cameras at depth `depth` (position at t = 0).
   void LoadCurved(const Ray& ray, double depth, int lane, SweepLanes* lanes) const;
 

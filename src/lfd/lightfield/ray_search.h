@@ -9,6 +9,8 @@
 #include <cmath>
 #include <limits>
 
+#include "lfd/lightfield/sweep_kernels.h"
+
 namespace lfd {
 
 // The union of `ranges` ranges [lo_i, hi_i] (sorted by lo, lo_i ≤ hi_i; at most `max`) as
@@ -219,7 +221,7 @@ class RaySearch {
 // Lanes in `active` whose cost is below their best's take the plane (the first of equal costs
 // stays: candidates come in increasing plane order).
 inline void KeepBetter(uint32_t active, const int* plane, const float* cost, int* best, float* best_cost) {
-  for (int l = 0; l < 16; ++l) {
+  for (int l = 0; l < kSweepLanes; ++l) {
     const bool better = (active >> l & 1) && cost[l] < best_cost[l];
     best[l] = better ? plane[l] : best[l];
     best_cost[l] = better ? cost[l] : best_cost[l];
@@ -233,7 +235,7 @@ inline void KeepBetter(uint32_t active, const int* plane, const float* cost, int
 // the lanes. Costs are never NaN (the kernels give +inf where no camera pair sees a point).
 class RangeLanes {
  public:
-  static constexpr int kLanes = 16;
+  static constexpr int kLanes = kSweepLanes;
   static constexpr float kNoCost = RaySearch::kNoCost;
 
   // Lane `lane`'s ranges [lo_i, hi_i] (1 to 4, sorted by lo, lo_i ≤ hi_i).
@@ -295,7 +297,7 @@ class RangeLanes {
 // neighbour's cost) — in short loops over the lanes instead of a state machine per ray.
 class WalkLanes {
  public:
-  static constexpr int kLanes = 16;
+  static constexpr int kLanes = kSweepLanes;
   static constexpr float kNoCost = RaySearch::kNoCost;
 
   // Lane `lane`'s candidates (1 to 4, sorted; equal ones are tried once).

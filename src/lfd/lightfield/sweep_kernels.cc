@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <iterator>
 #include <limits>
 
 #if defined(__x86_64__)
@@ -158,7 +159,6 @@ void ColourOfLane(const SweepLanes& L, const SweepLanesLayout& Y, const SweepIma
 void LoadRaysPortable(const SweepRayBlock& block, int slots, const float* projections, const SweepImages& images,
                       SweepLanes* lanes, SweepLanesLayout* layout, const float* centres) {
   lanes->slots = slots;
-  lanes->straight = centres == nullptr;
   for (int l = 0; l < kSweepLanes; ++l) {
     for (int s = 0; s < slots; ++s) {
       const int camera = l < block.count ? block.camera[s][l] : 0;
@@ -385,7 +385,6 @@ static_assert(sizeof(SweepImages::Camera) == 6 * sizeof(int32_t));
 LFD_AVX2 void LoadRaysAvx2(const SweepRayBlock& block, int slots, const float* projections, const SweepImages& images,
                            SweepLanes* lanes, SweepLanesLayout* layout, const float* centres) {
   lanes->slots = slots;
-  lanes->straight = centres == nullptr;
   const int* table = reinterpret_cast<const int*>(images.cameras.data());
   for (int first = 0; first < kSweepLanes; first += 8) {
     const __m256i lane = _mm256_add_epi32(_mm256_set1_epi32(first), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
@@ -541,9 +540,11 @@ LFD_AVX512 void SampleSlotAvx512(const SweepLanes& L, const SweepLanesLayout& Y,
 // instead of a gather (a 16-lane gather is the kernel's most expensive instruction).
 struct TableAvx512 {
   __m512 q[4];
-  float last;  // entry 64 (a 64-bit census window's all-different codes)
-  LFD_AVX512 explicit TableAvx512(const float* table) : last(table[64]) {
+  float last = 0.0f;  // entry 64 where the table has one (a 64-bit census window's all-different codes)
+  // `entries`: 64 (the luminance table) or more (the census table's 65 and up).
+  LFD_AVX512 TableAvx512(const float* table, int entries) {
     for (int k = 0; k < 4; ++k) q[k] = _mm512_load_ps(table + 16 * k);
+    if (entries > 64) last = table[64];
   }
   // Entries 0 … 63.
   LFD_AVX512 __m512 Lookup(__m512i index) const {
@@ -564,7 +565,7 @@ LFD_AVX512 void SweepCostsAvx512(const SweepLanes& L, const SweepLanesLayout& Y,
   __m512 sum = _mm512_setzero_ps(), norm = _mm512_setzero_ps();
   const __m512 half = _mm512_set1_ps(0.5f);
   const __m512i max_dl = _mm512_set1_epi32(kSweepLuminanceSteps - 1);
-  const TableAvx512 luminance(tab.luminance), census(tab.census);
+  const TableAvx512 luminance(tab.luminance, kSweepLuminanceSteps), census(tab.census, std::size(tab.census));
   for (int i = 0; i < L.slots; ++i) {
     for (int j = i + 1; j < L.slots; ++j) {
       const __mmask16 pair = slot[i].ok & slot[j].ok;
@@ -645,13 +646,21 @@ struct SlotCamerasAvx512 {
     }
     return _mm512_i32gather_ps(index, table, 4);
   }
+  // The same for a table of 32-bit integers.
+  LFD_AVX512 __m512i Pick(const int32_t* table, int stride, int field, __m512i index) const {
+    if (uniform) return _mm512_set1_epi32(table[stride * first + field]);
+    if (two) {
+      return _mm512_mask_blend_epi32(is_last, _mm512_set1_epi32(table[stride * first + field]),
+                                     _mm512_set1_epi32(table[stride * last + field]));
+    }
+    return _mm512_i32gather_epi32(index, table, 4);
+  }
 };
 
 LFD_AVX512 void LoadRaysAvx512(const SweepRayBlock& block, int slots, const float* projections,
                                const SweepImages& images, SweepLanes* lanes, SweepLanesLayout* layout,
                                const float* centres) {
   lanes->slots = slots;
-  lanes->straight = centres == nullptr;
   const int* table = reinterpret_cast<const int*>(images.cameras.data());
   const __mmask16 in = static_cast<__mmask16>((1u << block.count) - 1);
   __m512 o[4], d[4];
@@ -666,7 +675,7 @@ LFD_AVX512 void LoadRaysAvx512(const SweepRayBlock& block, int slots, const floa
         _mm512_maskz_mov_epi32(in, _mm512_cvtepu8_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(block.weight[s]))));
     const __m512 w = _mm512_div_ps(_mm512_cvtepi32_ps(weight8), _mm512_set1_ps(255.0f));
     // Neighbouring rays mostly share their cameras: then one camera's row, not a gather; where
-    // the slot's camera changes within the block (three blocks in ten on a node), mostly two
+    // the slot's camera changes within the block, nearly always to one other camera: the two
     // cameras' rows blended.
     const int first_camera = block.count > 0 ? block.camera[s][0] : 0;
     const int last_camera = block.count > 0 ? block.camera[s][block.count - 1] : 0;
@@ -708,16 +717,7 @@ LFD_AVX512 void LoadRaysAvx512(const SweepRayBlock& block, int slots, const floa
     int32_t* fields[6] = {layout->gray_offset[s], layout->census_offset[s], layout->bgr_offset[s],
                           layout->width[s],       layout->height[s],        reinterpret_cast<int32_t*>(layout->scale[s])};
     for (int f = 0; f < 6; ++f) {
-      __m512i value;
-      if (uniform) {
-        value = _mm512_set1_epi32(table[6 * first_camera + f]);
-      } else if (two) {
-        value = _mm512_mask_blend_epi32(is_last, _mm512_set1_epi32(table[6 * first_camera + f]),
-                                        _mm512_set1_epi32(table[6 * last_camera + f]));
-      } else {
-        value = _mm512_i32gather_epi32(_mm512_add_epi32(entry, _mm512_set1_epi32(f)), table, 4);
-      }
-      _mm512_store_si512(fields[f], value);
+      _mm512_store_si512(fields[f], cams.Pick(table, 6, f, _mm512_add_epi32(entry, _mm512_set1_epi32(f))));
     }
   }
 }
@@ -788,6 +788,7 @@ SweepIsa SetSweepIsa(SweepIsa isa) {
 
 void SweepLoadRays(SweepIsa isa, const SweepRayBlock& block, int slots, const float* projections,
                    const SweepImages& images, SweepLanes* lanes, SweepLanesLayout* layout, const float* centres) {
+  lanes->straight = centres == nullptr;  // (radial lanes have a c term)
 #ifdef LFD_SWEEP_X86
   if (isa == SweepIsa::kAvx512) return LoadRaysAvx512(block, slots, projections, images, lanes, layout, centres);
   if (isa == SweepIsa::kAvx2) return LoadRaysAvx2(block, slots, projections, images, lanes, layout, centres);
